@@ -1,0 +1,6 @@
+find_package(CLI11 REQUIRED)
+add_executable(lookahead main.cpp rollout_command.cpp)
+target_link_libraries(lookahead PRIVATE lookahead::dynamics CLI11::CLI11)
+target_compile_definitions(lookahead PRIVATE LOOKAHEAD_VERSION="${PROJECT_VERSION}")
+lookahead_project_options(lookahead)
+install(TARGETS lookahead EXPORT lookaheadTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

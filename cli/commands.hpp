@@ -1,0 +1,16 @@
+#pragma once
+// Subcommands of the lookahead program. Each adds itself to the app and
+// returns the function that runs it after parsing; errors are thrown as
+// lookahead::Error and turned into one line and exit code 2 by main.
+
+#include <functional>
+
+#include <CLI/CLI.hpp>
+
+namespace lookahead::cli {
+
+using Runner = std::function<int()>;
+
+Runner add_rollout_command(CLI::App& app);
+
+}  // namespace lookahead::cli

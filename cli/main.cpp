@@ -1,0 +1,42 @@
+// The lookahead program: parses the command line and runs one subcommand.
+#include <iostream>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include <lookahead/dynamics/error.hpp>
+
+#include "commands.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"lookahead: planning with models (MPC, MCTS/MuZero, Dyna-Q)"};
+  app.set_version_flag("--version", std::string("lookahead ") + LOOKAHEAD_VERSION);
+  app.require_subcommand(1);
+  std::vector<std::pair<CLI::App*, lookahead::cli::Runner>> commands;
+  const auto run_rollout = lookahead::cli::add_rollout_command(app);
+  commands.emplace_back(app.get_subcommand("rollout"), run_rollout);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "lookahead: error: " << e.what() << " (see --help)\n";
+    return 2;
+  }
+  try {
+    for (auto& [sub, run] : commands)
+      if (sub->parsed()) return run();
+  } catch (const lookahead::Error& e) {
+    std::cerr << "lookahead: error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "lookahead: internal error: " << e.what() << "\n";
+    return 3;
+  }
+  return 0;
+}

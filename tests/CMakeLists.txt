@@ -1,0 +1,46 @@
+find_package(Boost 1.74 REQUIRED COMPONENTS unit_test_framework)
+
+set(LOOKAHEAD_REFERENCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data/reference")
+
+# lookahead_add_test(<name> SOURCES <files...> LIBS <targets...> [LABELS <labels...>])
+# One Boost.Test executable per suite; labels default to "unit". Suites that
+# learn for a long time carry the label "slow" so the sanitizer run can skip them.
+function(lookahead_add_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  if(NOT T_LABELS)
+    set(T_LABELS unit)
+  endif()
+  add_executable(${name} ${T_SOURCES} test_main.cpp)
+  target_link_libraries(${name} PRIVATE ${T_LIBS} Boost::unit_test_framework)
+  target_compile_definitions(${name} PRIVATE BOOST_TEST_DYN_LINK
+    LOOKAHEAD_REFERENCE_DIR="${LOOKAHEAD_REFERENCE_DIR}")
+  lookahead_project_options(${name})
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES LABELS "${T_LABELS}")
+endfunction()
+
+lookahead_add_test(test_dynamics
+  SOURCES
+    dynamics/test_pendulum.cpp
+    dynamics/test_cartpole.cpp
+    dynamics/test_environment.cpp
+    dynamics/test_csv.cpp
+  LIBS lookahead::dynamics)
+lookahead_add_test(test_frozen_lake SOURCES dynamics/test_frozen_lake.cpp LIBS lookahead::dynamics)
+lookahead_add_test(test_cvode SOURCES dynamics/test_cvode.cpp LIBS lookahead::dynamics)
+
+# The CLI reproduces every reference trajectory from the command line.
+lookahead_add_test(test_cli_rollout SOURCES cli/test_cli_rollout.cpp LIBS lookahead::dynamics
+  LABELS integration)
+set_tests_properties(test_cli_rollout PROPERTIES
+  ENVIRONMENT "LOOKAHEAD_CLI=$<TARGET_FILE:lookahead>;LOOKAHEAD_TMP=${CMAKE_CURRENT_BINARY_DIR}/cli_tmp")
+
+# Install into a temporary prefix, build examples/downstream against it, run it.
+add_test(NAME downstream_package
+  COMMAND ${CMAKE_COMMAND}
+    -DBUILD_DIR=${CMAKE_BINARY_DIR}
+    -DSOURCE_DIR=${CMAKE_SOURCE_DIR}/examples/downstream
+    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/downstream
+    -DCONFIG=$<CONFIG>
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/downstream_package.cmake)
+set_tests_properties(downstream_package PROPERTIES LABELS integration TIMEOUT 600)
