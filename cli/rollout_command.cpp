@@ -1,6 +1,7 @@
 // `lookahead rollout`: replays an action sequence in one world and writes the
 // trajectory in the reference files' CSV format.
 #include <cmath>
+#include <filesystem>
 #include <iostream>
 #include <limits>
 #include <map>
@@ -44,8 +45,7 @@ double parse_number(const std::string& text, const std::string& what) {
   } catch (const std::exception&) {
     used = 0;
   }
-  if (used == 0 || used != text.size())
-    throw make_error(what, ": '", text, "' is not a number");
+  if (used == 0 || used != text.size()) throw make_error(what, ": '", text, "' is not a number");
   return v;
 }
 
@@ -62,7 +62,8 @@ Vec parse_init(const std::string& text) {
   if (parts.empty()) throw make_error("--init: '", text, "' has no values");
   Vec v(static_cast<Eigen::Index>(parts.size()));
   for (std::size_t i = 0; i < parts.size(); ++i)
-    v(static_cast<Eigen::Index>(i)) = parse_number(parts[i], "--init value " + std::to_string(i + 1));
+    v(static_cast<Eigen::Index>(i)) =
+        parse_number(parts[i], "--init value " + std::to_string(i + 1));
   return v;
 }
 
@@ -79,15 +80,16 @@ std::map<std::string, double> parse_params(const std::vector<std::string>& items
   return out;
 }
 
-bool is_start_marker(double a) { return std::isnan(a) || a == -1.0; }
+bool is_start_marker(double a) {
+  return std::isnan(a) || a == -1.0;
+}
 
 // The `column` of a CSV file; a leading start-state row (action nan or -1, as
 // in the reference files) is dropped and returned through `start_row`.
 std::vector<double> read_column(const std::string& path, const std::string& column,
                                 std::optional<double>* start_value) {
   const CsvTable t = read_csv(path);
-  if (!t.has_column(column))
-    throw make_error(path, ": no column '", column, "'");
+  if (!t.has_column(column)) throw make_error(path, ": no column '", column, "'");
   std::vector<double> values = t.column_values(column);
   if (t.has_column("action") && !t.rows.empty() && is_start_marker(t.rows[0][t.column("action")])) {
     if (start_value) *start_value = values.front();
@@ -168,6 +170,9 @@ int run_rollout(const RolloutArgs& a) {
     std::cout.flush();
     if (!a.quiet) std::cerr << summarize(spec, r, a.out);
   } else {
+    const std::filesystem::path parent = std::filesystem::path(a.out).parent_path();
+    std::error_code ec;
+    if (!parent.empty()) std::filesystem::create_directories(parent, ec);
     write_file_atomic(a.out, csv);
     if (!a.quiet) std::cout << summarize(spec, r, a.out);
   }
@@ -199,9 +204,10 @@ Runner add_rollout_command(CLI::App& app) {
                   "start-state row with action nan or -1 is skipped, so a reference file can be "
                   "passed as it is")
       ->required();
-  cmd->add_option("--uniforms", args->uniforms,
-                  "FrozenLake: CSV with a column 'uniform', the random draw of each step (as in the "
-                  "reference files) used instead of the generator's");
+  cmd->add_option(
+      "--uniforms", args->uniforms,
+      "FrozenLake: CSV with a column 'uniform', the random draw of each step (as in the "
+      "reference files) used instead of the generator's");
   cmd->add_option("--out", args->out, "Output CSV file, or - for stdout (default -)");
   cmd->add_option("--param", args->params,
                   "Physical parameters NAME=VALUE[,NAME=VALUE...], e.g. g=9.81,b=0.1. pendulum: "
@@ -210,9 +216,10 @@ Runner add_rollout_command(CLI::App& app) {
                   "x_threshold; frozenlake: success_rate reward_goal reward_hole reward_frozen");
   cmd->add_option("--dt", args->dt,
                   "ODE worlds: sampling and control interval in s (default 0.01)");
-  cmd->add_option("--time-limit", args->time_limit,
-                  "Steps before truncation, or 'none' (default: Gymnasium's registered limit: "
-                  "pendulum 200, cartpole 500, cartpole-v0 200, frozenlake 100, frozenlake8x8 200)");
+  cmd->add_option(
+      "--time-limit", args->time_limit,
+      "Steps before truncation, or 'none' (default: Gymnasium's registered limit: "
+      "pendulum 200, cartpole 500, cartpole-v0 200, frozenlake 100, frozenlake8x8 200)");
   cmd->add_option("--method", args->method, "ODE worlds: CVODE method (default adams)")
       ->check(CLI::IsMember({"adams", "bdf"}));
   cmd->add_option("--rtol", args->rtol, "ODE worlds: CVODE relative tolerance (default 1e-12)");

@@ -11,6 +11,8 @@ inline std::string reference_path(const std::string& file) {
   return std::string(LOOKAHEAD_REFERENCE_DIR) + "/" + file;
 }
 
-inline CsvTable reference_table(const std::string& file) { return read_csv(reference_path(file)); }
+inline CsvTable reference_table(const std::string& file) {
+  return read_csv(reference_path(file));
+}
 
 }  // namespace lookahead::test

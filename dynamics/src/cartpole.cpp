@@ -22,7 +22,9 @@ void CartPoleParams::validate() const {
   positive("x_threshold", x_threshold);
 }
 
-CartPoleDynamics::CartPoleDynamics(CartPoleParams p) : p_(p) { p_.validate(); }
+CartPoleDynamics::CartPoleDynamics(CartPoleParams p) : p_(p) {
+  p_.validate();
+}
 
 Vec CartPoleDynamics::step(const Vec& s, const Vec& u) const {
   check_input(s, u);

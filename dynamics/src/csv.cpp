@@ -102,7 +102,9 @@ std::string read_text_file(const std::string& path) {
   return os.str();
 }
 
-CsvTable read_csv(const std::string& path) { return parse_csv(read_text_file(path), path); }
+CsvTable read_csv(const std::string& path) {
+  return parse_csv(read_text_file(path), path);
+}
 
 std::string format_number(double v) {
   if (std::isnan(v)) return "nan";

@@ -13,7 +13,8 @@ void DiscreteDynamics::check_input(const Vec& x, const Vec& u) const {
   if (u.size() != nu())
     throw make_error(name(), ": control has ", u.size(), " entries, expected ", nu());
   for (Eigen::Index i = 0; i < x.size(); ++i)
-    if (!std::isfinite(x(i))) throw make_error(name(), ": state[", i, "] = ", x(i), " is not finite");
+    if (!std::isfinite(x(i)))
+      throw make_error(name(), ": state[", i, "] = ", x(i), " is not finite");
   for (Eigen::Index i = 0; i < u.size(); ++i)
     if (!std::isfinite(u(i)))
       throw make_error(name(), ": control[", i, "] = ", u(i), " is not finite");

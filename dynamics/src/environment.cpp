@@ -19,8 +19,9 @@ ActionSpace ActionSpace::box(Vec low, Vec high) {
   if (low.size() == 0 || low.size() != high.size())
     throw make_error("ActionSpace::box: low has ", low.size(), " entries and high ", high.size());
   for (Eigen::Index i = 0; i < low.size(); ++i)
-    if (!(low(i) <= high(i))) throw make_error("ActionSpace::box: low[", i, "] = ", low(i),
-                                               " is not <= high[", i, "] = ", high(i));
+    if (!(low(i) <= high(i)))
+      throw make_error("ActionSpace::box: low[", i, "] = ", low(i), " is not <= high[", i,
+                       "] = ", high(i));
   ActionSpace s;
   s.kind = Kind::Box;
   s.low = std::move(low);

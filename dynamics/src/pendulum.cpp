@@ -11,7 +11,8 @@ namespace lookahead {
 namespace {
 
 void require_positive(const char* field, double v) {
-  if (!std::isfinite(v) || v <= 0) throw make_error("PendulumParams: ", field, " = ", v, " must be > 0");
+  if (!std::isfinite(v) || v <= 0)
+    throw make_error("PendulumParams: ", field, " = ", v, " must be > 0");
 }
 
 // Python's x**2 calls libm pow, which can differ from x*x in the last bit.
@@ -50,7 +51,9 @@ double pendulum_reward(const PendulumParams& /*p*/, const Vec& x, double u) {
            0.001 * python_square(u));
 }
 
-GymPendulumDynamics::GymPendulumDynamics(PendulumParams p) : p_(p) { p_.validate(); }
+GymPendulumDynamics::GymPendulumDynamics(PendulumParams p) : p_(p) {
+  p_.validate();
+}
 
 Vec GymPendulumDynamics::step(const Vec& x, const Vec& u) const {
   check_input(x, u);
@@ -59,7 +62,8 @@ Vec GymPendulumDynamics::step(const Vec& x, const Vec& u) const {
   const double thdot = x(1);
   // Same operation order as Gymnasium, so results are bit-identical.
   double newthdot =
-      thdot + (3.0 * p_.g / (2.0 * p_.l) * std::sin(th) + 3.0 / (p_.m * python_square(p_.l)) * uc) * p_.dt;
+      thdot +
+      (3.0 * p_.g / (2.0 * p_.l) * std::sin(th) + 3.0 / (p_.m * python_square(p_.l)) * uc) * p_.dt;
   newthdot = std::clamp(newthdot, -p_.max_speed, p_.max_speed);
   Vec next(2);
   next << th + newthdot * p_.dt, newthdot;
@@ -126,7 +130,8 @@ Vec PendulumEnv::observation() const {
 
 void PendulumEnv::set_state(const Vec& state) {
   if (state.size() != 2)
-    throw make_error("Pendulum-v1: state has ", state.size(), " entries, expected 2 (theta, thetadot)");
+    throw make_error("Pendulum-v1: state has ", state.size(),
+                     " entries, expected 2 (theta, thetadot)");
   for (Eigen::Index i = 0; i < 2; ++i)
     if (!std::isfinite(state(i)))
       throw make_error("Pendulum-v1: state[", i, "] = ", state(i), " is not finite");
@@ -135,6 +140,8 @@ void PendulumEnv::set_state(const Vec& state) {
   was_reset_ = true;
 }
 
-std::unique_ptr<Environment> PendulumEnv::clone() const { return std::make_unique<PendulumEnv>(*this); }
+std::unique_ptr<Environment> PendulumEnv::clone() const {
+  return std::make_unique<PendulumEnv>(*this);
+}
 
 }  // namespace lookahead

@@ -18,8 +18,12 @@ std::string join(const std::vector<std::string>& v) {
   return s;
 }
 
-bool is_cartpole(const std::string& n) { return n == "cartpole" || n == "cartpole-v0"; }
-bool is_frozenlake(const std::string& n) { return n == "frozenlake" || n == "frozenlake8x8"; }
+bool is_cartpole(const std::string& n) {
+  return n == "cartpole" || n == "cartpole-v0";
+}
+bool is_frozenlake(const std::string& n) {
+  return n == "frozenlake" || n == "frozenlake8x8";
+}
 
 void require_known(const std::string& name) {
   for (const auto& n : environment_names())
@@ -34,8 +38,7 @@ void check_parameter_names(const std::string& who, const std::map<std::string, d
   for (const auto& [key, value] : params) {
     bool ok = false;
     for (const auto& v : valid) ok = ok || v == key;
-    if (!ok)
-      throw make_error(who, ": unknown parameter '", key, "' (valid: ", join(valid), ")");
+    if (!ok) throw make_error(who, ": unknown parameter '", key, "' (valid: ", join(valid), ")");
   }
 }
 
@@ -47,8 +50,8 @@ std::vector<std::string> parameter_names(const std::string& env_name) {
   require_known(env_name);
   if (env_name == "pendulum") return {"g", "m", "l", "dt", "max_speed", "max_torque"};
   if (is_cartpole(env_name))
-    return {"gravity", "masscart",        "masspole",   "length",
-            "force_mag", "tau", "theta_threshold", "x_threshold"};
+    return {"gravity",   "masscart", "masspole",        "length",
+            "force_mag", "tau",      "theta_threshold", "x_threshold"};
   return {"success_rate", "reward_goal", "reward_hole", "reward_frozen"};
 }
 
@@ -101,9 +104,10 @@ std::unique_ptr<Environment> make_environment(const EnvSpec& spec) {
                          get("reward_frozen", o.reward_schedule[2])};
     o.validate();
     std::string map = spec.map.empty() ? (spec.name == "frozenlake" ? "4x4" : "8x8") : spec.map;
-    FrozenLakeMap m = (map == "4x4" || map == "8x8") ? FrozenLakeMap::named(map)
-                                                     : FrozenLakeMap::from_file(map);
-    env = std::make_unique<FrozenLakeEnv>(std::move(m), o);
+    FrozenLakeMap m =
+        (map == "4x4" || map == "8x8") ? FrozenLakeMap::named(map) : FrozenLakeMap::from_file(map);
+    env = std::make_unique<FrozenLakeEnv>(
+        std::move(m), o, spec.name == "frozenlake" ? "FrozenLake-v1" : "FrozenLake8x8-v1");
   }
 
   const int limit = spec.time_limit ? *spec.time_limit : registered_time_limit(spec.name);

@@ -14,7 +14,9 @@ namespace {
 
 constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 
-bool is_ode(const std::string& n) { return n == "pendulum-ode" || n == "pendulum-ode-gym"; }
+bool is_ode(const std::string& n) {
+  return n == "pendulum-ode" || n == "pendulum-ode-gym";
+}
 
 void check_actions(const std::vector<double>& actions) {
   for (std::size_t i = 0; i < actions.size(); ++i)
@@ -57,7 +59,8 @@ RolloutResult rollout_ode(const RolloutSpec& spec) {
   Vec x = Vec::Zero(2);
   if (spec.init) {
     if (spec.init->size() != 2)
-      throw make_error(name, ": init has ", spec.init->size(), " values, expected 2 (theta, thetadot)");
+      throw make_error(name, ": init has ", spec.init->size(),
+                       " values, expected 2 (theta, thetadot)");
     x = *spec.init;
   }
   // Times as i / rate when dt is the inverse of an integer rate (the reference
@@ -65,7 +68,8 @@ RolloutResult rollout_ode(const RolloutSpec& spec) {
   const double rate = 1.0 / spec.dt;
   const bool integer_rate = std::abs(rate - std::round(rate)) < 1e-9 * rate;
   auto time_of = [&](std::size_t i) {
-    return integer_rate ? static_cast<double>(i) / std::round(rate) : static_cast<double>(i) * spec.dt;
+    return integer_rate ? static_cast<double>(i) / std::round(rate)
+                        : static_cast<double>(i) * spec.dt;
   };
   RolloutResult r;
   r.table.header = {"t", "theta", "thetadot", "energy"};
@@ -117,18 +121,18 @@ RolloutResult rollout(const RolloutSpec& spec) {
   RolloutResult r;
   const Vec s0 = env->state();
   if (name == "pendulum") {
-    r.table.header = {"step", "theta", "thetadot", "action", "reward", "obs_cos", "obs_sin",
-                      "obs_thdot"};
+    r.table.header = {"step",   "theta",   "thetadot", "action",
+                      "reward", "obs_cos", "obs_sin",  "obs_thdot"};
     const Vec o = env->observation();
     r.table.rows.push_back({0, s0(0), s0(1), kNan, kNan, o(0), o(1), o(2)});
   } else if (frozen) {
-    r.table.header = {"step", "state", "action", "reward", "terminated", "truncated", "prob",
-                      "uniform"};
-    r.table.rows.push_back(
-        {0, s0(0), -1, 0, 0, 0, 1, spec.reset_uniform ? *spec.reset_uniform : lake->last_uniform()});
+    r.table.header = {"step",       "state",     "action", "reward",
+                      "terminated", "truncated", "prob",   "uniform"};
+    r.table.rows.push_back({0, s0(0), -1, 0, 0, 0, 1,
+                            spec.reset_uniform ? *spec.reset_uniform : lake->last_uniform()});
   } else {
-    r.table.header = {"step", "x", "x_dot", "theta", "theta_dot", "action", "reward", "terminated",
-                      "truncated"};
+    r.table.header = {"step",   "x",      "x_dot",      "theta",    "theta_dot",
+                      "action", "reward", "terminated", "truncated"};
     r.table.rows.push_back({0, s0(0), s0(1), s0(2), s0(3), -1, kNan, 0, 0});
   }
 

@@ -14,9 +14,9 @@ using namespace lookahead;
 
 namespace {
 
-const char* const kCartPoleFiles[] = {
-    "cartpole_1_all_right.csv", "cartpole_2_alternate.csv", "cartpole_3_x_limit.csv",
-    "cartpole_4_truncation_500.csv", "cartpole_5_start_outside_threshold.csv"};
+const char* const kCartPoleFiles[] = {"cartpole_1_all_right.csv", "cartpole_2_alternate.csv",
+                                      "cartpole_3_x_limit.csv", "cartpole_4_truncation_500.csv",
+                                      "cartpole_5_start_outside_threshold.csv"};
 
 Vec state_of(const std::vector<double>& row) {
   Vec x(4);
@@ -56,7 +56,8 @@ BOOST_DATA_TEST_CASE(full_replay_with_time_limit, bdata::make(kCartPoleFiles), f
   double worst = 0.0;
   for (std::size_t k = 1; k < t.rows.size(); ++k) {
     const Step s = env.step(Vec::Constant(1, t.rows[k][5]));
-    for (int i = 0; i < 4; ++i) worst = std::max(worst, std::abs(env.state()(i) - t.rows[k][1 + i]));
+    for (int i = 0; i < 4; ++i)
+      worst = std::max(worst, std::abs(env.state()(i) - t.rows[k][1 + i]));
     BOOST_TEST_CONTEXT(file << " step " << k) {
       BOOST_TEST(s.terminated == (t.rows[k][7] == 1.0));
       BOOST_TEST(s.truncated == (t.rows[k][8] == 1.0));

@@ -17,9 +17,9 @@ using namespace lookahead;
 namespace {
 
 const char* const kPendulumFiles[] = {
-    "pendulum_a_sin_from_pi.csv",         "pendulum_a_sin_from_pi_float32action.csv",
-    "pendulum_b_seed0_uniform.csv",       "pendulum_c_clip_torque.csv",
-    "pendulum_d_speed_clip.csv",          "pendulum_d2_start_above_max_speed.csv",
+    "pendulum_a_sin_from_pi.csv",          "pendulum_a_sin_from_pi_float32action.csv",
+    "pendulum_b_seed0_uniform.csv",        "pendulum_c_clip_torque.csv",
+    "pendulum_d_speed_clip.csv",           "pendulum_d2_start_above_max_speed.csv",
     "pendulum_e_reset_options_seed123.csv"};
 
 Vec state_of(const std::vector<double>& row) {
@@ -51,7 +51,8 @@ BOOST_DATA_TEST_CASE(per_step_bit_exact, bdata::make(kPendulumFiles), file) {
   }
 }
 
-// Open loop: replay all actions from row 0 through TimeLimit(200); within 1e-12 and truncated at 200.
+// Open loop: replay all actions from row 0 through TimeLimit(200); within 1e-12 and truncated at
+// 200.
 BOOST_DATA_TEST_CASE(full_replay_with_time_limit, bdata::make(kPendulumFiles), file) {
   const CsvTable t = test::reference_table(file);
   TimeLimit env(std::make_unique<PendulumEnv>(), 200);
@@ -126,10 +127,13 @@ BOOST_AUTO_TEST_CASE(clone_continues_identically) {
 BOOST_AUTO_TEST_CASE(jacobians_match_finite_differences) {
   const GymPendulumDynamics f;
   // Interior points, a clipped torque, and points where the speed clips.
-  const std::vector<std::pair<Vec, double>> cases = {
-      {Vec{{std::numbers::pi, 0.0}}, 0.5}, {Vec{{0.3, -1.2}}, -1.9}, {Vec{{-2.0, 4.0}}, 1.0},
-      {Vec{{1.0, 0.5}}, 3.0},              {Vec{{0.5, 7.99}}, 2.0 - 1e-3}, {Vec{{0.0, 7.9}}, 1.9},
-      {Vec{{-0.7, -7.95}}, -1.5}};
+  const std::vector<std::pair<Vec, double>> cases = {{Vec{{std::numbers::pi, 0.0}}, 0.5},
+                                                     {Vec{{0.3, -1.2}}, -1.9},
+                                                     {Vec{{-2.0, 4.0}}, 1.0},
+                                                     {Vec{{1.0, 0.5}}, 3.0},
+                                                     {Vec{{0.5, 7.99}}, 2.0 - 1e-3},
+                                                     {Vec{{0.0, 7.9}}, 1.9},
+                                                     {Vec{{-0.7, -7.95}}, -1.5}};
   for (const auto& [x, u] : cases) {
     const JacobianCheck c = check_jacobians(f, x, Vec::Constant(1, u));
     BOOST_TEST_CONTEXT("x = (" << x(0) << ", " << x(1) << "), u = " << u) {

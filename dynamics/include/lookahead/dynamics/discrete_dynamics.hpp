@@ -40,7 +40,7 @@ struct JacobianCheck {
   double max_abs_error_fu = 0.0;
   /// Largest |analytic - numeric| / max(1, |numeric|) over both matrices.
   double max_scaled_error = 0.0;
-  Mat fx, fu;              ///< analytic
+  Mat fx, fu;  ///< analytic
   Mat fx_numeric, fu_numeric;
   bool ok(double tol) const { return max_scaled_error <= tol; }
 };

@@ -19,9 +19,9 @@ struct RolloutSpec {
   /// params g, m, l, b) / "pendulum-ode-gym" (Gymnasium's convention, params
   /// g, m, l), integrated by CVODE over each interval of `dt`.
   EnvSpec env;
-  std::uint64_t seed = 0;       ///< reset seed
-  std::optional<Vec> init;      ///< start state, set after reset
-  double dt = 0.01;             ///< ODE worlds only: the control/sample interval
+  std::uint64_t seed = 0;   ///< reset seed
+  std::optional<Vec> init;  ///< start state, set after reset
+  double dt = 0.01;         ///< ODE worlds only: the control/sample interval
   CvodeOptions cvode{.method = CvodeOptions::Method::Adams, .rtol = 1e-12, .atol = 1e-12};
   std::vector<double> actions;  ///< one per step (the scalar action or torque)
   /// FrozenLake only: the uniform draw of each step, replacing the generator's.

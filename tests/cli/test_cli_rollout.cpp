@@ -1,0 +1,248 @@
+// `lookahead rollout` reproduces every reference trajectory from the command
+// line, and reports bad input as one line with exit code 2 and no output file.
+#include <boost/test/data/test_case.hpp>
+#include <boost/test/unit_test.hpp>
+
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <numbers>
+#include <regex>
+#include <string>
+#include <vector>
+
+#include <lookahead/dynamics/csv.hpp>
+
+#include "../test_support.hpp"
+
+namespace bdata = boost::unit_test::data;
+namespace fs = std::filesystem;
+using namespace lookahead;
+
+namespace {
+
+struct Run {
+  int code = -1;
+  std::string out, err;
+};
+
+fs::path tmp_dir() {
+  const char* dir = std::getenv("LOOKAHEAD_TMP");
+  const fs::path p = dir ? fs::path(dir) : fs::temp_directory_path() / "lookahead_cli_test";
+  fs::create_directories(p);
+  return p;
+}
+
+std::string quote(const std::string& s) {
+  return "'" + s + "'";
+}
+
+// Runs the CLI with `args`; stdout and stderr captured through files.
+Run run_cli(const std::string& args, const std::string& tag) {
+  const char* cli = std::getenv("LOOKAHEAD_CLI");
+  BOOST_REQUIRE_MESSAGE(cli, "LOOKAHEAD_CLI is not set (ctest sets it)");
+  const fs::path out = tmp_dir() / (tag + ".stdout");
+  const fs::path err = tmp_dir() / (tag + ".stderr");
+  const std::string cmd =
+      quote(cli) + " " + args + " >" + quote(out.string()) + " 2>" + quote(err.string());
+  const int status = std::system(cmd.c_str());
+  Run r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = read_text_file(out.string());
+  r.err = read_text_file(err.string());
+  return r;
+}
+
+std::string ref(const std::string& file) {
+  return quote(test::reference_path(file));
+}
+
+std::string init_of(const CsvTable& t, std::size_t first, std::size_t count) {
+  std::string s;
+  for (std::size_t i = 0; i < count; ++i) s += (i ? "," : "") + format_number(t.rows[0][first + i]);
+  return s;
+}
+
+// Expects the CLI's CSV on stdout to be byte-identical to the reference file.
+void expect_identical(const std::string& file, const std::string& args) {
+  const Run r = run_cli(args + " --quiet", file);
+  BOOST_TEST_REQUIRE(r.code == 0, file << ": " << r.err);
+  BOOST_TEST(r.out == read_text_file(test::reference_path(file)), file << " differs");
+}
+
+const char* const kTrajectories[] = {
+    "pendulum_a_sin_from_pi.csv",
+    "pendulum_a_sin_from_pi_float32action.csv",
+    "pendulum_b_seed0_uniform.csv",
+    "pendulum_c_clip_torque.csv",
+    "pendulum_d_speed_clip.csv",
+    "pendulum_d2_start_above_max_speed.csv",
+    "pendulum_e_reset_options_seed123.csv",
+    "cartpole_1_all_right.csv",
+    "cartpole_2_alternate.csv",
+    "cartpole_3_x_limit.csv",
+    "cartpole_4_truncation_500.csv",
+    "cartpole_5_start_outside_threshold.csv",
+    "frozenlake_traj_4x4_nonslippery_to_goal.csv",
+    "frozenlake_traj_4x4_nonslippery_truncation.csv",
+    "frozenlake_traj_4x4_slippery_seed0_left.csv",
+    "frozenlake_traj_4x4_slippery_seed1_goal.csv",
+    "frozenlake_traj_4x4_slippery_seed2_truncation.csv",
+};
+
+const char* const kOdeFiles[] = {"ode_pendulum_th0p1_b0_u0.csv",
+                                 "ode_pendulum_th0p1_b0_u0p5.csv",
+                                 "ode_pendulum_th0p1_b0p1_u0.csv",
+                                 "ode_pendulum_th0p1_b0p1_u0p5.csv",
+                                 "ode_pendulum_th1_b0_u0.csv",
+                                 "ode_pendulum_th1_b0_u0p5.csv",
+                                 "ode_pendulum_th1_b0p1_u0.csv",
+                                 "ode_pendulum_th1_b0p1_u0p5.csv",
+                                 "ode_gympendulum_th_pi_minus_0p1_u0.csv"};
+
+double tag_value(const std::string& s) {
+  std::string t = s;
+  for (auto& c : t)
+    if (c == 'p') c = '.';
+  return std::stod(t);
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_SUITE(cli_rollout)
+
+// The reference file itself is the --actions (and --uniforms) input: its row 0
+// is skipped, and the output must equal the file byte for byte.
+BOOST_DATA_TEST_CASE(reproduces_reference_trajectory, bdata::make(kTrajectories), file_c) {
+  const std::string file = file_c;
+  const CsvTable t = test::reference_table(file);
+  if (file.rfind("pendulum", 0) == 0) {
+    expect_identical(
+        file, "rollout --env pendulum --init " + init_of(t, 1, 2) + " --actions " + ref(file));
+  } else if (file.rfind("cartpole", 0) == 0) {
+    expect_identical(
+        file, "rollout --env cartpole --init " + init_of(t, 1, 4) + " --actions " + ref(file));
+  } else {
+    const bool slippery = file.find("_slippery") != std::string::npos;
+    std::smatch m;
+    const std::string seed =
+        std::regex_search(file, m, std::regex("seed(\\d+)")) ? m[1].str() : std::string("0");
+    expect_identical(file, "rollout --env frozenlake --map 4x4" +
+                               std::string(slippery ? " --slippery" : "") + " --seed " + seed +
+                               " --actions " + ref(file) + " --uniforms " + ref(file));
+  }
+}
+
+// The ODE files have no action column: the test writes the constant torque as
+// an actions file. CVODE (rtol = atol = 1e-12) must stay within 1e-8 of DOP853.
+BOOST_DATA_TEST_CASE(reproduces_ode_reference, bdata::make(kOdeFiles), file_c) {
+  const std::string file = file_c;
+  const CsvTable t = test::reference_table(file);
+  const bool gym = file.find("gympendulum") != std::string::npos;
+  double u = 0.0, b = 0.0;
+  std::smatch m;
+  if (!gym) {
+    BOOST_REQUIRE(std::regex_search(file, m, std::regex("_b([0-9p]+)_u([0-9p]+)")));
+    b = tag_value(m[1].str());
+    u = tag_value(m[2].str());
+  }
+  CsvTable actions{{"action"}, {}};
+  for (std::size_t i = 1; i < t.rows.size(); ++i) actions.rows.push_back({u});
+  const fs::path actions_path = tmp_dir() / (file + ".actions.csv");
+  write_file_atomic(actions_path.string(), to_csv(actions));
+  const std::string args =
+      std::string("rollout --env ") +
+      (gym ? "pendulum-ode-gym" : "pendulum-ode --param b=" + format_number(b)) +
+      " --dt 0.01 --init " + init_of(t, 1, 2) + " --actions " + quote(actions_path.string()) +
+      " --quiet";
+  const Run r = run_cli(args, file);
+  BOOST_TEST_REQUIRE(r.code == 0, r.err);
+  const CsvTable got = parse_csv(r.out, "stdout");
+  BOOST_TEST(got.header == t.header, boost::test_tools::per_element());
+  BOOST_REQUIRE_EQUAL(got.rows.size(), t.rows.size());
+  double worst = 0.0;
+  for (std::size_t i = 0; i < t.rows.size(); ++i) {
+    BOOST_TEST(got.rows[i][0] == t.rows[i][0]);  // t_i = i / 100 exactly
+    for (int c = 1; c < 4; ++c) worst = std::max(worst, std::abs(got.rows[i][c] - t.rows[i][c]));
+  }
+  BOOST_TEST_MESSAGE(file << ": largest deviation from DOP853 " << worst);
+  BOOST_TEST(worst <= 1e-8);
+}
+
+BOOST_AUTO_TEST_CASE(writes_output_atomically_and_prints_summary) {
+  const fs::path out = tmp_dir() / "summary_case" / "traj.csv";
+  fs::remove_all(out.parent_path());
+  const Run r = run_cli("rollout --env pendulum --init 3.141592653589793,0 --actions " +
+                            ref("pendulum_a_sin_from_pi.csv") + " --out " + quote(out.string()),
+                        "summary");
+  BOOST_TEST_REQUIRE(r.code == 0, r.err);
+  BOOST_TEST(read_text_file(out.string()) ==
+             read_text_file(test::reference_path("pendulum_a_sin_from_pi.csv")));
+  BOOST_TEST(r.out.find("200 steps, truncated") != std::string::npos, r.out);
+  BOOST_TEST(r.out.find("total reward") != std::string::npos, r.out);
+}
+
+BOOST_AUTO_TEST_CASE(bad_input_exits_2_with_one_line_and_keeps_old_output) {
+  const fs::path dir = tmp_dir() / "bad_input";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path out = dir / "keep.csv";
+  write_file_atomic(out.string(), "earlier result\n");
+  write_file_atomic((dir / "bad.csv").string(), "action\n0.5\nabc\n");
+  write_file_atomic((dir / "noaction.csv").string(), "torque\n0.5\n");
+  const std::string o = " --out " + quote(out.string());
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"rollout --env acrobot --actions " + ref("pendulum_c_clip_torque.csv"), "acrobot"},
+      {"rollout --env pendulum --actions " + quote((dir / "bad.csv").string()) + o,
+       "line 3, column 'action': 'abc' is not a number"},
+      {"rollout --env pendulum --actions " + quote((dir / "noaction.csv").string()) + o,
+       "no column 'action'"},
+      {"rollout --env pendulum --actions /nonexistent.csv" + o, "/nonexistent.csv"},
+      {"rollout --env pendulum --init 1,2,3 --actions " + ref("pendulum_c_clip_torque.csv") + o,
+       "3 entries, expected 2"},
+      {"rollout --env pendulum --init 1,x --actions " + ref("pendulum_c_clip_torque.csv") + o,
+       "'x' is not a number"},
+      {"rollout --env pendulum --param gravity=9 --actions " + ref("pendulum_c_clip_torque.csv") +
+           o,
+       "unknown parameter 'gravity'"},
+      {"rollout --env frozenlake --map /nonexistent.txt --actions " +
+           ref("frozenlake_traj_4x4_nonslippery_to_goal.csv") + o,
+       "/nonexistent.txt"},
+      {"rollout --env cartpole --dt 0.1 --actions " + ref("cartpole_1_all_right.csv") + o,
+       "--dt applies to"},
+      {"rollout --env pendulum-ode --dt -1 --actions " + ref("pendulum_c_clip_torque.csv") + o,
+       "dt"},
+      {"rollout --env pendulum --time-limit 0.5 --actions " + ref("pendulum_c_clip_torque.csv") + o,
+       "--time-limit"},
+      {"rollout --env cartpole --actions " + ref("pendulum_c_clip_torque.csv") + o,
+       "not an integer"},
+      {"rollout --env pendulum --bogus 1 --actions " + ref("pendulum_c_clip_torque.csv"), "bogus"},
+  };
+  int i = 0;
+  for (const auto& [args, expected] : cases) {
+    const Run r = run_cli(args, "bad" + std::to_string(i++));
+    BOOST_TEST_CONTEXT(args) {
+      BOOST_TEST(r.code == 2);
+      BOOST_TEST(r.err.find(expected) != std::string::npos, r.err);
+      BOOST_TEST(std::count(r.err.begin(), r.err.end(), '\n') == 1, r.err);
+      BOOST_TEST(r.err.rfind("lookahead: error: ", 0) == 0u, r.err);
+    }
+  }
+  BOOST_TEST(read_text_file(out.string()) == "earlier result\n");
+  BOOST_TEST(std::distance(fs::directory_iterator(dir), fs::directory_iterator()) == 3);
+}
+
+BOOST_AUTO_TEST_CASE(version_and_help) {
+  const Run v = run_cli("--version", "version");
+  BOOST_TEST(v.code == 0);
+  BOOST_TEST(v.out.rfind("lookahead ", 0) == 0u, v.out);
+  const Run h = run_cli("rollout --help", "help");
+  BOOST_TEST(h.code == 0);
+  for (const char* flag : {"--env", "--map", "--slippery", "--init", "--seed", "--actions",
+                           "--uniforms", "--out", "--param", "--dt", "--time-limit"})
+    BOOST_TEST(h.out.find(flag) != std::string::npos, flag);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
