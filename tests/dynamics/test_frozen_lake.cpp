@@ -463,6 +463,55 @@ BOOST_AUTO_TEST_CASE(reference_trajectories_replay_exactly) {
   }
 }
 
+BOOST_AUTO_TEST_CASE(queued_uniforms_replay_slippery_runs_through_time_limit) {
+  // The recorded draws queued into the env, then plain step() through the real
+  // TimeLimit: the slippery runs, truncation at 100 included, come out exactly.
+  for (const std::string file : {"4x4_slippery_seed1_goal", "4x4_slippery_seed2_truncation"}) {
+    BOOST_TEST_CONTEXT(file) {
+      const Csv csv = read_csv(kRef + "/frozenlake_traj_" + file + ".csv",
+                               "step,state,action,reward,terminated,truncated,prob,uniform");
+      auto owned = std::make_unique<FrozenLakeEnv>(FrozenLakeMap::named("4x4"), slippery(true));
+      FrozenLakeEnv& lake = *owned;
+      TimeLimit env(std::move(owned), 100);
+      env.reset(0);
+      std::vector<double> draws;
+      for (std::size_t k = 1; k < csv.rows.size(); ++k) draws.push_back(num(csv.rows[k][7]));
+      lake.queue_uniforms(draws);
+      for (std::size_t k = 1; k < csv.rows.size(); ++k) {
+        const auto& r = csv.rows[k];
+        const Step st = env.step(action(integer(r[2])));
+        BOOST_TEST_CONTEXT("step " << k) {
+          BOOST_CHECK_EQUAL(lake.current_state(), integer(r[1]));
+          BOOST_CHECK_EQUAL(st.reward, num(r[3]));
+          BOOST_CHECK_EQUAL(st.terminated, integer(r[4]) != 0);
+          BOOST_CHECK_EQUAL(st.truncated, integer(r[5]) != 0);
+          BOOST_CHECK(lake.last_uniform() == num(r[7]));
+        }
+      }
+    }
+  }
+  // Past the queue the generator takes over; reset clears the queue; bad draws are refused.
+  FrozenLakeEnv a(FrozenLakeMap::named("4x4"), slippery(true));
+  FrozenLakeEnv b(FrozenLakeMap::named("4x4"), slippery(true));
+  a.reset(5);
+  b.reset(5);
+  a.queue_uniforms({0.5});
+  a.step(action(lookahead::kDown));
+  BOOST_CHECK(a.last_uniform() == 0.5);
+  b.step(action(lookahead::kDown));
+  a.step(action(lookahead::kDown));
+  // The queue used no generator draw: a's first generated draw is b's first.
+  BOOST_CHECK(a.last_uniform() == b.last_uniform());
+  a.queue_uniforms({0.25});
+  a.reset(5);
+  b.reset(5);
+  a.step(action(lookahead::kRight));
+  b.step(action(lookahead::kRight));
+  BOOST_CHECK(a.last_uniform() == b.last_uniform());
+  BOOST_CHECK_THROW(a.queue_uniforms({0.1, 1.0}), Error);
+  BOOST_CHECK_THROW(a.queue_uniforms({std::nan("")}), Error);
+}
+
 BOOST_AUTO_TEST_CASE(nonslippery_trajectories_through_time_limit) {
   // Non-slippery, so the generator's draws do not matter and plain step() through
   // the real TimeLimit wrapper must reproduce the files, truncation included.
