@@ -39,6 +39,8 @@ include(GNUInstallDirs)
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")
 
 add_subdirectory(dynamics)
+add_subdirectory(solvers)
+add_subdirectory(mpc)
 add_subdirectory(cli)
 
 if(LOOKAHEAD_BUILD_EXAMPLES)

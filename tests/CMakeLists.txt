@@ -29,6 +29,13 @@ lookahead_add_test(test_dynamics
 lookahead_add_test(test_frozen_lake SOURCES dynamics/test_frozen_lake.cpp LIBS lookahead::dynamics)
 lookahead_add_test(test_cvode SOURCES dynamics/test_cvode.cpp LIBS lookahead::dynamics)
 
+lookahead_add_test(test_solvers
+  SOURCES solvers/test_shooting_problem.cpp solvers/test_box_qp.cpp solvers/test_box_ilqr.cpp
+  LIBS lookahead::solvers)
+lookahead_add_test(test_nlopt_shooting SOURCES solvers/test_nlopt_shooting.cpp LIBS lookahead::solvers)
+lookahead_add_test(test_mpc SOURCES mpc/test_mpc.cpp LIBS lookahead::mpc)
+lookahead_add_test(test_sampling SOURCES solvers/test_sampling.cpp LIBS lookahead::solvers)
+
 # The CLI reproduces every reference trajectory from the command line.
 lookahead_add_test(test_cli_rollout SOURCES cli/test_cli_rollout.cpp LIBS lookahead::dynamics
   LABELS integration)

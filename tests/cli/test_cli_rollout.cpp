@@ -9,7 +9,6 @@
 #include <cstdlib>
 #include <filesystem>
 #include <numbers>
-#include <regex>
 #include <string>
 #include <vector>
 
@@ -102,6 +101,14 @@ const char* const kOdeFiles[] = {"ode_pendulum_th0p1_b0_u0.csv",
                                  "ode_pendulum_th1_b0p1_u0p5.csv",
                                  "ode_gympendulum_th_pi_minus_0p1_u0.csv"};
 
+// The text after `key` up to the next '_' or '.', e.g. after("..._b0p1_u0p5.csv", "_b") = "0p1".
+std::string after(const std::string& s, const std::string& key) {
+  const auto at = s.find(key);
+  BOOST_REQUIRE_MESSAGE(at != std::string::npos, key << " not in " << s);
+  const auto from = at + key.size();
+  return s.substr(from, s.find_first_of("_.", from) - from);
+}
+
 double tag_value(const std::string& s) {
   std::string t = s;
   for (auto& c : t)
@@ -126,9 +133,8 @@ BOOST_DATA_TEST_CASE(reproduces_reference_trajectory, bdata::make(kTrajectories)
         file, "rollout --env cartpole --init " + init_of(t, 1, 4) + " --actions " + ref(file));
   } else {
     const bool slippery = file.find("_slippery") != std::string::npos;
-    std::smatch m;
     const std::string seed =
-        std::regex_search(file, m, std::regex("seed(\\d+)")) ? m[1].str() : std::string("0");
+        file.find("seed") == std::string::npos ? std::string("0") : after(file, "seed");
     expect_identical(file, "rollout --env frozenlake --map 4x4" +
                                std::string(slippery ? " --slippery" : "") + " --seed " + seed +
                                " --actions " + ref(file) + " --uniforms " + ref(file));
@@ -142,11 +148,9 @@ BOOST_DATA_TEST_CASE(reproduces_ode_reference, bdata::make(kOdeFiles), file_c) {
   const CsvTable t = test::reference_table(file);
   const bool gym = file.find("gympendulum") != std::string::npos;
   double u = 0.0, b = 0.0;
-  std::smatch m;
   if (!gym) {
-    BOOST_REQUIRE(std::regex_search(file, m, std::regex("_b([0-9p]+)_u([0-9p]+)")));
-    b = tag_value(m[1].str());
-    u = tag_value(m[2].str());
+    b = tag_value(after(file, "_b"));
+    u = tag_value(after(file, "_u"));
   }
   CsvTable actions{{"action"}, {}};
   for (std::size_t i = 1; i < t.rows.size(); ++i) actions.rows.push_back({u});

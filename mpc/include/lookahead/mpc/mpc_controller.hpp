@@ -1,0 +1,74 @@
+#pragma once
+/// \file
+/// Receding-horizon control on top of any TrajectorySolver: solve from the
+/// current state, apply the first control, shift the plan one step to warm
+/// start the next solve.
+
+#include <memory>
+#include <vector>
+
+#include <lookahead/dynamics/environment.hpp>
+#include <lookahead/solvers/shooting_problem.hpp>
+
+namespace lookahead {
+
+/// How the step that shifting opens at the end of the plan is filled.
+enum class ShiftFill {
+  RepeatLast,  ///< copy the last control (mpc.pytorch's warm start)
+  Zero,        ///< zero (clamped into the box)
+};
+
+/// The plan moved one step earlier: u[k] <- u[k+1], the last filled per `fill`;
+/// states x[k] <- x[k+1] and the last repeated (solvers re-simulate them).
+Trajectory shift_plan(const Trajectory& plan, const ShootingProblem& problem,
+                      ShiftFill fill = ShiftFill::RepeatLast);
+
+struct MpcOptions {
+  bool warm_start = true;  ///< shift the previous plan into the next solve
+  ShiftFill fill = ShiftFill::RepeatLast;
+};
+
+/// Holds a problem, a solver and the current plan. Not thread-safe (the
+/// solver has scratch space); use one controller per thread.
+class MpcController {
+ public:
+  MpcController(ShootingProblem problem, std::unique_ptr<TrajectorySolver> solver,
+                MpcOptions options = {});
+  /// Solves from x and returns the first control of the new plan.
+  Vec act(const Vec& x);
+  /// Forgets the plan (the next act() starts cold).
+  void reset() { has_plan_ = false; }
+  const SolveResult& last_result() const { return last_; }
+  const ShootingProblem& problem() const { return problem_; }
+  TrajectorySolver& solver() { return *solver_; }
+
+ private:
+  ShootingProblem problem_;
+  std::unique_ptr<TrajectorySolver> solver_;
+  MpcOptions options_;
+  SolveResult last_;
+  bool has_plan_ = false;
+};
+
+/// One closed-loop episode: the environment's state is the controller's
+/// state at every tick (the environment must expose the state the problem's
+/// dynamics use, as PendulumEnv does for GymPendulumDynamics).
+struct ClosedLoopResult {
+  std::vector<Vec> states;   ///< steps + 1
+  std::vector<Vec> actions;  ///< steps
+  std::vector<double> rewards;
+  std::vector<double> solve_seconds;
+  std::vector<int> iterations;
+  std::vector<SolveStatus> statuses;
+  double total_reward = 0.0;
+  int steps = 0;
+  bool terminated = false;
+  bool truncated = false;
+  /// Number of ticks whose solve did not converge.
+  int unconverged = 0;
+};
+
+/// Runs until the environment terminates or truncates, or `max_steps` ticks.
+ClosedLoopResult run_closed_loop(Environment& env, MpcController& controller, int max_steps);
+
+}  // namespace lookahead

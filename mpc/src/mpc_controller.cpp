@@ -1,0 +1,69 @@
+#include <lookahead/mpc/mpc_controller.hpp>
+
+#include <chrono>
+
+#include <lookahead/dynamics/error.hpp>
+
+namespace lookahead {
+
+Trajectory shift_plan(const Trajectory& plan, const ShootingProblem& problem, ShiftFill fill) {
+  problem.check_trajectory(plan, "shift_plan");
+  Trajectory out;
+  out.u.assign(plan.u.begin() + 1, plan.u.end());
+  out.u.push_back(fill == ShiftFill::RepeatLast ? plan.u.back()
+                                                : problem.clamp(Vec::Zero(problem.nu())));
+  out.x.assign(plan.x.begin() + 1, plan.x.end());
+  out.x.push_back(plan.x.back());
+  return out;
+}
+
+MpcController::MpcController(ShootingProblem problem, std::unique_ptr<TrajectorySolver> solver,
+                             MpcOptions options)
+    : problem_(std::move(problem)), solver_(std::move(solver)), options_(options) {
+  if (!solver_) throw Error("MpcController: solver is null");
+}
+
+Vec MpcController::act(const Vec& x) {
+  if (x.size() != problem_.nx())
+    throw make_error("MpcController: state has ", x.size(), " entries, nx = ", problem_.nx());
+  if (options_.warm_start && has_plan_) {
+    const Trajectory warm = shift_plan(last_.trajectory, problem_, options_.fill);
+    last_ = solver_->solve(problem_, x, &warm);
+  } else {
+    last_ = solver_->solve(problem_, x, nullptr);
+  }
+  has_plan_ = last_.trajectory.horizon() == problem_.horizon();
+  if (!has_plan_)
+    throw make_error("MpcController: ", solver_->name(), " returned no plan (", last_.message, ")");
+  return last_.trajectory.u.front();
+}
+
+ClosedLoopResult run_closed_loop(Environment& env, MpcController& controller, int max_steps) {
+  if (max_steps < 1) throw make_error("run_closed_loop: max_steps = ", max_steps, " must be >= 1");
+  ClosedLoopResult r;
+  r.states.push_back(env.state());
+  for (int k = 0; k < max_steps; ++k) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const Vec u = controller.act(env.state());
+    r.solve_seconds.push_back(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    const SolveResult& s = controller.last_result();
+    r.iterations.push_back(s.iterations);
+    r.statuses.push_back(s.status);
+    if (!s.converged()) ++r.unconverged;
+    const Step st = env.step(u);
+    r.actions.push_back(u);
+    r.rewards.push_back(st.reward);
+    r.total_reward += st.reward;
+    r.states.push_back(env.state());
+    ++r.steps;
+    if (st.terminated || st.truncated) {
+      r.terminated = st.terminated;
+      r.truncated = st.truncated;
+      break;
+    }
+  }
+  return r;
+}
+
+}  // namespace lookahead

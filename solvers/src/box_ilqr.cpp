@@ -1,0 +1,277 @@
+#include <lookahead/solvers/box_ilqr.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include <lookahead/dynamics/error.hpp>
+
+namespace lookahead {
+
+void BoxIlqrOptions::validate() const {
+  if (lqr_iter < 1) throw make_error("BoxIlqrOptions: lqr_iter = ", lqr_iter, " must be >= 1");
+  if (!(eps >= 0)) throw make_error("BoxIlqrOptions: eps = ", eps, " must be >= 0");
+  if (!(cost_tolerance >= 0))
+    throw make_error("BoxIlqrOptions: cost_tolerance = ", cost_tolerance, " must be >= 0");
+  if (!(linesearch_decay > 0 && linesearch_decay < 1))
+    throw make_error("BoxIlqrOptions: linesearch_decay = ", linesearch_decay, " must be in (0, 1)");
+  if (max_linesearch_iter < 1)
+    throw make_error("BoxIlqrOptions: max_linesearch_iter = ", max_linesearch_iter,
+                     " must be >= 1");
+  if (!(armijo >= 0 && armijo < 1))
+    throw make_error("BoxIlqrOptions: armijo = ", armijo, " must be in [0, 1)");
+  if (!(mu_init >= 0) || !std::isfinite(mu_init))
+    throw make_error("BoxIlqrOptions: mu_init = ", mu_init, " must be finite and >= 0");
+  if (!(mu_min > 0)) throw make_error("BoxIlqrOptions: mu_min = ", mu_min, " must be > 0");
+  if (!(mu_max > mu_min))
+    throw make_error("BoxIlqrOptions: mu_max = ", mu_max, " must be > mu_min = ", mu_min);
+  if (!(mu_factor > 1)) throw make_error("BoxIlqrOptions: mu_factor = ", mu_factor, " must be > 1");
+  qp.validate();
+}
+
+BoxIlqr::BoxIlqr(BoxIlqrOptions options) : options_(options) {
+  options_.validate();
+}
+
+void BoxIlqr::set_max_iterations(int lqr_iter) {
+  if (lqr_iter < 1) throw make_error("BoxIlqr: lqr_iter = ", lqr_iter, " must be >= 1");
+  options_.lqr_iter = lqr_iter;
+}
+
+void BoxIlqr::linearize(const ShootingProblem& p) {
+  const int N = p.horizon();
+  for (int k = 0; k < N; ++k) {
+    p.stage_cost().derivatives(k, nominal_.x[k], nominal_.u[k], ld_[k]);
+    p.dynamics().jacobians(nominal_.x[k], nominal_.u[k], fx_[k], fu_[k]);
+  }
+  if (p.terminal_cost()) {
+    p.terminal_cost()->derivatives(nominal_.x[N], lf_);
+  } else {
+    lf_.value = 0.0;
+    lf_.lx = Vec::Zero(p.nx());
+    lf_.lxx = Mat::Zero(p.nx(), p.nx());
+  }
+}
+
+bool BoxIlqr::backward_pass(const ShootingProblem& p, double mu) {
+  const int N = p.horizon();
+  const int nu = p.nu();
+  const double inf = std::numeric_limits<double>::infinity();
+  Vec Vx = lf_.lx;
+  Mat Vxx = lf_.lxx;
+  dv1_ = dv2_ = 0.0;
+  for (int k = N - 1; k >= 0; --k) {
+    const Mat& A = fx_[k];
+    const Mat& B = fu_[k];
+    const StageDerivatives& l = ld_[k];
+    const Vec Qx = l.lx + A.transpose() * Vx;
+    const Vec Qu = l.lu + B.transpose() * Vx;
+    const Mat VxxA = Vxx * A;
+    const Mat Qxx = l.lxx + A.transpose() * VxxA;
+    const Mat Quu = l.luu + B.transpose() * Vxx * B;
+    const Mat Qux = l.lux + B.transpose() * VxxA;
+    Mat Quu_reg = Quu;
+    Quu_reg.diagonal().array() += mu;
+
+    // Bounds on the step du around the nominal control.
+    Vec lo = Vec::Constant(nu, -inf), hi = Vec::Constant(nu, inf);
+    if (p.bounded()) {
+      lo = p.u_min() - nominal_.u[k];
+      hi = p.u_max() - nominal_.u[k];
+    }
+    const BoxQpResult qp = solve_box_qp(Quu_reg, Qu, lo, hi, k_[k], options_.qp);
+    if (qp.status == BoxQpStatus::NotPositiveDefinite) return false;
+    k_[k] = qp.x;
+    // Gains only on the free controls: a clamped control cannot respond to x.
+    K_[k].setZero(nu, p.nx());
+    if (qp.free.any()) {
+      Mat Qux_free(qp.free.count(), p.nx());
+      for (Eigen::Index i = 0, j = 0; i < nu; ++i)
+        if (qp.free(i)) Qux_free.row(j++) = Qux.row(i);
+      const Mat K_free = -qp.free_factor.solve(Qux_free);
+      for (Eigen::Index i = 0, j = 0; i < nu; ++i)
+        if (qp.free(i)) K_[k].row(i) = K_free.row(j++);
+    }
+    const Vec& kk = k_[k];
+    const Mat& KK = K_[k];
+    dv1_ += kk.dot(Qu);
+    dv2_ += 0.5 * kk.dot(Quu * kk);
+    Vx = Qx + KK.transpose() * (Quu * kk) + KK.transpose() * Qu + Qux.transpose() * kk;
+    Vxx = Qxx + KK.transpose() * Quu * KK + KK.transpose() * Qux + Qux.transpose() * KK;
+    Vxx = 0.5 * (Vxx + Vxx.transpose()).eval();
+    if (!Vx.allFinite() || !Vxx.allFinite()) return false;
+  }
+  return true;
+}
+
+double BoxIlqr::forward_pass(const ShootingProblem& p, const Vec& x0, double alpha,
+                             Trajectory& out) {
+  const int N = p.horizon();
+  out.x.resize(static_cast<std::size_t>(N) + 1);
+  out.u.resize(static_cast<std::size_t>(N));
+  out.x[0] = x0;
+  double total = 0.0;
+  for (int k = 0; k < N; ++k) {
+    out.u[k] = p.clamp(nominal_.u[k] + alpha * k_[k] + K_[k] * (out.x[k] - nominal_.x[k]));
+    total += p.stage_cost().value(k, out.x[k], out.u[k]);
+    out.x[k + 1] = p.dynamics().step(out.x[k], out.u[k]);
+  }
+  if (p.terminal_cost()) total += p.terminal_cost()->value(out.x[N]);
+  return total;
+}
+
+SolveResult BoxIlqr::solve(const ShootingProblem& p, const Vec& x0, const Trajectory* warm_start) {
+  const auto start = std::chrono::steady_clock::now();
+  auto seconds = [&start] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+  const int N = p.horizon();
+  if (x0.size() != p.nx())
+    throw make_error("BoxIlqr: x0 has ", x0.size(), " entries, nx = ", p.nx());
+  std::vector<Vec> u0;
+  if (warm_start) {
+    if (warm_start->horizon() != N)
+      throw make_error("BoxIlqr: warm start has ", warm_start->horizon(),
+                       " controls, the horizon is ", N);
+    for (const Vec& u : warm_start->u) {
+      if (u.size() != p.nu())
+        throw make_error("BoxIlqr: a warm-start control has ", u.size(), " entries, nu = ", p.nu());
+      u0.push_back(p.clamp(u));
+    }
+  } else {
+    u0 = p.constant_controls(Vec::Zero(p.nu()));
+  }
+  fx_.assign(N, Mat());
+  fu_.assign(N, Mat());
+  ld_.assign(N, StageDerivatives());
+  k_.assign(N, Vec::Zero(p.nu()));
+  K_.assign(N, Mat::Zero(p.nu(), p.nx()));
+
+  SolveResult r;
+  double cost = 0.0;
+  try {
+    cost = p.rollout(x0, u0, nominal_);
+  } catch (const Error& e) {
+    r.status = SolveStatus::NumericalFailure;
+    r.message = std::string("initial rollout failed: ") + e.what();
+    return r;
+  }
+  if (!std::isfinite(cost)) {
+    r.trajectory = nominal_;
+    r.cost = cost;
+    r.status = SolveStatus::NumericalFailure;
+    r.message = "the initial rollout's cost is not finite";
+    return r;
+  }
+
+  double mu = options_.mu_init;
+  Trajectory candidate;
+  r.status = SolveStatus::MaxIterations;
+  bool need_linearize = true;
+  int it = 0;
+  while (it < options_.lqr_iter) {
+    ++it;
+    if (need_linearize) {
+      try {
+        linearize(p);
+      } catch (const Error& e) {
+        r.status = SolveStatus::NumericalFailure;
+        r.message = std::string("linearisation failed: ") + e.what();
+        break;
+      }
+      need_linearize = false;
+    }
+    // Backward pass, raising mu until Q_uu is positive definite.
+    bool backward_ok = backward_pass(p, mu);
+    while (!backward_ok) {
+      mu = std::max(mu * options_.mu_factor, options_.mu_min);
+      if (mu > options_.mu_max) break;
+      backward_ok = backward_pass(p, mu);
+    }
+    if (!backward_ok) {
+      r.status = SolveStatus::NumericalFailure;
+      r.message = "backward pass failed: Q_uu not positive definite up to mu_max";
+      break;
+    }
+    // Nothing left to gain: the optimal step is (numerically) zero.
+    double max_k = 0.0;
+    for (const Vec& kk : k_) max_k = std::max(max_k, kk.cwiseAbs().maxCoeff());
+    if (max_k < options_.eps && dv1_ > -1e-14 * (1.0 + std::abs(cost))) {
+      r.status = SolveStatus::Converged;
+      r.message = "converged: the optimal step is below eps";
+      break;
+    }
+    double alpha = 1.0;
+    bool accepted = false;
+    double new_cost = cost, expected = 0.0;
+    for (int ls = 0; ls < options_.max_linesearch_iter; ++ls, alpha *= options_.linesearch_decay) {
+      expected = -(alpha * dv1_ + alpha * alpha * dv2_);
+      try {
+        new_cost = forward_pass(p, x0, alpha, candidate);
+      } catch (const Error&) {
+        continue;  // e.g. CVODE failed on this step: try a shorter one
+      }
+      if (!std::isfinite(new_cost)) continue;
+      const double decrease = cost - new_cost;
+      if (decrease > 0 && decrease >= options_.armijo * expected) {
+        accepted = true;
+        break;
+      }
+    }
+    IterationLog entry;
+    entry.iteration = it;
+    entry.regularization = mu;
+    if (!accepted) {
+      mu = std::max(mu * options_.mu_factor, options_.mu_min);
+      entry.cost = cost;
+      entry.seconds = seconds();
+      r.log.push_back(entry);
+      if (mu > options_.mu_max) {
+        r.status = SolveStatus::LineSearchFailed;
+        r.message = "line search failed at every step length up to mu_max";
+        break;
+      }
+      continue;
+    }
+    double change = 0.0;
+    for (int k = 0; k < N; ++k)
+      change = std::max(change, (candidate.u[k] - nominal_.u[k]).cwiseAbs().maxCoeff());
+    const double relative_decrease = (cost - new_cost) / std::max(std::abs(cost), 1e-300);
+    std::swap(nominal_, candidate);
+    cost = new_cost;
+    need_linearize = true;
+    mu = mu / options_.mu_factor;
+    if (mu < options_.mu_min) mu = 0.0;
+    entry.cost = cost;
+    entry.expected_decrease = expected;
+    entry.step = alpha;
+    entry.control_change = change;
+    entry.seconds = seconds();
+    r.log.push_back(entry);
+    // Only a full step says the model is right; a short step that moved
+    // little says nothing about optimality.
+    if (alpha == 1.0 && change < options_.eps) {
+      r.status = SolveStatus::Converged;
+      r.message = "converged: control change below eps";
+      break;
+    }
+    if (alpha == 1.0 && relative_decrease < options_.cost_tolerance) {
+      r.status = SolveStatus::Converged;
+      r.message = "converged: relative cost decrease below cost_tolerance";
+      break;
+    }
+  }
+  if (r.status == SolveStatus::MaxIterations)
+    r.message =
+        options_.exit_unconverged
+            ? "error: not converged within lqr_iter = " + std::to_string(options_.lqr_iter) +
+                  " iterations (exit_unconverged)"
+            : "stopped at lqr_iter = " + std::to_string(options_.lqr_iter) + " iterations";
+  r.iterations = it;
+  r.trajectory = nominal_;
+  r.cost = cost;
+  r.feedback = K_;
+  return r;
+}
+
+}  // namespace lookahead

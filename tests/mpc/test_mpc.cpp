@@ -1,0 +1,96 @@
+// Receding-horizon control: plan shifting, and the Pendulum-v1 swing-up from
+// hanging down closed loop with box-constrained iLQR.
+#include <boost/test/unit_test.hpp>
+
+#include <cmath>
+#include <memory>
+#include <numbers>
+
+#include <lookahead/dynamics/error.hpp>
+#include <lookahead/dynamics/pendulum.hpp>
+#include <lookahead/mpc/mpc_controller.hpp>
+#include <lookahead/solvers/box_ilqr.hpp>
+#include <lookahead/solvers/cost.hpp>
+
+using namespace lookahead;
+
+namespace {
+
+ShootingProblem pendulum_problem(int horizon) {
+  return ShootingProblem(std::make_shared<GymPendulumDynamics>(),
+                         std::make_shared<QuadraticCost>(pendulum_swingup_cost()), nullptr, horizon,
+                         Vec::Constant(1, -2.0), Vec::Constant(1, 2.0));
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_SUITE(mpc)
+
+BOOST_AUTO_TEST_CASE(shift_plan_moves_controls_one_step) {
+  const ShootingProblem p = pendulum_problem(4);
+  Trajectory plan;
+  for (int k = 0; k < 4; ++k) plan.u.push_back(Vec::Constant(1, k + 0.5));
+  p.rollout(Vec::Zero(2), plan.u, plan);
+  const Trajectory s = shift_plan(plan, p);
+  BOOST_TEST(s.horizon() == 4);
+  for (int k = 0; k < 3; ++k) BOOST_TEST(s.u[k](0) == plan.u[k + 1](0));
+  BOOST_TEST(s.u[3](0) == plan.u[3](0));
+  BOOST_TEST(s.x[0] == plan.x[1]);
+  const Trajectory z = shift_plan(plan, p, ShiftFill::Zero);
+  BOOST_TEST(z.u[3](0) == 0.0);
+  plan.u.pop_back();
+  BOOST_CHECK_THROW(shift_plan(plan, p), Error);
+}
+
+BOOST_AUTO_TEST_CASE(pendulum_swingup_closed_loop) {
+  // Homework setting with a 1 s horizon: T = 20, 10 LQR iterations per tick,
+  // 200 steps from (pi, 0). The pendulum must be up and stay up.
+  BoxIlqrOptions o;
+  o.lqr_iter = 10;
+  MpcController ctl(pendulum_problem(20), std::make_unique<BoxIlqr>(o));
+  TimeLimit env(std::make_unique<PendulumEnv>(), 200);
+  env.reset(0);
+  env.set_state(Vec{{std::numbers::pi, 0.0}});
+  const ClosedLoopResult r = run_closed_loop(env, ctl, 1000);
+  BOOST_TEST(r.steps == 200);
+  BOOST_TEST(r.truncated);
+  double worst_late = 0.0;
+  for (int k = 150; k <= 200; ++k)
+    worst_late = std::max(worst_late, std::abs(angle_normalize(r.states[k](0))));
+  BOOST_TEST_MESSAGE("T=20 closed loop: total reward "
+                     << r.total_reward << ", largest angle in the "
+                     << "last 50 steps " << worst_late << ", " << r.unconverged
+                     << " unconverged ticks");
+  BOOST_TEST(worst_late < 0.05);
+  BOOST_TEST(r.total_reward > -450.0);
+  for (const Vec& u : r.actions) BOOST_TEST(std::abs(u(0)) <= 2.0);
+}
+
+BOOST_AUTO_TEST_CASE(warm_start_saves_iterations) {
+  // Near upright, consecutive problems differ little: the shifted plan should
+  // need fewer iterations than a cold start from zero controls.
+  BoxIlqrOptions o;
+  o.lqr_iter = 100;
+  const Vec x{{0.3, -0.5}};
+  MpcController warm(pendulum_problem(30), std::make_unique<BoxIlqr>(o));
+  MpcController cold(pendulum_problem(30), std::make_unique<BoxIlqr>(o),
+                     MpcOptions{.warm_start = false});
+  GymPendulumDynamics f;
+  Vec xw = x, xc = x;
+  int warm_iters = 0, cold_iters = 0;
+  for (int k = 0; k < 20; ++k) {
+    const Vec uw = warm.act(xw);
+    const Vec uc = cold.act(xc);
+    if (k > 0) {
+      warm_iters += warm.last_result().iterations;
+      cold_iters += cold.last_result().iterations;
+    }
+    xw = f.step(xw, uw);
+    xc = f.step(xc, uc);
+  }
+  BOOST_TEST_MESSAGE("iterations over 19 ticks: warm " << warm_iters << ", cold " << cold_iters);
+  BOOST_TEST(warm_iters < cold_iters);
+  BOOST_CHECK_THROW(warm.act(Vec::Zero(3)), Error);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
