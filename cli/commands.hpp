@@ -4,6 +4,7 @@
 // lookahead::Error and turned into one line and exit code 2 by main.
 
 #include <functional>
+#include <string>
 
 #include <CLI/CLI.hpp>
 
@@ -12,5 +13,7 @@ namespace lookahead::cli {
 using Runner = std::function<int()>;
 
 Runner add_rollout_command(CLI::App& app);
+/// `command_line` is recorded in the JSON summaries.
+Runner add_mpc_command(CLI::App& app, const std::string& command_line);
 
 }  // namespace lookahead::cli

@@ -13,8 +13,12 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("lookahead ") + LOOKAHEAD_VERSION);
   app.require_subcommand(1);
   std::vector<std::pair<CLI::App*, lookahead::cli::Runner>> commands;
-  const auto run_rollout = lookahead::cli::add_rollout_command(app);
-  commands.emplace_back(app.get_subcommand("rollout"), run_rollout);
+  std::string command_line;
+  for (int i = 0; i < argc; ++i) command_line += (i ? " " : "") + std::string(argv[i]);
+  commands.emplace_back(nullptr, lookahead::cli::add_rollout_command(app));
+  commands.back().first = app.get_subcommand("rollout");
+  commands.emplace_back(nullptr, lookahead::cli::add_mpc_command(app, command_line));
+  commands.back().first = app.get_subcommand("mpc");
 
   try {
     app.parse(argc, argv);

@@ -13,6 +13,7 @@
 #include <lookahead/dynamics/error.hpp>
 #include <lookahead/dynamics/rollout.hpp>
 
+#include "cli_util.hpp"
 #include "commands.hpp"
 
 namespace lookahead::cli {
@@ -36,36 +37,6 @@ struct RolloutArgs {
   double atol = 1e-12;
   bool quiet = false;
 };
-
-double parse_number(const std::string& text, const std::string& what) {
-  std::size_t used = 0;
-  double v = 0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size()) throw make_error(what, ": '", text, "' is not a number");
-  return v;
-}
-
-std::vector<std::string> split(const std::string& s, char sep) {
-  std::vector<std::string> out;
-  std::string item;
-  std::istringstream is(s);
-  while (std::getline(is, item, sep)) out.push_back(item);
-  return out;
-}
-
-Vec parse_init(const std::string& text) {
-  const auto parts = split(text, ',');
-  if (parts.empty()) throw make_error("--init: '", text, "' has no values");
-  Vec v(static_cast<Eigen::Index>(parts.size()));
-  for (std::size_t i = 0; i < parts.size(); ++i)
-    v(static_cast<Eigen::Index>(i)) =
-        parse_number(parts[i], "--init value " + std::to_string(i + 1));
-  return v;
-}
 
 std::map<std::string, double> parse_params(const std::vector<std::string>& items) {
   std::map<std::string, double> out;
@@ -156,7 +127,7 @@ int run_rollout(const RolloutArgs& a) {
     if (!ode) throw make_error("--dt applies to pendulum-ode and pendulum-ode-gym only");
     spec.dt = a.dt;
   }
-  if (!a.init.empty()) spec.init = parse_init(a.init);
+  if (!a.init.empty()) spec.init = parse_vector(a.init, "--init");
   spec.cvode.method = a.method == "bdf" ? CvodeOptions::Method::Bdf : CvodeOptions::Method::Adams;
   spec.cvode.rtol = a.rtol;
   spec.cvode.atol = a.atol;
@@ -165,17 +136,8 @@ int run_rollout(const RolloutArgs& a) {
 
   const RolloutResult r = rollout(spec);
   const std::string csv = to_csv(r.table);
-  if (a.out == "-") {
-    std::cout << csv;
-    std::cout.flush();
-    if (!a.quiet) std::cerr << summarize(spec, r, a.out);
-  } else {
-    const std::filesystem::path parent = std::filesystem::path(a.out).parent_path();
-    std::error_code ec;
-    if (!parent.empty()) std::filesystem::create_directories(parent, ec);
-    write_file_atomic(a.out, csv);
-    if (!a.quiet) std::cout << summarize(spec, r, a.out);
-  }
+  write_output(a.out, csv);
+  if (!a.quiet) (a.out == "-" ? std::cerr : std::cout) << summarize(spec, r, a.out);
   return 0;
 }
 

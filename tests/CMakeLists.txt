@@ -35,6 +35,7 @@ lookahead_add_test(test_solvers
 lookahead_add_test(test_nlopt_shooting SOURCES solvers/test_nlopt_shooting.cpp LIBS lookahead::solvers)
 lookahead_add_test(test_mpc SOURCES mpc/test_mpc.cpp LIBS lookahead::mpc)
 lookahead_add_test(test_sampling SOURCES solvers/test_sampling.cpp LIBS lookahead::solvers)
+lookahead_add_test(test_ceres_shooting SOURCES solvers/test_ceres_shooting.cpp LIBS lookahead::solvers)
 
 # The CLI reproduces every reference trajectory from the command line.
 lookahead_add_test(test_cli_rollout SOURCES cli/test_cli_rollout.cpp LIBS lookahead::dynamics

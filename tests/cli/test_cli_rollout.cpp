@@ -250,3 +250,43 @@ BOOST_AUTO_TEST_CASE(version_and_help) {
 }
 
 BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_SUITE(cli_mpc)
+
+BOOST_AUTO_TEST_CASE(homework_mpc_writes_trajectory_and_summary) {
+  const fs::path dir = tmp_dir() / "mpc";
+  fs::remove_all(dir);
+  const std::string csv = (dir / "traj.csv").string(), json = (dir / "summary.json").string();
+  const Run r = run_cli(
+      "mpc --solver ilqr --horizon 10 --lqr-iter 10 --out " + quote(csv) + " --json " + quote(json),
+      "mpc_ok");
+  BOOST_TEST_REQUIRE(r.code == 0, r.err);
+  const CsvTable t = read_csv(csv);
+  BOOST_TEST(t.rows.size() == 201u);
+  double total = 0.0;
+  for (std::size_t k = 1; k < t.rows.size(); ++k) total += t.rows[k][t.column("reward")];
+  BOOST_TEST(std::abs(total - (-412.30)) < 0.01);  // mpc.pytorch's score in this setting
+  const std::string summary = read_text_file(json);
+  for (const char* key : {"\"total_reward\"", "\"solve_seconds\"", "\"median\"", "\"command\"",
+                          "\"unconverged_ticks\"", "\"hardware_threads\""})
+    BOOST_TEST(summary.find(key) != std::string::npos, key);
+  BOOST_TEST(r.out.find("total reward -412.3") != std::string::npos, r.out);
+}
+
+BOOST_AUTO_TEST_CASE(mpc_bad_input_exits_2) {
+  for (const auto& [args, expected] : std::vector<std::pair<std::string, std::string>>{
+           {"mpc --solver magic", "magic"},
+           {"mpc --horizon 0", "--horizon"},
+           {"mpc --init 1,2,3", "3 entries"},
+           {"mpc --solver nlopt --algorithm LN_MAGIC", "LN_MAGIC"},
+           {"mpc --solver cem --samples -5", "samples"}}) {
+    const Run r = run_cli(args, "mpc_bad");
+    BOOST_TEST_CONTEXT(args) {
+      BOOST_TEST(r.code == 2);
+      BOOST_TEST(r.err.find(expected) != std::string::npos, r.err);
+      BOOST_TEST(std::count(r.err.begin(), r.err.end(), '\n') == 1, r.err);
+    }
+  }
+}
+
+BOOST_AUTO_TEST_SUITE_END()

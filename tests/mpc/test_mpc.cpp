@@ -66,6 +66,31 @@ BOOST_AUTO_TEST_CASE(pendulum_swingup_closed_loop) {
   for (const Vec& u : r.actions) BOOST_TEST(std::abs(u(0)) <= 2.0);
 }
 
+BOOST_AUTO_TEST_CASE(homework_setting_matches_mpc_pytorch) {
+  // mpc.pytorch's box-DDP on the homework's problem (T = 10, LQR_ITER = 10,
+  // shifted warm start) scores -412.30 from (pi, 0) over 200 steps and
+  // -373.56 from (pi, 1) over 500 steps (numbers quoted in the terminal-value
+  // issue). The same algorithm here must land on the same trajectories.
+  struct Case {
+    Vec x0;
+    int steps;
+    double reference;
+  };
+  for (const Case& c : {Case{Vec{{std::numbers::pi, 0.0}}, 200, -412.30},
+                        Case{Vec{{std::numbers::pi, 1.0}}, 500, -373.56}}) {
+    BoxIlqrOptions o;
+    o.lqr_iter = 10;
+    MpcController ctl(pendulum_problem(10), std::make_unique<BoxIlqr>(o));
+    TimeLimit env(std::make_unique<PendulumEnv>(), c.steps);
+    env.reset(0);
+    env.set_state(c.x0);
+    const ClosedLoopResult r = run_closed_loop(env, ctl, c.steps);
+    BOOST_TEST_MESSAGE("T=10 from (" << c.x0(0) << ", " << c.x0(1) << "): " << r.total_reward
+                                     << " (mpc.pytorch " << c.reference << ")");
+    BOOST_TEST(std::abs(r.total_reward - c.reference) < 0.01);
+  }
+}
+
 BOOST_AUTO_TEST_CASE(warm_start_saves_iterations) {
   // Near upright, consecutive problems differ little: the shifted plan should
   // need fewer iterations than a cold start from zero controls.

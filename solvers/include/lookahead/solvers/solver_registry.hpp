@@ -1,0 +1,31 @@
+#pragma once
+/// \file
+/// Trajectory solvers by name, with the few settings an experiment varies.
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <lookahead/solvers/shooting_problem.hpp>
+
+namespace lookahead {
+
+struct SolverSpec {
+  /// One of solver_names(): ilqr, cem, mppi, random, nlopt.
+  std::string name = "ilqr";
+  std::string algorithm = "LD_LBFGS";  ///< nlopt: the NLopt algorithm
+  /// ilqr: lqr_iter; cem / mppi: iterations per solve; nlopt: evaluations;
+  /// random: ignored. Unset: the solver's default.
+  std::optional<int> iterations;
+  std::optional<int> samples;  ///< cem / mppi / random
+  std::uint64_t seed = 0;      ///< sampling planners and NLopt's global methods
+  int threads = 1;             ///< sampling planners
+};
+
+std::vector<std::string> solver_names();
+/// Throws Error for an unknown name (listing the valid ones) or a bad setting.
+std::unique_ptr<TrajectorySolver> make_solver(const SolverSpec& spec);
+
+}  // namespace lookahead

@@ -1,0 +1,552 @@
+#include <lookahead/solvers/ceres_shooting.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <memory>
+#include <sstream>
+#include <vector>
+
+#include <Eigen/Eigenvalues>
+#include <ceres/ceres.h>
+
+#include <lookahead/dynamics/error.hpp>
+
+namespace lookahead {
+
+namespace {
+
+using RowMajorMap = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
+
+// S with S' S = M for a symmetric positive semidefinite M, from the
+// eigen-decomposition M = V D V': S = D^{1/2} V'. Unlike Cholesky (LL') this
+// does not need M to be definite, and zero eigenvalues give zero rows.
+// Returns also V and D so the caller can solve S' c = b on range(M).
+struct PsdRoot {
+  Mat S;
+  Mat V;
+  Vec d;  // eigenvalues, clipped to >= 0
+};
+
+PsdRoot psd_root(const Mat& M, const char* who, const char* what) {
+  const Eigen::SelfAdjointEigenSolver<Mat> eig(M);
+  if (eig.info() != Eigen::Success)
+    throw make_error(who, ": eigen-decomposition of ", what, " failed");
+  const Vec& lambda = eig.eigenvalues();
+  const double scale = std::max(1.0, lambda.cwiseAbs().maxCoeff());
+  // Round-off makes exact zeros slightly negative; anything clearly negative
+  // cannot be written as a sum of squares.
+  if (lambda.minCoeff() < -1e-10 * scale)
+    throw make_error(who, ": ", what, " has eigenvalue ", lambda.minCoeff(),
+                     " < 0; a least-squares residual needs it positive semidefinite");
+  PsdRoot r;
+  r.V = eig.eigenvectors();
+  r.d = lambda.unaryExpr([&](double l) { return l > 1e-14 * scale ? l : 0.0; });
+  r.S = r.d.cwiseSqrt().asDiagonal() * r.V.transpose();
+  return r;
+}
+
+// The problem's QuadraticCost(s) as residuals:
+//   stage    [Sx r(x); Su u - cu],  |.|^2 = r' Q r + (u - u_ref)' R (u - u_ref)
+//   terminal Sf r(x),               |.|^2 = r' Qf r
+// with r(x) = QuadraticCost::residual (angle-wrapped, derivative 1).
+class LeastSquaresCost {
+ public:
+  LeastSquaresCost(const ShootingProblem& p, const char* who) {
+    stage_ = dynamic_cast<const QuadraticCost*>(&p.stage_cost());
+    if (!stage_)
+      throw make_error(who,
+                       " needs a QuadraticCost as stage cost (a sum of squares); the problem's "
+                       "stage cost is another StageCost");
+    if (p.terminal_cost()) {
+      terminal_ = dynamic_cast<const QuadraticCost*>(p.terminal_cost());
+      if (!terminal_)
+        throw make_error(who,
+                         " needs a QuadraticCost as terminal cost (a sum of squares); the "
+                         "problem's terminal cost is another TerminalCost");
+    }
+    nx_ = p.nx();
+    nu_ = p.nu();
+    if (stage_->goal().size() != nx_ || stage_->R().rows() != nu_)
+      throw make_error(who, ": stage QuadraticCost is for nx = ", stage_->goal().size(),
+                       ", nu = ", stage_->R().rows(), ", the dynamics have nx = ", nx_,
+                       ", nu = ", nu_);
+    if (terminal_ && terminal_->goal().size() != nx_)
+      throw make_error(who, ": terminal QuadraticCost is for nx = ", terminal_->goal().size(),
+                       ", the dynamics have nx = ", nx_);
+    Sx_ = psd_root(stage_->Q(), who, "the stage cost's Q").S;
+    const PsdRoot ru = psd_root(stage_->R(), who, "the stage cost's R");
+    Su_ = ru.S;
+    // u_ref is not exposed, but the gradient at u = 0 is -2 R u_ref. Then
+    // cu = Su u_ref = D^{1/2} V' u_ref = D^{-1/2} V' (R u_ref) on D > 0.
+    StageDerivatives d;
+    stage_->derivatives(0, stage_->goal(), Vec::Zero(nu_), d);
+    const Vec vr = ru.V.transpose() * (-0.5 * d.lu);
+    cu_ = Vec::Zero(nu_);
+    for (int i = 0; i < nu_; ++i)
+      if (ru.d(i) > 0.0) cu_(i) = vr(i) / std::sqrt(ru.d(i));
+    // The reconstruction must reproduce the cost: check at two controls.
+    for (const Vec& u : {Vec(Vec::Zero(nu_)), Vec(Vec::Ones(nu_))}) {
+      const double want = stage_->value(0, stage_->goal(), u);
+      const double got = (Su_ * u - cu_).squaredNorm();
+      if (std::abs(want - got) > 1e-8 * (1.0 + std::abs(want)))
+        throw make_error(who, ": could not write the stage cost's control term as squares (",
+                         got, " vs ", want, ")");
+    }
+    if (terminal_) Sf_ = psd_root(terminal_->Q(), who, "the terminal cost's Q").S;
+  }
+
+  int nx() const { return nx_; }
+  int nu() const { return nu_; }
+  bool has_terminal() const { return terminal_ != nullptr; }
+  int stage_residuals() const { return nx_ + nu_; }
+
+  void stage(const Vec& x, const Vec& u, double* out) const {
+    Eigen::Map<Vec> r(out, nx_ + nu_);
+    r.head(nx_) = Sx_ * stage_->residual(x);
+    r.tail(nu_) = Su_ * u - cu_;
+  }
+  void terminal(const Vec& x, double* out) const {
+    Eigen::Map<Vec>(out, nx_) = Sf_ * terminal_->residual(x);
+  }
+  const Mat& Sx() const { return Sx_; }
+  const Mat& Su() const { return Su_; }
+  const Mat& Sf() const { return Sf_; }
+
+ private:
+  const QuadraticCost* stage_ = nullptr;
+  const QuadraticCost* terminal_ = nullptr;
+  int nx_ = 0, nu_ = 0;
+  Mat Sx_, Su_, Sf_;
+  Vec cu_;
+};
+
+// Exceptions must not cross Ceres; a failed evaluation is reported as
+// `false`, which Ceres treats as an invalid step (or a failure at the start).
+template <typename F>
+bool guarded(F&& f) {
+  try {
+    return f();
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+// Single shooting: all residuals of one rollout as a function of all controls.
+// d x_k / d u_j (j < k) is carried forward as G_k = dx_k/du (nx x N nu):
+// G_{k+1} = Fx_k G_k + [0 .. Fu_k .. 0].
+class RolloutResidual final : public ceres::CostFunction {
+ public:
+  RolloutResidual(const ShootingProblem& p, const LeastSquaresCost& c, const Vec& x0)
+      : p_(p), c_(c), x0_(x0) {
+    for (int k = 0; k < p.horizon(); ++k) mutable_parameter_block_sizes()->push_back(p.nu());
+    set_num_residuals(p.horizon() * c.stage_residuals() + (c.has_terminal() ? c.nx() : 0));
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    return guarded([&] { return evaluate(parameters, residuals, jacobians); });
+  }
+
+ private:
+  bool evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
+    const int N = p_.horizon(), nx = c_.nx(), nu = c_.nu(), ns = c_.stage_residuals();
+    const int m = num_residuals();
+    const bool want_jacobian = jacobians != nullptr;
+    Mat J, G, Fx, Fu;
+    if (want_jacobian) {
+      J = Mat::Zero(m, N * nu);
+      G = Mat::Zero(nx, N * nu);
+    }
+    Vec x = x0_;
+    for (int k = 0; k < N; ++k) {
+      const Vec u = Eigen::Map<const Vec>(parameters[k], nu);
+      c_.stage(x, u, residuals + k * ns);
+      if (!want_jacobian) {
+        x = p_.dynamics().step(x, u);
+        continue;
+      }
+      // Only controls before k influence x_k.
+      J.block(k * ns, 0, nx, k * nu) = c_.Sx() * G.leftCols(k * nu);
+      J.block(k * ns + nx, k * nu, nu, nu) = c_.Su();
+      x = p_.dynamics().step_with_jacobians(x, u, Fx, Fu);
+      G.leftCols(k * nu) = (Fx * G.leftCols(k * nu)).eval();
+      G.middleCols(k * nu, nu) = Fu;
+    }
+    if (c_.has_terminal()) {
+      c_.terminal(x, residuals + N * ns);
+      if (want_jacobian) J.bottomRows(nx) = c_.Sf() * G;
+    }
+    if (!Eigen::Map<const Vec>(residuals, m).allFinite()) return false;
+    if (want_jacobian) {
+      if (!J.allFinite()) return false;
+      for (int j = 0; j < N; ++j)
+        if (jacobians[j]) RowMajorMap(jacobians[j], m, nu) = J.middleCols(j * nu, nu);
+    }
+    return true;
+  }
+
+  const ShootingProblem& p_;
+  const LeastSquaresCost& c_;
+  Vec x0_;
+};
+
+// Multiple shooting, stage k: [Sx r(x_k); Su u_k - cu] on blocks (x_k, u_k).
+class StageResidual final : public ceres::CostFunction {
+ public:
+  explicit StageResidual(const LeastSquaresCost& c) : c_(c) {
+    mutable_parameter_block_sizes()->push_back(c.nx());
+    mutable_parameter_block_sizes()->push_back(c.nu());
+    set_num_residuals(c.stage_residuals());
+  }
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    return guarded([&] {
+      const int nx = c_.nx(), nu = c_.nu(), ns = c_.stage_residuals();
+      c_.stage(Eigen::Map<const Vec>(parameters[0], nx), Eigen::Map<const Vec>(parameters[1], nu),
+               residuals);
+      if (jacobians && jacobians[0]) {
+        RowMajorMap Jx(jacobians[0], ns, nx);
+        Jx.setZero();
+        Jx.topRows(nx) = c_.Sx();
+      }
+      if (jacobians && jacobians[1]) {
+        RowMajorMap Ju(jacobians[1], ns, nu);
+        Ju.setZero();
+        Ju.bottomRows(nu) = c_.Su();
+      }
+      return Eigen::Map<const Vec>(residuals, ns).allFinite();
+    });
+  }
+
+ private:
+  const LeastSquaresCost& c_;
+};
+
+// Multiple shooting, terminal: Sf r(x_N) on block x_N.
+class TerminalResidual final : public ceres::CostFunction {
+ public:
+  explicit TerminalResidual(const LeastSquaresCost& c) : c_(c) {
+    mutable_parameter_block_sizes()->push_back(c.nx());
+    set_num_residuals(c.nx());
+  }
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    return guarded([&] {
+      const int nx = c_.nx();
+      c_.terminal(Eigen::Map<const Vec>(parameters[0], nx), residuals);
+      if (jacobians && jacobians[0]) RowMajorMap(jacobians[0], nx, nx) = c_.Sf();
+      return Eigen::Map<const Vec>(residuals, nx).allFinite();
+    });
+  }
+
+ private:
+  const LeastSquaresCost& c_;
+};
+
+// Multiple shooting, defect k: sqrt(w) (x_{k+1} - F(x_k, u_k)) on (x_k, u_k, x_{k+1}).
+class DefectResidual final : public ceres::CostFunction {
+ public:
+  DefectResidual(const DiscreteDynamics& f, double sqrt_weight) : f_(f), sqrt_w_(sqrt_weight) {
+    mutable_parameter_block_sizes()->push_back(f.nx());
+    mutable_parameter_block_sizes()->push_back(f.nu());
+    mutable_parameter_block_sizes()->push_back(f.nx());
+    set_num_residuals(f.nx());
+  }
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    return guarded([&] {
+      const int nx = f_.nx(), nu = f_.nu();
+      const Vec x = Eigen::Map<const Vec>(parameters[0], nx);
+      const Vec u = Eigen::Map<const Vec>(parameters[1], nu);
+      const Eigen::Map<const Vec> next(parameters[2], nx);
+      Eigen::Map<Vec> r(residuals, nx);
+      if (!jacobians) {
+        r = sqrt_w_ * (next - f_.step(x, u));
+        return r.allFinite();
+      }
+      Mat Fx, Fu;
+      r = sqrt_w_ * (next - f_.step_with_jacobians(x, u, Fx, Fu));
+      if (jacobians[0]) RowMajorMap(jacobians[0], nx, nx) = -sqrt_w_ * Fx;
+      if (jacobians[1]) RowMajorMap(jacobians[1], nx, nu) = -sqrt_w_ * Fu;
+      if (jacobians[2]) RowMajorMap(jacobians[2], nx, nx) = sqrt_w_ * Mat::Identity(nx, nx);
+      return r.allFinite() && Fx.allFinite() && Fu.allFinite();
+    });
+  }
+
+ private:
+  const DiscreteDynamics& f_;
+  double sqrt_w_;
+};
+
+void check_x0(const ShootingProblem& p, const Vec& x0, const char* who) {
+  if (x0.size() != p.nx())
+    throw make_error(who, ": x0 has ", x0.size(), " entries, nx = ", p.nx());
+  if (!x0.allFinite()) throw make_error(who, ": x0 is not finite");
+}
+
+// Initial controls: the warm start's (checked, clamped into the box) or zeros.
+std::vector<Vec> initial_controls(const ShootingProblem& p, const Trajectory* warm,
+                                  const char* who) {
+  if (!warm) return p.constant_controls(Vec::Zero(p.nu()));
+  if (warm->horizon() != p.horizon())
+    throw make_error(who, ": warm start has ", warm->horizon(), " controls, the horizon is ",
+                     p.horizon());
+  std::vector<Vec> u;
+  for (const Vec& w : warm->u) {
+    if (w.size() != p.nu())
+      throw make_error(who, ": a warm-start control has ", w.size(), " entries, nu = ", p.nu());
+    if (!w.allFinite()) throw make_error(who, ": a warm-start control is not finite");
+    u.push_back(p.clamp(w));
+  }
+  return u;
+}
+
+ceres::Solver::Options solver_options(const CeresShootingOptions& o) {
+  ceres::Solver::Options s;
+  s.minimizer_type = ceres::TRUST_REGION;
+  s.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  s.linear_solver_type = ceres::DENSE_QR;
+  s.max_num_iterations = o.max_iterations;
+  s.function_tolerance = o.function_tolerance;
+  s.gradient_tolerance = o.gradient_tolerance;
+  s.parameter_tolerance = o.parameter_tolerance;
+  s.minimizer_progress_to_stdout = false;
+  s.logging_type = ceres::SILENT;
+  s.num_threads = 1;
+  s.check_gradients = o.check_gradients;
+  s.gradient_check_relative_precision = o.gradient_check_relative_precision;
+  return s;
+}
+
+void add_bounds(ceres::Problem& problem, const ShootingProblem& p, double* u) {
+  if (!p.bounded()) return;
+  for (int i = 0; i < p.nu(); ++i) {
+    // Ceres' default bounds are +-max double; infinite box sides stay unset.
+    if (std::isfinite(p.u_min()(i))) problem.SetParameterLowerBound(u, i, p.u_min()(i));
+    if (std::isfinite(p.u_max()(i))) problem.SetParameterUpperBound(u, i, p.u_max()(i));
+  }
+}
+
+SolveStatus status_of(ceres::TerminationType t) {
+  switch (t) {
+    case ceres::CONVERGENCE:
+    case ceres::USER_SUCCESS:
+      return SolveStatus::Converged;
+    case ceres::NO_CONVERGENCE:
+      return SolveStatus::MaxIterations;
+    case ceres::FAILURE:
+    case ceres::USER_FAILURE:
+      break;
+  }
+  return SolveStatus::NumericalFailure;
+}
+
+// Status, iteration count and log from Ceres' summary. Ceres' cost is
+// 1/2 |r|^2, the problem's cost |r|^2.
+void read_summary(const ceres::Solver::Summary& s, SolveResult& r) {
+  r.status = status_of(s.termination_type);
+  r.iterations = std::max(0, static_cast<int>(s.iterations.size()) - 1);
+  r.log.clear();
+  for (const ceres::IterationSummary& it : s.iterations) {
+    IterationLog l;
+    l.iteration = it.iteration;
+    l.cost = 2.0 * it.cost;
+    l.step = it.step_norm;
+    l.regularization = it.trust_region_radius > 0 ? 1.0 / it.trust_region_radius : 0.0;
+    l.seconds = it.cumulative_time_in_seconds;
+    r.log.push_back(l);
+  }
+}
+
+// The reported trajectory: `u` simulated from x0 and the problem's cost. A
+// failed or non-finite rollout falls back to `fallback` with NumericalFailure.
+void finish(const ShootingProblem& p, const Vec& x0, const std::vector<Vec>& u,
+            const std::vector<Vec>& fallback, SolveResult& r) {
+  bool ok = true;
+  try {
+    r.cost = p.rollout(x0, u, r.trajectory);
+  } catch (const Error&) {
+    ok = false;
+  }
+  if (ok && std::isfinite(r.cost)) return;
+  r.cost = p.rollout(x0, fallback, r.trajectory);
+  r.status = SolveStatus::NumericalFailure;
+  r.message = "the optimised controls give a non-finite rollout; returning the initial ones. " +
+              r.message;
+}
+
+}  // namespace
+
+void CeresShootingOptions::validate() const {
+  const auto nonneg = [](double v, const char* field) {
+    if (!(v >= 0) || !std::isfinite(v))
+      throw make_error("CeresShootingOptions: ", field, " = ", v, " must be finite and >= 0");
+  };
+  if (max_iterations < 1)
+    throw make_error("CeresShootingOptions: max_iterations = ", max_iterations, " must be >= 1");
+  nonneg(function_tolerance, "function_tolerance");
+  nonneg(gradient_tolerance, "gradient_tolerance");
+  nonneg(parameter_tolerance, "parameter_tolerance");
+  if (!(defect_weight > 0) || !std::isfinite(defect_weight))
+    throw make_error("CeresShootingOptions: defect_weight = ", defect_weight,
+                     " must be finite and > 0");
+  if (!(gradient_check_relative_precision > 0) || !std::isfinite(gradient_check_relative_precision))
+    throw make_error("CeresShootingOptions: gradient_check_relative_precision = ",
+                     gradient_check_relative_precision, " must be finite and > 0");
+}
+
+// ---- single shooting ---------------------------------------------------------
+
+CeresSingleShooting::CeresSingleShooting(CeresShootingOptions options) : options_(options) {
+  options_.validate();
+}
+
+void CeresSingleShooting::set_max_iterations(int max_iterations) {
+  if (max_iterations < 1)
+    throw make_error("CeresSingleShooting: max_iterations = ", max_iterations, " must be >= 1");
+  options_.max_iterations = max_iterations;
+}
+
+SolveResult CeresSingleShooting::solve(const ShootingProblem& p, const Vec& x0,
+                                       const Trajectory* warm_start) {
+  const char* who = "CeresSingleShooting";
+  const LeastSquaresCost cost(p, who);
+  check_x0(p, x0, who);
+  const std::vector<Vec> u0 = initial_controls(p, warm_start, who);
+  const int N = p.horizon(), nu = p.nu();
+
+  // Ceres optimises these doubles in place: one block of nu per control.
+  std::vector<double> params(static_cast<std::size_t>(N * nu));
+  for (int k = 0; k < N; ++k) Eigen::Map<Vec>(params.data() + k * nu, nu) = u0[k];
+  std::vector<double*> blocks(static_cast<std::size_t>(N));
+  for (int k = 0; k < N; ++k) blocks[k] = params.data() + k * nu;
+
+  // The cost function outlives the Problem (declared first, destroyed last),
+  // which therefore must not own it.
+  const auto residual = std::make_unique<RolloutResidual>(p, cost, x0);
+  ceres::Problem::Options problem_options;
+  problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(problem_options);
+  problem.AddResidualBlock(residual.get(), nullptr, blocks);
+  for (double* b : blocks) add_bounds(problem, p, b);
+
+  ceres::Solver::Options options = solver_options(options_);
+  options.linear_solver_type = ceres::DENSE_QR;
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, &problem, &summary);
+
+  SolveResult r;
+  read_summary(summary, r);
+  r.message = summary.BriefReport();
+  std::vector<Vec> u(static_cast<std::size_t>(N));
+  for (int k = 0; k < N; ++k) u[k] = Eigen::Map<const Vec>(blocks[k], nu);
+  finish(p, x0, u, u0, r);
+  return r;
+}
+
+// ---- multiple shooting -------------------------------------------------------
+
+CeresMultipleShooting::CeresMultipleShooting(CeresShootingOptions options) : options_(options) {
+  options_.validate();
+}
+
+void CeresMultipleShooting::set_max_iterations(int max_iterations) {
+  if (max_iterations < 1)
+    throw make_error("CeresMultipleShooting: max_iterations = ", max_iterations,
+                     " must be >= 1");
+  options_.max_iterations = max_iterations;
+}
+
+SolveResult CeresMultipleShooting::solve(const ShootingProblem& p, const Vec& x0,
+                                         const Trajectory* warm_start) {
+  const char* who = "CeresMultipleShooting";
+  const LeastSquaresCost cost(p, who);
+  check_x0(p, x0, who);
+  const std::vector<Vec> u0 = initial_controls(p, warm_start, who);
+  const int N = p.horizon(), nx = p.nx(), nu = p.nu();
+
+  // Initial states: the warm start's when it has all N+1, else simulated.
+  Trajectory init;
+  p.rollout(x0, u0, init);
+  if (warm_start && warm_start->x.size() == static_cast<std::size_t>(N + 1)) {
+    for (int k = 1; k <= N; ++k) {
+      const Vec& x = warm_start->x[k];
+      if (x.size() != nx)
+        throw make_error(who, ": a warm-start state has ", x.size(), " entries, nx = ", nx);
+      if (!x.allFinite()) throw make_error(who, ": a warm-start state is not finite");
+      init.x[k] = x;
+    }
+  }
+
+  // Layout: x_0..x_N (x_0 held constant at x0), then u_0..u_{N-1}.
+  std::vector<double> params(static_cast<std::size_t>((N + 1) * nx + N * nu));
+  std::vector<double*> xs(static_cast<std::size_t>(N + 1)), us(static_cast<std::size_t>(N));
+  for (int k = 0; k <= N; ++k) {
+    xs[k] = params.data() + k * nx;
+    Eigen::Map<Vec>(xs[k], nx) = k == 0 ? x0 : init.x[k];
+  }
+  for (int k = 0; k < N; ++k) {
+    us[k] = params.data() + (N + 1) * nx + k * nu;
+    Eigen::Map<Vec>(us[k], nu) = u0[k];
+  }
+
+  // One object per residual kind serves all stages: the residuals do not
+  // depend on k. They outlive the Problem, which must not own them.
+  const auto stage = std::make_unique<StageResidual>(cost);
+  const auto defect =
+      std::make_unique<DefectResidual>(p.dynamics(), std::sqrt(options_.defect_weight));
+  std::unique_ptr<TerminalResidual> terminal;
+  ceres::Problem::Options problem_options;
+  problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(problem_options);
+  for (int k = 0; k < N; ++k) {
+    problem.AddResidualBlock(stage.get(), nullptr, xs[k], us[k]);
+    problem.AddResidualBlock(defect.get(), nullptr, xs[k], us[k], xs[k + 1]);
+    add_bounds(problem, p, us[k]);
+  }
+  if (cost.has_terminal()) {
+    terminal = std::make_unique<TerminalResidual>(cost);
+    problem.AddResidualBlock(terminal.get(), nullptr, xs[N]);
+  }
+  problem.SetParameterBlockConstant(xs[0]);
+
+  ceres::Solver::Options options = solver_options(options_);
+  // Each residual touches at most two consecutive stages: a banded normal matrix.
+  if (ceres::IsSparseLinearAlgebraLibraryTypeAvailable(
+          options.sparse_linear_algebra_library_type)) {
+    options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  } else {
+    options.linear_solver_type = ceres::DENSE_QR;
+  }
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, &problem, &summary);
+
+  SolveResult r;
+  read_summary(summary, r);
+  double max_defect = 0.0;
+  bool defect_ok = true;
+  try {
+    for (int k = 0; k < N; ++k) {
+      const Vec next = p.dynamics().step(Eigen::Map<const Vec>(xs[k], nx),
+                                         Eigen::Map<const Vec>(us[k], nu));
+      max_defect = std::max(
+          max_defect, (Eigen::Map<const Vec>(xs[k + 1], nx) - next).cwiseAbs().maxCoeff());
+    }
+  } catch (const Error&) {
+    defect_ok = false;
+  }
+  std::ostringstream msg;
+  msg.precision(3);
+  if (defect_ok)
+    msg << "max defect " << max_defect << "; ";
+  else
+    msg << "max defect unknown (the dynamics failed at the solution); ";
+  r.message = msg.str() + summary.BriefReport();
+  std::vector<Vec> u(static_cast<std::size_t>(N));
+  for (int k = 0; k < N; ++k) u[k] = Eigen::Map<const Vec>(us[k], nu);
+  finish(p, x0, u, u0, r);
+  return r;
+}
+
+}  // namespace lookahead

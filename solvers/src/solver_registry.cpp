@@ -1,0 +1,55 @@
+#include <lookahead/solvers/solver_registry.hpp>
+
+#include <lookahead/dynamics/error.hpp>
+#include <lookahead/solvers/box_ilqr.hpp>
+#include <lookahead/solvers/nlopt_shooting.hpp>
+#include <lookahead/solvers/sampling.hpp>
+
+namespace lookahead {
+
+std::vector<std::string> solver_names() {
+  return {"ilqr", "cem", "mppi", "random", "nlopt"};
+}
+
+std::unique_ptr<TrajectorySolver> make_solver(const SolverSpec& spec) {
+  if (spec.name == "ilqr") {
+    BoxIlqrOptions o;
+    if (spec.iterations) o.lqr_iter = *spec.iterations;
+    return std::make_unique<BoxIlqr>(o);
+  }
+  if (spec.name == "cem") {
+    CemOptions o;
+    if (spec.iterations) o.iterations = *spec.iterations;
+    if (spec.samples) o.samples = *spec.samples;
+    o.seed = spec.seed;
+    o.threads = spec.threads;
+    return std::make_unique<Cem>(o);
+  }
+  if (spec.name == "mppi") {
+    MppiOptions o;
+    if (spec.iterations) o.iterations = *spec.iterations;
+    if (spec.samples) o.samples = *spec.samples;
+    o.seed = spec.seed;
+    o.threads = spec.threads;
+    return std::make_unique<Mppi>(o);
+  }
+  if (spec.name == "random") {
+    RandomShootingOptions o;
+    if (spec.samples) o.samples = *spec.samples;
+    o.seed = spec.seed;
+    o.threads = spec.threads;
+    return std::make_unique<RandomShooting>(o);
+  }
+  if (spec.name == "nlopt") {
+    NloptShootingOptions o;
+    o.algorithm = spec.algorithm;
+    if (spec.iterations) o.max_evaluations = *spec.iterations;
+    o.seed = spec.seed;
+    return std::make_unique<NloptShooting>(o);
+  }
+  std::string valid;
+  for (const auto& n : solver_names()) valid += (valid.empty() ? "" : ", ") + n;
+  throw make_error("unknown solver '", spec.name, "' (valid: ", valid, ")");
+}
+
+}  // namespace lookahead
