@@ -1,6 +1,7 @@
 #include <lookahead/mpc/mpc_controller.hpp>
 
 #include <chrono>
+#include <cmath>
 
 #include <lookahead/dynamics/error.hpp>
 
@@ -23,18 +24,40 @@ MpcController::MpcController(ShootingProblem problem, std::unique_ptr<Trajectory
   if (!solver_) throw Error("MpcController: solver is null");
 }
 
+namespace {
+
+bool usable(const SolveResult& r, int horizon) {
+  if (r.status == SolveStatus::NumericalFailure || !std::isfinite(r.cost)) return false;
+  if (r.trajectory.horizon() != horizon) return false;
+  for (const Vec& u : r.trajectory.u)
+    if (!u.allFinite()) return false;
+  return true;
+}
+
+}  // namespace
+
 Vec MpcController::act(const Vec& x) {
   if (x.size() != problem_.nx())
     throw make_error("MpcController: state has ", x.size(), " entries, nx = ", problem_.nx());
-  if (options_.warm_start && has_plan_) {
-    const Trajectory warm = shift_plan(last_.trajectory, problem_, options_.fill);
-    last_ = solver_->solve(problem_, x, &warm);
+  if (!x.allFinite()) throw make_error("MpcController: the state is not finite");
+  Trajectory fallback;
+  if (has_plan_) {
+    fallback = shift_plan(last_.trajectory, problem_, options_.fill);
   } else {
-    last_ = solver_->solve(problem_, x, nullptr);
+    fallback.u = problem_.constant_controls(Vec::Zero(problem_.nu()));
+    fallback.x.assign(fallback.u.size() + 1, x);
   }
-  has_plan_ = last_.trajectory.horizon() == problem_.horizon();
-  if (!has_plan_)
-    throw make_error("MpcController: ", solver_->name(), " returned no plan (", last_.message, ")");
+  SolveResult result =
+      solver_->solve(problem_, x, options_.warm_start && has_plan_ ? &fallback : nullptr);
+  if (!usable(result, problem_.horizon())) {
+    ++failures_;
+    result.trajectory = fallback;
+    for (Vec& u : result.trajectory.u) u = problem_.clamp(u);
+    result.status = SolveStatus::NumericalFailure;
+    result.message += " (the controller applied the shifted previous plan)";
+  }
+  last_ = std::move(result);
+  has_plan_ = true;
   return last_.trajectory.u.front();
 }
 
@@ -51,6 +74,7 @@ ClosedLoopResult run_closed_loop(Environment& env, MpcController& controller, in
     r.iterations.push_back(s.iterations);
     r.statuses.push_back(s.status);
     if (!s.converged()) ++r.unconverged;
+    r.solver_failures = controller.failures();
     const Step st = env.step(u);
     r.actions.push_back(u);
     r.rewards.push_back(st.reward);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <functional>
 #include <memory>
 #include <sstream>
 #include <vector>
@@ -302,11 +303,12 @@ std::vector<Vec> initial_controls(const ShootingProblem& p, const Trajectory* wa
   return u;
 }
 
-ceres::Solver::Options solver_options(const CeresShootingOptions& o) {
+ceres::Solver::Options solver_options(const CeresShootingOptions& o,
+                                      ceres::LinearSolverType linear_solver) {
   ceres::Solver::Options s;
   s.minimizer_type = ceres::TRUST_REGION;
   s.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  s.linear_solver_type = ceres::DENSE_QR;
+  s.linear_solver_type = linear_solver;
   s.max_num_iterations = o.max_iterations;
   s.function_tolerance = o.function_tolerance;
   s.gradient_tolerance = o.gradient_tolerance;
@@ -317,15 +319,6 @@ ceres::Solver::Options solver_options(const CeresShootingOptions& o) {
   s.check_gradients = o.check_gradients;
   s.gradient_check_relative_precision = o.gradient_check_relative_precision;
   return s;
-}
-
-void add_bounds(ceres::Problem& problem, const ShootingProblem& p, double* u) {
-  if (!p.bounded()) return;
-  for (int i = 0; i < p.nu(); ++i) {
-    // Ceres' default bounds are +-max double; infinite box sides stay unset.
-    if (std::isfinite(p.u_min()(i))) problem.SetParameterLowerBound(u, i, p.u_min()(i));
-    if (std::isfinite(p.u_max()(i))) problem.SetParameterUpperBound(u, i, p.u_max()(i));
-  }
 }
 
 SolveStatus status_of(ceres::TerminationType t) {
@@ -342,20 +335,145 @@ SolveStatus status_of(ceres::TerminationType t) {
   return SolveStatus::NumericalFailure;
 }
 
-// Status, iteration count and log from Ceres' summary. Ceres' cost is
-// 1/2 |r|^2, the problem's cost |r|^2.
-void read_summary(const ceres::Solver::Summary& s, SolveResult& r) {
-  r.status = status_of(s.termination_type);
-  r.iterations = std::max(0, static_cast<int>(s.iterations.size()) - 1);
-  r.log.clear();
-  for (const ceres::IterationSummary& it : s.iterations) {
-    IterationLog l;
-    l.iteration = it.iteration;
-    l.cost = 2.0 * it.cost;
-    l.step = it.step_norm;
-    l.regularization = it.trust_region_radius > 0 ? 1.0 / it.trust_region_radius : 0.0;
-    l.seconds = it.cumulative_time_in_seconds;
-    r.log.push_back(l);
+// What the bounded least-squares loop did.
+struct BoxedRun {
+  SolveStatus status = SolveStatus::MaxIterations;
+  int iterations = 0;
+  int rounds = 0;
+  int held = 0;  // control entries held at a bound in the last round
+  std::vector<IterationLog> log;
+  std::string report;  // the last Ceres BriefReport, and why it failed
+};
+
+// Builds the residual blocks of one Ceres problem (the same cost-function
+// objects every time; the Problem does not own them).
+using AddResiduals = std::function<void(ceres::Problem&)>;
+
+ceres::Problem::Options borrowing_problem() {
+  ceres::Problem::Options o;
+  o.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  o.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  return o;
+}
+
+// d(1/2 |r|^2) / du at the current parameter values, or false if an
+// evaluation failed.
+bool control_gradient(const std::vector<double*>& u, const AddResiduals& add,
+                      std::vector<double>& g) {
+  ceres::Problem problem(borrowing_problem());
+  add(problem);
+  ceres::Problem::EvaluateOptions eo;
+  eo.parameter_blocks = u;  // the others (states, x0) are held where they are
+  return problem.Evaluate(eo, nullptr, nullptr, &g, nullptr);
+}
+
+// The control entries that first-order optimality keeps on their bound: on
+// the bound with the gradient pointing out of the box.
+std::vector<char> held_at_bounds(const ShootingProblem& p, const std::vector<double*>& u,
+                                 const std::vector<double>& g) {
+  const int nu = p.nu();
+  std::vector<char> held(g.size(), 0);
+  for (std::size_t k = 0; k < u.size(); ++k)
+    for (int i = 0; i < nu; ++i) {
+      const double v = u[k][i], lo = p.u_min()(i), hi = p.u_max()(i);
+      const double gi = g[k * nu + i];
+      const bool at_lo = v <= lo + 1e-12 * (1.0 + std::abs(lo));
+      const bool at_hi = v >= hi - 1e-12 * (1.0 + std::abs(hi));
+      held[k * nu + i] = (at_lo && at_hi) || (at_lo && gi > 0) || (at_hi && gi < 0) ? 1 : 0;
+    }
+  return held;
+}
+
+// Ceres' own bounds (a projected line search along the unconstrained
+// trust-region step, ceres-solver issue #187) stall once controls sit on the
+// box: measured here, 66 iterations ending 2% above the bounded LQ optimum.
+// So the box is handled by an active set around Ceres: entries that
+// first-order optimality keeps on a bound are held there (constant block or
+// SubsetManifold), Ceres solves for the rest with its bounds still on, and
+// the set is updated from the gradient until it no longer changes. Unbounded
+// problems take one round.
+BoxedRun solve_boxed(const ShootingProblem& p, const CeresShootingOptions& o,
+                     ceres::LinearSolverType linear_solver, const std::vector<double*>& u,
+                     const AddResiduals& add) {
+  constexpr int kMaxRounds = 20;
+  const int nu = p.nu();
+  BoxedRun run;
+  std::vector<double> g;
+  std::vector<char> held(u.size() * static_cast<std::size_t>(nu), 0);
+  if (p.bounded()) {
+    if (!control_gradient(u, add, g)) {
+      run.status = SolveStatus::NumericalFailure;
+      run.report = "the residuals could not be evaluated at the initial point";
+      return run;
+    }
+    held = held_at_bounds(p, u, g);
+  }
+  double seconds = 0.0;
+  for (int round = 0;; ++round) {
+    std::vector<std::unique_ptr<ceres::Manifold>> manifolds;  // outlive the Problem
+    ceres::Problem problem(borrowing_problem());
+    add(problem);
+    for (std::size_t k = 0; k < u.size(); ++k) {
+      if (!p.bounded()) break;
+      for (int i = 0; i < nu; ++i) {
+        // Ceres' default bounds are +-max double; infinite box sides stay unset.
+        if (std::isfinite(p.u_min()(i))) problem.SetParameterLowerBound(u[k], i, p.u_min()(i));
+        if (std::isfinite(p.u_max()(i))) problem.SetParameterUpperBound(u[k], i, p.u_max()(i));
+      }
+      std::vector<int> fixed;
+      for (int i = 0; i < nu; ++i)
+        if (held[k * nu + i]) fixed.push_back(i);
+      if (static_cast<int>(fixed.size()) == nu) {
+        problem.SetParameterBlockConstant(u[k]);
+      } else if (!fixed.empty()) {
+        manifolds.push_back(std::make_unique<ceres::SubsetManifold>(nu, fixed));
+        problem.SetManifold(u[k], manifolds.back().get());
+      }
+    }
+    ceres::Solver::Options so = solver_options(o, linear_solver);
+    so.max_num_iterations = o.max_iterations - run.iterations;
+    ceres::Solver::Summary s;
+    ceres::Solve(so, &problem, &s);
+
+    for (const ceres::IterationSummary& it : s.iterations) {
+      if (round > 0 && it.iteration == 0) continue;  // repeats the previous round's end
+      IterationLog l;
+      l.iteration = static_cast<int>(run.log.size());
+      l.cost = 2.0 * it.cost;  // Ceres minimises 1/2 |r|^2
+      l.step = it.step_norm;
+      l.regularization = it.trust_region_radius > 0 ? 1.0 / it.trust_region_radius : 0.0;
+      l.seconds = seconds + it.cumulative_time_in_seconds;
+      run.log.push_back(l);
+    }
+    seconds += s.total_time_in_seconds;
+    run.iterations += std::max(0, static_cast<int>(s.iterations.size()) - 1);
+    run.rounds = round + 1;
+    run.status = status_of(s.termination_type);
+    run.report = s.BriefReport();
+    if (run.status == SolveStatus::NumericalFailure) {
+      // Ceres' reason, first line only (a failed gradient check appends a table).
+      run.report += " (" + s.message.substr(0, s.message.find('\n')) + ")";
+      return run;
+    }
+    if (!p.bounded()) return run;
+    if (!control_gradient(u, add, g)) {
+      run.status = SolveStatus::NumericalFailure;
+      run.report += " (the residuals could not be evaluated at the solution)";
+      return run;
+    }
+    std::vector<char> next = held_at_bounds(p, u, g);
+    run.held = static_cast<int>(std::count(next.begin(), next.end(), 1));
+    if (next == held && run.status == SolveStatus::Converged) return run;
+    if (run.iterations >= o.max_iterations) {
+      run.status = SolveStatus::MaxIterations;
+      return run;
+    }
+    if (round + 1 == kMaxRounds) {
+      run.status = SolveStatus::MaxIterations;
+      run.report += " (the set of controls on the bounds did not settle)";
+      return run;
+    }
+    held = std::move(next);
   }
 }
 
@@ -374,6 +492,19 @@ void finish(const ShootingProblem& p, const Vec& x0, const std::vector<Vec>& u,
   r.status = SolveStatus::NumericalFailure;
   r.message = "the optimised controls give a non-finite rollout; returning the initial ones. " +
               r.message;
+}
+
+void fill(const BoxedRun& run, SolveResult& r) {
+  r.status = run.status;
+  r.iterations = run.iterations;
+  r.log = run.log;
+  r.message = run.report;
+  if (run.rounds > 1) {
+    std::ostringstream os;
+    os << "; " << run.rounds << " active-set rounds, " << run.held
+       << " control entries held on a bound";
+    r.message += os.str();
+  }
 }
 
 }  // namespace
@@ -418,27 +549,19 @@ SolveResult CeresSingleShooting::solve(const ShootingProblem& p, const Vec& x0,
 
   // Ceres optimises these doubles in place: one block of nu per control.
   std::vector<double> params(static_cast<std::size_t>(N * nu));
-  for (int k = 0; k < N; ++k) Eigen::Map<Vec>(params.data() + k * nu, nu) = u0[k];
   std::vector<double*> blocks(static_cast<std::size_t>(N));
-  for (int k = 0; k < N; ++k) blocks[k] = params.data() + k * nu;
-
-  // The cost function outlives the Problem (declared first, destroyed last),
-  // which therefore must not own it.
-  const auto residual = std::make_unique<RolloutResidual>(p, cost, x0);
-  ceres::Problem::Options problem_options;
-  problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  ceres::Problem problem(problem_options);
-  problem.AddResidualBlock(residual.get(), nullptr, blocks);
-  for (double* b : blocks) add_bounds(problem, p, b);
-
-  ceres::Solver::Options options = solver_options(options_);
-  options.linear_solver_type = ceres::DENSE_QR;
-  ceres::Solver::Summary summary;
-  ceres::Solve(options, &problem, &summary);
+  for (int k = 0; k < N; ++k) {
+    blocks[k] = params.data() + k * nu;
+    Eigen::Map<Vec>(blocks[k], nu) = u0[k];
+  }
+  RolloutResidual residual(p, cost, x0);
+  const BoxedRun run =
+      solve_boxed(p, options_, ceres::DENSE_QR, blocks, [&](ceres::Problem& problem) {
+        problem.AddResidualBlock(&residual, nullptr, blocks);
+      });
 
   SolveResult r;
-  read_summary(summary, r);
-  r.message = summary.BriefReport();
+  fill(run, r);
   std::vector<Vec> u(static_cast<std::size_t>(N));
   for (int k = 0; k < N; ++k) u[k] = Eigen::Map<const Vec>(blocks[k], nu);
   finish(p, x0, u, u0, r);
@@ -491,39 +614,29 @@ SolveResult CeresMultipleShooting::solve(const ShootingProblem& p, const Vec& x0
     Eigen::Map<Vec>(us[k], nu) = u0[k];
   }
 
-  // One object per residual kind serves all stages: the residuals do not
-  // depend on k. They outlive the Problem, which must not own them.
-  const auto stage = std::make_unique<StageResidual>(cost);
-  const auto defect =
-      std::make_unique<DefectResidual>(p.dynamics(), std::sqrt(options_.defect_weight));
+  // One object per residual kind serves all stages: the residuals do not depend on k.
+  StageResidual stage(cost);
+  DefectResidual defect(p.dynamics(), std::sqrt(options_.defect_weight));
   std::unique_ptr<TerminalResidual> terminal;
-  ceres::Problem::Options problem_options;
-  problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  ceres::Problem problem(problem_options);
-  for (int k = 0; k < N; ++k) {
-    problem.AddResidualBlock(stage.get(), nullptr, xs[k], us[k]);
-    problem.AddResidualBlock(defect.get(), nullptr, xs[k], us[k], xs[k + 1]);
-    add_bounds(problem, p, us[k]);
-  }
-  if (cost.has_terminal()) {
-    terminal = std::make_unique<TerminalResidual>(cost);
-    problem.AddResidualBlock(terminal.get(), nullptr, xs[N]);
-  }
-  problem.SetParameterBlockConstant(xs[0]);
-
-  ceres::Solver::Options options = solver_options(options_);
+  if (cost.has_terminal()) terminal = std::make_unique<TerminalResidual>(cost);
+  const AddResiduals add = [&](ceres::Problem& problem) {
+    for (int k = 0; k < N; ++k) {
+      problem.AddResidualBlock(&stage, nullptr, xs[k], us[k]);
+      problem.AddResidualBlock(&defect, nullptr, xs[k], us[k], xs[k + 1]);
+    }
+    if (terminal) problem.AddResidualBlock(terminal.get(), nullptr, xs[N]);
+    problem.SetParameterBlockConstant(xs[0]);
+  };
   // Each residual touches at most two consecutive stages: a banded normal matrix.
-  if (ceres::IsSparseLinearAlgebraLibraryTypeAvailable(
-          options.sparse_linear_algebra_library_type)) {
-    options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-  } else {
-    options.linear_solver_type = ceres::DENSE_QR;
-  }
-  ceres::Solver::Summary summary;
-  ceres::Solve(options, &problem, &summary);
+  const ceres::LinearSolverType linear_solver =
+      ceres::IsSparseLinearAlgebraLibraryTypeAvailable(
+          ceres::Solver::Options().sparse_linear_algebra_library_type)
+          ? ceres::SPARSE_NORMAL_CHOLESKY
+          : ceres::DENSE_QR;
+  const BoxedRun run = solve_boxed(p, options_, linear_solver, us, add);
 
   SolveResult r;
-  read_summary(summary, r);
+  fill(run, r);
   double max_defect = 0.0;
   bool defect_ok = true;
   try {
@@ -542,7 +655,7 @@ SolveResult CeresMultipleShooting::solve(const ShootingProblem& p, const Vec& x0
     msg << "max defect " << max_defect << "; ";
   else
     msg << "max defect unknown (the dynamics failed at the solution); ";
-  r.message = msg.str() + summary.BriefReport();
+  r.message = msg.str() + r.message;
   std::vector<Vec> u(static_cast<std::size_t>(N));
   for (int k = 0; k < N; ++k) u[k] = Eigen::Map<const Vec>(us[k], nu);
   finish(p, x0, u, u0, r);

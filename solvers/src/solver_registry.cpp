@@ -40,9 +40,9 @@ std::unique_ptr<TrajectorySolver> make_solver(const SolverSpec& spec) {
     o.threads = spec.threads;
     return std::make_unique<RandomShooting>(o);
   }
-  if (spec.name == "nlopt") {
+  if (spec.name == "nlopt" || spec.name.rfind("nlopt:", 0) == 0) {
     NloptShootingOptions o;
-    o.algorithm = spec.algorithm;
+    o.algorithm = spec.name == "nlopt" ? spec.algorithm : spec.name.substr(6);
     if (spec.iterations) o.max_evaluations = *spec.iterations;
     o.seed = spec.seed;
     return std::make_unique<NloptShooting>(o);

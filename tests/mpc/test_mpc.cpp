@@ -8,9 +8,11 @@
 
 #include <lookahead/dynamics/error.hpp>
 #include <lookahead/dynamics/pendulum.hpp>
+#include <lookahead/mpc/batch.hpp>
 #include <lookahead/mpc/mpc_controller.hpp>
 #include <lookahead/solvers/box_ilqr.hpp>
 #include <lookahead/solvers/cost.hpp>
+#include <lookahead/solvers/sampling.hpp>
 
 using namespace lookahead;
 
@@ -91,6 +93,37 @@ BOOST_AUTO_TEST_CASE(homework_setting_matches_mpc_pytorch) {
   }
 }
 
+BOOST_AUTO_TEST_CASE(failed_solves_fall_back_to_the_shifted_plan) {
+  // A solver that works on even calls and returns NaN plans on odd ones.
+  struct Flaky final : TrajectorySolver {
+    BoxIlqr inner;
+    int calls = 0;
+    std::string name() const override { return "flaky"; }
+    SolveResult solve(const ShootingProblem& p, const Vec& x0, const Trajectory* warm) override {
+      SolveResult r = inner.solve(p, x0, warm);
+      if (calls++ % 2 == 1) {
+        for (Vec& u : r.trajectory.u) u.setConstant(std::nan(""));
+        r.status = SolveStatus::NumericalFailure;
+      }
+      return r;
+    }
+  };
+  const ShootingProblem p = pendulum_problem(15);
+  MpcController ctl(p, std::make_unique<Flaky>());
+  TimeLimit env(std::make_unique<PendulumEnv>(), 40);
+  env.reset(0);
+  env.set_state(Vec{{0.4, 0.0}});
+  const ClosedLoopResult r = run_closed_loop(env, ctl, 40);
+  BOOST_TEST(r.solver_failures == 20);
+  for (const Vec& u : r.actions) {
+    BOOST_TEST(u.allFinite());
+    BOOST_TEST(std::abs(u(0)) <= 2.0);
+  }
+  // The fallback is the previous plan moved one step: from 0.4 rad it still balances.
+  BOOST_TEST(std::abs(angle_normalize(r.states.back()(0))) < 0.1);
+  BOOST_CHECK_THROW(ctl.act(Vec{{std::nan(""), 0.0}}), Error);
+}
+
 BOOST_AUTO_TEST_CASE(warm_start_saves_iterations) {
   // Near upright, consecutive problems differ little: the shifted plan should
   // need fewer iterations than a cold start from zero controls.
@@ -116,6 +149,46 @@ BOOST_AUTO_TEST_CASE(warm_start_saves_iterations) {
   BOOST_TEST_MESSAGE("iterations over 19 ticks: warm " << warm_iters << ", cold " << cold_iters);
   BOOST_TEST(warm_iters < cold_iters);
   BOOST_CHECK_THROW(warm.act(Vec::Zero(3)), Error);
+}
+
+BOOST_AUTO_TEST_CASE(batches_match_serial_solves) {
+  const ShootingProblem p = pendulum_problem(10);
+  std::vector<Vec> starts;
+  PendulumEnv env;
+  for (std::uint64_t s = 0; s < 9; ++s) {
+    env.reset(s);
+    starts.push_back(env.state());
+  }
+  // Seeded planners too: each problem gets its own solver, seeded by index.
+  const SolverFactory cem = [](int i) {
+    CemOptions o;
+    o.samples = 50;
+    o.seed = static_cast<std::uint64_t>(i);
+    return std::make_unique<Cem>(o);
+  };
+  const SolverFactory ilqr = [](int) { return std::make_unique<BoxIlqr>(); };
+  for (const SolverFactory& make : {ilqr, cem}) {
+    const auto serial = solve_batch(p, make, starts, 1);
+    const auto parallel = solve_batch(p, make, starts, 2);
+    BOOST_REQUIRE_EQUAL(serial.size(), 9u);
+    for (std::size_t i = 0; i < 9; ++i) {
+      BOOST_TEST(serial[i].cost == parallel[i].cost);
+      BOOST_TEST(serial[i].trajectory.u.front()(0) == parallel[i].trajectory.u.front()(0));
+    }
+  }
+  const auto make_env = [&starts](int i) {
+    auto e = std::make_unique<TimeLimit>(std::make_unique<PendulumEnv>(), 30);
+    e->reset(0);
+    e->set_state(starts[static_cast<std::size_t>(i)]);
+    return std::unique_ptr<Environment>(std::move(e));
+  };
+  const auto a = run_closed_loop_batch(p, ilqr, make_env, 5, 30, 1);
+  const auto b = run_closed_loop_batch(p, ilqr, make_env, 5, 30, 2);
+  for (std::size_t i = 0; i < 5; ++i) {
+    BOOST_TEST(a[i].total_reward == b[i].total_reward);
+    BOOST_TEST(a[i].steps == 30);
+  }
+  BOOST_CHECK_THROW(solve_batch(p, ilqr, {Vec::Zero(3)}, 1), Error);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

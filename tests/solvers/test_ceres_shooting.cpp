@@ -272,8 +272,15 @@ BOOST_AUTO_TEST_CASE(analytic_jacobians_pass_ceres_gradient_check) {
   o.check_gradients = true;
   o.max_iterations = 5;
   o.defect_weight = 100.0;
+  // Warm start: a PD law towards upright, so no angle crosses pi (where the
+  // wrapped residual jumps and no derivative exists) and no control is zero
+  // (where Ceres' relative difference step vanishes).
   Trajectory warm;
-  warm.u.assign(12, Vec::Constant(1, 0.7));  // away from zero, where relative steps vanish
+  Vec x = x0;
+  for (int k = 0; k < 12; ++k) {
+    warm.u.push_back(Vec::Constant(1, -(12.0 * x(0) + 2.5 * x(1))));
+    x = f->step(x, warm.u.back());
+  }
   const SolveResult s = CeresSingleShooting(o).solve(p, x0, &warm);
   const SolveResult m = CeresMultipleShooting(o).solve(p, x0, &warm);
   BOOST_TEST_MESSAGE("gradient check single: " << s.message);

@@ -34,10 +34,18 @@ class MpcController {
  public:
   MpcController(ShootingProblem problem, std::unique_ptr<TrajectorySolver> solver,
                 MpcOptions options = {});
-  /// Solves from x and returns the first control of the new plan.
+  /// Solves from x and returns the first control of the new plan. When the
+  /// solver fails (NumericalFailure, or a plan or cost that is not finite) the
+  /// controller applies the shifted previous plan instead (zero clamped into
+  /// the box when there is none) and counts the failure: it never returns NaN.
   Vec act(const Vec& x);
-  /// Forgets the plan (the next act() starts cold).
-  void reset() { has_plan_ = false; }
+  /// Ticks whose solve failed and fell back to the previous plan.
+  int failures() const { return failures_; }
+  /// Forgets the plan and the failure count (the next act() starts cold).
+  void reset() {
+    has_plan_ = false;
+    failures_ = 0;
+  }
   const SolveResult& last_result() const { return last_; }
   const ShootingProblem& problem() const { return problem_; }
   TrajectorySolver& solver() { return *solver_; }
@@ -48,6 +56,7 @@ class MpcController {
   MpcOptions options_;
   SolveResult last_;
   bool has_plan_ = false;
+  int failures_ = 0;
 };
 
 /// One closed-loop episode: the environment's state is the controller's
@@ -66,6 +75,8 @@ struct ClosedLoopResult {
   bool truncated = false;
   /// Number of ticks whose solve did not converge.
   int unconverged = 0;
+  /// Ticks whose solve failed, so the shifted previous plan was applied.
+  int solver_failures = 0;
 };
 
 /// Runs until the environment terminates or truncates, or `max_steps` ticks.

@@ -13,9 +13,10 @@
 namespace lookahead {
 
 struct SolverSpec {
-  /// One of solver_names(): ilqr, cem, mppi, random, nlopt.
+  /// ilqr, cem, mppi, random, or nlopt:<ALGORITHM> (e.g. nlopt:LN_BOBYQA;
+  /// plain "nlopt" takes `algorithm`).
   std::string name = "ilqr";
-  std::string algorithm = "LD_LBFGS";  ///< nlopt: the NLopt algorithm
+  std::string algorithm = "LD_LBFGS";  ///< for plain "nlopt"
   /// ilqr: lqr_iter; cem / mppi: iterations per solve; nlopt: evaluations;
   /// random: ignored. Unset: the solver's default.
   std::optional<int> iterations;
