@@ -267,8 +267,12 @@ BOOST_AUTO_TEST_CASE(homework_mpc_writes_trajectory_and_summary) {
   for (std::size_t k = 1; k < t.rows.size(); ++k) total += t.rows[k][t.column("reward")];
   BOOST_TEST(std::abs(total - (-412.30)) < 0.01);  // mpc.pytorch's score in this setting
   const std::string summary = read_text_file(json);
-  for (const char* key : {"\"total_reward\"", "\"solve_seconds\"", "\"median\"", "\"command\"",
-                          "\"unconverged_ticks\"", "\"hardware_threads\""})
+  // The keys the MPC issue documents for the JSON summary.
+  for (const char* key :
+       {"\"solver\"", "\"horizon\"", "\"lqr_iter\"", "\"steps\"", "\"total_reward\"",
+        "\"step_time_us_median\"", "\"step_time_us_p90\"", "\"swing_up_step\"",
+        "\"held_upright\": true", "\"final_angle\"", "\"solver_failures\"", "\"batch\"",
+        "\"problems_per_second\"", "\"command\""})
     BOOST_TEST(summary.find(key) != std::string::npos, key);
   BOOST_TEST(r.out.find("total reward -412.3") != std::string::npos, r.out);
 }
@@ -278,7 +282,9 @@ BOOST_AUTO_TEST_CASE(mpc_bad_input_exits_2) {
            {"mpc --solver magic", "magic"},
            {"mpc --horizon 0", "--horizon"},
            {"mpc --init 1,2,3", "3 entries"},
-           {"mpc --solver nlopt --algorithm LN_MAGIC", "LN_MAGIC"},
+           {"mpc --solver nlopt:LN_MAGIC", "LN_MAGIC"},
+           {"mpc --model learned-by-magic", "--model"},
+           {"mpc --batch 0", "--batch"},
            {"mpc --solver cem --samples -5", "samples"}}) {
     const Run r = run_cli(args, "mpc_bad");
     BOOST_TEST_CONTEXT(args) {
