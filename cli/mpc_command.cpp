@@ -35,6 +35,7 @@ struct MpcArgs {
   int horizon = 10;
   int iterations = 0;
   int samples = 0;
+  double eps = -1.0;
   std::uint64_t seed = 0;
   int threads = 1;
   int steps = 200;
@@ -87,6 +88,7 @@ int run_mpc(const MpcArgs& a, const std::string& command_line) {
   spec.algorithm = a.algorithm;
   if (a.iterations > 0) spec.iterations = a.iterations;
   if (a.samples > 0) spec.samples = a.samples;
+  if (a.eps >= 0) spec.eps = a.eps;
   spec.seed = a.seed;
   spec.threads = a.threads;
   const Vec x0 = parse_vector(a.init, "--init");
@@ -173,6 +175,11 @@ int run_mpc(const MpcArgs& a, const std::string& command_line) {
       j["lqr_iter"] = nullptr;
     }
     j["samples"] = a.samples;
+    if (a.eps >= 0) {
+      j["eps"] = a.eps;
+    } else {
+      j["eps"] = nullptr;
+    }
     j["seed"] = a.seed;
     j["fill"] = a.fill;
     j["init"] = {x0(0), x0(1)};
@@ -237,6 +244,9 @@ Runner add_mpc_command(CLI::App& app, const std::string& command_line) {
                   "Per-tick budget: iLQR iterations (lqr_iter), CEM/MPPI iterations or NLopt "
                   "evaluations (default: the solver's)");
   cmd->add_option("--samples", args->samples, "Samples per iteration for cem, mppi, random");
+  cmd->add_option("--eps", args->eps,
+                  "ilqr: converged when the control step is below eps (default 1e-6; the "
+                  "homework's mpc.pytorch setting is 1e-2)");
   cmd->add_option("--seed", args->seed, "Seed of the sampling planners (default 0)");
   cmd->add_option("--threads", args->threads,
                   "Threads: across the batch when --batch > 1, else inside the sampling planners "

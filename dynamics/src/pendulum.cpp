@@ -53,29 +53,35 @@ double pendulum_reward(const PendulumParams& /*p*/, const Vec& x, double u) {
 
 GymPendulumDynamics::GymPendulumDynamics(PendulumParams p) : p_(p) {
   p_.validate();
+  k_sin_ = 3.0 * p_.g / (2.0 * p_.l);
+  k_u_ = 3.0 / (p_.m * python_square(p_.l));
 }
 
 Vec GymPendulumDynamics::step(const Vec& x, const Vec& u) const {
+  Vec next(2);
+  step_into(x, u, next);
+  return next;
+}
+
+void GymPendulumDynamics::step_into(const Vec& x, const Vec& u, Vec& next) const {
   check_input(x, u);
   const double uc = std::clamp(u(0), -p_.max_torque, p_.max_torque);
   const double th = x(0);
   const double thdot = x(1);
   // Same operation order as Gymnasium, so results are bit-identical.
-  double newthdot =
-      thdot +
-      (3.0 * p_.g / (2.0 * p_.l) * std::sin(th) + 3.0 / (p_.m * python_square(p_.l)) * uc) * p_.dt;
+  double newthdot = thdot + (k_sin_ * std::sin(th) + k_u_ * uc) * p_.dt;
   newthdot = std::clamp(newthdot, -p_.max_speed, p_.max_speed);
-  Vec next(2);
-  next << th + newthdot * p_.dt, newthdot;
-  return next;
+  next.resize(2);
+  next(0) = th + newthdot * p_.dt;
+  next(1) = newthdot;
 }
 
 void GymPendulumDynamics::jacobians(const Vec& x, const Vec& u, Mat& Fx, Mat& Fu) const {
   check_input(x, u);
   const double torque_rate = std::abs(u(0)) <= p_.max_torque ? 1.0 : 0.0;
   const double uc = std::clamp(u(0), -p_.max_torque, p_.max_torque);
-  const double k_sin = 3.0 * p_.g / (2.0 * p_.l);
-  const double k_u = 3.0 / (p_.m * (p_.l * p_.l));
+  const double k_sin = k_sin_;
+  const double k_u = k_u_;
   const double unclipped = x(1) + (k_sin * std::sin(x(0)) + k_u * uc) * p_.dt;
   const double speed_rate = std::abs(unclipped) < p_.max_speed ? 1.0 : 0.0;
   const double dw_dth = speed_rate * k_sin * std::cos(x(0)) * p_.dt;

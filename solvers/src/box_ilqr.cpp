@@ -57,49 +57,73 @@ bool BoxIlqr::backward_pass(const ShootingProblem& p, double mu) {
   const int N = p.horizon();
   const int nu = p.nu();
   const double inf = std::numeric_limits<double>::infinity();
-  Vec Vx = lf_.lx;
-  Mat Vxx = lf_.lxx;
+  Vx_ = lf_.lx;
+  Vxx_ = lf_.lxx;
   dv1_ = dv2_ = 0.0;
   for (int k = N - 1; k >= 0; --k) {
     const Mat& A = fx_[k];
     const Mat& B = fu_[k];
     const StageDerivatives& l = ld_[k];
-    const Vec Qx = l.lx + A.transpose() * Vx;
-    const Vec Qu = l.lu + B.transpose() * Vx;
-    const Mat VxxA = Vxx * A;
-    const Mat Qxx = l.lxx + A.transpose() * VxxA;
-    const Mat Quu = l.luu + B.transpose() * Vxx * B;
-    const Mat Qux = l.lux + B.transpose() * VxxA;
-    Mat Quu_reg = Quu;
-    Quu_reg.diagonal().array() += mu;
+    Qx_ = l.lx;
+    Qx_.noalias() += A.transpose() * Vx_;
+    Qu_ = l.lu;
+    Qu_.noalias() += B.transpose() * Vx_;
+    VxxA_.noalias() = Vxx_ * A;
+    VxxB_.noalias() = Vxx_ * B;
+    Qxx_ = l.lxx;
+    Qxx_.noalias() += A.transpose() * VxxA_;
+    Quu_ = l.luu;
+    Quu_.noalias() += B.transpose() * VxxB_;
+    Qux_ = l.lux;
+    Qux_.noalias() += B.transpose() * VxxA_;
+    Quu_reg_ = Quu_;
+    Quu_reg_.diagonal().array() += mu;
 
     // Bounds on the step du around the nominal control.
-    Vec lo = Vec::Constant(nu, -inf), hi = Vec::Constant(nu, inf);
     if (p.bounded()) {
-      lo = p.u_min() - nominal_.u[k];
-      hi = p.u_max() - nominal_.u[k];
+      lo_ = p.u_min() - nominal_.u[k];
+      hi_ = p.u_max() - nominal_.u[k];
+    } else {
+      lo_.setConstant(nu, -inf);
+      hi_.setConstant(nu, inf);
     }
-    const BoxQpResult qp = solve_box_qp(Quu_reg, Qu, lo, hi, k_[k], options_.qp);
-    if (qp.status == BoxQpStatus::NotPositiveDefinite) return false;
-    k_[k] = qp.x;
+    solve_box_qp(Quu_reg_, Qu_, lo_, hi_, k_[k], options_.qp, qp_);
+    if (qp_.status == BoxQpStatus::NotPositiveDefinite) return false;
+    k_[k] = qp_.x;
     // Gains only on the free controls: a clamped control cannot respond to x.
-    K_[k].setZero(nu, p.nx());
-    if (qp.free.any()) {
-      Mat Qux_free(qp.free.count(), p.nx());
-      for (Eigen::Index i = 0, j = 0; i < nu; ++i)
-        if (qp.free(i)) Qux_free.row(j++) = Qux.row(i);
-      const Mat K_free = -qp.free_factor.solve(Qux_free);
-      for (Eigen::Index i = 0, j = 0; i < nu; ++i)
-        if (qp.free(i)) K_[k].row(i) = K_free.row(j++);
+    Mat& KK = K_[k];
+    if (qp_.free.all()) {
+      KK = qp_.free_factor.solve(Qux_);
+      KK *= -1.0;
+    } else {
+      KK.setZero(nu, p.nx());
+      if (qp_.free.any()) {
+        Mat Qux_free(qp_.free.count(), p.nx());
+        for (Eigen::Index i = 0, j = 0; i < nu; ++i)
+          if (qp_.free(i)) Qux_free.row(j++) = Qux_.row(i);
+        const Mat K_free = -qp_.free_factor.solve(Qux_free);
+        for (Eigen::Index i = 0, j = 0; i < nu; ++i)
+          if (qp_.free(i)) KK.row(i) = K_free.row(j++);
+      }
     }
     const Vec& kk = k_[k];
-    const Mat& KK = K_[k];
-    dv1_ += kk.dot(Qu);
-    dv2_ += 0.5 * kk.dot(Quu * kk);
-    Vx = Qx + KK.transpose() * (Quu * kk) + KK.transpose() * Qu + Qux.transpose() * kk;
-    Vxx = Qxx + KK.transpose() * Quu * KK + KK.transpose() * Qux + Qux.transpose() * KK;
-    Vxx = 0.5 * (Vxx + Vxx.transpose()).eval();
-    if (!Vx.allFinite() || !Vxx.allFinite()) return false;
+    tmp_u_.noalias() = Quu_ * kk;
+    dv1_ += kk.dot(Qu_);
+    dv2_ += 0.5 * kk.dot(tmp_u_);
+    // Vx = Qx + K'(Quu k + Qu) + Qux' k;  Vxx = Qxx + K'(Quu K + Qux) + Qux' K.
+    tmp_u_ += Qu_;
+    Vx_ = Qx_;
+    Vx_.noalias() += KK.transpose() * tmp_u_;
+    Vx_.noalias() += Qux_.transpose() * kk;
+    tmp_ux_ = Qux_;
+    tmp_ux_.noalias() += Quu_ * KK;
+    Vxx_ = Qxx_;
+    Vxx_.noalias() += KK.transpose() * tmp_ux_;
+    Vxx_.noalias() += Qux_.transpose() * KK;
+    tmp_xx_ = Vxx_.transpose();
+    Vxx_ += tmp_xx_;
+    Vxx_ *= 0.5;
+    if (!Vx_.allFinite() || !Vxx_.allFinite()) return false;
   }
   return true;
 }
@@ -112,9 +136,13 @@ double BoxIlqr::forward_pass(const ShootingProblem& p, const Vec& x0, double alp
   out.x[0] = x0;
   double total = 0.0;
   for (int k = 0; k < N; ++k) {
-    out.u[k] = p.clamp(nominal_.u[k] + alpha * k_[k] + K_[k] * (out.x[k] - nominal_.x[k]));
-    total += p.stage_cost().value(k, out.x[k], out.u[k]);
-    out.x[k + 1] = p.dynamics().step(out.x[k], out.u[k]);
+    dx_ = out.x[k] - nominal_.x[k];
+    Vec& u = out.u[k];
+    u = nominal_.u[k] + alpha * k_[k];
+    u.noalias() += K_[k] * dx_;
+    if (p.bounded()) u = u.cwiseMax(p.u_min()).cwiseMin(p.u_max());
+    total += p.stage_cost().value(k, out.x[k], u);
+    p.dynamics().step_into(out.x[k], u, out.x[k + 1]);
   }
   if (p.terminal_cost()) total += p.terminal_cost()->value(out.x[N]);
   return total;
@@ -165,7 +193,7 @@ SolveResult BoxIlqr::solve(const ShootingProblem& p, const Vec& x0, const Trajec
   }
 
   double mu = options_.mu_init;
-  Trajectory candidate;
+  Trajectory& candidate = candidate_;
   r.status = SolveStatus::MaxIterations;
   bool need_linearize = true;
   int it = 0;

@@ -1,5 +1,6 @@
 #include <lookahead/solvers/box_qp.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 #include <lookahead/dynamics/error.hpp>
@@ -47,6 +48,13 @@ Mat gather(const Mat& M, const Eigen::Array<bool, Eigen::Dynamic, 1>& mask) {
 
 BoxQpResult solve_box_qp(const Mat& H, const Vec& g, const Vec& lo, const Vec& hi, const Vec& x0,
                          const BoxQpOptions& options) {
+  BoxQpResult r;
+  solve_box_qp(H, g, lo, hi, x0, options, r);
+  return r;
+}
+
+void solve_box_qp(const Mat& H, const Vec& g, const Vec& lo, const Vec& hi, const Vec& x0,
+                  const BoxQpOptions& options, BoxQpResult& r) {
   const Eigen::Index n = g.size();
   if (H.rows() != n || H.cols() != n || lo.size() != n || hi.size() != n || x0.size() != n)
     throw make_error("solve_box_qp: sizes H ", H.rows(), "x", H.cols(), ", g ", n, ", lo ",
@@ -55,7 +63,27 @@ BoxQpResult solve_box_qp(const Mat& H, const Vec& g, const Vec& lo, const Vec& h
     if (!(lo(i) <= hi(i)))
       throw make_error("solve_box_qp: lo[", i, "] = ", lo(i), " > hi[", i, "] = ", hi(i));
 
-  BoxQpResult r;
+  if (n == 1) {
+    // One variable: the minimiser is the clipped Newton point, exactly.
+    r.iterations = 1;
+    r.free.resize(1);
+    r.x.resize(1);
+    if (!(H(0, 0) > 0)) {
+      r.x(0) = std::clamp(x0(0), lo(0), hi(0));
+      r.free(0) = true;
+      r.status = BoxQpStatus::NotPositiveDefinite;
+      return;
+    }
+    const double newton = -g(0) / H(0, 0);
+    r.x(0) = std::clamp(newton, lo(0), hi(0));
+    r.free(0) = newton > lo(0) && newton < hi(0);
+    r.status = r.free(0) ? BoxQpStatus::Converged : BoxQpStatus::AllClamped;
+    if (r.free(0)) r.free_factor.compute(H);
+    r.value = g(0) * r.x(0) + 0.5 * H(0, 0) * r.x(0) * r.x(0);
+    return;
+  }
+  r.iterations = 0;
+  r.status = BoxQpStatus::MaxIterations;
   r.x = x0.cwiseMax(lo).cwiseMin(hi);
   r.free = Eigen::Array<bool, Eigen::Dynamic, 1>::Constant(n, true);
   double value = qp_value(H, g, r.x);
@@ -82,7 +110,7 @@ BoxQpResult solve_box_qp(const Mat& H, const Vec& g, const Vec& lo, const Vec& h
       if (r.free_factor.info() != Eigen::Success) {
         r.status = BoxQpStatus::NotPositiveDefinite;
         r.value = value;
-        return r;
+        return;
       }
       factored = true;
       old_free = r.free;
@@ -137,7 +165,6 @@ BoxQpResult solve_box_qp(const Mat& H, const Vec& g, const Vec& lo, const Vec& h
     if (r.free_factor.info() != Eigen::Success) r.status = BoxQpStatus::NotPositiveDefinite;
   }
   r.value = value;
-  return r;
 }
 
 }  // namespace lookahead

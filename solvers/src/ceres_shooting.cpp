@@ -5,11 +5,12 @@
 #include <exception>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <vector>
 
-#include <Eigen/Eigenvalues>
 #include <ceres/ceres.h>
+#include <Eigen/Eigenvalues>
 
 #include <lookahead/dynamics/error.hpp>
 
@@ -17,7 +18,8 @@ namespace lookahead {
 
 namespace {
 
-using RowMajorMap = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
+using RowMajorMap =
+    Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
 
 // S with S' S = M for a symmetric positive semidefinite M, from the
 // eigen-decomposition M = V D V': S = D^{1/2} V'. Unlike Cholesky (LL') this
@@ -91,8 +93,8 @@ class LeastSquaresCost {
       const double want = stage_->value(0, stage_->goal(), u);
       const double got = (Su_ * u - cu_).squaredNorm();
       if (std::abs(want - got) > 1e-8 * (1.0 + std::abs(want)))
-        throw make_error(who, ": could not write the stage cost's control term as squares (",
-                         got, " vs ", want, ")");
+        throw make_error(who, ": could not write the stage cost's control term as squares (", got,
+                         " vs ", want, ")");
     }
     if (terminal_) Sf_ = psd_root(terminal_->Q(), who, "the terminal cost's Q").S;
   }
@@ -281,8 +283,7 @@ class DefectResidual final : public ceres::CostFunction {
 };
 
 void check_x0(const ShootingProblem& p, const Vec& x0, const char* who) {
-  if (x0.size() != p.nx())
-    throw make_error(who, ": x0 has ", x0.size(), " entries, nx = ", p.nx());
+  if (x0.size() != p.nx()) throw make_error(who, ": x0 has ", x0.size(), " entries, nx = ", p.nx());
   if (!x0.allFinite()) throw make_error(who, ": x0 is not finite");
 }
 
@@ -384,6 +385,38 @@ std::vector<char> held_at_bounds(const ShootingProblem& p, const std::vector<dou
   return held;
 }
 
+// Ends a Ceres round as soon as a free control entry lands on a bound it was
+// not on when the round began: from there on Ceres' projected steps stall,
+// and the outer loop should decide whether to hold the entry.
+class StopOnNewContact final : public ceres::IterationCallback {
+ public:
+  StopOnNewContact(const ShootingProblem& p, const std::vector<double*>& u,
+                   const std::vector<char>& held)
+      : p_(p), u_(u), held_(held), start_(on_bounds()) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
+    const std::vector<char> now = on_bounds();
+    for (std::size_t j = 0; j < now.size(); ++j)
+      if (now[j] && !start_[j] && !held_[j]) return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+    return ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  std::vector<char> on_bounds() const {
+    const int nu = p_.nu();
+    std::vector<char> on(held_.size(), 0);
+    for (std::size_t k = 0; k < u_.size(); ++k)
+      for (int i = 0; i < nu; ++i) {
+        const double v = u_[k][i];
+        on[k * nu + i] = v <= p_.u_min()(i) || v >= p_.u_max()(i) ? 1 : 0;
+      }
+    return on;
+  }
+  const ShootingProblem& p_;
+  const std::vector<double*>& u_;
+  const std::vector<char>& held_;
+  std::vector<char> start_;
+};
+
 // Ceres' own bounds (a projected line search along the unconstrained
 // trust-region step, ceres-solver issue #187) stall once controls sit on the
 // box: measured here, 66 iterations ending 2% above the bounded LQ optimum.
@@ -432,11 +465,19 @@ BoxedRun solve_boxed(const ShootingProblem& p, const CeresShootingOptions& o,
     }
     ceres::Solver::Options so = solver_options(o, linear_solver);
     so.max_num_iterations = o.max_iterations - run.iterations;
+    std::optional<StopOnNewContact> stop;
+    if (p.bounded()) {
+      stop.emplace(p, u, held);
+      so.update_state_every_iteration = true;  // the callback reads the controls
+      so.callbacks.push_back(&*stop);
+    }
     ceres::Solver::Summary s;
     ceres::Solve(so, &problem, &s);
 
     for (const ceres::IterationSummary& it : s.iterations) {
-      if (round > 0 && it.iteration == 0) continue;  // repeats the previous round's end
+      // Iteration 0 of a later round repeats the previous round's end; a
+      // rejected step's summary carries the rejected candidate's cost.
+      if (it.iteration == 0 ? round > 0 : !it.step_is_successful) continue;
       IterationLog l;
       l.iteration = static_cast<int>(run.log.size());
       l.cost = 2.0 * it.cost;  // Ceres minimises 1/2 |r|^2
@@ -452,7 +493,8 @@ BoxedRun solve_boxed(const ShootingProblem& p, const CeresShootingOptions& o,
     run.report = s.BriefReport();
     if (run.status == SolveStatus::NumericalFailure) {
       // Ceres' reason, first line only (a failed gradient check appends a table).
-      run.report += " (" + s.message.substr(0, s.message.find('\n')) + ")";
+      const std::size_t from = std::min(s.message.find_first_not_of(" \n"), s.message.size());
+      run.report += " (" + s.message.substr(from, s.message.find('\n', from) - from) + ")";
       return run;
     }
     if (!p.bounded()) return run;
@@ -463,7 +505,9 @@ BoxedRun solve_boxed(const ShootingProblem& p, const CeresShootingOptions& o,
     }
     std::vector<char> next = held_at_bounds(p, u, g);
     run.held = static_cast<int>(std::count(next.begin(), next.end(), 1));
-    if (next == held && run.status == SolveStatus::Converged) return run;
+    // A round the callback cut short is never the last: its stop is no optimum.
+    const bool cut_short = s.termination_type == ceres::USER_SUCCESS;
+    if (next == held && run.status == SolveStatus::Converged && !cut_short) return run;
     if (run.iterations >= o.max_iterations) {
       run.status = SolveStatus::MaxIterations;
       return run;
@@ -490,8 +534,8 @@ void finish(const ShootingProblem& p, const Vec& x0, const std::vector<Vec>& u,
   if (ok && std::isfinite(r.cost)) return;
   r.cost = p.rollout(x0, fallback, r.trajectory);
   r.status = SolveStatus::NumericalFailure;
-  r.message = "the optimised controls give a non-finite rollout; returning the initial ones. " +
-              r.message;
+  r.message =
+      "the optimised controls give a non-finite rollout; returning the initial ones. " + r.message;
 }
 
 void fill(const BoxedRun& run, SolveResult& r) {
@@ -555,10 +599,9 @@ SolveResult CeresSingleShooting::solve(const ShootingProblem& p, const Vec& x0,
     Eigen::Map<Vec>(blocks[k], nu) = u0[k];
   }
   RolloutResidual residual(p, cost, x0);
-  const BoxedRun run =
-      solve_boxed(p, options_, ceres::DENSE_QR, blocks, [&](ceres::Problem& problem) {
-        problem.AddResidualBlock(&residual, nullptr, blocks);
-      });
+  const BoxedRun run = solve_boxed(
+      p, options_, ceres::DENSE_QR, blocks,
+      [&](ceres::Problem& problem) { problem.AddResidualBlock(&residual, nullptr, blocks); });
 
   SolveResult r;
   fill(run, r);
@@ -576,8 +619,7 @@ CeresMultipleShooting::CeresMultipleShooting(CeresShootingOptions options) : opt
 
 void CeresMultipleShooting::set_max_iterations(int max_iterations) {
   if (max_iterations < 1)
-    throw make_error("CeresMultipleShooting: max_iterations = ", max_iterations,
-                     " must be >= 1");
+    throw make_error("CeresMultipleShooting: max_iterations = ", max_iterations, " must be >= 1");
   options_.max_iterations = max_iterations;
 }
 
@@ -641,10 +683,10 @@ SolveResult CeresMultipleShooting::solve(const ShootingProblem& p, const Vec& x0
   bool defect_ok = true;
   try {
     for (int k = 0; k < N; ++k) {
-      const Vec next = p.dynamics().step(Eigen::Map<const Vec>(xs[k], nx),
-                                         Eigen::Map<const Vec>(us[k], nu));
-      max_defect = std::max(
-          max_defect, (Eigen::Map<const Vec>(xs[k + 1], nx) - next).cwiseAbs().maxCoeff());
+      const Vec next =
+          p.dynamics().step(Eigen::Map<const Vec>(xs[k], nx), Eigen::Map<const Vec>(us[k], nu));
+      max_defect =
+          std::max(max_defect, (Eigen::Map<const Vec>(xs[k + 1], nx) - next).cwiseAbs().maxCoeff());
     }
   } catch (const Error&) {
     defect_ok = false;

@@ -90,6 +90,19 @@ QuadraticCost::QuadraticCost(Vec goal, Mat Q, Mat R, std::vector<int> angle_dims
   if ((Q_ - Q_.transpose()).cwiseAbs().maxCoeff() > 1e-12 * (1.0 + Q_.cwiseAbs().maxCoeff()) ||
       (R_ - R_.transpose()).cwiseAbs().maxCoeff() > 1e-12 * (1.0 + R_.cwiseAbs().maxCoeff()))
     throw Error("QuadraticCost: Q and R must be symmetric");
+  const auto is_diagonal = [](const Mat& M) {
+    return (M - Mat(M.diagonal().asDiagonal())).cwiseAbs().maxCoeff() == 0.0;
+  };
+  diagonal_ = is_diagonal(Q_) && is_diagonal(R_);
+  q_diag_ = Q_.diagonal();
+  r_diag_ = R_.diagonal();
+  is_angle_.assign(static_cast<std::size_t>(nx), 0);
+  for (int d : angle_dims_) is_angle_[static_cast<std::size_t>(d)] = 1;
+}
+
+double QuadraticCost::residual_entry(const Vec& x, Eigen::Index i) const {
+  const double r = x(i) - goal_(i);
+  return is_angle_[static_cast<std::size_t>(i)] ? angle_normalize(r) : r;
 }
 
 Vec QuadraticCost::residual(const Vec& x) const {
@@ -101,12 +114,46 @@ Vec QuadraticCost::residual(const Vec& x) const {
 }
 
 double QuadraticCost::value(int /*k*/, const Vec& x, const Vec& u) const {
+  if (diagonal_ && x.size() == goal_.size() && u.size() == u_ref_.size()) {
+    double total = 0.0;
+    for (Eigen::Index i = 0; i < x.size(); ++i) {
+      const double r = residual_entry(x, i);
+      total += q_diag_(i) * r * r;
+    }
+    for (Eigen::Index i = 0; i < u.size(); ++i) {
+      const double du = u(i) - u_ref_(i);
+      total += r_diag_(i) * du * du;
+    }
+    return total;
+  }
   const Vec r = residual(x);
   const Vec du = u - u_ref_;
   return r.dot(Q_ * r) + du.dot(R_ * du);
 }
 
 void QuadraticCost::derivatives(int k, const Vec& x, const Vec& u, StageDerivatives& d) const {
+  if (diagonal_ && x.size() == goal_.size() && u.size() == u_ref_.size()) {
+    // Resizing to the same size does not reallocate: no heap traffic here.
+    d.lx.resize(x.size());
+    d.lu.resize(u.size());
+    d.value = 0.0;
+    for (Eigen::Index i = 0; i < x.size(); ++i) {
+      const double r = residual_entry(x, i);
+      d.value += q_diag_(i) * r * r;
+      d.lx(i) = 2.0 * q_diag_(i) * r;
+    }
+    for (Eigen::Index i = 0; i < u.size(); ++i) {
+      const double du = u(i) - u_ref_(i);
+      d.value += r_diag_(i) * du * du;
+      d.lu(i) = 2.0 * r_diag_(i) * du;
+    }
+    d.lxx = Q_;
+    d.lxx *= 2.0;
+    d.luu = R_;
+    d.luu *= 2.0;
+    d.lux.setZero(u.size(), x.size());
+    return;
+  }
   const Vec r = residual(x);
   const Vec du = u - u_ref_;
   d.value = value(k, x, u);

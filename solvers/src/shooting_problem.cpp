@@ -67,7 +67,7 @@ double ShootingProblem::rollout(const Vec& x0, const std::vector<Vec>& u, Trajec
   double total = 0.0;
   for (int k = 0; k < horizon_; ++k) {
     total += stage_->value(k, out.x[k], u[k]);
-    out.x[k + 1] = dynamics_->step(out.x[k], u[k]);
+    dynamics_->step_into(out.x[k], u[k], out.x[k + 1]);
   }
   if (terminal_) total += terminal_->value(out.x.back());
   return total;

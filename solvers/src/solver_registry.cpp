@@ -15,6 +15,7 @@ std::unique_ptr<TrajectorySolver> make_solver(const SolverSpec& spec) {
   if (spec.name == "ilqr") {
     BoxIlqrOptions o;
     if (spec.iterations) o.lqr_iter = *spec.iterations;
+    if (spec.eps) o.eps = *spec.eps;
     return std::make_unique<BoxIlqr>(o);
   }
   if (spec.name == "cem") {

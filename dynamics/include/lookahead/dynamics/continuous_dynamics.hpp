@@ -32,7 +32,7 @@ struct PendulumOdeParams {
   double g = 9.81;
   double m = 1.0;
   double l = 1.0;
-  double b = 0.0;  ///< viscous damping
+  double b = 0.0;         ///< viscous damping
   void validate() const;  ///< g >= 0, m > 0, l > 0, b >= 0, all finite
 };
 
@@ -43,8 +43,8 @@ class PendulumOde final : public ContinuousDynamics {
   int nu() const override { return 1; }
   void rhs(double t, Eigen::Ref<const Vec> x, Eigen::Ref<const Vec> u,
            Eigen::Ref<Vec> xdot) const override;
-  void rhs_jacobians(double t, Eigen::Ref<const Vec> x, Eigen::Ref<const Vec> u,
-                     Eigen::Ref<Mat> A, Eigen::Ref<Mat> B) const override;
+  void rhs_jacobians(double t, Eigen::Ref<const Vec> x, Eigen::Ref<const Vec> u, Eigen::Ref<Mat> A,
+                     Eigen::Ref<Mat> B) const override;
   std::string name() const override { return "pendulum-ode"; }
   /// 1/2 m l^2 theta'^2 + m g l (1 - cos theta): 0 at rest hanging down.
   double energy(const Vec& x) const;
@@ -70,8 +70,8 @@ class GymPendulumOde final : public ContinuousDynamics {
   int nu() const override { return 1; }
   void rhs(double t, Eigen::Ref<const Vec> x, Eigen::Ref<const Vec> u,
            Eigen::Ref<Vec> xdot) const override;
-  void rhs_jacobians(double t, Eigen::Ref<const Vec> x, Eigen::Ref<const Vec> u,
-                     Eigen::Ref<Mat> A, Eigen::Ref<Mat> B) const override;
+  void rhs_jacobians(double t, Eigen::Ref<const Vec> x, Eigen::Ref<const Vec> u, Eigen::Ref<Mat> A,
+                     Eigen::Ref<Mat> B) const override;
   std::string name() const override { return "pendulum-ode-gym"; }
   /// 1/6 m l^2 theta'^2 + 1/2 m g l cos(theta) (pivot height = 0).
   double energy(const Vec& x) const;

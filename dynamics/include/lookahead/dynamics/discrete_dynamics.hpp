@@ -18,6 +18,9 @@ class DiscreteDynamics {
   virtual int nu() const = 0;
   /// The next state. Throws Error on wrong sizes or non-finite input.
   virtual Vec step(const Vec& x, const Vec& u) const = 0;
+  /// step() into an existing vector, so hot loops need not allocate; models
+  /// override it when they can write in place. `next` must not alias x or u.
+  virtual void step_into(const Vec& x, const Vec& u, Vec& next) const { next = step(x, u); }
   /// Fx = dF/dx (nx x nx), Fu = dF/du (nx x nu). Default: central differences.
   virtual void jacobians(const Vec& x, const Vec& u, Mat& Fx, Mat& Fu) const;
   /// The next state and its Jacobians in one call; models that get both from

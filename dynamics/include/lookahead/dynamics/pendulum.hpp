@@ -46,12 +46,15 @@ class GymPendulumDynamics final : public DiscreteDynamics {
   int nx() const override { return 2; }
   int nu() const override { return 1; }
   Vec step(const Vec& x, const Vec& u) const override;
+  void step_into(const Vec& x, const Vec& u, Vec& next) const override;
   void jacobians(const Vec& x, const Vec& u, Mat& Fx, Mat& Fu) const override;
   std::string name() const override { return "Pendulum-v1"; }
   const PendulumParams& params() const { return p_; }
 
  private:
   PendulumParams p_;
+  // 3g/(2l) and 3/(m l^2), computed as Gymnasium's expressions evaluate them.
+  double k_sin_ = 0.0, k_u_ = 0.0;
 };
 
 /// Bounds of reset()'s uniform draw: theta in [-x_init, x_init], thetadot in

@@ -26,7 +26,7 @@ struct BoxIlqrOptions {
   /// A step is accepted when it lowers the cost by at least this fraction of the
   /// decrease the quadratic model predicts (0: any decrease, as mpc.pytorch).
   double armijo = 0.0;
-  double mu_init = 0.0;    ///< initial regularisation added to Q_uu (raised on failure)
+  double mu_init = 0.0;     ///< initial regularisation added to Q_uu (raised on failure)
   double mu_min = 1e-8;     ///< below this mu is set to 0
   double mu_max = 1e10;     ///< giving up when mu would exceed this
   double mu_factor = 10.0;  ///< mu *= factor on failure, /= factor on success
@@ -63,6 +63,12 @@ class BoxIlqr final : public TrajectorySolver {
   std::vector<Vec> k_;
   std::vector<Mat> K_;
   double dv1_ = 0.0, dv2_ = 0.0;
+  // Backward- and forward-pass scratch, sized once per solve so the passes
+  // themselves do not allocate.
+  Vec Vx_, Qx_, Qu_, lo_, hi_, tmp_u_, dx_;
+  Mat Vxx_, Qxx_, Quu_, Quu_reg_, Qux_, VxxA_, VxxB_, tmp_ux_, tmp_xx_;
+  BoxQpResult qp_;
+  Trajectory candidate_;
 };
 
 }  // namespace lookahead

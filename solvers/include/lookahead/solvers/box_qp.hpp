@@ -49,5 +49,8 @@ struct BoxQpResult {
 /// symmetric; sizes are checked (Error). Bounds may be infinite.
 BoxQpResult solve_box_qp(const Mat& H, const Vec& g, const Vec& lo, const Vec& hi, const Vec& x0,
                          const BoxQpOptions& options = {});
+/// The same, into `out`, reusing its storage (no allocation for one variable).
+void solve_box_qp(const Mat& H, const Vec& g, const Vec& lo, const Vec& hi, const Vec& x0,
+                  const BoxQpOptions& options, BoxQpResult& out);
 
 }  // namespace lookahead

@@ -64,10 +64,17 @@ class QuadraticCost final : public StageCost, public TerminalCost {
   const Mat& R() const { return R_; }
 
  private:
+  double residual_entry(const Vec& x, Eigen::Index i) const;
+
   Vec goal_;
   Mat Q_, R_;
   std::vector<int> angle_dims_;
   Vec u_ref_;
+  // Diagonal Q and R (the common case) are evaluated entry by entry, without
+  // temporaries: the cost sits in every solver's inner loop.
+  bool diagonal_ = false;
+  Vec q_diag_, r_diag_;
+  std::vector<char> is_angle_;
 };
 
 /// The homework's Pendulum cost: Q = diag(1, 0.1), R = 0.001, goal upright (0, 0), angle wrapped.

@@ -21,6 +21,7 @@ struct SolverSpec {
   /// random: ignored. Unset: the solver's default.
   std::optional<int> iterations;
   std::optional<int> samples;  ///< cem / mppi / random
+  std::optional<double> eps;   ///< ilqr: convergence threshold on the control step
   std::uint64_t seed = 0;      ///< sampling planners and NLopt's global methods
   int threads = 1;             ///< sampling planners
 };
