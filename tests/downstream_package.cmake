@@ -20,7 +20,7 @@ run("configure" ${CMAKE_COMMAND} -S "${SOURCE_DIR}" -B "${WORK_DIR}/build"
     -DCMAKE_BUILD_TYPE=Release "-DCMAKE_PREFIX_PATH=${prefix}")
 run("build" ${CMAKE_COMMAND} --build "${WORK_DIR}/build")
 run("run" "${WORK_DIR}/build/pendulum_rollout")
-if(NOT last_output MATCHES "downstream: Pendulum-v1 200 steps")
+if(NOT last_output MATCHES "downstream: Pendulum-v1 200 steps.*iLQR MPC total reward -412.3")
   message(FATAL_ERROR "unexpected output: ${last_output}")
 endif()
 message(STATUS "${last_output}")
