@@ -15,5 +15,6 @@ using Runner = std::function<int()>;
 Runner add_rollout_command(CLI::App& app);
 /// `command_line` is recorded in the JSON summaries.
 Runner add_mpc_command(CLI::App& app, const std::string& command_line);
+Runner add_experiment_command(CLI::App& app);
 
 }  // namespace lookahead::cli

@@ -19,6 +19,8 @@ int main(int argc, char** argv) {
   commands.back().first = app.get_subcommand("rollout");
   commands.emplace_back(nullptr, lookahead::cli::add_mpc_command(app, command_line));
   commands.back().first = app.get_subcommand("mpc");
+  commands.emplace_back(nullptr, lookahead::cli::add_experiment_command(app));
+  commands.back().first = app.get_subcommand("experiment");
 
   try {
     app.parse(argc, argv);

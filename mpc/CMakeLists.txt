@@ -1,6 +1,8 @@
 add_library(lookahead_mpc
   src/mpc_controller.cpp
   src/batch.cpp
+  src/pendulum_mpc.cpp
+  src/experiments.cpp
 )
 add_library(lookahead::mpc ALIAS lookahead_mpc)
 set_target_properties(lookahead_mpc PROPERTIES EXPORT_NAME mpc OUTPUT_NAME lookahead_mpc)

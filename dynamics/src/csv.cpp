@@ -68,6 +68,7 @@ CsvTable parse_csv(const std::string& text, const std::string& source) {
   std::istringstream is(text);
   std::string line;
   std::size_t line_no = 0;
+  bool labelled = false;
   while (std::getline(is, line)) {
     ++line_no;
     if (!line.empty() && line.back() == '\r') line.pop_back();
@@ -76,8 +77,15 @@ CsvTable parse_csv(const std::string& text, const std::string& source) {
     if (t.header.empty()) {
       for (auto& f : fields)
         if (f.empty()) throw make_error(source, " line ", line_no, ": empty column name in header");
+      labelled = fields.front() == "label";
+      if (labelled) fields.erase(fields.begin());
       t.header = std::move(fields);
       continue;
+    }
+    if (labelled) {
+      if (fields.empty()) throw make_error(source, " line ", line_no, ": no label field");
+      t.labels.push_back(fields.front());
+      fields.erase(fields.begin());
     }
     if (fields.size() != t.header.size())
       throw make_error(source, " line ", line_no, ": ", fields.size(), " fields, the header has ",
@@ -115,13 +123,21 @@ std::string format_number(double v) {
 }
 
 std::string to_csv(const CsvTable& table) {
-  std::string out;
+  const bool labelled = !table.labels.empty();
+  if (labelled && table.labels.size() != table.rows.size())
+    throw make_error("to_csv: ", table.labels.size(), " labels for ", table.rows.size(), " rows");
+  std::string out = labelled ? "label," : "";
   for (std::size_t i = 0; i < table.header.size(); ++i) {
     if (i) out += ',';
     out += table.header[i];
   }
   out += '\n';
-  for (const auto& row : table.rows) {
+  for (std::size_t r = 0; r < table.rows.size(); ++r) {
+    if (labelled) {
+      out += table.labels[r];
+      out += ',';
+    }
+    const auto& row = table.rows[r];
     for (std::size_t i = 0; i < row.size(); ++i) {
       if (i) out += ',';
       out += format_number(row[i]);

@@ -100,7 +100,6 @@ void solve_box_qp(const Mat& H, const Vec& g, const Vec& lo, const Vec& hi, cons
     r.free = !clamped;
     if (clamped.all()) {
       r.status = BoxQpStatus::AllClamped;
-      r.free_factor = Eigen::LLT<Mat>();
       factored = false;
       break;
     }

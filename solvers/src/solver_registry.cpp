@@ -2,6 +2,7 @@
 
 #include <lookahead/dynamics/error.hpp>
 #include <lookahead/solvers/box_ilqr.hpp>
+#include <lookahead/solvers/ceres_shooting.hpp>
 #include <lookahead/solvers/nlopt_shooting.hpp>
 #include <lookahead/solvers/sampling.hpp>
 
@@ -17,6 +18,12 @@ std::unique_ptr<TrajectorySolver> make_solver(const SolverSpec& spec) {
     if (spec.iterations) o.lqr_iter = *spec.iterations;
     if (spec.eps) o.eps = *spec.eps;
     return std::make_unique<BoxIlqr>(o);
+  }
+  if (spec.name == "ceres" || spec.name == "ceres-ms") {
+    CeresShootingOptions o;
+    if (spec.iterations) o.max_iterations = *spec.iterations;
+    if (spec.name == "ceres") return std::make_unique<CeresSingleShooting>(o);
+    return std::make_unique<CeresMultipleShooting>(o);
   }
   if (spec.name == "cem") {
     CemOptions o;

@@ -72,6 +72,22 @@ BOOST_AUTO_TEST_CASE(malformed_input_names_line_and_column) {
              std::string::npos);
 }
 
+BOOST_AUTO_TEST_CASE(label_column_round_trips) {
+  CsvTable t;
+  t.header = {"reward", "time"};
+  t.rows = {{-412.3, 6.5}, {-360.5, 21.0}};
+  t.labels = {"ilqr", "nlopt:LN_BOBYQA"};
+  const std::string text = to_csv(t);
+  BOOST_TEST(text ==
+             "label,reward,time\nilqr,-412.30000000000001,6.5\nnlopt:LN_BOBYQA,-360.5,21\n");
+  const CsvTable back = parse_csv(text, "t.csv");
+  BOOST_TEST(back.labels == t.labels, boost::test_tools::per_element());
+  BOOST_TEST(back.header == t.header, boost::test_tools::per_element());
+  BOOST_TEST(back.rows[1][0] == -360.5);
+  t.labels.pop_back();
+  BOOST_CHECK_THROW(to_csv(t), Error);
+}
+
 BOOST_AUTO_TEST_CASE(atomic_write_replaces_or_keeps) {
   const fs::path dir = fresh_dir("atomic");
   const std::string path = (dir / "out.csv").string();

@@ -9,7 +9,9 @@
 #include <lookahead/dynamics/error.hpp>
 #include <lookahead/dynamics/pendulum.hpp>
 #include <lookahead/mpc/batch.hpp>
+#include <lookahead/mpc/experiments.hpp>
 #include <lookahead/mpc/mpc_controller.hpp>
+#include <lookahead/mpc/pendulum_mpc.hpp>
 #include <lookahead/solvers/box_ilqr.hpp>
 #include <lookahead/solvers/cost.hpp>
 #include <lookahead/solvers/sampling.hpp>
@@ -189,6 +191,49 @@ BOOST_AUTO_TEST_CASE(batches_match_serial_solves) {
     BOOST_TEST(a[i].steps == 30);
   }
   BOOST_CHECK_THROW(solve_batch(p, ilqr, {Vec::Zero(3)}, 1), Error);
+}
+
+BOOST_AUTO_TEST_CASE(experiments_produce_their_tables) {
+  MpcExperimentSettings quick;
+  quick.quick = true;
+  quick.threads = 2;
+  int calls = 0;
+  quick.progress = [&calls](int, int) { ++calls; };
+  const MpcExperiment lqr = run_mpc_experiment("mpc-lqr-iter", quick);
+  BOOST_TEST(lqr.table.rows.size() == 5u);
+  BOOST_TEST(calls == 5);
+  const std::size_t K = lqr.table.column("lqr_iter"), it = lqr.table.column("iterations_max"),
+                    held = lqr.table.column("held_upright");
+  for (const auto& row : lqr.table.rows) {
+    BOOST_TEST(row[it] <= row[K]);  // the cap binds
+    BOOST_TEST(row[lqr.table.column("step_us_median")] > 0.0);
+  }
+  BOOST_TEST(lqr.table.rows.back()[held] == 1.0);  // 100 iterations swing up and hold
+  // Batches: the same episodes whatever the thread count.
+  const MpcExperiment batch = run_mpc_experiment("mpc-batch", quick);
+  BOOST_REQUIRE_EQUAL(batch.table.rows.size(), 4u);
+  const std::size_t mean = batch.table.column("batch_reward_mean");
+  BOOST_TEST(batch.table.rows[2][mean] == batch.table.rows[3][mean]);
+  const MpcExperiment ep = run_mpc_experiment("mpc-episode", quick);
+  BOOST_TEST(ep.table.rows.size() == 200u);
+  BOOST_TEST(std::abs(ep.table.rows.front()[ep.table.column("angle")]) > 3.0);  // starts hanging
+  BOOST_TEST(std::abs(ep.table.rows.back()[ep.table.column("angle")]) < 0.1);   // ends upright
+  BOOST_CHECK_THROW(run_mpc_experiment("mpc-magic", quick), Error);
+}
+
+BOOST_AUTO_TEST_CASE(pendulum_mpc_config_is_validated) {
+  PendulumMpcConfig c;
+  c.horizon = 0;
+  BOOST_CHECK_THROW(run_pendulum_mpc(c), Error);
+  c = PendulumMpcConfig{};
+  c.model = "learned-by-magic";
+  BOOST_CHECK_THROW(run_pendulum_mpc(c), Error);
+  c = PendulumMpcConfig{};
+  c.init = Vec{{std::nan(""), 0.0}};
+  BOOST_CHECK_THROW(run_pendulum_mpc(c), Error);
+  c = PendulumMpcConfig{};
+  c.solver.name = "magic";
+  BOOST_CHECK_THROW(run_pendulum_mpc(c), Error);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

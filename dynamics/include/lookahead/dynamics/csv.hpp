@@ -9,10 +9,13 @@
 
 namespace lookahead {
 
-/// A header and rows of numbers, every row as long as the header.
+/// A header and rows of numbers, every row as long as the header; optionally
+/// a first text column named "label" (one entry per row in `labels`), for
+/// tables whose rows are named things such as solvers.
 struct CsvTable {
   std::vector<std::string> header;
   std::vector<std::vector<double>> rows;
+  std::vector<std::string> labels;  ///< empty, or one per row: written as column "label"
 
   /// Index of the column named `name`; Error listing the columns if absent.
   std::size_t column(const std::string& name) const;
@@ -22,7 +25,8 @@ struct CsvTable {
 };
 
 /// Parses CSV text; `source` names it in errors ("actions.csv line 3, column
-/// 'action': 'abc' is not a number").
+/// 'action': 'abc' is not a number"). A first column named "label" is read as
+/// text into `labels`.
 CsvTable parse_csv(const std::string& text, const std::string& source);
 /// Reads and parses a file; Error names the path when it cannot be read.
 CsvTable read_csv(const std::string& path);

@@ -35,7 +35,9 @@ struct BoxQpResult {
   /// true where x is free (not clamped at a bound) at the solution
   Eigen::Array<bool, Eigen::Dynamic, 1> free;
   /// Cholesky factor of H on the free entries (in their order), for gains
-  Eigen::LLT<Mat> free_factor;
+  // Factored from an empty matrix so that copying a fresh result never reads
+  // Eigen's uninitialised status field (UBSan reports it).
+  Eigen::LLT<Mat> free_factor{Mat()};
   BoxQpStatus status = BoxQpStatus::MaxIterations;
   int iterations = 0;
   double value = 0.0;

@@ -13,12 +13,13 @@
 namespace lookahead {
 
 struct SolverSpec {
-  /// ilqr, cem, mppi, random, or nlopt:<ALGORITHM> (e.g. nlopt:LN_BOBYQA;
-  /// plain "nlopt" takes `algorithm`).
+  /// ilqr, ceres (single shooting), ceres-ms (multiple shooting), cem, mppi,
+  /// random, or nlopt:<ALGORITHM> (e.g. nlopt:LN_BOBYQA; plain "nlopt" takes
+  /// `algorithm`).
   std::string name = "ilqr";
   std::string algorithm = "LD_LBFGS";  ///< for plain "nlopt"
-  /// ilqr: lqr_iter; cem / mppi: iterations per solve; nlopt: evaluations;
-  /// random: ignored. Unset: the solver's default.
+  /// ilqr: lqr_iter; ceres: Ceres iterations; cem / mppi: iterations per
+  /// solve; nlopt: evaluations; random: ignored. Unset: the solver's default.
   std::optional<int> iterations;
   std::optional<int> samples;  ///< cem / mppi / random
   std::optional<double> eps;   ///< ilqr: convergence threshold on the control step

@@ -1,0 +1,113 @@
+#include <lookahead/mpc/pendulum_mpc.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <memory>
+
+#include <lookahead/dynamics/cvode_dynamics.hpp>
+#include <lookahead/dynamics/error.hpp>
+#include <lookahead/dynamics/pendulum.hpp>
+#include <lookahead/solvers/cost.hpp>
+
+namespace lookahead {
+
+void PendulumMpcConfig::validate() const {
+  if (horizon < 1) throw make_error("PendulumMpcConfig: horizon = ", horizon, " must be >= 1");
+  if (steps < 1) throw make_error("PendulumMpcConfig: steps = ", steps, " must be >= 1");
+  if (batch < 1) throw make_error("PendulumMpcConfig: batch = ", batch, " must be >= 1");
+  if (threads < 1) throw make_error("PendulumMpcConfig: threads = ", threads, " must be >= 1");
+  if (init.size() != 2 || !init.allFinite())
+    throw make_error("PendulumMpcConfig: init has ", init.size(),
+                     " entries or is not finite; expected theta, thetadot");
+  if (model != "true" && model != "cvode")
+    throw make_error("PendulumMpcConfig: model '", model, "' is not one of true, cvode");
+}
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const std::size_t lo = static_cast<std::size_t>(std::floor(pos));
+  const std::size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+EpisodeMetrics episode_metrics(const ClosedLoopResult& r) {
+  EpisodeMetrics m;
+  m.total_reward = r.total_reward;
+  m.steps = r.steps;
+  m.step_us_median = 1e6 * quantile(r.solve_seconds, 0.5);
+  m.step_us_p90 = 1e6 * quantile(r.solve_seconds, 0.9);
+  double total = 0.0;
+  for (double s : r.solve_seconds) total += s;
+  m.step_us_mean = r.steps > 0 ? 1e6 * total / r.steps : 0.0;
+  for (int k = static_cast<int>(r.states.size()) - 1; k >= 0; --k) {
+    if (std::abs(angle_normalize(r.states[static_cast<std::size_t>(k)](0))) >= 0.1) break;
+    m.swing_up_step = k;
+  }
+  m.held_upright = r.steps >= 50;
+  for (int k = std::max(0, r.steps - 49); k <= r.steps && m.held_upright; ++k)
+    m.held_upright = std::abs(angle_normalize(r.states[static_cast<std::size_t>(k)](0))) < 0.1;
+  m.final_angle = angle_normalize(r.states.back()(0));
+  for (int it : r.iterations) {
+    m.iterations_mean += it;
+    m.iterations_max = std::max(m.iterations_max, it);
+  }
+  if (r.steps > 0) m.iterations_mean /= r.steps;
+  m.unconverged = r.unconverged;
+  m.solver_failures = r.solver_failures;
+  return m;
+}
+
+PendulumMpcRun run_pendulum_mpc(const PendulumMpcConfig& c) {
+  c.validate();
+  const auto start = std::chrono::steady_clock::now();
+  const PendulumParams params;
+  std::shared_ptr<const DiscreteDynamics> model;
+  if (c.model == "true") {
+    model = std::make_shared<GymPendulumDynamics>(params);
+  } else {
+    model = std::make_shared<CvodeDynamics>(std::make_shared<GymPendulumOde>(GymPendulumOdeParams{
+                                                .g = params.g, .m = params.m, .l = params.l}),
+                                            params.dt, CvodeOptions{.rtol = 1e-8, .atol = 1e-8});
+  }
+  const ShootingProblem problem(model, std::make_shared<QuadraticCost>(pendulum_swingup_cost()),
+                                nullptr, c.horizon, Vec::Constant(1, -params.max_torque),
+                                Vec::Constant(1, params.max_torque));
+  SolverSpec per_episode = c.solver;
+  per_episode.threads = c.batch > 1 ? 1 : c.threads;
+  const SolverFactory make = [&per_episode](int i) {
+    SolverSpec s = per_episode;
+    s.seed += static_cast<std::uint64_t>(i);
+    return make_solver(s);
+  };
+  const auto make_env = [&](int i) {
+    auto env = std::make_unique<TimeLimit>(std::make_unique<PendulumEnv>(params), c.steps);
+    env->reset(c.seed + static_cast<std::uint64_t>(i));
+    if (i == 0) env->set_state(c.init);
+    return std::unique_ptr<Environment>(std::move(env));
+  };
+  PendulumMpcRun run;
+  run.solver_name = make(0)->name();
+  MpcOptions options;
+  options.fill = c.fill;
+  const auto batch_start = std::chrono::steady_clock::now();
+  run.episodes = run_closed_loop_batch(problem, make, make_env, c.batch, c.steps,
+                                       c.batch > 1 ? c.threads : 1, options);
+  const double batch_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - batch_start).count();
+  run.metrics = episode_metrics(run.episodes.front());
+  int batch_steps = 0;
+  for (const auto& e : run.episodes) {
+    run.batch_reward_mean += e.total_reward;
+    batch_steps += e.steps;
+  }
+  run.batch_reward_mean /= c.batch;
+  run.problems_per_second = batch_steps / batch_seconds;
+  run.wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return run;
+}
+
+}  // namespace lookahead
