@@ -24,7 +24,8 @@ int main(int argc, char** argv) {
     env.set_state(Vec{{std::numbers::pi, 0.0}});
     const PendulumParams& p = env.params();
     const double e_top = 0.5 * p.m * p.g * p.l;
-    CsvTable actions{{"step", "action"}, {}};
+    CsvTable actions;
+    actions.header = {"step", "action"};
     double total = 0.0;
     for (int k = 1; k <= 200; ++k) {
       const double th = angle_normalize(env.state()(0));

@@ -152,7 +152,8 @@ BOOST_DATA_TEST_CASE(reproduces_ode_reference, bdata::make(kOdeFiles), file_c) {
     b = tag_value(after(file, "_b"));
     u = tag_value(after(file, "_u"));
   }
-  CsvTable actions{{"action"}, {}};
+  CsvTable actions;
+  actions.header = {"action"};
   for (std::size_t i = 1; i < t.rows.size(); ++i) actions.rows.push_back({u});
   const fs::path actions_path = tmp_dir() / (file + ".actions.csv");
   write_file_atomic(actions_path.string(), to_csv(actions));
