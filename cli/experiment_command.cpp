@@ -77,6 +77,18 @@ Figure figure_for(const std::string& name) {
             {{"step", "angle [rad]", {lp("step", "angle", "angle from upright")}},
              {"step", "torque [N m]", {lp("step", "action", "action")}},
              {"step", "reward", {lp("step", "reward", "reward")}}}};
+  if (name == "mpc-learned")
+    return {"MPC on learned models (T = 10)",
+            {{"run",
+              "total reward",
+              {"DATA using 0:\"total_reward\":xtic(sprintf('%s %g/%g/%g', strcol(1), $2, $3, $4)) "
+               "with points pt 7 ps 1.5 title 'total reward'"}},
+             {"run",
+              "20-step prediction RMSE",
+              {"DATA using 0:\"multi_step_rmse_20\":xtic(sprintf('%s %g/%g/%g', strcol(1), $2, $3, "
+               "$4)) with points pt 7 ps 1.5 title 'episodes/steps/noise'"},
+              false,
+              true}}};
   return {"MPC without the model's derivatives (T = 20)",
           {{"solver",
             "total reward",

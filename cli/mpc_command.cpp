@@ -44,8 +44,10 @@ int run_mpc(const MpcArgs& a, const std::string& command_line) {
   if (a.samples < 0) throw make_error("--samples: ", a.samples, " must be >= 1");
   if (a.fill != "repeat" && a.fill != "zero")
     throw make_error("--fill: '", a.fill, "' is not one of repeat, zero");
-  if (a.model != "true" && a.model != "cvode")
-    throw make_error("--model: '", a.model, "' is not one of true, cvode");
+  if (a.model != "true" && a.model != "cvode" && a.model != "learned-params" &&
+      a.model != "learned-features")
+    throw make_error("--model: '", a.model,
+                     "' is not one of true, cvode, learned-params, learned-features");
   if (a.horizon < 1) throw make_error("--horizon: ", a.horizon, " must be >= 1");
   if (a.steps < 1) throw make_error("--steps: ", a.steps, " must be >= 1");
   if (a.batch < 1) throw make_error("--batch: ", a.batch, " must be >= 1");
@@ -90,6 +92,17 @@ int run_mpc(const MpcArgs& a, const std::string& command_line) {
     j["env"] = "Pendulum-v1";
     j["solver"] = run.solver_name;
     j["model"] = a.model;
+    if (a.model.rfind("learned", 0) == 0) {
+      j["learned_model"] = {{"samples", run.model.samples},
+                            {"fit_cost", run.model.fit_cost},
+                            {"converged", run.model.converged},
+                            {"one_step_rmse", run.model.one_step_rmse},
+                            {"multi_step_rmse_20", run.model.multi_step_rmse}};
+      if (a.model == "learned-params") {
+        j["learned_model"]["g"] = run.model.g;
+        j["learned_model"]["l"] = run.model.l;
+      }
+    }
     j["horizon"] = a.horizon;
     j["lqr_iter"] = a.iterations > 0 ? nlohmann::json(a.iterations) : nlohmann::json(nullptr);
     j["eps"] = a.eps >= 0 ? nlohmann::json(a.eps) : nlohmann::json(nullptr);
@@ -132,6 +145,12 @@ int run_mpc(const MpcArgs& a, const std::string& command_line) {
                ? "upright (|angle| < 0.1) from step " + std::to_string(m.swing_up_step)
                : std::string("not upright at the end"))
        << (m.held_upright ? ", held for the last 50 steps" : "") << "\n";
+    if (a.model.rfind("learned", 0) == 0) {
+      os << "  learned model        " << run.model.samples << " transitions, one-step RMSE "
+         << run.model.one_step_rmse << ", 20-step RMSE " << run.model.multi_step_rmse;
+      if (a.model == "learned-params") os << "; g = " << run.model.g << ", l = " << run.model.l;
+      os << "\n";
+    }
     if (a.batch > 1)
       os << "  batch                " << a.batch << " episodes on " << a.threads
          << " threads: mean total reward " << run.batch_reward_mean << ", "
@@ -175,8 +194,11 @@ Runner add_mpc_command(CLI::App& app, const std::string& command_line) {
   cmd->add_option("--out,--csv", args->out,
                   "Write the closed-loop trajectory CSV here (episode 0 of a batch)");
   cmd->add_option("--model", args->model,
-                  "Model inside the controller: true (the Gym step, default) or cvode (the "
-                  "continuous pendulum integrated by CVODE: no speed clip, exact integration)");
+                  "Model inside the controller: true (the Gym step, default), cvode (the "
+                  "continuous pendulum integrated by CVODE: no speed clip, exact integration), "
+                  "learned-params (the Gym step with g and l fitted by Ceres to 2000 random-torque "
+                  "transitions of the plant) or learned-features (a quadratic feature model fitted "
+                  "to the same data)");
   cmd->add_option("--fill", args->fill,
                   "Warm start: the shifted plan's last control repeats the previous one (repeat, "
                   "default) or is zero (zero, as the homework)");

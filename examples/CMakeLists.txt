@@ -4,3 +4,10 @@ foreach(example pendulum_energy_swing cvode_pendulum)
   target_link_libraries(${example} PRIVATE lookahead::dynamics)
   lookahead_project_options(${example})
 endforeach()
+
+# Pendulum swing-up by MPC, one program per solver family.
+foreach(example pendulum_ilqr pendulum_ceres pendulum_nlopt pendulum_cem pendulum_mppi)
+  add_executable(${example} ${example}.cpp)
+  target_link_libraries(${example} PRIVATE lookahead::mpc)
+  lookahead_project_options(${example})
+endforeach()

@@ -7,6 +7,7 @@ add_library(lookahead_solvers
   src/box_ilqr.cpp
   src/nlopt_shooting.cpp
   src/solver_registry.cpp
+  src/least_squares.cpp
   src/sampling.cpp
   src/ceres_shooting.cpp
 )

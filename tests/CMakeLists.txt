@@ -33,7 +33,7 @@ lookahead_add_test(test_solvers
   SOURCES solvers/test_shooting_problem.cpp solvers/test_box_qp.cpp solvers/test_box_ilqr.cpp
   LIBS lookahead::solvers)
 lookahead_add_test(test_nlopt_shooting SOURCES solvers/test_nlopt_shooting.cpp LIBS lookahead::solvers)
-lookahead_add_test(test_mpc SOURCES mpc/test_mpc.cpp LIBS lookahead::mpc)
+lookahead_add_test(test_mpc SOURCES mpc/test_mpc.cpp mpc/test_learned_model.cpp LIBS lookahead::mpc)
 lookahead_add_test(test_sampling SOURCES solvers/test_sampling.cpp LIBS lookahead::solvers)
 lookahead_add_test(test_ceres_shooting SOURCES solvers/test_ceres_shooting.cpp LIBS lookahead::solvers)
 
@@ -52,3 +52,14 @@ add_test(NAME downstream_package
     -DCONFIG=$<CONFIG>
     -P ${CMAKE_CURRENT_SOURCE_DIR}/downstream_package.cmake)
 set_tests_properties(downstream_package PROPERTIES LABELS integration TIMEOUT 600)
+
+# Every MPC example swings the pendulum up and holds it: each prints
+# "swing-up at step N" only when the pendulum was upright over the last 50
+# steps (and exits 1 otherwise), so the regex is the check.
+if(LOOKAHEAD_BUILD_EXAMPLES)
+  foreach(example pendulum_ilqr pendulum_ceres pendulum_nlopt pendulum_cem pendulum_mppi)
+    add_test(NAME example_${example} COMMAND ${example})
+    set_tests_properties(example_${example} PROPERTIES LABELS integration
+      PASS_REGULAR_EXPRESSION "swing-up at step [0-9]+" TIMEOUT 120)
+  endforeach()
+endif()

@@ -171,10 +171,53 @@ MpcExperiment no_model(const MpcExperimentSettings& s) {
   return e;
 }
 
+MpcExperiment learned(const MpcExperimentSettings& s) {
+  MpcExperiment e{
+      "mpc-learned", "Without the model: fit one from the plant's data, then plan with it", {}};
+  e.table.header = with_metrics(
+      {"episodes", "steps_per_episode", "noise", "samples", "one_step_rmse", "multi_step_rmse_20"});
+  struct Data {
+    int episodes, steps;
+    double noise;
+  };
+  std::vector<Data> data = {
+      {2, 20, 0.0}, {10, 200, 0.0}, {10, 200, 0.01}, {10, 200, 0.05}, {2, 20, 0.05}};
+  if (s.quick) data = {{2, 20, 0.0}, {10, 200, 0.05}};
+  const std::vector<std::string> models = {"true", "learned-params", "learned-features"};
+  const int total = static_cast<int>(1 + (models.size() - 1) * data.size());
+  int done = 0;
+  for (const auto& model : models)
+    for (const Data& d : data) {
+      if (model == "true" && done > 0) break;  // the reference needs one run
+      PendulumMpcConfig c = base_config();
+      c.solver.iterations = 10;
+      c.model = model;
+      c.learn_episodes = d.episodes;
+      c.learn_steps = d.steps;
+      c.learn_noise = d.noise;
+      const PendulumMpcRun r = run_pendulum_mpc(c);
+      e.table.labels.push_back(model);
+      const bool fitted = model != "true";
+      std::vector<double> row{fitted ? double(d.episodes) : 0.0,
+                              fitted ? double(d.steps) : 0.0,
+                              fitted ? d.noise : 0.0,
+                              double(r.model.samples),
+                              fitted ? r.model.one_step_rmse : 0.0,
+                              fitted ? r.model.multi_step_rmse : 0.0};
+      const auto cols = metric_columns(r.metrics);
+      row.insert(row.end(), cols.begin(), cols.end());
+      e.table.rows.push_back(row);
+      report(s, ++done, total);
+      if (model == "true") break;
+    }
+  return e;
+}
+
 }  // namespace
 
 std::vector<std::string> mpc_experiment_names() {
-  return {"mpc-lqr-iter", "mpc-horizon", "mpc-batch", "mpc-init", "mpc-episode", "mpc-no-model"};
+  return {"mpc-lqr-iter", "mpc-horizon",  "mpc-batch",  "mpc-init",
+          "mpc-episode",  "mpc-no-model", "mpc-learned"};
 }
 
 MpcExperiment run_mpc_experiment(const std::string& name, const MpcExperimentSettings& s) {
@@ -184,6 +227,7 @@ MpcExperiment run_mpc_experiment(const std::string& name, const MpcExperimentSet
   if (name == "mpc-init") return init(s);
   if (name == "mpc-episode") return episode(s);
   if (name == "mpc-no-model") return no_model(s);
+  if (name == "mpc-learned") return learned(s);
   std::string valid;
   for (const auto& n : mpc_experiment_names()) {
     if (!valid.empty()) valid += ", ";

@@ -4,10 +4,13 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <numbers>
 
 #include <lookahead/dynamics/cvode_dynamics.hpp>
 #include <lookahead/dynamics/error.hpp>
 #include <lookahead/dynamics/pendulum.hpp>
+#include <lookahead/dynamics/random.hpp>
+#include <lookahead/mpc/learned_model.hpp>
 #include <lookahead/solvers/cost.hpp>
 
 namespace lookahead {
@@ -20,8 +23,15 @@ void PendulumMpcConfig::validate() const {
   if (init.size() != 2 || !init.allFinite())
     throw make_error("PendulumMpcConfig: init has ", init.size(),
                      " entries or is not finite; expected theta, thetadot");
-  if (model != "true" && model != "cvode")
-    throw make_error("PendulumMpcConfig: model '", model, "' is not one of true, cvode");
+  if (model != "true" && model != "cvode" && model != "learned-params" &&
+      model != "learned-features")
+    throw make_error("PendulumMpcConfig: model '", model,
+                     "' is not one of true, cvode, learned-params, learned-features");
+  if (!(learn_noise >= 0) || !std::isfinite(learn_noise))
+    throw make_error("PendulumMpcConfig: learn_noise = ", learn_noise, " must be >= 0");
+  if (learn_episodes < 2 || learn_steps < 20)
+    throw make_error("PendulumMpcConfig: learn_episodes = ", learn_episodes,
+                     ", learn_steps = ", learn_steps, " must be >= 2 and >= 20");
 }
 
 double quantile(std::vector<double> v, double q) {
@@ -65,8 +75,51 @@ PendulumMpcRun run_pendulum_mpc(const PendulumMpcConfig& c) {
   const auto start = std::chrono::steady_clock::now();
   const PendulumParams params;
   std::shared_ptr<const DiscreteDynamics> model;
+  ModelReport report;
   if (c.model == "true") {
     model = std::make_shared<GymPendulumDynamics>(params);
+  } else if (c.model == "learned-params" || c.model == "learned-features") {
+    // Random torques on the plant; the last episode is held out for the report.
+    TimeLimit plant(std::make_unique<PendulumEnv>(params), c.learn_steps);
+    const std::vector<Transition> data =
+        collect_random_transitions(plant, c.learn_episodes, c.learn_steps, c.seed + 1000);
+    std::vector<Transition> train, test;
+    for (const auto& t : data) (t.episode + 1 < c.learn_episodes ? train : test).push_back(t);
+    if (c.learn_noise > 0) {
+      Rng noise(c.seed + 2000);
+      auto gauss = [&noise] {
+        // Box-Muller on our own generator, so the data are the same everywhere.
+        const double u1 = 1.0 - noise.uniform(), u2 = noise.uniform();
+        return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
+      };
+      for (auto& t : train)
+        for (int i = 0; i < 2; ++i) {
+          t.x(i) += c.learn_noise * gauss();
+          t.next(i) += c.learn_noise * gauss();
+        }
+    }
+    if (c.model == "learned-params") {
+      // Start the fit away from the truth, as a user who knows little would.
+      PendulumParams guess = params;
+      guess.g = 5.0;
+      guess.l = 2.0;
+      const PendulumFit fit = fit_pendulum_parameters(train, guess);
+      model = std::make_shared<GymPendulumDynamics>(fit.params);
+      report.samples = fit.samples_used;
+      report.fit_cost = fit.fit.cost;
+      report.converged = fit.fit.converged;
+      report.g = fit.params.g;
+      report.l = fit.params.l;
+    } else {
+      const FeatureFit fit = fit_feature_model(train, params.dt, params.max_speed);
+      model = fit.model;
+      report.samples = fit.samples_used;
+      report.fit_cost = fit.fit.cost;
+      report.converged = fit.fit.converged;
+    }
+    const PredictionError e = prediction_error(*model, test, 20);
+    report.one_step_rmse = e.one_step_rmse;
+    report.multi_step_rmse = e.multi_step_rmse;
   } else {
     model = std::make_shared<CvodeDynamics>(std::make_shared<GymPendulumOde>(GymPendulumOdeParams{
                                                 .g = params.g, .m = params.m, .l = params.l}),
@@ -90,6 +143,7 @@ PendulumMpcRun run_pendulum_mpc(const PendulumMpcConfig& c) {
   };
   PendulumMpcRun run;
   run.solver_name = make(0)->name();
+  run.model = report;
   MpcOptions options;
   options.fill = c.fill;
   const auto batch_start = std::chrono::steady_clock::now();

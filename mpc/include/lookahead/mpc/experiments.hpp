@@ -38,6 +38,9 @@ std::vector<std::string> mpc_experiment_names();
 /// mpc-episode: one episode's angle, action and reward at every step.
 /// mpc-no-model: solvers that need no derivatives (and a mismatched model)
 ///   against iLQR with the true model.
+/// mpc-learned: MPC on a model fitted to random-torque data (physical
+///   parameters; quadratic features) for several data sizes and noise levels,
+///   against MPC on the true model.
 /// Throws Error for an unknown name (listing the valid ones).
 MpcExperiment run_mpc_experiment(const std::string& name, const MpcExperimentSettings& settings);
 

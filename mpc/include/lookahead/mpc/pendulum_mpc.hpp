@@ -21,8 +21,16 @@ struct PendulumMpcConfig {
   int steps = 200;  ///< closed-loop steps (the plant's time limit is set to this)
   Vec init = Vec{{3.14159265358979323846, 0.0}};  ///< episode 0's start (hanging down)
   /// "true": the Gym step; "cvode": Gymnasium's continuous pendulum
-  /// integrated by CVODE (no speed clip, exact integration: a model mismatch).
+  /// integrated by CVODE (no speed clip, exact integration: a model mismatch);
+  /// "learned-params": the Gym step with g and l fitted to random-torque data
+  /// from the plant; "learned-features": the feature model fitted to that
+  /// data (learned_model.hpp).
   std::string model = "true";
+  int learn_episodes = 10;  ///< random-torque episodes collected for a learned model
+  int learn_steps = 200;    ///< steps per such episode
+  /// Std of Gaussian noise added to the recorded states the model is fitted
+  /// to (the plant itself stays exact); 0 = clean data.
+  double learn_noise = 0.0;
   ShiftFill fill = ShiftFill::RepeatLast;
   /// Episodes run in parallel; episode i > 0 starts at PendulumEnv::reset(seed + i).
   int batch = 1;
@@ -51,8 +59,19 @@ struct EpisodeMetrics {
 
 EpisodeMetrics episode_metrics(const ClosedLoopResult& r);
 
+/// How a learned model was fitted and how well it predicts held-out data.
+struct ModelReport {
+  int samples = 0;        ///< transitions used by the fit
+  double fit_cost = 0.0;  ///< 1/2 |r|^2 at the fit
+  bool converged = false;
+  double one_step_rmse = 0.0;    ///< on held-out transitions
+  double multi_step_rmse = 0.0;  ///< after 20 open-loop steps
+  double g = 0.0, l = 0.0;       ///< learned-params only
+};
+
 struct PendulumMpcRun {
   std::string solver_name;
+  ModelReport model;  ///< filled for the learned models
   std::vector<ClosedLoopResult> episodes;
   EpisodeMetrics metrics;  ///< of episode 0
   double batch_reward_mean = 0.0;
