@@ -236,4 +236,29 @@ BOOST_AUTO_TEST_CASE(pendulum_mpc_config_is_validated) {
   BOOST_CHECK_THROW(run_pendulum_mpc(c), Error);
 }
 
+BOOST_AUTO_TEST_CASE(open_loop_polish_reaches_the_reference_optimum) {
+  // The 200-step swing-up optimum from (pi, 0) is 295.30 (multi-start iLQR,
+  // bang-bang enumeration and grid DP agree; quoted in the terminal-value
+  // issue). Receding horizon with T = 50..65 lands within 13% of it; BoxIlqr
+  // on the whole 200-step problem, warm-started from that closed loop, must
+  // reach it.
+  const ShootingProblem whole = pendulum_problem(200);
+  const Vec x0{{std::numbers::pi, 0.0}};
+  for (int T : {50, 60}) {
+    PendulumMpcConfig c;
+    c.horizon = T;
+    c.solver.iterations = 20;
+    const PendulumMpcRun run = run_pendulum_mpc(c);
+    Trajectory init;
+    init.u = run.episodes.front().actions;
+    BoxIlqrOptions o;
+    o.lqr_iter = 500;
+    const SolveResult r = BoxIlqr(o).solve(whole, x0, &init);
+    BOOST_TEST_MESSAGE("T=" << T << " closed loop " << -run.metrics.total_reward
+                            << ", polished open loop " << r.cost);
+    BOOST_TEST(r.converged(), r.message);
+    BOOST_TEST(std::abs(r.cost - 295.30) < 0.01);
+  }
+}
+
 BOOST_AUTO_TEST_SUITE_END()
