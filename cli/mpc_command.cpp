@@ -34,6 +34,7 @@ struct MpcArgs {
   std::string out;
   std::string json;
   std::string model = "true";
+  std::string plant = "gym";
   std::string fill = "repeat";
   int batch = 1;
   bool quiet = false;
@@ -65,6 +66,7 @@ int run_mpc(const MpcArgs& a, const std::string& command_line) {
   if (c.init.size() != 2)
     throw make_error("--init: ", c.init.size(), " entries, expected 2 (theta, thetadot)");
   c.model = a.model;
+  c.plant = a.plant;
   c.fill = a.fill == "zero" ? ShiftFill::Zero : ShiftFill::RepeatLast;
   c.batch = a.batch;
   c.threads = a.threads;
@@ -92,6 +94,7 @@ int run_mpc(const MpcArgs& a, const std::string& command_line) {
     j["env"] = "Pendulum-v1";
     j["solver"] = run.solver_name;
     j["model"] = a.model;
+    j["plant"] = a.plant;
     if (a.model.rfind("learned", 0) == 0) {
       j["learned_model"] = {{"samples", run.model.samples},
                             {"fit_cost", run.model.fit_cost},
@@ -133,8 +136,8 @@ int run_mpc(const MpcArgs& a, const std::string& command_line) {
   if (!a.quiet) {
     std::ostringstream os;
     os.precision(6);
-    os << "mpc " << run.solver_name << " T=" << a.horizon << " (model " << a.model
-       << "): total reward " << m.total_reward << " over " << m.steps << " steps\n"
+    os << "mpc " << run.solver_name << " T=" << a.horizon << " (model " << a.model << ", plant "
+       << a.plant << "): total reward " << m.total_reward << " over " << m.steps << " steps\n"
        << "  solve time per step  median " << m.step_us_median << " us, p90 " << m.step_us_p90
        << " us\n"
        << "  iterations per step  mean " << m.iterations_mean << ", max " << m.iterations_max
@@ -199,6 +202,10 @@ Runner add_mpc_command(CLI::App& app, const std::string& command_line) {
                   "learned-params (the Gym step with g and l fitted by Ceres to 2000 random-torque "
                   "transitions of the plant) or learned-features (a quadratic feature model fitted "
                   "to the same data)");
+  cmd->add_option("--plant", args->plant,
+                  "The plant: gym (Pendulum-v1, default) or cvode (its continuous-time ODE "
+                  "integrated by CVODE, same reward and torque box, no speed clip)")
+      ->check(CLI::IsMember({"gym", "cvode"}));
   cmd->add_option("--fill", args->fill,
                   "Warm start: the shifted plan's last control repeats the previous one (repeat, "
                   "default) or is zero (zero, as the homework)");

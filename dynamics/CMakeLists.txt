@@ -2,6 +2,7 @@ add_library(lookahead_dynamics
   src/environment.cpp
   src/discrete_dynamics.cpp
   src/linear_dynamics.cpp
+  src/dynamics_environment.cpp
   src/pendulum.cpp
   src/cartpole.cpp
   src/frozen_lake.cpp

@@ -1,6 +1,7 @@
 find_package(Boost 1.74 REQUIRED COMPONENTS unit_test_framework)
 
 set(LOOKAHEAD_REFERENCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data/reference")
+set(LOOKAHEAD_TESTS_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
 
 # lookahead_add_test(<name> SOURCES <files...> LIBS <targets...> [LABELS <labels...>])
 # One Boost.Test executable per suite; labels default to "unit". Suites that
@@ -10,7 +11,7 @@ function(lookahead_add_test name)
   if(NOT T_LABELS)
     set(T_LABELS unit)
   endif()
-  add_executable(${name} ${T_SOURCES} test_main.cpp)
+  add_executable(${name} ${T_SOURCES} ${LOOKAHEAD_TESTS_DIR}/test_main.cpp)
   target_link_libraries(${name} PRIVATE ${T_LIBS} Boost::unit_test_framework)
   target_compile_definitions(${name} PRIVATE BOOST_TEST_DYN_LINK
     LOOKAHEAD_REFERENCE_DIR="${LOOKAHEAD_REFERENCE_DIR}")
@@ -36,6 +37,7 @@ lookahead_add_test(test_nlopt_shooting SOURCES solvers/test_nlopt_shooting.cpp L
 lookahead_add_test(test_mpc SOURCES mpc/test_mpc.cpp mpc/test_learned_model.cpp LIBS lookahead::mpc)
 lookahead_add_test(test_sampling SOURCES solvers/test_sampling.cpp LIBS lookahead::solvers)
 lookahead_add_test(test_ceres_shooting SOURCES solvers/test_ceres_shooting.cpp LIBS lookahead::solvers)
+
 
 # The CLI reproduces every reference trajectory from the command line.
 lookahead_add_test(test_cli_rollout SOURCES cli/test_cli_rollout.cpp LIBS lookahead::dynamics

@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include <lookahead/dynamics/cvode_dynamics.hpp>
+#include <lookahead/dynamics/dynamics_environment.hpp>
 #include <lookahead/dynamics/error.hpp>
 #include <lookahead/dynamics/pendulum.hpp>
 #include <lookahead/dynamics/random.hpp>
@@ -29,6 +30,8 @@ void PendulumMpcConfig::validate() const {
                      "' is not one of true, cvode, learned-params, learned-features");
   if (!(learn_noise >= 0) || !std::isfinite(learn_noise))
     throw make_error("PendulumMpcConfig: learn_noise = ", learn_noise, " must be >= 0");
+  if (plant != "gym" && plant != "cvode")
+    throw make_error("PendulumMpcConfig: plant '", plant, "' is not one of gym, cvode");
   if (learn_episodes < 2 || learn_steps < 20)
     throw make_error("PendulumMpcConfig: learn_episodes = ", learn_episodes,
                      ", learn_steps = ", learn_steps, " must be >= 2 and >= 20");
@@ -74,13 +77,17 @@ PendulumMpcRun run_pendulum_mpc(const PendulumMpcConfig& c) {
   c.validate();
   const auto start = std::chrono::steady_clock::now();
   const PendulumParams params;
+  const auto make_plant = [&c, &params]() -> std::unique_ptr<Environment> {
+    if (c.plant == "cvode") return make_cvode_pendulum_plant();
+    return std::make_unique<PendulumEnv>(params);
+  };
   std::shared_ptr<const DiscreteDynamics> model;
   ModelReport report;
   if (c.model == "true") {
     model = std::make_shared<GymPendulumDynamics>(params);
   } else if (c.model == "learned-params" || c.model == "learned-features") {
     // Random torques on the plant; the last episode is held out for the report.
-    TimeLimit plant(std::make_unique<PendulumEnv>(params), c.learn_steps);
+    TimeLimit plant(make_plant(), c.learn_steps);
     const std::vector<Transition> data =
         collect_random_transitions(plant, c.learn_episodes, c.learn_steps, c.seed + 1000);
     std::vector<Transition> train, test;
@@ -136,7 +143,7 @@ PendulumMpcRun run_pendulum_mpc(const PendulumMpcConfig& c) {
     return make_solver(s);
   };
   const auto make_env = [&](int i) {
-    auto env = std::make_unique<TimeLimit>(std::make_unique<PendulumEnv>(params), c.steps);
+    auto env = std::make_unique<TimeLimit>(make_plant(), c.steps);
     env->reset(c.seed + static_cast<std::uint64_t>(i));
     if (i == 0) env->set_state(c.init);
     return std::unique_ptr<Environment>(std::move(env));

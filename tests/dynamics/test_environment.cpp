@@ -6,6 +6,8 @@
 #include <limits>
 
 #include <lookahead/dynamics/cartpole.hpp>
+#include <lookahead/dynamics/cvode_dynamics.hpp>
+#include <lookahead/dynamics/dynamics_environment.hpp>
 #include <lookahead/dynamics/error.hpp>
 #include <lookahead/dynamics/frozen_lake.hpp>
 #include <lookahead/dynamics/pendulum.hpp>
@@ -117,6 +119,24 @@ BOOST_AUTO_TEST_CASE(registry_errors_name_the_problem) {
   lake.map.clear();
   lake.time_limit = -3;
   BOOST_TEST(contains(error_of([&] { make_environment(lake); }), "-3"));
+}
+
+BOOST_AUTO_TEST_CASE(cvode_pendulum_plant_steps_the_ode_with_gym_rewards) {
+  auto plant = make_cvode_pendulum_plant(1e-10);
+  auto again = make_cvode_pendulum_plant(1e-10);
+  BOOST_TEST(plant->reset(5) == again->reset(5));  // seeded start
+  BOOST_TEST(std::abs(plant->state()(0)) <= 3.1416);
+  plant->set_state(Vec{{3.0, 0.5}});
+  const CvodeDynamics ode(std::make_shared<GymPendulumOde>(), 0.05,
+                          CvodeOptions{.rtol = 1e-10, .atol = 1e-10});
+  const Step s = plant->step(Vec::Constant(1, 5.0));  // clipped to 2
+  BOOST_TEST(s.reward == pendulum_reward(PendulumParams{}, Vec{{3.0, 0.5}}, 2.0));
+  BOOST_TEST((plant->state() - ode.step(Vec{{3.0, 0.5}}, Vec::Constant(1, 2.0))).norm() == 0.0);
+  BOOST_TEST(plant->action_space().high(0) == 2.0);
+  auto copy = plant->clone();
+  BOOST_TEST(copy->step(Vec::Constant(1, 1.0)).reward == plant->step(Vec::Constant(1, 1.0)).reward);
+  BOOST_CHECK_THROW(plant->step(Vec::Constant(1, std::nan(""))), Error);
+  BOOST_CHECK_THROW(plant->set_state(Vec::Zero(3)), Error);
 }
 
 BOOST_AUTO_TEST_CASE(rng_is_deterministic_and_uniform) {

@@ -261,4 +261,61 @@ BOOST_AUTO_TEST_CASE(open_loop_polish_reaches_the_reference_optimum) {
   }
 }
 
+BOOST_AUTO_TEST_CASE(every_solver_family_swings_up_to_a_similar_cost) {
+  // Closed loop, T = 20, from hanging down: iLQR sets the reference; every
+  // other family must hold the pendulum up and score within 10% of it
+  // (measured: Ceres +0.4%, NLopt L-BFGS +0.8%, CEM -2.2% with 500 samples,
+  // MPPI +7.7%).
+  PendulumMpcConfig c;
+  c.horizon = 20;
+  c.solver.iterations = 10;
+  const double ilqr = run_pendulum_mpc(c).metrics.total_reward;
+  struct Family {
+    const char* name;
+    int iterations;
+    int samples;
+  };
+  for (const Family& f : {Family{"ceres", 20, 0}, Family{"nlopt:LD_LBFGS", 50, 0},
+                          Family{"cem", 5, 300}, Family{"mppi", 1, 500}}) {
+    PendulumMpcConfig s = c;
+    s.solver = SolverSpec{};
+    s.solver.name = f.name;
+    s.solver.iterations = f.iterations;
+    if (f.samples) s.solver.samples = f.samples;
+    const EpisodeMetrics m = run_pendulum_mpc(s).metrics;
+    BOOST_TEST_MESSAGE(f.name << ": " << m.total_reward << " (iLQR " << ilqr << ")");
+    BOOST_TEST(m.held_upright, f.name);
+    BOOST_TEST(std::abs(m.total_reward - ilqr) <= 0.10 * std::abs(ilqr), f.name);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(status_says_when_a_solver_hits_its_limit) {
+  const ShootingProblem p = pendulum_problem(30);
+  const Vec x0{{3.0, 0.0}};
+  for (const char* name : {"ilqr", "ceres", "nlopt:LD_LBFGS", "cem", "mppi"}) {
+    SolverSpec spec;
+    spec.name = name;
+    spec.iterations = 1;
+    spec.samples = 50;
+    const SolveResult r = make_solver(spec)->solve(p, x0, nullptr);
+    BOOST_TEST_CONTEXT(name) {
+      BOOST_TEST((r.status == SolveStatus::MaxIterations), to_string(r.status)
+                                                               << ": " << r.message);
+      BOOST_TEST(std::isfinite(r.cost));
+    }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(mpc_against_the_cvode_plant) {
+  // Model mismatch both ways: the Gym step plans for the continuous-time plant.
+  PendulumMpcConfig c;
+  c.solver.iterations = 10;
+  c.plant = "cvode";
+  const EpisodeMetrics m = run_pendulum_mpc(c).metrics;
+  BOOST_TEST_MESSAGE("Gym-step model on the CVODE plant: " << m.total_reward);
+  BOOST_TEST(m.held_upright);
+  c.plant = "magic";
+  BOOST_CHECK_THROW(run_pendulum_mpc(c), Error);
+}
+
 BOOST_AUTO_TEST_SUITE_END()

@@ -26,6 +26,9 @@ struct PendulumMpcConfig {
   /// from the plant; "learned-features": the feature model fitted to that
   /// data (learned_model.hpp).
   std::string model = "true";
+  /// The plant: "gym" (Pendulum-v1) or "cvode" (its continuous-time ODE
+  /// integrated by CVODE, with the same reward and torque box, no speed clip).
+  std::string plant = "gym";
   int learn_episodes = 10;  ///< random-torque episodes collected for a learned model
   int learn_steps = 200;    ///< steps per such episode
   /// Std of Gaussian noise added to the recorded states the model is fitted
