@@ -14,6 +14,7 @@ option(LOOKAHEAD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSani
 option(LOOKAHEAD_BUILD_TESTS "Build the test suites" ON)
 option(LOOKAHEAD_BUILD_BENCH "Build the benchmarks" ON)
 option(LOOKAHEAD_BUILD_EXAMPLES "Build the example programs" ON)
+option(LOOKAHEAD_BUILD_RL "Build the rl/ libraries (tabular, nn)" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -41,6 +42,9 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")
 add_subdirectory(dynamics)
 add_subdirectory(solvers)
 add_subdirectory(mpc)
+if(LOOKAHEAD_BUILD_RL)
+  add_subdirectory(rl)
+endif()
 add_subdirectory(cli)
 
 if(LOOKAHEAD_BUILD_EXAMPLES)

@@ -43,12 +43,12 @@ struct MpcArgs {
 int run_mpc(const MpcArgs& a, const std::string& command_line) {
   if (a.iterations < 0) throw make_error("--iterations: ", a.iterations, " must be >= 1");
   if (a.samples < 0) throw make_error("--samples: ", a.samples, " must be >= 1");
+  if (a.model != "true" && a.model != "cvode" && a.model != "learned" &&
+      a.model != "learned-params" && a.model != "learned-features")
+    throw make_error("--model: '", a.model,
+                     "' is not one of true, cvode, learned, learned-params, learned-features");
   if (a.fill != "repeat" && a.fill != "zero")
     throw make_error("--fill: '", a.fill, "' is not one of repeat, zero");
-  if (a.model != "true" && a.model != "cvode" && a.model != "learned-params" &&
-      a.model != "learned-features")
-    throw make_error("--model: '", a.model,
-                     "' is not one of true, cvode, learned-params, learned-features");
   if (a.horizon < 1) throw make_error("--horizon: ", a.horizon, " must be >= 1");
   if (a.steps < 1) throw make_error("--steps: ", a.steps, " must be >= 1");
   if (a.batch < 1) throw make_error("--batch: ", a.batch, " must be >= 1");
@@ -200,8 +200,8 @@ Runner add_mpc_command(CLI::App& app, const std::string& command_line) {
                   "Model inside the controller: true (the Gym step, default), cvode (the "
                   "continuous pendulum integrated by CVODE: no speed clip, exact integration), "
                   "learned-params (the Gym step with g and l fitted by Ceres to 2000 random-torque "
-                  "transitions of the plant) or learned-features (a quadratic feature model fitted "
-                  "to the same data)");
+                  "transitions of the plant) or learned / learned-features (a quadratic feature "
+                  "model fitted to the same data)");
   cmd->add_option("--plant", args->plant,
                   "The plant: gym (Pendulum-v1, default) or cvode (its continuous-time ODE "
                   "integrated by CVODE, same reward and torque box, no speed clip)")

@@ -38,6 +38,9 @@ lookahead_add_test(test_mpc SOURCES mpc/test_mpc.cpp mpc/test_learned_model.cpp 
 lookahead_add_test(test_sampling SOURCES solvers/test_sampling.cpp LIBS lookahead::solvers)
 lookahead_add_test(test_ceres_shooting SOURCES solvers/test_ceres_shooting.cpp LIBS lookahead::solvers)
 
+if(LOOKAHEAD_BUILD_RL)
+  add_subdirectory(rl)
+endif()
 
 # The CLI reproduces every reference trajectory from the command line.
 lookahead_add_test(test_cli_rollout SOURCES cli/test_cli_rollout.cpp LIBS lookahead::dynamics

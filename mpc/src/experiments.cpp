@@ -60,15 +60,17 @@ MpcExperiment lqr_iter(const MpcExperimentSettings& s) {
 
 MpcExperiment horizon(const MpcExperimentSettings& s) {
   MpcExperiment e{"mpc-horizon", "Do TIMESTEPS (the horizon) matter?", {}};
-  e.table.header = with_metrics({"horizon"});
+  e.table.header = with_metrics({"horizon", "gap_to_optimum"});
+  const double best = reference_swingup_cost(base_config().init, base_config().steps);
   const std::vector<int> ts = s.quick ? std::vector<int>{5, 10, 20, 40}
                                       : std::vector<int>{5, 10, 15, 20, 30, 40, 50, 70, 100};
   for (std::size_t i = 0; i < ts.size(); ++i) {
     PendulumMpcConfig c = base_config();
     c.horizon = ts[i];
     c.solver.iterations = 10;
-    std::vector<double> row{double(ts[i])};
-    const auto m = metric_columns(run_pendulum_mpc(c).metrics);
+    const EpisodeMetrics metrics = run_pendulum_mpc(c).metrics;
+    std::vector<double> row{double(ts[i]), (-metrics.total_reward - best) / best};
+    const auto m = metric_columns(metrics);
     row.insert(row.end(), m.begin(), m.end());
     e.table.rows.push_back(row);
     report(s, static_cast<int>(i + 1), static_cast<int>(ts.size()));
@@ -136,7 +138,8 @@ MpcExperiment episode(const MpcExperimentSettings& s) {
 MpcExperiment no_model(const MpcExperimentSettings& s) {
   MpcExperiment e{
       "mpc-no-model", "Without access to the model dynamics, can MPC still be used?", {}};
-  e.table.header = with_metrics({"needs_derivatives", "horizon"});
+  e.table.header = with_metrics({"needs_derivatives", "horizon", "gap_to_optimum"});
+  const double best = reference_swingup_cost(base_config().init, base_config().steps);
   struct Entry {
     std::string solver;
     std::string model;
@@ -162,7 +165,8 @@ MpcExperiment no_model(const MpcExperimentSettings& s) {
     const EpisodeMetrics m = run_pendulum_mpc(c).metrics;
     e.table.labels.push_back(entries[i].model == "cvode" ? entries[i].solver + "+cvode-model"
                                                          : entries[i].solver);
-    std::vector<double> row{entries[i].derivatives ? 1.0 : 0.0, double(c.horizon)};
+    std::vector<double> row{entries[i].derivatives ? 1.0 : 0.0, double(c.horizon),
+                            (-m.total_reward - best) / best};
     const auto cols = metric_columns(m);
     row.insert(row.end(), cols.begin(), cols.end());
     e.table.rows.push_back(row);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <numbers>
 
@@ -12,6 +13,7 @@
 #include <lookahead/dynamics/pendulum.hpp>
 #include <lookahead/dynamics/random.hpp>
 #include <lookahead/mpc/learned_model.hpp>
+#include <lookahead/solvers/box_ilqr.hpp>
 #include <lookahead/solvers/cost.hpp>
 
 namespace lookahead {
@@ -24,10 +26,11 @@ void PendulumMpcConfig::validate() const {
   if (init.size() != 2 || !init.allFinite())
     throw make_error("PendulumMpcConfig: init has ", init.size(),
                      " entries or is not finite; expected theta, thetadot");
-  if (model != "true" && model != "cvode" && model != "learned-params" &&
+  if (model != "true" && model != "cvode" && model != "learned" && model != "learned-params" &&
       model != "learned-features")
     throw make_error("PendulumMpcConfig: model '", model,
-                     "' is not one of true, cvode, learned-params, learned-features");
+                     "' is not one of true, cvode, learned (= learned-features), learned-params, "
+                     "learned-features");
   if (!(learn_noise >= 0) || !std::isfinite(learn_noise))
     throw make_error("PendulumMpcConfig: learn_noise = ", learn_noise, " must be >= 0");
   if (plant != "gym" && plant != "cvode")
@@ -85,7 +88,7 @@ PendulumMpcRun run_pendulum_mpc(const PendulumMpcConfig& c) {
   ModelReport report;
   if (c.model == "true") {
     model = std::make_shared<GymPendulumDynamics>(params);
-  } else if (c.model == "learned-params" || c.model == "learned-features") {
+  } else if (c.model.rfind("learned", 0) == 0) {
     // Random torques on the plant; the last episode is held out for the report.
     TimeLimit plant(make_plant(), c.learn_steps);
     const std::vector<Transition> data =
@@ -169,6 +172,29 @@ PendulumMpcRun run_pendulum_mpc(const PendulumMpcConfig& c) {
   run.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return run;
+}
+
+double reference_swingup_cost(const Vec& init, int steps) {
+  const PendulumParams params;
+  const ShootingProblem whole(std::make_shared<GymPendulumDynamics>(params),
+                              std::make_shared<QuadraticCost>(pendulum_swingup_cost()), nullptr,
+                              steps, Vec::Constant(1, -params.max_torque),
+                              Vec::Constant(1, params.max_torque));
+  double best = std::numeric_limits<double>::infinity();
+  for (int T : {50, 55, 60, 65}) {
+    PendulumMpcConfig c;
+    c.horizon = T;
+    c.steps = steps;
+    c.init = init;
+    c.solver.iterations = 20;
+    Trajectory warm;
+    warm.u = run_pendulum_mpc(c).episodes.front().actions;
+    if (static_cast<int>(warm.u.size()) != steps) continue;
+    BoxIlqrOptions o;
+    o.lqr_iter = 500;
+    best = std::min(best, BoxIlqr(o).solve(whole, init, &warm).cost);
+  }
+  return best;
 }
 
 }  // namespace lookahead

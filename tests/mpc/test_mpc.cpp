@@ -236,6 +236,10 @@ BOOST_AUTO_TEST_CASE(pendulum_mpc_config_is_validated) {
   BOOST_CHECK_THROW(run_pendulum_mpc(c), Error);
 }
 
+BOOST_AUTO_TEST_CASE(reference_optimum_is_found) {
+  BOOST_TEST(std::abs(reference_swingup_cost(Vec{{std::numbers::pi, 0.0}}, 200) - 295.30) < 0.01);
+}
+
 BOOST_AUTO_TEST_CASE(open_loop_polish_reaches_the_reference_optimum) {
   // The 200-step swing-up optimum from (pi, 0) is 295.30 (multi-start iLQR,
   // bang-bang enumeration and grid DP agree; quoted in the terminal-value

@@ -46,8 +46,11 @@ BOOST_AUTO_TEST_CASE(unconstrained_lq_reaches_the_riccati_optimum) {
                              << exact.cost);
   BOOST_TEST(r.converged(), r.message);
   BOOST_TEST(std::abs(r.cost - exact.cost) <= 1e-10 * exact.cost);
-  // One Newton step solves an LQ problem exactly; the second confirms it.
+  // One Newton step solves an LQ problem exactly (the log's first entry is
+  // the optimum to 1e-9); the second iteration only confirms it.
   BOOST_TEST(r.iterations <= 2);
+  BOOST_REQUIRE(!r.log.empty());
+  BOOST_TEST(std::abs(r.log.front().cost - exact.cost) <= 1e-9 * exact.cost);
   for (int k = 0; k < N; ++k) {
     BOOST_TEST((r.trajectory.u[k] - exact.trajectory.u[k]).norm() < 1e-8);
     BOOST_TEST((r.feedback[k] - exact.K[k]).norm() < 1e-6);

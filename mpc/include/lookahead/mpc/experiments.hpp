@@ -31,13 +31,14 @@ std::vector<std::string> mpc_experiment_names();
 
 /// mpc-lqr-iter: iterations per tick K (T = 10, eps = 1e-6 so K binds) against
 ///   total reward, solve time per step and the iterations actually used.
-/// mpc-horizon: horizon T against reward and time (K = 10).
+/// mpc-horizon: horizon T against reward, time and the gap to the reference
+///   optimum (reference_swingup_cost; K = 10).
 /// mpc-batch: problems per second against batch size and threads.
 /// mpc-init: start states (hanging, the homework's (pi, 1), horizontal, near
 ///   upright, upright) against reward and swing-up step.
 /// mpc-episode: one episode's angle, action and reward at every step.
 /// mpc-no-model: solvers that need no derivatives (and a mismatched model)
-///   against iLQR with the true model.
+///   against iLQR with the true model, each with its gap to the optimum.
 /// mpc-learned: MPC on a model fitted to random-torque data (physical
 ///   parameters; quadratic features) for several data sizes and noise levels,
 ///   against MPC on the true model.

@@ -23,8 +23,8 @@ struct PendulumMpcConfig {
   /// "true": the Gym step; "cvode": Gymnasium's continuous pendulum
   /// integrated by CVODE (no speed clip, exact integration: a model mismatch);
   /// "learned-params": the Gym step with g and l fitted to random-torque data
-  /// from the plant; "learned-features": the feature model fitted to that
-  /// data (learned_model.hpp).
+  /// from the plant; "learned-features" (or "learned"): the feature model
+  /// fitted to that data (learned_model.hpp).
   std::string model = "true";
   /// The plant: "gym" (Pendulum-v1) or "cvode" (its continuous-time ODE
   /// integrated by CVODE, with the same reward and torque box, no speed clip).
@@ -83,6 +83,13 @@ struct PendulumMpcRun {
 };
 
 PendulumMpcRun run_pendulum_mpc(const PendulumMpcConfig& config);
+
+/// The best open-loop cost of the `steps`-step swing-up from `init` that
+/// this library finds: closed loops at horizons 50, 55, 60 and 65 (which
+/// start near the optimum's basin), each polished by BoxIlqr on the whole
+/// problem; the minimum. For (pi, 0) and 200 steps it is 295.30, the value
+/// multi-start search, bang-bang enumeration and grid DP agree on.
+double reference_swingup_cost(const Vec& init, int steps);
 
 /// Quantile q in [0, 1] by linear interpolation between order statistics.
 double quantile(std::vector<double> values, double q);
