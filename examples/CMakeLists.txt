@@ -6,7 +6,8 @@ foreach(example pendulum_energy_swing cvode_pendulum)
 endforeach()
 
 # Pendulum swing-up by MPC, one program per solver family.
-foreach(example pendulum_ilqr pendulum_ceres pendulum_nlopt pendulum_cem pendulum_mppi)
+foreach(example pendulum_ilqr pendulum_ceres pendulum_nlopt pendulum_cem pendulum_mppi
+    pendulum_learned_model)
   add_executable(${example} ${example}.cpp)
   target_link_libraries(${example} PRIVATE lookahead::mpc)
   lookahead_project_options(${example})

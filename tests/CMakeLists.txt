@@ -62,7 +62,8 @@ set_tests_properties(downstream_package PROPERTIES LABELS integration TIMEOUT 60
 # "swing-up at step N" only when the pendulum was upright over the last 50
 # steps (and exits 1 otherwise), so the regex is the check.
 if(LOOKAHEAD_BUILD_EXAMPLES)
-  foreach(example pendulum_ilqr pendulum_ceres pendulum_nlopt pendulum_cem pendulum_mppi)
+  foreach(example pendulum_ilqr pendulum_ceres pendulum_nlopt pendulum_cem pendulum_mppi
+    pendulum_learned_model)
     add_test(NAME example_${example} COMMAND ${example})
     set_tests_properties(example_${example} PROPERTIES LABELS integration
       PASS_REGULAR_EXPRESSION "swing-up at step [0-9]+" TIMEOUT 120)
