@@ -8,7 +8,8 @@
 
 int main() {
   using namespace lookahead;
-  auto model = std::make_shared<PendulumOde>(PendulumOdeParams{.g = 9.81, .m = 1.0, .l = 1.0, .b = 0.1});
+  auto model =
+      std::make_shared<PendulumOde>(PendulumOdeParams{.g = 9.81, .m = 1.0, .l = 1.0, .b = 0.1});
   const CvodeDynamics f(model, 0.05, CvodeOptions{.rtol = 1e-10, .atol = 1e-10});
   Vec x{{1.0, 0.0}};
   std::cout << "t,theta,thetadot,energy\n";

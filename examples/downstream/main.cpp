@@ -30,8 +30,8 @@ int main() {
               << "\n";
 
     const ShootingProblem problem(std::make_shared<GymPendulumDynamics>(),
-                                  std::make_shared<QuadraticCost>(pendulum_swingup_cost()),
-                                  nullptr, 10, Vec::Constant(1, -2.0), Vec::Constant(1, 2.0));
+                                  std::make_shared<QuadraticCost>(pendulum_swingup_cost()), nullptr,
+                                  10, Vec::Constant(1, -2.0), Vec::Constant(1, 2.0));
     MpcController mpc(problem, std::make_unique<BoxIlqr>());
     env->reset(0);
     env->set_state(Vec{{std::numbers::pi, 0.0}});
