@@ -14,7 +14,7 @@ option(LOOKAHEAD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSani
 option(LOOKAHEAD_BUILD_TESTS "Build the test suites" ON)
 option(LOOKAHEAD_BUILD_BENCH "Build the benchmarks" ON)
 option(LOOKAHEAD_BUILD_EXAMPLES "Build the example programs" ON)
-option(LOOKAHEAD_BUILD_RL "Build the rl/ libraries (tabular, nn)" OFF)
+option(LOOKAHEAD_BUILD_RL "Build the rl/ libraries (tabular, nn)" ON)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)

@@ -1,0 +1,3 @@
+# rl/: learning agents, one library per part (each with its own tests).
+add_subdirectory(tabular)
+add_subdirectory(nn)

@@ -1,0 +1,111 @@
+#pragma once
+/// \file
+/// A finite MDP held as a table, and the exact oracles the learning agents
+/// are measured against: value iteration, finite-horizon dynamic programming
+/// of the success probability, and exact evaluation of a deterministic policy.
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include <lookahead/dynamics/frozen_lake.hpp>
+
+namespace lookahead::rl {
+
+/// One outcome of taking an action: (prob, next, reward, terminated).
+struct MdpOutcome {
+  double prob = 0.0;
+  int next_state = 0;
+  double reward = 0.0;
+  bool terminated = false;
+};
+
+/// An immutable finite MDP: P[s][a] is a list of outcomes whose probabilities
+/// sum to 1. "Success" means a terminating transition into a goal state.
+class TabularMdp {
+ public:
+  /// `table` is indexed s * num_actions + a. Validated: sizes, states in
+  /// range, probabilities in [0, 1] summing to 1 within 1e-9, finite rewards,
+  /// start in range; throws Error naming the entry.
+  TabularMdp(int num_states, int num_actions, std::vector<std::vector<MdpOutcome>> table,
+             std::vector<bool> goal_states, int start_state);
+
+  /// The P table of a FrozenLake environment; goals are its G cells.
+  static TabularMdp from_frozen_lake(const FrozenLakeEnv& env);
+
+  int num_states() const { return num_states_; }
+  int num_actions() const { return num_actions_; }
+  int start_state() const { return start_; }
+  bool is_goal(int s) const { return goal_[static_cast<std::size_t>(s)]; }
+  /// P[s][a]; s and a are not range-checked (hot path of every oracle).
+  const std::vector<MdpOutcome>& outcomes(int s, int a) const {
+    return P_[static_cast<std::size_t>(s * num_actions_ + a)];
+  }
+  /// True for an outcome that ends the episode in a goal state.
+  bool is_success(const MdpOutcome& o) const { return o.terminated && is_goal(o.next_state); }
+
+ private:
+  int num_states_;
+  int num_actions_;
+  std::vector<std::vector<MdpOutcome>> P_;
+  std::vector<bool> goal_;
+  int start_;
+};
+
+/// Why an iterative oracle stopped.
+enum class OracleStatus { Converged, MaxIterations };
+
+struct ValueIterationOptions {
+  double gamma = 1.0;            ///< discount in [0, 1]
+  double tolerance = 1e-12;      ///< stop when the largest change of V is below this (> 0)
+  int max_iterations = 1000000;  ///< > 0
+  /// Throws Error naming the bad field.
+  void validate() const;
+};
+
+/// V*, Q* and the greedy policy (ties to the lowest action index).
+struct ValueIterationResult {
+  std::vector<double> V;  ///< per state
+  std::vector<double> Q;  ///< s * num_actions + a
+  std::vector<int> policy;
+  int iterations = 0;
+  OracleStatus status = OracleStatus::MaxIterations;
+};
+
+/// Value iteration on the MDP's rewards: Q(s,a) = sum p (r + gamma V(s') [not terminated]).
+/// With gamma = 1 on FrozenLake's 0/1 rewards V is the optimal success
+/// probability without a time limit (iteration from 0 converges upward).
+ValueIterationResult value_iteration(const TabularMdp& mdp, const ValueIterationOptions& options);
+
+/// Optimal success probability within a horizon and the time-dependent policy.
+struct FiniteHorizonResult {
+  int horizon = 0;
+  /// value[h][s]: best probability of a success within h steps from s, h = 0..horizon.
+  std::vector<std::vector<double>> value;
+  /// policy[h][s] for h = 1..horizon (policy[0] is empty): the first action
+  /// with h steps to go, ties to the lowest index.
+  std::vector<std::vector<int>> policy;
+  double start_value = 0.0;  ///< value[horizon][start state]
+};
+
+/// Undiscounted success-probability DP over h = 0..horizon steps (horizon >= 0,
+/// else Error).
+FiniteHorizonResult finite_horizon_success(const TabularMdp& mdp, int horizon);
+
+/// The optimal success probability from the start state within `horizon`
+/// steps, or without a limit when horizon is nullopt (value iteration, gamma 1).
+double optimal_success_probability(const TabularMdp& mdp, std::optional<int> horizon);
+
+/// Exact probability that the deterministic stationary `policy` (one action
+/// per state) reaches a goal from the start state within `horizon` steps, or
+/// without a limit when horizon is nullopt (iterated to a 1e-13 change).
+/// Throws Error for a wrong size or an action out of range.
+double policy_success_probability(const TabularMdp& mdp, const std::vector<int>& policy,
+                                  std::optional<int> horizon);
+
+/// The fewest steps with a positive success probability from the start state
+/// (the shortest path on a non-slippery lake), or nullopt when no goal is
+/// reachable within `max_steps`.
+std::optional<int> shortest_success_steps(const TabularMdp& mdp, int max_steps);
+
+}  // namespace lookahead::rl

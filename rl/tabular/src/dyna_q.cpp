@@ -1,0 +1,143 @@
+#include <lookahead/rl/tabular/dyna_q.hpp>
+
+#include <cmath>
+
+#include <lookahead/dynamics/error.hpp>
+
+namespace lookahead::rl {
+
+std::string to_string(PlanningModel model) {
+  switch (model) {
+    case PlanningModel::Deterministic:
+      return "deterministic";
+    case PlanningModel::StochasticSample:
+      return "stochastic-sample";
+    case PlanningModel::StochasticExpected:
+      return "stochastic-expected";
+  }
+  return "unknown";
+}
+
+PlanningModel planning_model_from_string(const std::string& name) {
+  if (name == "deterministic") return PlanningModel::Deterministic;
+  if (name == "stochastic-sample") return PlanningModel::StochasticSample;
+  if (name == "stochastic-expected") return PlanningModel::StochasticExpected;
+  throw make_error("unknown planning model '", name,
+                   "' (valid: deterministic, stochastic-sample, stochastic-expected)");
+}
+
+void DynaQOptions::validate() const {
+  if (!(alpha > 0.0 && alpha <= 1.0)) {
+    throw make_error("DynaQOptions: alpha = ", alpha, " outside (0, 1]");
+  }
+  if (!(gamma >= 0.0 && gamma <= 1.0)) {
+    throw make_error("DynaQOptions: gamma = ", gamma, " outside [0, 1]");
+  }
+  if (!(epsilon >= 0.0 && epsilon <= 1.0)) {
+    throw make_error("DynaQOptions: epsilon = ", epsilon, " outside [0, 1]");
+  }
+  if (planning_steps < 0) {
+    throw make_error("DynaQOptions: planning_steps = ", planning_steps, " must be >= 0");
+  }
+  if (!std::isfinite(initial_q)) {
+    throw make_error("DynaQOptions: initial_q = ", initial_q, " must be finite");
+  }
+}
+
+std::uint64_t derived_seed(std::uint64_t seed, std::uint64_t stream) {
+  // A SplitMix64 finaliser of (seed, stream): nearby seeds give unrelated streams.
+  std::uint64_t z = seed + 0x9e3779b97f4a7c15ULL * (stream + 1);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+namespace {
+
+const DynaQOptions& validated(const DynaQOptions& options) {
+  options.validate();
+  return options;
+}
+
+}  // namespace
+
+DynaQAgent::DynaQAgent(int num_states, int num_actions, const DynaQOptions& options,
+                       std::uint64_t seed)
+    : options_(validated(options)),
+      q_(num_states, num_actions, options.initial_q),
+      det_model_(num_states, num_actions),
+      stoch_model_(num_states, num_actions),
+      acting_rng_(seed),
+      planning_rng_(derived_seed(seed, 1)) {}
+
+std::string DynaQAgent::name() const {
+  switch (options_.model) {
+    case PlanningModel::Deterministic:
+      return options_.planning_steps == 0 ? "q" : "dyna";
+    case PlanningModel::StochasticSample:
+      return "dyna-stoch";
+    case PlanningModel::StochasticExpected:
+      return "dyna-stoch-expected";
+  }
+  return "dyna";
+}
+
+int DynaQAgent::act(int s) {
+  return epsilon_greedy(q_, s, options_.epsilon, options_.tie_break, acting_rng_);
+}
+
+void DynaQAgent::q_update(int s, int a, double reward, int next, bool terminated) {
+  const double target = reward + (terminated ? 0.0 : options_.gamma * q_.max(next));
+  q_(s, a) += options_.alpha * (target - q_(s, a));
+  ++updates_;
+}
+
+void DynaQAgent::observe(const Experience& e) {
+  q_update(e.state, e.action, e.reward, e.next_state, e.terminated);
+  if (options_.planning_steps == 0) return;  // Q-learning keeps no model
+  if (options_.model == PlanningModel::Deterministic) {
+    det_model_.update(e);
+  } else {
+    stoch_model_.update(e);
+  }
+  for (int k = 0; k < options_.planning_steps; ++k) plan_once();
+}
+
+void DynaQAgent::plan_once() {
+  const int na = q_.num_actions();
+  switch (options_.model) {
+    case PlanningModel::Deterministic: {
+      const int pair = det_model_.sample_pair(planning_rng_);
+      const int s = pair / na;
+      const int a = pair % na;
+      const auto& m = det_model_.at(s, a);
+      q_update(s, a, m.reward, m.next_state, m.terminated);
+      return;
+    }
+    case PlanningModel::StochasticSample: {
+      const int pair = stoch_model_.sample_pair(planning_rng_);
+      const int s = pair / na;
+      const int a = pair % na;
+      const auto& succ = stoch_model_.sample_successor(s, a, planning_rng_);
+      q_update(s, a, succ.mean_reward, succ.next_state, succ.terminated);
+      return;
+    }
+    case PlanningModel::StochasticExpected: {
+      const int pair = stoch_model_.sample_pair(planning_rng_);
+      const int s = pair / na;
+      const int a = pair % na;
+      const double total = static_cast<double>(stoch_model_.count(s, a));
+      double value = 0.0;
+      for (const auto& succ : stoch_model_.successors(s, a)) {
+        const double boot = succ.terminated ? 0.0 : options_.gamma * q_.max(succ.next_state);
+        value += static_cast<double>(succ.count) / total * (succ.mean_reward + boot);
+      }
+      // The model already averages the noise, so the backup replaces Q (no alpha).
+      q_(s, a) = value;
+      ++updates_;
+      return;
+    }
+  }
+}
+
+}  // namespace lookahead::rl

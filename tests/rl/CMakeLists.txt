@@ -1,0 +1,2 @@
+add_subdirectory(tabular)
+add_subdirectory(nn)

@@ -1,0 +1,8 @@
+lookahead_add_test(test_rl_nn
+  SOURCES
+    test_layers.cpp
+    test_losses.cpp
+    test_optimizers.cpp
+    test_serialization.cpp
+    test_allocations.cpp
+  LIBS lookahead::rl_nn)

@@ -1,0 +1,6 @@
+lookahead_add_test(test_rl_tabular
+  SOURCES
+    test_tabular_mdp.cpp
+    test_models.cpp
+    test_learning.cpp
+  LIBS lookahead::rl_tabular)
