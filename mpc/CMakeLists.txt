@@ -4,6 +4,7 @@ add_library(lookahead_mpc
   src/pendulum_mpc.cpp
   src/experiments.cpp
   src/learned_model.cpp
+  src/terminal_value.cpp
 )
 add_library(lookahead::mpc ALIAS lookahead_mpc)
 set_target_properties(lookahead_mpc PROPERTIES EXPORT_NAME mpc OUTPUT_NAME lookahead_mpc)

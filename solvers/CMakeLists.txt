@@ -8,6 +8,7 @@ add_library(lookahead_solvers
   src/nlopt_shooting.cpp
   src/solver_registry.cpp
   src/least_squares.cpp
+  src/value_function.cpp
   src/sampling.cpp
   src/ceres_shooting.cpp
 )

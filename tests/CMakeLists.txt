@@ -32,6 +32,7 @@ lookahead_add_test(test_cvode SOURCES dynamics/test_cvode.cpp LIBS lookahead::dy
 
 lookahead_add_test(test_solvers
   SOURCES solvers/test_shooting_problem.cpp solvers/test_box_qp.cpp solvers/test_box_ilqr.cpp
+    solvers/test_value_function.cpp
   LIBS lookahead::solvers)
 lookahead_add_test(test_nlopt_shooting SOURCES solvers/test_nlopt_shooting.cpp LIBS lookahead::solvers)
 lookahead_add_test(test_mpc SOURCES mpc/test_mpc.cpp mpc/test_learned_model.cpp LIBS lookahead::mpc)

@@ -6,6 +6,7 @@
 #include <limits>
 #include <memory>
 #include <numbers>
+#include <utility>
 
 #include <lookahead/dynamics/cvode_dynamics.hpp>
 #include <lookahead/dynamics/dynamics_environment.hpp>
@@ -136,7 +137,7 @@ PendulumMpcRun run_pendulum_mpc(const PendulumMpcConfig& c) {
                                             params.dt, CvodeOptions{.rtol = 1e-8, .atol = 1e-8});
   }
   const ShootingProblem problem(model, std::make_shared<QuadraticCost>(pendulum_swingup_cost()),
-                                nullptr, c.horizon, Vec::Constant(1, -params.max_torque),
+                                c.terminal_value, c.horizon, Vec::Constant(1, -params.max_torque),
                                 Vec::Constant(1, params.max_torque));
   SolverSpec per_episode = c.solver;
   per_episode.threads = c.batch > 1 ? 1 : c.threads;
@@ -174,13 +175,14 @@ PendulumMpcRun run_pendulum_mpc(const PendulumMpcConfig& c) {
   return run;
 }
 
-double reference_swingup_cost(const Vec& init, int steps) {
+SolveResult best_swingup_trajectory(const Vec& init, int steps) {
   const PendulumParams params;
   const ShootingProblem whole(std::make_shared<GymPendulumDynamics>(params),
                               std::make_shared<QuadraticCost>(pendulum_swingup_cost()), nullptr,
                               steps, Vec::Constant(1, -params.max_torque),
                               Vec::Constant(1, params.max_torque));
-  double best = std::numeric_limits<double>::infinity();
+  SolveResult best;
+  best.cost = std::numeric_limits<double>::infinity();
   for (int T : {50, 55, 60, 65}) {
     PendulumMpcConfig c;
     c.horizon = T;
@@ -192,9 +194,14 @@ double reference_swingup_cost(const Vec& init, int steps) {
     if (static_cast<int>(warm.u.size()) != steps) continue;
     BoxIlqrOptions o;
     o.lqr_iter = 500;
-    best = std::min(best, BoxIlqr(o).solve(whole, init, &warm).cost);
+    SolveResult r = BoxIlqr(o).solve(whole, init, &warm);
+    if (r.cost < best.cost) best = std::move(r);
   }
   return best;
+}
+
+double reference_swingup_cost(const Vec& init, int steps) {
+  return best_swingup_trajectory(init, steps).cost;
 }
 
 }  // namespace lookahead

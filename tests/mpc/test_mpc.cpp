@@ -12,6 +12,7 @@
 #include <lookahead/mpc/experiments.hpp>
 #include <lookahead/mpc/mpc_controller.hpp>
 #include <lookahead/mpc/pendulum_mpc.hpp>
+#include <lookahead/mpc/terminal_value.hpp>
 #include <lookahead/solvers/box_ilqr.hpp>
 #include <lookahead/solvers/cost.hpp>
 #include <lookahead/solvers/sampling.hpp>
@@ -320,6 +321,22 @@ BOOST_AUTO_TEST_CASE(mpc_against_the_cvode_plant) {
   BOOST_TEST(m.held_upright);
   c.plant = "magic";
   BOOST_CHECK_THROW(run_pendulum_mpc(c), Error);
+}
+
+BOOST_AUTO_TEST_CASE(value_targets_are_costs_to_go) {
+  // Upright at rest costs nothing; hanging down costs the reference optimum;
+  // tail samples along the optimal trajectory never cost more than its start.
+  const auto samples =
+      pendulum_value_targets({Vec{{0.0, 0.0}}, Vec{{std::numbers::pi, 0.0}}}, 200, 20, 2);
+  BOOST_REQUIRE_EQUAL(samples.size(), 2u + 2u * 5u);
+  BOOST_TEST(std::abs(samples.front().value) < 1e-9);
+  double hanging = -1.0;
+  for (const auto& s : samples)
+    if (s.x(0) == std::numbers::pi && s.x(1) == 0.0) hanging = s.value;
+  BOOST_TEST(std::abs(hanging - 295.30) < 0.01);
+  for (const auto& s : samples) BOOST_TEST(s.value <= hanging + 1e-9);
+  BOOST_TEST(pendulum_value_grid(4, 3).size() == 12u);
+  BOOST_TEST(pendulum_dynamics_tag().find("Pendulum-v1") == 0u);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

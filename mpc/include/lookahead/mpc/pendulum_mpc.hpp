@@ -29,6 +29,9 @@ struct PendulumMpcConfig {
   /// The plant: "gym" (Pendulum-v1) or "cvode" (its continuous-time ODE
   /// integrated by CVODE, with the same reward and torque box, no speed clip).
   std::string plant = "gym";
+  /// Terminal cost of the controller's problem (e.g. a fitted
+  /// PeriodicValueFunction); null = none, as the homework.
+  std::shared_ptr<const TerminalCost> terminal_value;
   int learn_episodes = 10;  ///< random-torque episodes collected for a learned model
   int learn_steps = 200;    ///< steps per such episode
   /// Std of Gaussian noise added to the recorded states the model is fitted
@@ -90,6 +93,8 @@ PendulumMpcRun run_pendulum_mpc(const PendulumMpcConfig& config);
 /// problem; the minimum. For (pi, 0) and 200 steps it is 295.30, the value
 /// multi-start search, bang-bang enumeration and grid DP agree on.
 double reference_swingup_cost(const Vec& init, int steps);
+/// The trajectory behind reference_swingup_cost (the best of the polished solves).
+SolveResult best_swingup_trajectory(const Vec& init, int steps);
 
 /// Quantile q in [0, 1] by linear interpolation between order statistics.
 double quantile(std::vector<double> values, double q);

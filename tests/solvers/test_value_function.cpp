@@ -1,0 +1,115 @@
+// PeriodicValueFunction: derivatives, exact recovery of a function in the
+// basis, the value file (round trip and every damage case).
+#include <boost/test/unit_test.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+
+#include <Eigen/Eigenvalues>
+
+#include <unistd.h>
+
+#include <lookahead/dynamics/csv.hpp>
+#include <lookahead/dynamics/error.hpp>
+#include <lookahead/dynamics/random.hpp>
+#include <lookahead/solvers/value_function.hpp>
+
+using namespace lookahead;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+PeriodicValueFunction random_value(std::uint64_t seed) {
+  ValueBasis b;
+  b.fourier_order = 3;
+  b.poly_degree = 4;
+  Rng rng(seed);
+  Vec w(b.size());
+  for (Eigen::Index i = 0; i < w.size(); ++i) w(i) = rng.uniform(-1, 1);
+  return PeriodicValueFunction(b, w, "test dynamics");
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_SUITE(value_function)
+
+BOOST_AUTO_TEST_CASE(gradient_matches_finite_differences_and_hessian_is_psd) {
+  const PeriodicValueFunction v = random_value(1);
+  for (const Vec& x : {Vec{{0.3, 1.0}}, Vec{{-2.5, -6.0}}, Vec{{3.1, 7.5}}}) {
+    TerminalDerivatives d;
+    v.derivatives(x, d);
+    for (int i = 0; i < 2; ++i) {
+      Vec xp = x, xm = x;
+      xp(i) += 1e-6;
+      xm(i) -= 1e-6;
+      BOOST_TEST(std::abs(d.lx(i) - (v.value(xp) - v.value(xm)) / 2e-6) < 1e-6);
+    }
+    BOOST_TEST(d.lxx.selfadjointView<Eigen::Lower>().eigenvalues().minCoeff() >= -1e-12);
+    BOOST_TEST(std::abs(d.value - v.value(x)) < 1e-12);
+  }
+  // Periodic in the angle.
+  BOOST_TEST(std::abs(v.value(Vec{{0.4, 2.0}}) - v.value(Vec{{0.4 + 2 * std::numbers::pi, 2.0}})) <
+             1e-12);
+}
+
+BOOST_AUTO_TEST_CASE(fit_recovers_a_function_of_the_basis) {
+  const PeriodicValueFunction truth = random_value(2);
+  std::vector<ValueSample> samples;
+  Rng rng(3);
+  for (int i = 0; i < 400; ++i) {
+    const Vec x{{rng.uniform(-std::numbers::pi, std::numbers::pi), rng.uniform(-8, 8)}};
+    samples.push_back({x, truth.value(x)});
+  }
+  ValueFitReport report;
+  const PeriodicValueFunction fit =
+      fit_value_function(samples, truth.basis(), "test dynamics", 0.0, 4, &report);
+  BOOST_TEST(report.train_rmse < 1e-9);
+  BOOST_TEST(report.cv_rmse < 1e-8);
+  BOOST_TEST((fit.weights() - truth.weights()).cwiseAbs().maxCoeff() < 1e-8);
+  BOOST_CHECK_THROW(fit_value_function({samples.begin(), samples.begin() + 5}, truth.basis(), "t",
+                                       0.0, 0, nullptr),
+                    Error);
+}
+
+BOOST_AUTO_TEST_CASE(value_file_round_trip_and_damage) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("lookahead_value_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string path = (dir / "v.txt").string();
+  const PeriodicValueFunction v = random_value(4);
+  v.save(path);
+  const PeriodicValueFunction back = PeriodicValueFunction::load(path, "test dynamics");
+  BOOST_TEST(back.weights() == v.weights());
+  BOOST_TEST(back.value(Vec{{1.0, 2.0}}) == v.value(Vec{{1.0, 2.0}}));
+  const std::string text = read_text_file(path);
+  const auto damaged = [&](const std::string& content) {
+    write_file_atomic(path, content);
+    return error_of([&] { PeriodicValueFunction::load(path, "test dynamics"); });
+  };
+  BOOST_TEST(error_of([&] {
+               PeriodicValueFunction::load(path, "Pendulum-v1");
+             }).find("fitted for 'test dynamics'") != std::string::npos);
+  std::string flipped = text;
+  flipped[text.find("weights") + 12] ^= 1;
+  BOOST_TEST(damaged(flipped).find("checksum mismatch") != std::string::npos);
+  BOOST_TEST(damaged(text.substr(0, text.size() / 2)).find("truncated") != std::string::npos);
+  BOOST_TEST(error_of([&] {
+               PeriodicValueFunction::load((dir / "missing").string());
+             }).find("missing") != std::string::npos);
+  fs::remove_all(dir);
+  BOOST_CHECK_THROW(PeriodicValueFunction(ValueBasis{}, Vec::Zero(3), "t"), Error);
+  BOOST_CHECK_THROW(v.value(Vec::Zero(3)), Error);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
