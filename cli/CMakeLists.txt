@@ -3,6 +3,12 @@ find_package(nlohmann_json REQUIRED)
 add_executable(lookahead main.cpp cli_util.cpp plot.cpp rollout_command.cpp mpc_command.cpp
   experiment_command.cpp)
 target_link_libraries(lookahead PRIVATE lookahead::mpc CLI11::CLI11 nlohmann_json::nlohmann_json)
+# `dyna` and the Dyna-Q experiments need rl/tabular (LOOKAHEAD_BUILD_RL).
+if(TARGET lookahead::rl_tabular)
+  target_sources(lookahead PRIVATE dyna_command.cpp)
+  target_link_libraries(lookahead PRIVATE lookahead::rl_tabular)
+  target_compile_definitions(lookahead PRIVATE LOOKAHEAD_HAVE_RL_TABULAR)
+endif()
 target_compile_definitions(lookahead PRIVATE LOOKAHEAD_VERSION="${PROJECT_VERSION}")
 lookahead_project_options(lookahead)
 install(TARGETS lookahead EXPORT lookaheadTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

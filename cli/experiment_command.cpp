@@ -1,5 +1,7 @@
-// `lookahead experiment <name>`: runs one of the MPC task's experiments and
-// writes DIR/<name>.csv and DIR/<name>.png.
+// `lookahead experiment <name>`: runs one of the MPC task's or the Dyna-Q
+// task's experiments and writes DIR/<name>.csv and DIR/<name>.png.
+#include <algorithm>
+#include <functional>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -10,6 +12,9 @@
 #include <lookahead/dynamics/csv.hpp>
 #include <lookahead/dynamics/error.hpp>
 #include <lookahead/mpc/experiments.hpp>
+#ifdef LOOKAHEAD_HAVE_RL_TABULAR
+#include <lookahead/rl/tabular/dyna_runner.hpp>
+#endif
 
 #include "cli_util.hpp"
 #include "commands.hpp"
@@ -100,16 +105,88 @@ Figure figure_for(const std::string& name) {
             true}}};
 }
 
+std::function<void(int, int)> progress_line(const ExperimentArgs& a) {
+  if (a.quiet) return {};
+  return [&a, tty = ::isatty(2) == 1](int done, int total) {
+    // A live line on a terminal, one line per run in a log.
+    std::cerr << (tty ? "\r" : "") << a.name << ": " << done << "/" << total << " runs"
+              << (tty && done < total ? "" : "\n") << std::flush;
+  };
+}
+
+#ifdef LOOKAHEAD_HAVE_RL_TABULAR
+bool is_dyna_experiment(const std::string& name) {
+  const auto names = rl::dyna_experiment_names();
+  return std::find(names.begin(), names.end(), name) != names.end();
+}
+
+// Figures of the Dyna-Q experiments, one per table.
+Figure dyna_figure(const std::string& name, const std::string& suffix) {
+  if (suffix == "n")
+    return {
+        "Dyna-Q on the non-slippery 8x8: episodes against planning steps n (median, "
+        "quartiles as bars)",
+        {{"planning steps n",
+          "episodes",
+          {"DATA using \"n\":\"n1_median\":\"n1_q1\":\"n1_q3\" with yerrorlines lw 2 pt 7 "
+           "title 'N1 (first goal)'",
+           "DATA using \"n\":\"n2_median\":\"n2_q1\":\"n2_q3\" with yerrorlines lw 2 pt 7 "
+           "title 'N2 (first to second goal)'",
+           "DATA using \"n\":\"first_optimal_median\":\"first_optimal_q1\":"
+           "\"first_optimal_q3\" with yerrorlines lw 2 pt 7 title 'first optimal episode'"}},
+         {"planning steps n",
+          "value updates",
+          {"DATA using \"n\":\"updates_to_optimal_median\" with linespoints lw 2 pt 7 title "
+           "'updates to the optimal policy (median)'"},
+          false,
+          true}}};
+  (void)name;
+  std::vector<std::string> rate, greedy;
+  for (const char* n : {"0", "5", "10", "50"}) {
+    rate.push_back(std::string("DATA using \"episode\":\"success_rate_n") + n +
+                   "\" with lines lw 2 title 'n = " + n + "'");
+    greedy.push_back(std::string("DATA using \"episode\":\"greedy_success_n") + n +
+                     "\" with lines lw 2 title 'n = " + n + "'");
+  }
+  return {"Dyna-Q learning curves on the non-slippery 8x8 (epsilon 0.1, Q0 = 0)",
+          {{"episode", "goal reached (20-episode avg)", rate},
+           {"episode", "greedy success (median)", greedy}}};
+}
+
+int run_dyna_experiment_command(const ExperimentArgs& a) {
+  rl::DynaExperimentSettings s;
+  s.quick = a.quick;
+  s.threads = a.threads;
+  s.progress = progress_line(a);
+  const rl::DynaExperiment e = rl::run_dyna_experiment(a.name, s);
+  std::ostringstream os;
+  os << e.name << ": " << e.question << "\n";
+  for (const auto& t : e.tables) {
+    const std::string stem = e.name + (t.suffix.empty() ? "" : "-" + t.suffix);
+    const std::string csv = a.out + "/" + stem + ".csv";
+    write_output(csv, to_csv(t.table));
+    std::string png;
+    if (!a.no_plot) {
+      png = a.out + "/" + stem + ".png";
+      plot_png(dyna_figure(e.name, t.suffix), csv, png);
+    }
+    if (t.table.rows.size() <= 30) os << to_csv(t.table);
+    os << "  data   " << csv << "\n";
+    if (!png.empty()) os << "  figure " << png << "\n";
+  }
+  if (!a.quiet) std::cout << os.str();
+  return 0;
+}
+#endif
+
 int run_experiment(const ExperimentArgs& a) {
+#ifdef LOOKAHEAD_HAVE_RL_TABULAR
+  if (is_dyna_experiment(a.name)) return run_dyna_experiment_command(a);
+#endif
   MpcExperimentSettings s;
   s.quick = a.quick;
   s.threads = a.threads;
-  if (!a.quiet)
-    s.progress = [&a, tty = ::isatty(2) == 1](int done, int total) {
-      // A live line on a terminal, one line per run in a log.
-      std::cerr << (tty ? "\r" : "") << a.name << ": " << done << "/" << total << " runs"
-                << (tty && done < total ? "" : "\n") << std::flush;
-    };
+  s.progress = progress_line(a);
   const MpcExperiment e = run_mpc_experiment(a.name, s);
   const std::string csv = a.out + "/" + e.name + ".csv";
   write_output(csv, to_csv(e.table));
@@ -136,13 +213,18 @@ Runner add_experiment_command(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "experiment",
       "Run one of the MPC task's experiments (every run goes through `lookahead mpc`'s code "
-      "path) and write DIR/<name>.csv and DIR/<name>.png");
-  cmd->add_option("name", args->name, "Experiment")
-      ->required()
-      ->check(CLI::IsMember(mpc_experiment_names()));
+      "path) or the Dyna-Q task's (through `lookahead dyna`'s) and write DIR/<name>.csv and "
+      "DIR/<name>.png");
+  std::vector<std::string> names = mpc_experiment_names();
+#ifdef LOOKAHEAD_HAVE_RL_TABULAR
+  for (const auto& n : rl::dyna_experiment_names()) names.push_back(n);
+#endif
+  cmd->add_option("name", args->name, "Experiment")->required()->check(CLI::IsMember(names));
   cmd->add_option("--out", args->out, "Output directory (default results/experiments)");
   cmd->add_flag("--quick", args->quick, "Fewer points (seconds instead of minutes)");
-  cmd->add_option("--threads", args->threads, "Threads for the batch experiment (default 2)");
+  cmd->add_option("--threads", args->threads,
+                  "Threads for the batch experiment and across the seeds of dyna experiments "
+                  "(default 2)");
   cmd->add_flag("--no-plot", args->no_plot, "Write the CSV only");
   cmd->add_flag("--quiet", args->quiet, "No progress or summary");
   return [args] { return run_experiment(*args); };

@@ -21,6 +21,10 @@ int main(int argc, char** argv) {
   commands.back().first = app.get_subcommand("mpc");
   commands.emplace_back(nullptr, lookahead::cli::add_experiment_command(app));
   commands.back().first = app.get_subcommand("experiment");
+#ifdef LOOKAHEAD_HAVE_RL_TABULAR
+  commands.emplace_back(nullptr, lookahead::cli::add_dyna_command(app, command_line));
+  commands.back().first = app.get_subcommand("dyna");
+#endif
 
   try {
     app.parse(argc, argv);

@@ -12,3 +12,10 @@ foreach(example pendulum_ilqr pendulum_ceres pendulum_nlopt pendulum_cem pendulu
   target_link_libraries(${example} PRIVATE lookahead::mpc)
   lookahead_project_options(${example})
 endforeach()
+
+# Tabular planning on FrozenLake (rl/tabular).
+if(TARGET lookahead::rl_tabular)
+  add_executable(frozenlake_dyna frozenlake_dyna.cpp)
+  target_link_libraries(frozenlake_dyna PRIVATE lookahead::rl_tabular)
+  lookahead_project_options(frozenlake_dyna)
+endif()

@@ -49,6 +49,15 @@ lookahead_add_test(test_cli_rollout SOURCES cli/test_cli_rollout.cpp LIBS lookah
 set_tests_properties(test_cli_rollout PROPERTIES
   ENVIRONMENT "LOOKAHEAD_CLI=$<TARGET_FILE:lookahead>;LOOKAHEAD_TMP=${CMAKE_CURRENT_BINARY_DIR}/cli_tmp")
 
+# `lookahead dyna` and the Dyna-Q experiments (rl/tabular).
+if(TARGET lookahead::rl_tabular)
+  find_package(nlohmann_json REQUIRED)
+  lookahead_add_test(test_cli_dyna SOURCES cli/test_cli_dyna.cpp
+    LIBS lookahead::dynamics nlohmann_json::nlohmann_json LABELS integration)
+  set_tests_properties(test_cli_dyna PROPERTIES
+    ENVIRONMENT "LOOKAHEAD_CLI=$<TARGET_FILE:lookahead>;LOOKAHEAD_TMP=${CMAKE_CURRENT_BINARY_DIR}/cli_tmp")
+endif()
+
 # Install into a temporary prefix, build examples/downstream against it, run it.
 add_test(NAME downstream_package
   COMMAND ${CMAKE_COMMAND}

@@ -7,6 +7,9 @@ add_library(lookahead_rl_tabular
   src/dyna_q.cpp
   src/prioritized_sweeping.cpp
   src/training.cpp
+  src/exploration.cpp
+  src/shaping.cpp
+  src/dyna_runner.cpp
 )
 add_library(lookahead::rl_tabular ALIAS lookahead_rl_tabular)
 set_target_properties(lookahead_rl_tabular PROPERTIES EXPORT_NAME rl_tabular OUTPUT_NAME lookahead_rl_tabular)

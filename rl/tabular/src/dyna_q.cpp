@@ -1,5 +1,6 @@
 #include <lookahead/rl/tabular/dyna_q.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 #include <lookahead/dynamics/error.hpp>
@@ -33,11 +34,19 @@ void DynaQOptions::validate() const {
   if (!(gamma >= 0.0 && gamma <= 1.0)) {
     throw make_error("DynaQOptions: gamma = ", gamma, " outside [0, 1]");
   }
-  if (!(epsilon >= 0.0 && epsilon <= 1.0)) {
-    throw make_error("DynaQOptions: epsilon = ", epsilon, " outside [0, 1]");
-  }
+  exploration.validate();
   if (planning_steps < 0) {
     throw make_error("DynaQOptions: planning_steps = ", planning_steps, " must be >= 0");
+  }
+  if (planning_schedule) {
+    planning_schedule->validate("DynaQOptions: planning_schedule", 0.0, 1e9);
+  }
+  if (!(kappa >= 0.0) || !std::isfinite(kappa)) {
+    throw make_error("DynaQOptions: kappa = ", kappa, " must be finite and >= 0");
+  }
+  if (kappa > 0.0 && model != PlanningModel::Deterministic) {
+    throw make_error("DynaQOptions: kappa = ", kappa,
+                     " (Dyna-Q+) needs model = deterministic, not ", to_string(model));
   }
   if (!std::isfinite(initial_q)) {
     throw make_error("DynaQOptions: initial_q = ", initial_q, " must be finite");
@@ -67,13 +76,24 @@ DynaQAgent::DynaQAgent(int num_states, int num_actions, const DynaQOptions& opti
       q_(num_states, num_actions, options.initial_q),
       det_model_(num_states, num_actions),
       stoch_model_(num_states, num_actions),
+      explorer_(num_states, num_actions, options.exploration),
       acting_rng_(seed),
-      planning_rng_(derived_seed(seed, 1)) {}
+      planning_rng_(derived_seed(seed, 1)),
+      last_tried_(static_cast<std::size_t>(num_states) * static_cast<std::size_t>(num_actions), 0),
+      visited_(static_cast<std::size_t>(num_states), false) {}
+
+int DynaQAgent::current_planning_steps() const {
+  if (!options_.planning_schedule) return options_.planning_steps;
+  const Schedule& sc = *options_.planning_schedule;
+  const auto t = sc.clock == ScheduleClock::Episode ? explorer_.episodes() : steps_;
+  return static_cast<int>(std::lround(std::max(0.0, sc.value(static_cast<double>(t)))));
+}
 
 std::string DynaQAgent::name() const {
   switch (options_.model) {
     case PlanningModel::Deterministic:
-      return options_.planning_steps == 0 ? "q" : "dyna";
+      if (options_.kappa > 0.0) return "dyna-plus";
+      return options_.planning_steps == 0 && !options_.planning_schedule ? "q" : "dyna";
     case PlanningModel::StochasticSample:
       return "dyna-stoch";
     case PlanningModel::StochasticExpected:
@@ -83,7 +103,7 @@ std::string DynaQAgent::name() const {
 }
 
 int DynaQAgent::act(int s) {
-  return epsilon_greedy(q_, s, options_.epsilon, options_.tie_break, acting_rng_);
+  return explorer_.select(q_, s, acting_rng_);
 }
 
 void DynaQAgent::q_update(int s, int a, double reward, int next, bool terminated) {
@@ -94,13 +114,38 @@ void DynaQAgent::q_update(int s, int a, double reward, int next, bool terminated
 
 void DynaQAgent::observe(const Experience& e) {
   q_update(e.state, e.action, e.reward, e.next_state, e.terminated);
-  if (options_.planning_steps == 0) return;  // Q-learning keeps no model
+  const int n = current_planning_steps();
+  ++steps_;
+  if (n == 0 && !options_.planning_schedule) return;  // Q-learning keeps no model
   if (options_.model == PlanningModel::Deterministic) {
     det_model_.update(e);
   } else {
     stoch_model_.update(e);
   }
-  for (int k = 0; k < options_.planning_steps; ++k) plan_once();
+  if (options_.kappa > 0.0) {
+    last_tried_[static_cast<std::size_t>(e.state * q_.num_actions() + e.action)] = steps_;
+    if (!visited_[static_cast<std::size_t>(e.state)]) {
+      visited_[static_cast<std::size_t>(e.state)] = true;
+      visited_list_.push_back(e.state);
+    }
+    for (int k = 0; k < n; ++k) plan_once_plus();
+    return;
+  }
+  for (int k = 0; k < n; ++k) plan_once();
+}
+
+void DynaQAgent::plan_once_plus() {
+  // Any action of a visited state, tried or not: untried ones are modelled as
+  // self-loops with reward 0, so their growing bonus draws the agent back.
+  const int s = visited_list_[planning_rng_.below(visited_list_.size())];
+  const int a = static_cast<int>(planning_rng_.below(static_cast<std::uint64_t>(q_.num_actions())));
+  const double bonus = options_.kappa * std::sqrt(static_cast<double>(steps_since_tried(s, a)));
+  if (det_model_.known(s, a)) {
+    const auto& m = det_model_.at(s, a);
+    q_update(s, a, m.reward + bonus, m.next_state, m.terminated);
+  } else {
+    q_update(s, a, bonus, s, false);
+  }
 }
 
 void DynaQAgent::plan_once() {

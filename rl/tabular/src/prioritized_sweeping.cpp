@@ -14,9 +14,7 @@ void PrioritizedSweepingOptions::validate() const {
   if (!(gamma >= 0.0 && gamma <= 1.0)) {
     throw make_error("PrioritizedSweepingOptions: gamma = ", gamma, " outside [0, 1]");
   }
-  if (!(epsilon >= 0.0 && epsilon <= 1.0)) {
-    throw make_error("PrioritizedSweepingOptions: epsilon = ", epsilon, " outside [0, 1]");
-  }
+  exploration.validate();
   if (planning_steps < 1) {
     throw make_error("PrioritizedSweepingOptions: planning_steps = ", planning_steps,
                      " must be >= 1 (real transitions update Q only through the queue)");
@@ -48,6 +46,7 @@ PrioritizedSweepingAgent::PrioritizedSweepingAgent(int num_states, int num_actio
       predecessors_(static_cast<std::size_t>(num_states)),
       queued_priority_(static_cast<std::size_t>(num_states) * static_cast<std::size_t>(num_actions),
                        0.0),
+      explorer_(num_states, num_actions, options.exploration),
       acting_rng_(seed) {}
 
 std::string PrioritizedSweepingAgent::name() const {
@@ -55,7 +54,7 @@ std::string PrioritizedSweepingAgent::name() const {
 }
 
 int PrioritizedSweepingAgent::act(int s) {
-  return epsilon_greedy(q_, s, options_.epsilon, options_.tie_break, acting_rng_);
+  return explorer_.select(q_, s, acting_rng_);
 }
 
 double PrioritizedSweepingAgent::target(int s, int a) const {

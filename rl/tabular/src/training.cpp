@@ -1,5 +1,6 @@
 #include <lookahead/rl/tabular/training.hpp>
 
+#include <chrono>
 #include <cmath>
 #include <limits>
 
@@ -35,10 +36,26 @@ TrainingResult train(TabularAgent& agent, Environment& env, const TrainOptions& 
                      options.oracle->num_actions(), " actions, agent has ", agent.q().num_states(),
                      " and ", agent.q().num_actions());
   }
-  TrainingResult result;
-  if (options.oracle != nullptr) {
-    result.optimal_value = optimal_success_probability(*options.oracle, options.eval_horizon);
+  if (options.shaping != nullptr &&
+      options.shaping->potential().size() != static_cast<std::size_t>(agent.q().num_states())) {
+    throw make_error("train: shaping has ", options.shaping->potential().size(),
+                     " states, agent has ", agent.q().num_states());
   }
+  using Clock = std::chrono::steady_clock;
+  const auto started = Clock::now();
+  double eval_seconds = 0.0;
+  TrainingResult result;
+  const std::optional<int> optimality_horizon =
+      options.optimality_horizon ? *options.optimality_horizon : options.eval_horizon;
+  const bool separate_check = options.optimality_horizon.has_value();
+  if (options.oracle != nullptr) {
+    result.optimal_value = optimal_success_probability(*options.oracle, optimality_horizon);
+  }
+  // The greedy policy often stays the same for many episodes: evaluate it only
+  // when it changes.
+  std::vector<int> last_policy;
+  double last_success = 0.0;
+  bool last_optimal = false;
   const int num_states = agent.q().num_states();
   std::optional<int> first_goal;
   Vec action(1);
@@ -56,7 +73,9 @@ TrainingResult train(TabularAgent& agent, Environment& env, const TrainOptions& 
         throw make_error("train: environment ", env.name(), " returned state ", next,
                          " outside [0, ", num_states, ")");
       }
-      agent.observe({s, a, step.reward, next, step.terminated});
+      Experience e{s, a, step.reward, next, step.terminated};
+      if (options.shaping != nullptr) e.reward = options.shaping->reward(e);
+      agent.observe(e);
       ++record.steps;
       record.episode_return += step.reward;
       s = next;
@@ -73,10 +92,19 @@ TrainingResult train(TabularAgent& agent, Environment& env, const TrainOptions& 
     agent.end_episode();
     record.cumulative_updates = agent.value_updates();
     if (options.oracle != nullptr) {
-      record.greedy_success =
-          policy_success_probability(*options.oracle, agent.greedy_policy(), options.eval_horizon);
-      record.greedy_optimal =
-          record.greedy_success >= result.optimal_value - options.optimality_tolerance;
+      const auto eval_start = Clock::now();
+      std::vector<int> policy = agent.greedy_policy();
+      if (policy != last_policy) {
+        last_success = policy_success_probability(*options.oracle, policy, options.eval_horizon);
+        const double check =
+            separate_check ? policy_success_probability(*options.oracle, policy, optimality_horizon)
+                           : last_success;
+        last_optimal = check >= result.optimal_value - options.optimality_tolerance;
+        last_policy = std::move(policy);
+      }
+      record.greedy_success = last_success;
+      record.greedy_optimal = last_optimal;
+      eval_seconds += std::chrono::duration<double>(Clock::now() - eval_start).count();
     } else {
       record.greedy_success = std::numeric_limits<double>::quiet_NaN();
     }
@@ -95,6 +123,8 @@ TrainingResult train(TabularAgent& agent, Environment& env, const TrainOptions& 
     result.episodes.push_back(record);
     if (options.stop_when_optimal && record.greedy_optimal) break;
   }
+  result.learning_seconds =
+      std::chrono::duration<double>(Clock::now() - started).count() - eval_seconds;
   return result;
 }
 

@@ -3,4 +3,5 @@ lookahead_add_test(test_rl_tabular
     test_tabular_mdp.cpp
     test_models.cpp
     test_learning.cpp
+    test_exploration_shaping.cpp
   LIBS lookahead::rl_tabular)

@@ -37,15 +37,14 @@ BOOST_AUTO_TEST_CASE(random_tie_breaking_finds_the_goal_first_index_never_does) 
   Lake lake = make_lake("4x4", false);
   for (std::uint64_t seed = 0; seed < 5; ++seed) {
     DynaQOptions options;
-    options.epsilon = 0.0;
-    options.tie_break = TieBreak::First;
+    options.exploration = ExplorationOptions::epsilon_greedy(0.0, TieBreak::First);
     DynaQAgent first(16, 4, options, seed);
     const auto stuck = train(first, lake.env, 300, seed);
     BOOST_TEST(!stuck.n1.has_value());
     for (const auto& e : stuck.episodes) BOOST_TEST_REQUIRE(e.steps == 100);  // truncated at LEFT
     BOOST_TEST(first.q().max(0) == 0.0);
 
-    options.tie_break = TieBreak::Random;
+    options.exploration.tie_break = TieBreak::Random;
     DynaQAgent random(16, 4, options, seed);
     const auto found = train(random, lake.env, 300, seed);
     BOOST_TEST_MESSAGE("seed " << seed << ": random tie-breaking N1 = " << found.n1.value_or(-1));
@@ -62,7 +61,7 @@ BOOST_AUTO_TEST_CASE(optimistic_dyna_q_learns_the_14_step_path_on_8x8) {
     DynaQOptions options;
     options.planning_steps = 50;
     options.initial_q = 1.0;
-    options.epsilon = 0.0;
+    options.exploration = ExplorationOptions::epsilon_greedy(0.0);
     DynaQAgent agent(64, 4, options, seed);
     const auto result = train(agent, lake.env, shortest_path_check(lake, 100, seed, 14));
     BOOST_TEST_REQUIRE(result.n1.has_value());

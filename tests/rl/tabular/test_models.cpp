@@ -176,7 +176,7 @@ BOOST_AUTO_TEST_CASE(bad_options_name_the_field_and_value) {
   dyna_error([](DynaQOptions& o) { o.alpha = 0.0; }, "alpha = 0");
   dyna_error([](DynaQOptions& o) { o.alpha = 1.5; }, "alpha = 1.5");
   dyna_error([](DynaQOptions& o) { o.gamma = -0.1; }, "gamma = -0.1");
-  dyna_error([](DynaQOptions& o) { o.epsilon = 2.0; }, "epsilon = 2");
+  dyna_error([](DynaQOptions& o) { o.exploration.epsilon.start = 2.0; }, "epsilon: start = 2");
   dyna_error([](DynaQOptions& o) { o.planning_steps = -1; }, "planning_steps = -1");
   dyna_error([](DynaQOptions& o) { o.initial_q = std::nan(""); }, "initial_q");
 

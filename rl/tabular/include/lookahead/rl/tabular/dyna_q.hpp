@@ -2,13 +2,17 @@
 /// \file
 /// Tabular Q-learning and Dyna-Q (Sutton & Barto, section 8.2): each real step
 /// is a Q-learning update, then `planning_steps` simulated updates from a
-/// learned model. planning_steps = 0 is plain Q-learning.
+/// learned model. planning_steps = 0 is plain Q-learning; kappa > 0 is
+/// Dyna-Q+ (section 8.3).
 
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include <lookahead/dynamics/random.hpp>
 #include <lookahead/rl/tabular/agent.hpp>
+#include <lookahead/rl/tabular/exploration.hpp>
 #include <lookahead/rl/tabular/learned_model.hpp>
 #include <lookahead/rl/tabular/q_table.hpp>
 
@@ -30,13 +34,22 @@ std::string to_string(PlanningModel model);
 PlanningModel planning_model_from_string(const std::string& name);
 
 struct DynaQOptions {
-  double alpha = 0.1;      ///< step size in (0, 1]
-  double gamma = 0.95;     ///< discount in [0, 1]
-  double epsilon = 0.1;    ///< constant exploration rate in [0, 1]
+  double alpha = 0.1;   ///< step size in (0, 1]
+  double gamma = 0.95;  ///< discount in [0, 1]
+  /// The behaviour policy (default: epsilon-greedy, constant 0.1, random ties).
+  ExplorationOptions exploration;
   int planning_steps = 0;  ///< n >= 0 model updates per real step
-  double initial_q = 0.0;  ///< initial Q (finite); > 0 is optimism that drives exploration
-  TieBreak tie_break = TieBreak::Random;
+  /// When set, n at each real step is round(schedule(t)) (>= 0), replacing
+  /// planning_steps: the "change n over time" variant (grow or shrink).
+  std::optional<Schedule> planning_schedule;
+  /// Initial Q (finite): the Q baseline. 0 is the homework's; >= the largest
+  /// return (1 on FrozenLake) is optimism that drives exploration.
+  double initial_q = 0.0;
   PlanningModel model = PlanningModel::Deterministic;
+  /// Dyna-Q+ when > 0 (deterministic model only): planning adds kappa sqrt(tau)
+  /// to the reward of (s, a) untried for tau real steps, and plans untried
+  /// actions of visited states as self-loops with reward 0.
+  double kappa = 0.0;
   /// Throws Error naming the bad field and its value.
   void validate() const;
 };
@@ -58,18 +71,33 @@ class DynaQAgent final : public TabularAgent {
   const DynaQOptions& options() const { return options_; }
   const DeterministicModel& deterministic_model() const { return det_model_; }
   const StochasticModel& stochastic_model() const { return stoch_model_; }
+  const Explorer& explorer() const { return explorer_; }
+  /// The planning budget n of the next real step.
+  int current_planning_steps() const;
+  void end_episode() override { explorer_.end_episode(); }
+  /// Real steps since (s, a) was last taken (since the start if never).
+  std::int64_t steps_since_tried(int s, int a) const {
+    return steps_ - last_tried_[static_cast<std::size_t>(s * q_.num_actions() + a)];
+  }
 
  private:
   void q_update(int s, int a, double reward, int next, bool terminated);
   void plan_once();
+  void plan_once_plus();
 
   DynaQOptions options_;
   QTable q_;
   DeterministicModel det_model_;
   StochasticModel stoch_model_;
+  Explorer explorer_;
   Rng acting_rng_;
   Rng planning_rng_;
   std::int64_t updates_ = 0;
+  // Dyna-Q+: real step count, the step each pair was last tried, visited states.
+  std::int64_t steps_ = 0;
+  std::vector<std::int64_t> last_tried_;
+  std::vector<bool> visited_;
+  std::vector<int> visited_list_;
 };
 
 /// The seed of a secondary stream derived from an agent's seed (planning).

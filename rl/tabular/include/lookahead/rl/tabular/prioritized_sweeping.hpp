@@ -13,6 +13,7 @@
 
 #include <lookahead/dynamics/random.hpp>
 #include <lookahead/rl/tabular/agent.hpp>
+#include <lookahead/rl/tabular/exploration.hpp>
 #include <lookahead/rl/tabular/learned_model.hpp>
 #include <lookahead/rl/tabular/q_table.hpp>
 
@@ -27,13 +28,13 @@ enum class SweepModel {
 };
 
 struct PrioritizedSweepingOptions {
-  double alpha = 0.1;      ///< step size in (0, 1] (deterministic model)
-  double gamma = 0.95;     ///< discount in [0, 1]
-  double epsilon = 0.1;    ///< constant exploration rate in [0, 1]
+  double alpha = 0.1;   ///< step size in (0, 1] (deterministic model)
+  double gamma = 0.95;  ///< discount in [0, 1]
+  /// The behaviour policy (default: epsilon-greedy, constant 0.1, random ties).
+  ExplorationOptions exploration;
   int planning_steps = 5;  ///< n >= 1 queue pops with a backup per real step
   double theta = 1e-4;     ///< priority threshold >= 0: smaller errors are not queued
   double initial_q = 0.0;  ///< initial Q (finite)
-  TieBreak tie_break = TieBreak::Random;
   SweepModel model = SweepModel::Deterministic;
   /// Throws Error naming the bad field and its value.
   void validate() const;
@@ -54,6 +55,7 @@ class PrioritizedSweepingAgent final : public TabularAgent {
   std::int64_t value_updates() const override { return updates_; }
 
   const PrioritizedSweepingOptions& options() const { return options_; }
+  void end_episode() override { explorer_.end_episode(); }
   /// Live entries in the queue (stale duplicates excluded).
   std::size_t queued() const { return live_; }
   /// The (s, a) pairs (as s * num_actions + a) whose model leads to s.
@@ -77,6 +79,7 @@ class PrioritizedSweepingAgent final : public TabularAgent {
   std::priority_queue<std::pair<double, int>> queue_;
   std::vector<double> queued_priority_;
   std::size_t live_ = 0;
+  Explorer explorer_;
   Rng acting_rng_;
   std::int64_t updates_ = 0;
 };

@@ -10,6 +10,7 @@
 
 #include <lookahead/dynamics/environment.hpp>
 #include <lookahead/rl/tabular/agent.hpp>
+#include <lookahead/rl/tabular/shaping.hpp>
 #include <lookahead/rl/tabular/tabular_mdp.hpp>
 
 namespace lookahead::rl {
@@ -34,9 +35,15 @@ struct TrainOptions {
   /// Not owned; when set it must outlive the call. Gives the goal states and
   /// the exact optimality check after every episode.
   const TabularMdp* oracle = nullptr;
-  /// Horizon of the optimality check: nullopt = no limit. On a deterministic
-  /// lake a horizon equal to the shortest path makes "optimal" mean shortest.
+  /// Horizon of greedy_success: nullopt = no limit. On a deterministic lake a
+  /// horizon equal to the shortest path makes "optimal" mean shortest.
   std::optional<int> eval_horizon;
+  /// When set, greedy_optimal is checked within this horizon instead of
+  /// eval_horizon (greedy_success stays within the time limit, "optimal" can
+  /// mean shortest). The inner optional: nullopt = no limit.
+  std::optional<std::optional<int>> optimality_horizon;
+  /// Not owned: the reward the agent learns from. Records keep the true reward.
+  const RewardShaping* shaping = nullptr;
   double optimality_tolerance = 1e-9;  ///< >= 0
   /// Stop after the first episode whose greedy policy is optimal (needs oracle).
   bool stop_when_optimal = false;
@@ -51,6 +58,9 @@ struct TrainingResult {
   std::optional<int> first_optimal_episode;
   std::optional<std::int64_t> updates_to_optimal;  ///< cumulative updates at that episode
   double optimal_value = 0.0;                      ///< the oracle's optimum (with an oracle)
+  /// Wall time of the run without the oracle's evaluations (acting + learning
+  /// + planning + the environment), for updates per second.
+  double learning_seconds = 0.0;
 };
 
 /// Trains on `env`, whose observation(0) is the state index and whose actions

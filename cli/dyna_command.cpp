@@ -1,0 +1,191 @@
+// `lookahead dyna`: trains a tabular agent (Q-learning, Dyna-Q and its
+// variants, prioritized sweeping) on a FrozenLake over several seeds; writes
+// the per-episode records as CSV and a JSON summary of the medians.
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include <lookahead/dynamics/csv.hpp>
+#include <lookahead/dynamics/error.hpp>
+#include <lookahead/rl/tabular/dyna_runner.hpp>
+#include <lookahead/rl/tabular/shaping.hpp>
+
+#include "cli_util.hpp"
+#include "commands.hpp"
+
+namespace lookahead::cli {
+
+namespace {
+
+struct DynaArgs {
+  rl::DynaRunConfig config;
+  std::string time_limit = "registered";
+  std::string planning_schedule;
+  double planning_end = 0.0;
+  double planning_time = 100.0;
+  std::string csv;
+  std::string json;
+  bool quiet = false;
+};
+
+std::string join(const std::vector<std::string>& v) {
+  std::string out;
+  for (const auto& s : v) out += (out.empty() ? "" : ", ") + s;
+  return out;
+}
+
+nlohmann::json or_null(const std::optional<double>& v) {
+  return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
+}
+
+std::string text_or_never(const std::optional<double>& v) {
+  if (!v) return "never (more than half the seeds)";
+  std::ostringstream os;
+  os << *v;
+  return os.str();
+}
+
+int run_dyna_command(DynaArgs a, const std::string& command_line) {
+  rl::DynaRunConfig& c = a.config;
+  if (a.time_limit == "none") {
+    c.time_limit.reset();
+  } else if (a.time_limit == "registered") {
+    c.time_limit = 0;
+  } else {
+    const double v = parse_number(a.time_limit, "--time-limit");
+    if (!(v >= 1.0) || v != static_cast<double>(static_cast<int>(v)))
+      throw make_error("--time-limit: '", a.time_limit, "' is not a positive integer or none");
+    c.time_limit = static_cast<int>(v);
+  }
+  if (!a.planning_schedule.empty()) {
+    rl::Schedule s;
+    s.shape = rl::schedule_shape_from_string(a.planning_schedule);
+    s.start = c.planning;
+    s.end = a.planning_end;
+    s.time = a.planning_time;
+    s.clock = rl::ScheduleClock::Episode;
+    c.planning_schedule = s;
+  }
+  const rl::DynaRun run = rl::run_dyna(c);
+  const rl::DynaSummary& m = run.summary;
+  if (!a.csv.empty()) write_output(a.csv, to_csv(rl::episodes_table(run)));
+  if (!a.json.empty()) {
+    nlohmann::json j;
+    j["command"] = command_line;
+    j["version"] = LOOKAHEAD_VERSION;
+    j["agent"] = m.agent;
+    j["map"] = m.map;
+    j["slippery"] = m.slippery;
+    j["episodes"] = m.episodes;
+    j["seeds"] = m.seeds;
+    j["seed"] = c.seed;
+    j["explore"] = c.explore;
+    j["exploration"] = m.exploration_description;
+    j["shaping"] = c.shaping;
+    j["shaping_changes_task"] = m.shaping_changes_task;
+    j["planning"] = c.planning;
+    j["planning_schedule"] =
+        c.planning_schedule ? nlohmann::json{{"shape", rl::to_string(c.planning_schedule->shape)},
+                                             {"start", c.planning_schedule->start},
+                                             {"end", c.planning_schedule->end},
+                                             {"time_episodes", c.planning_schedule->time}}
+                            : nlohmann::json(nullptr);
+    j["time_limit"] = m.time_limit ? nlohmann::json(*m.time_limit) : nlohmann::json(nullptr);
+    j["alpha"] = c.alpha;
+    j["gamma"] = c.gamma;
+    j["kappa"] = c.agent == "dyna-plus" ? nlohmann::json(c.kappa) : nlohmann::json(nullptr);
+    j["n1_median"] = or_null(m.n1_median);
+    j["n2_median"] = or_null(m.n2_median);
+    j["first_optimal_episode_median"] = or_null(m.first_optimal_episode_median);
+    j["updates_to_optimal_median"] = or_null(m.updates_to_optimal_median);
+    j["final_success_probability_median"] = m.final_success_probability_median;
+    j["optimal_success_probability"] = m.optimal_success_probability;
+    j["shortest_path"] =
+        m.shortest_path ? nlohmann::json(*m.shortest_path) : nlohmann::json(nullptr);
+    j["n1_reached_seeds"] = m.n1_reached;
+    j["optimal_seeds"] = m.optimal_reached;
+    j["total_updates"] = m.total_updates;
+    j["updates_per_second"] = m.updates_per_second;
+    j["threads"] = c.threads;
+    j["wall_seconds"] = m.wall_seconds;
+    write_output(a.json, j.dump(2) + "\n");
+  }
+  if (!a.quiet) {
+    std::ostringstream os;
+    os.precision(6);
+    os << "dyna " << m.agent << " n=" << c.planning << (c.planning_schedule ? " (scheduled)" : "")
+       << " on " << m.map << (m.slippery ? " slippery" : " non-slippery") << ", " << m.seeds
+       << " seeds x " << m.episodes << " episodes, explore " << c.explore << ", shaping "
+       << c.shaping << (m.shaping_changes_task ? " (changes the task)" : "") << "\n"
+       << "  N1 (first goal)        median " << text_or_never(m.n1_median) << " (" << m.n1_reached
+       << " of " << m.seeds << " seeds reached it)\n"
+       << "  N2 (to second goal)    median " << text_or_never(m.n2_median) << "\n"
+       << "  first optimal episode  median " << text_or_never(m.first_optimal_episode_median)
+       << " (" << m.optimal_reached << " of " << m.seeds << " seeds; optimal = "
+       << (m.shortest_path ? std::to_string(*m.shortest_path) + "-step path"
+                           : std::string("best success probability without a limit"))
+       << ")\n"
+       << "  updates to optimal     median " << text_or_never(m.updates_to_optimal_median) << "\n"
+       << "  final greedy success   median " << m.final_success_probability_median
+       << " (exact, within " << (m.time_limit ? std::to_string(*m.time_limit) : "no")
+       << " steps; best possible " << m.optimal_success_probability << ")\n"
+       << "  speed                  " << m.updates_per_second << " value updates/s, "
+       << m.total_updates << " updates, " << m.wall_seconds << " s wall\n";
+    if (!a.csv.empty()) os << "  episodes               " << a.csv << "\n";
+    if (!a.json.empty()) os << "  summary                " << a.json << "\n";
+    std::cout << os.str();
+  }
+  return 0;
+}
+
+}  // namespace
+
+Runner add_dyna_command(CLI::App& app, const std::string& command_line) {
+  auto args = std::make_shared<DynaArgs>();
+  rl::DynaRunConfig& c = args->config;
+  c.episodes = 500;
+  auto* cmd = app.add_subcommand(
+      "dyna",
+      "Train a tabular agent (Q-learning, Dyna-Q, Dyna-Q+, prioritized sweeping) on FrozenLake "
+      "over several seeds; success is always measured on the true reward, exactly (the greedy "
+      "policy's success probability within the time limit, from the P table).");
+  cmd->add_option("--map", c.map, "4x4, 8x8 (default) or a map file (rows of S F H G)");
+  cmd->add_flag("--slippery", c.slippery, "Slippery ice (default: not slippery)");
+  cmd->add_option("--agent", c.agent, "Agent: " + join(rl::dyna_agent_names()) + " (default dyna)");
+  cmd->add_option("--planning,-n", c.planning,
+                  "Planning budget n per real step (default 10; q ignores it)");
+  cmd->add_option("--planning-schedule", args->planning_schedule,
+                  "Change n over episodes: linear, exp or inverse from --planning to "
+                  "--planning-end (grow or shrink)");
+  cmd->add_option("--planning-end", args->planning_end, "Final n of --planning-schedule");
+  cmd->add_option("--planning-time", args->planning_time,
+                  "Time scale of --planning-schedule in episodes (default 100)");
+  cmd->add_option("--episodes", c.episodes, "Episodes per seed (default 500)");
+  cmd->add_option("--seeds", c.seeds, "Seeds (independent runs, default 10)");
+  cmd->add_option("--seed", c.seed, "First seed (default 0); run i uses seed + i");
+  cmd->add_option("--explore", c.explore,
+                  "Behaviour policy: " + join(rl::exploration_names()) + " (default epsilon)");
+  cmd->add_option("--epsilon", c.epsilon, "epsilon (constant) or its start (schedules)");
+  cmd->add_option("--temperature", c.temperature, "boltzmann: temperature (default 0.05)");
+  cmd->add_option("--bonus", c.bonus, "ucb: bonus scale c (default 0.1)");
+  cmd->add_option("--q0", c.initial_q,
+                  "Q baseline: initial Q of every pair (default 0; optimistic: 1)");
+  cmd->add_option("--shaping", c.shaping,
+                  "Reward shaping: " + join(rl::shaping_names()) +
+                      " (potential keeps the optimal policy; the others change the task)");
+  cmd->add_option("--time-limit", args->time_limit,
+                  "Steps per episode: N, none, or registered (default: 100 on 4x4, 200 else)");
+  cmd->add_option("--alpha", c.alpha, "Step size (default 0.1)");
+  cmd->add_option("--gamma", c.gamma, "Discount (default 0.95)");
+  cmd->add_option("--kappa", c.kappa, "dyna-plus: bonus kappa (default 0.001)");
+  cmd->add_option("--theta", c.theta, "ps: priority threshold (default 1e-4)");
+  cmd->add_option("--threads", c.threads, "Threads across seeds (default 1; same results)");
+  cmd->add_option("--csv", args->csv, "Write the per-episode records here (- for stdout)");
+  cmd->add_option("--json", args->json, "Write the JSON summary here (- for stdout)");
+  cmd->add_flag("--quiet", args->quiet, "Do not print the summary");
+  return [args, command_line] { return run_dyna_command(*args, command_line); };
+}
+
+}  // namespace lookahead::cli

@@ -1,0 +1,316 @@
+#include <lookahead/rl/tabular/dyna_runner.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <memory>
+
+#include <lookahead/dynamics/error.hpp>
+#include <lookahead/dynamics/frozen_lake.hpp>
+#include <lookahead/dynamics/parallel.hpp>
+#include <lookahead/rl/tabular/dyna_q.hpp>
+#include <lookahead/rl/tabular/prioritized_sweeping.hpp>
+
+namespace lookahead::rl {
+
+namespace {
+
+std::string joined(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
+bool is_sweeping(const std::string& agent) {
+  return agent == "ps" || agent == "ps-stoch";
+}
+
+FrozenLakeMap load_map(const std::string& map) {
+  if (map == "4x4" || map == "8x8") return FrozenLakeMap::named(map);
+  return FrozenLakeMap::from_file(map);
+}
+
+// Linear-interpolated quantile with nullopt as +infinity; nullopt when the
+// quantile falls on or next to an infinite value.
+std::optional<double> quantile_or_never(std::vector<std::optional<double>> values, double q) {
+  if (values.empty()) return std::nullopt;
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<double> v;
+  v.reserve(values.size());
+  for (const auto& x : values) v.push_back(x.value_or(inf));
+  std::sort(v.begin(), v.end());
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(pos));
+  const auto hi = static_cast<std::size_t>(std::ceil(pos));
+  const double frac = pos - static_cast<double>(lo);
+  if (std::isinf(v[lo]) || std::isinf(v[hi])) return std::nullopt;
+  return v[lo] + frac * (v[hi] - v[lo]);
+}
+
+double nan_if_never(const std::optional<double>& v) {
+  return v.value_or(std::numeric_limits<double>::quiet_NaN());
+}
+
+template <typename T>
+std::optional<double> as_double(const std::optional<T>& v) {
+  if (!v) return std::nullopt;
+  return static_cast<double>(*v);
+}
+
+std::unique_ptr<TabularAgent> make_agent(const DynaRunConfig& c, int ns, int na,
+                                         std::uint64_t seed) {
+  ExplorationPreset preset = exploration_preset(c.explore);
+  ExplorationOptions ex = preset.options;
+  if (c.epsilon) {
+    ex.epsilon.start = *c.epsilon;
+    if (ex.epsilon.shape == ScheduleShape::Constant) ex.epsilon.end = *c.epsilon;
+  }
+  if (c.temperature) ex.temperature = *c.temperature;
+  if (c.bonus) ex.bonus = *c.bonus;
+  const double q0 = c.initial_q ? *c.initial_q : preset.initial_q.value_or(0.0);
+  if (is_sweeping(c.agent)) {
+    PrioritizedSweepingOptions o;
+    o.alpha = c.alpha;
+    o.gamma = c.gamma;
+    o.exploration = ex;
+    o.planning_steps = c.planning;
+    o.theta = c.theta;
+    o.initial_q = q0;
+    o.model = c.agent == "ps" ? SweepModel::Deterministic : SweepModel::Stochastic;
+    return std::make_unique<PrioritizedSweepingAgent>(ns, na, o, seed);
+  }
+  DynaQOptions o;
+  o.alpha = c.alpha;
+  o.gamma = c.gamma;
+  o.exploration = ex;
+  o.planning_steps = c.agent == "q" ? 0 : c.planning;
+  if (c.agent != "q") o.planning_schedule = c.planning_schedule;
+  o.initial_q = q0;
+  if (c.agent == "dyna-stoch") o.model = PlanningModel::StochasticSample;
+  if (c.agent == "dyna-stoch-expected") o.model = PlanningModel::StochasticExpected;
+  if (c.agent == "dyna-plus") o.kappa = c.kappa;
+  return std::make_unique<DynaQAgent>(ns, na, o, seed);
+}
+
+}  // namespace
+
+std::vector<std::string> dyna_agent_names() {
+  return {"q", "dyna", "dyna-stoch", "dyna-stoch-expected", "dyna-plus", "ps", "ps-stoch"};
+}
+
+void DynaRunConfig::validate() const {
+  const auto agents = dyna_agent_names();
+  if (std::find(agents.begin(), agents.end(), agent) == agents.end()) {
+    throw make_error("unknown agent '", agent, "' (valid: ", joined(agents), ")");
+  }
+  exploration_preset(explore);   // throws for an unknown name
+  shaping_from_string(shaping);  // likewise
+  if (planning < 0) throw make_error("planning = ", planning, " must be >= 0");
+  if (is_sweeping(agent) && planning < 1) {
+    throw make_error("planning = ", planning, " must be >= 1 for agent ", agent);
+  }
+  if (planning_schedule && (agent == "q" || is_sweeping(agent))) {
+    throw make_error("a planning schedule needs a dyna agent, not ", agent);
+  }
+  if (episodes < 1) throw make_error("episodes = ", episodes, " must be >= 1");
+  if (seeds < 1) throw make_error("seeds = ", seeds, " must be >= 1");
+  if (time_limit && *time_limit < 0) {
+    throw make_error("time_limit = ", *time_limit, " must be >= 1 (0: the registered limit)");
+  }
+  if (threads < 1) throw make_error("threads = ", threads, " must be >= 1");
+}
+
+std::optional<double> median_or_never(std::vector<std::optional<double>> values) {
+  return quantile_or_never(std::move(values), 0.5);
+}
+
+DynaRun run_dyna(const DynaRunConfig& config) {
+  config.validate();
+  const auto started = std::chrono::steady_clock::now();
+  FrozenLakeOptions lake_options;
+  lake_options.slippery = config.slippery;
+  const FrozenLakeMap map = load_map(config.map);
+  const FrozenLakeEnv prototype(map, lake_options,
+                                config.map == "8x8" ? "FrozenLake8x8-v1" : "FrozenLake-v1");
+  const TabularMdp mdp = TabularMdp::from_frozen_lake(prototype);
+  std::optional<int> limit;
+  if (config.time_limit)
+    limit = *config.time_limit > 0 ? *config.time_limit : config.map == "4x4" ? 100 : 200;
+  ShapingOptions shaping_options;
+  shaping_options.kind = shaping_from_string(config.shaping);
+  shaping_options.gamma = config.gamma;
+  const RewardShaping shaping(mdp, shaping_options);
+
+  DynaRun run;
+  run.config = config;
+  DynaSummary& sum = run.summary;
+  sum.agent = config.agent;
+  sum.map = config.map;
+  sum.slippery = config.slippery;
+  sum.episodes = config.episodes;
+  sum.seeds = config.seeds;
+  sum.time_limit = limit;
+  sum.shaping_changes_task = changes_task(shaping_options.kind);
+  sum.exploration_description = exploration_preset(config.explore).description;
+  // Optimal: on a deterministic lake the shortest path (success within its
+  // length); on a slippery one the best success probability without a limit,
+  // which a stationary greedy policy can reach (the time-dependent optimum
+  // within the limit cannot be).
+  std::optional<std::optional<int>> optimality_horizon;
+  if (!config.slippery) {
+    sum.shortest_path = shortest_success_steps(mdp, mdp.num_states() + 1);
+    if (sum.shortest_path) optimality_horizon = sum.shortest_path;
+  } else {
+    optimality_horizon = std::optional<int>();
+  }
+  sum.optimal_success_probability = optimal_success_probability(mdp, limit);
+
+  run.results.resize(static_cast<std::size_t>(config.seeds));
+  parallel_for(config.seeds, config.threads, [&](int i) {
+    const std::uint64_t seed = config.seed + static_cast<std::uint64_t>(i);
+    std::unique_ptr<Environment> env = std::make_unique<FrozenLakeEnv>(prototype);
+    if (limit) env = std::make_unique<TimeLimit>(std::move(env), *limit);
+    auto agent = make_agent(config, mdp.num_states(), mdp.num_actions(), seed);
+    TrainOptions t;
+    t.episodes = config.episodes;
+    t.seed = seed;
+    t.oracle = &mdp;
+    t.eval_horizon = limit;
+    t.optimality_horizon = optimality_horizon;
+    t.optimality_tolerance = 1e-7;
+    t.shaping = shaping_options.kind == ShapingKind::None ? nullptr : &shaping;
+    run.results[static_cast<std::size_t>(i)] = train(*agent, *env, t);
+  });
+
+  std::vector<std::optional<double>> n1, n2, first_optimal, updates_to_optimal;
+  std::vector<std::optional<double>> final_success;
+  double learning_seconds = 0.0;
+  for (const TrainingResult& r : run.results) {
+    n1.push_back(as_double(r.n1));
+    n2.push_back(as_double(r.n2));
+    first_optimal.push_back(as_double(r.first_optimal_episode));
+    updates_to_optimal.push_back(as_double(r.updates_to_optimal));
+    final_success.push_back(r.episodes.back().greedy_success);
+    if (r.n1) ++sum.n1_reached;
+    if (r.first_optimal_episode) ++sum.optimal_reached;
+    sum.total_updates += r.episodes.back().cumulative_updates;
+    learning_seconds += r.learning_seconds;
+  }
+  sum.n1_median = median_or_never(n1);
+  sum.n2_median = median_or_never(n2);
+  sum.first_optimal_episode_median = median_or_never(first_optimal);
+  sum.updates_to_optimal_median = median_or_never(updates_to_optimal);
+  sum.final_success_probability_median = median_or_never(final_success).value_or(0.0);
+  sum.updates_per_second =
+      learning_seconds > 0.0 ? static_cast<double>(sum.total_updates) / learning_seconds : 0.0;
+  sum.wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  return run;
+}
+
+CsvTable episodes_table(const DynaRun& run) {
+  CsvTable t;
+  t.header = {"seed",    "episode", "steps",          "return",
+              "success", "updates", "greedy_success", "greedy_optimal"};
+  for (std::size_t i = 0; i < run.results.size(); ++i) {
+    const double seed = static_cast<double>(run.config.seed + i);
+    for (const EpisodeRecord& e : run.results[i].episodes) {
+      t.rows.push_back({seed, double(e.episode), double(e.steps), e.episode_return,
+                        e.reached_goal ? 1.0 : 0.0, double(e.cumulative_updates), e.greedy_success,
+                        e.greedy_optimal ? 1.0 : 0.0});
+    }
+  }
+  return t;
+}
+
+std::vector<std::string> dyna_experiment_names() {
+  return {"dyna-planning"};
+}
+
+DynaExperiment run_dyna_experiment(const std::string& name, const DynaExperimentSettings& s) {
+  const auto names = dyna_experiment_names();
+  if (std::find(names.begin(), names.end(), name) == names.end()) {
+    throw make_error("unknown dyna experiment '", name, "' (valid: ", joined(names), ")");
+  }
+  const std::vector<int> budgets{0, 5, 10, 50};
+  DynaRunConfig base;
+  base.map = "8x8";
+  base.slippery = false;
+  base.explore = "epsilon";
+  base.episodes = s.quick ? 600 : 1500;
+  base.seeds = s.quick ? 5 : 20;
+  base.threads = s.threads;
+  const int window = 20;
+
+  DynaExperiment e;
+  e.name = name;
+  e.question =
+      "Does planning (n = 0, 5, 10, 50) change N1 (episodes to the first goal) and N2 (from the "
+      "first to the second), and how fast the greedy policy becomes the 14-step path? "
+      "Non-slippery 8x8, epsilon 0.1, Q0 = 0, alpha 0.1, gamma 0.95.";
+  CsvTable curves;
+  curves.header.push_back("episode");
+  CsvTable per_n;
+  per_n.header = {"n",
+                  "n1_median",
+                  "n1_q1",
+                  "n1_q3",
+                  "n2_median",
+                  "n2_q1",
+                  "n2_q3",
+                  "first_optimal_median",
+                  "first_optimal_q1",
+                  "first_optimal_q3",
+                  "updates_to_optimal_median",
+                  "optimal_seeds",
+                  "updates_per_second"};
+  std::vector<DynaRun> runs;
+  for (std::size_t k = 0; k < budgets.size(); ++k) {
+    DynaRunConfig c = base;
+    c.agent = budgets[k] == 0 ? "q" : "dyna";
+    c.planning = budgets[k];
+    runs.push_back(run_dyna(c));
+    if (s.progress) s.progress(static_cast<int>(k + 1), static_cast<int>(budgets.size()));
+    const std::string n = std::to_string(budgets[k]);
+    curves.header.push_back("success_rate_n" + n);
+    curves.header.push_back("greedy_success_n" + n);
+    const DynaRun& r = runs.back();
+    std::vector<std::optional<double>> n1, n2, opt;
+    for (const auto& t : r.results) {
+      n1.push_back(as_double(t.n1));
+      n2.push_back(as_double(t.n2));
+      opt.push_back(as_double(t.first_optimal_episode));
+    }
+    per_n.rows.push_back(
+        {double(budgets[k]), nan_if_never(r.summary.n1_median),
+         nan_if_never(quantile_or_never(n1, 0.25)), nan_if_never(quantile_or_never(n1, 0.75)),
+         nan_if_never(r.summary.n2_median), nan_if_never(quantile_or_never(n2, 0.25)),
+         nan_if_never(quantile_or_never(n2, 0.75)),
+         nan_if_never(r.summary.first_optimal_episode_median),
+         nan_if_never(quantile_or_never(opt, 0.25)), nan_if_never(quantile_or_never(opt, 0.75)),
+         nan_if_never(r.summary.updates_to_optimal_median), double(r.summary.optimal_reached),
+         r.summary.updates_per_second});
+  }
+  for (int ep = 0; ep < base.episodes; ++ep) {
+    std::vector<double> row{double(ep + 1)};
+    for (const DynaRun& r : runs) {
+      // Success rate: fraction of seeds reaching the goal, averaged over the
+      // last `window` episodes; greedy success: median over seeds.
+      double hits = 0.0;
+      const int from = std::max(0, ep - window + 1);
+      for (const auto& t : r.results)
+        for (int j = from; j <= ep; ++j) hits += t.episodes[std::size_t(j)].reached_goal ? 1 : 0;
+      row.push_back(hits / (double(r.results.size()) * double(ep - from + 1)));
+      std::vector<std::optional<double>> g;
+      for (const auto& t : r.results) g.push_back(t.episodes[std::size_t(ep)].greedy_success);
+      row.push_back(median_or_never(g).value_or(0.0));
+    }
+    curves.rows.push_back(std::move(row));
+  }
+  e.tables.push_back({"", std::move(curves)});
+  e.tables.push_back({"n", std::move(per_n)});
+  return e;
+}
+
+}  // namespace lookahead::rl
