@@ -1,2 +1,3 @@
 add_subdirectory(tabular)
 add_subdirectory(nn)
+add_subdirectory(search)

@@ -1,0 +1,66 @@
+#pragma once
+/// \file
+/// SearchModel: the face a tree search calls. Initial inference turns the
+/// root (an environment, or only its observation) into a state handle, a
+/// value and a policy prior; recurrent inference turns (state, action) into
+/// the reward, the next state, whether the episode ended there, its value and
+/// its prior. A true simulator with rollouts (SimulatorModel) and a learned
+/// MuZero model both implement it.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <lookahead/dynamics/environment.hpp>
+#include <lookahead/dynamics/types.hpp>
+
+namespace lookahead::search {
+
+/// Index of a state in the model's per-search arena: copying it is free, and
+/// it stays valid until the next `SearchModel::begin_search()`.
+using StateHandle = std::int32_t;
+
+/// What one inference returns. Searches reuse one Inference for every call, so
+/// `prior` keeps its capacity and the hot loop does not allocate for it.
+struct Inference {
+  StateHandle state = -1;
+  /// Reward of the transition into `state` (0 for initial inference).
+  double reward = 0.0;
+  /// The episode ends in `state` (terminated or truncated): it has no
+  /// actions and `value` is 0.
+  bool terminal = false;
+  /// Estimate of the discounted return from `state` onwards.
+  double value = 0.0;
+  /// Policy prior over the num_actions() actions (non-negative, sums to 1).
+  std::vector<double> prior;
+};
+
+/// The model a search plans with. Not thread-safe: one model per search thread.
+class SearchModel {
+ public:
+  virtual ~SearchModel() = default;
+
+  /// For messages, e.g. "SimulatorModel(CartPole-v1)".
+  virtual std::string name() const = 0;
+  /// Size of the discrete action set; every prior has this length.
+  virtual int num_actions() const = 0;
+  /// Forgets every state of the previous search; a search calls it first.
+  virtual void begin_search() = 0;
+  /// Root inference from the acting environment. The default reads only the
+  /// observation, which is all a learned model may use.
+  virtual void initial_inference(const Environment& root, Inference& out) {
+    initial_inference_from_observation(root.observation(), out);
+  }
+  /// Root inference from an observation alone (e.g. a replayed one). The
+  /// default throws Error: a simulator needs the full environment.
+  virtual void initial_inference_from_observation(const Vec& observation, Inference& out);
+  /// Transition from `state` by `action` (in [0, num_actions())).
+  virtual void recurrent_inference(StateHandle state, int action, Inference& out) = 0;
+};
+
+/// Throws Error naming `model` when an inference is malformed: a non-finite
+/// reward or value, or a prior of the wrong size, with a negative or
+/// non-finite entry, or summing to 0. Renormalises the prior to sum 1.
+void check_inference(const SearchModel& model, Inference& inference);
+
+}  // namespace lookahead::search

@@ -1,0 +1,78 @@
+#pragma once
+/// \file
+/// What a tree search returns, the trace hook that shows its phases, and the
+/// interface UCT and pUCT share so an episode runner can drive either.
+
+#include <functional>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include <lookahead/dynamics/environment.hpp>
+#include <lookahead/rl/search/search_model.hpp>
+
+namespace lookahead::search {
+
+/// The statistics of one search from one root.
+struct SearchResult {
+  /// The chosen root action.
+  int action = -1;
+  /// The search's value of the root: the mean backed-up discounted return.
+  double root_value = 0.0;
+  /// N(root, a) for every action.
+  std::vector<int> visit_counts;
+  /// Q(root, a) = mean of r + γ·G through a; 0 for an unvisited action.
+  std::vector<double> q_values;
+  /// The root visit distribution N(a) / sum N (τ = 1): the policy target.
+  std::vector<double> policy;
+  /// The root prior the search used (after Dirichlet noise, for pUCT).
+  std::vector<double> root_prior;
+  /// Depth of the deepest node reached (the root is depth 0).
+  int max_depth = 0;
+  int simulations = 0;
+  /// Nodes in the tree, the root included.
+  int nodes = 0;
+};
+
+/// The four phases of a simulation, in the order they happen.
+enum class Phase { Selection, Expansion, Simulation, Backup };
+/// "selection", "expansion", "simulation", "backup".
+std::string_view phase_name(Phase phase);
+
+/// One phase of one simulation.
+struct TraceEvent {
+  Phase phase = Phase::Selection;
+  int simulation = 0;  ///< 0-based
+  /// Selection: the node selection stopped at; Expansion: the new node;
+  /// Simulation: the evaluated leaf; Backup: the root.
+  int node = 0;
+  int depth = 0;       ///< depth of `node`
+  int action = -1;     ///< Expansion: the action expanded; else -1
+  double value = 0.0;  ///< Simulation: the leaf value; Backup: the return at the root
+};
+
+/// Called once per phase per simulation; empty means no tracing (no cost).
+using TraceHook = std::function<void(const TraceEvent&)>;
+
+/// A tree search over a SearchModel.
+class TreeSearch {
+ public:
+  virtual ~TreeSearch() = default;
+  virtual std::string_view name() const = 0;
+  /// Searches from the acting environment (read-only: the model clones it).
+  virtual SearchResult search(SearchModel& model, const Environment& root) = 0;
+  /// Searches from an observation alone (needs a model that accepts one).
+  virtual SearchResult search_from_observation(SearchModel& model, const Vec& observation) = 0;
+  void set_trace(TraceHook hook) { trace_ = std::move(hook); }
+
+ protected:
+  void trace(const TraceEvent& event) const {
+    if (trace_) trace_(event);
+  }
+  bool tracing() const { return static_cast<bool>(trace_); }
+
+ private:
+  TraceHook trace_;
+};
+
+}  // namespace lookahead::search

@@ -1,0 +1,37 @@
+#include <lookahead/rl/search/search_model.hpp>
+
+#include <cmath>
+
+#include <lookahead/dynamics/error.hpp>
+
+namespace lookahead::search {
+
+void SearchModel::initial_inference_from_observation(const Vec& /*observation*/,
+                                                     Inference& /*out*/) {
+  throw make_error(name(), ": needs the environment to start a search, not only an observation");
+}
+
+void check_inference(const SearchModel& model, Inference& inference) {
+  if (!std::isfinite(inference.reward))
+    throw make_error(model.name(), ": reward = ", inference.reward, " is not finite");
+  if (!std::isfinite(inference.value))
+    throw make_error(model.name(), ": value = ", inference.value, " is not finite");
+  const auto n = static_cast<std::size_t>(model.num_actions());
+  if (inference.prior.size() != n)
+    throw make_error(model.name(), ": prior has ", inference.prior.size(), " entries, expected ",
+                     n);
+  double sum = 0.0;
+  for (std::size_t a = 0; a < n; ++a) {
+    const double p = inference.prior[a];
+    if (!std::isfinite(p) || p < 0)
+      throw make_error(model.name(), ": prior[", a, "] = ", p, " is not a probability");
+    sum += p;
+  }
+  if (!(sum > 0)) throw make_error(model.name(), ": prior sums to ", sum);
+  // Learned priors are softmax outputs that miss 1 by rounding; the score
+  // formula assumes a distribution, so renormalise rather than reject.
+  if (sum != 1.0)
+    for (double& p : inference.prior) p /= sum;
+}
+
+}  // namespace lookahead::search
