@@ -1,9 +1,12 @@
 #pragma once
-// Helpers shared by the test suites: paths of the vendored reference data.
+// Helpers shared by the test suites: paths of the vendored reference data,
+// and the message of an expected lookahead::Error.
 
+#include <functional>
 #include <string>
 
 #include <lookahead/dynamics/csv.hpp>
+#include <lookahead/dynamics/error.hpp>
 
 namespace lookahead::test {
 
@@ -13,6 +16,20 @@ inline std::string reference_path(const std::string& file) {
 
 inline CsvTable reference_table(const std::string& file) {
   return read_csv(reference_path(file));
+}
+
+/// what() of the lookahead::Error that f throws, or "no error".
+inline std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+inline bool contains(const std::string& s, const std::string& part) {
+  return s.find(part) != std::string::npos;
 }
 
 }  // namespace lookahead::test

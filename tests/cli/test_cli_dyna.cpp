@@ -13,41 +13,20 @@
 
 #include <lookahead/dynamics/csv.hpp>
 
+#include "cli_test_support.hpp"
+
 namespace fs = std::filesystem;
 using namespace lookahead;
 
 namespace {
 
-struct Run {
-  int code = -1;
-  std::string out, err;
-};
-
+using Run = test::CliRun;
+using test::quote;
 fs::path tmp_dir() {
-  const char* dir = std::getenv("LOOKAHEAD_TMP");
-  const fs::path p =
-      (dir ? fs::path(dir) : fs::temp_directory_path() / "lookahead_cli_test") / "dyna";
-  fs::create_directories(p);
-  return p;
+  return test::cli_tmp_dir("dyna");
 }
-
-std::string quote(const std::string& s) {
-  return "'" + s + "'";
-}
-
 Run run_cli(const std::string& args, const std::string& tag) {
-  const char* cli = std::getenv("LOOKAHEAD_CLI");
-  BOOST_REQUIRE_MESSAGE(cli, "LOOKAHEAD_CLI is not set (ctest sets it)");
-  const fs::path out = tmp_dir() / (tag + ".stdout");
-  const fs::path err = tmp_dir() / (tag + ".stderr");
-  const std::string cmd =
-      quote(cli) + " " + args + " >" + quote(out.string()) + " 2>" + quote(err.string());
-  const int status = std::system(cmd.c_str());
-  Run r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = read_text_file(out.string());
-  r.err = read_text_file(err.string());
-  return r;
+  return test::run_cli(args, tag, "dyna");
 }
 
 std::string path(const std::string& name) {

@@ -15,6 +15,7 @@
 #include <lookahead/dynamics/csv.hpp>
 
 #include "../test_support.hpp"
+#include "cli_test_support.hpp"
 
 namespace bdata = boost::unit_test::data;
 namespace fs = std::filesystem;
@@ -22,36 +23,11 @@ using namespace lookahead;
 
 namespace {
 
-struct Run {
-  int code = -1;
-  std::string out, err;
-};
-
+using Run = test::CliRun;
+using test::quote;
+using test::run_cli;
 fs::path tmp_dir() {
-  const char* dir = std::getenv("LOOKAHEAD_TMP");
-  const fs::path p = dir ? fs::path(dir) : fs::temp_directory_path() / "lookahead_cli_test";
-  fs::create_directories(p);
-  return p;
-}
-
-std::string quote(const std::string& s) {
-  return "'" + s + "'";
-}
-
-// Runs the CLI with `args`; stdout and stderr captured through files.
-Run run_cli(const std::string& args, const std::string& tag) {
-  const char* cli = std::getenv("LOOKAHEAD_CLI");
-  BOOST_REQUIRE_MESSAGE(cli, "LOOKAHEAD_CLI is not set (ctest sets it)");
-  const fs::path out = tmp_dir() / (tag + ".stdout");
-  const fs::path err = tmp_dir() / (tag + ".stderr");
-  const std::string cmd =
-      quote(cli) + " " + args + " >" + quote(out.string()) + " 2>" + quote(err.string());
-  const int status = std::system(cmd.c_str());
-  Run r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = read_text_file(out.string());
-  r.err = read_text_file(err.string());
-  return r;
+  return test::cli_tmp_dir();
 }
 
 std::string ref(const std::string& file) {

@@ -14,18 +14,11 @@
 #include "../test_support.hpp"
 
 using namespace lookahead;
+using lookahead::test::contains;
+using lookahead::test::error_of;
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "no error";
-}
 
 fs::path fresh_dir(const std::string& name) {
   const fs::path dir =

@@ -14,24 +14,13 @@
 #include <lookahead/dynamics/random.hpp>
 #include <lookahead/dynamics/registry.hpp>
 
+#include "../test_support.hpp"
+
 using namespace lookahead;
+using lookahead::test::contains;
+using lookahead::test::error_of;
 
-namespace {
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "no error";
-}
-
-bool contains(const std::string& s, const std::string& part) {
-  return s.find(part) != std::string::npos;
-}
-
-}  // namespace
+namespace {}  // namespace
 
 BOOST_AUTO_TEST_SUITE(environment)
 

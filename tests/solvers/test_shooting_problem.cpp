@@ -14,18 +14,13 @@
 #include <lookahead/solvers/cost.hpp>
 #include <lookahead/solvers/shooting_problem.hpp>
 
+#include "../test_support.hpp"
+
 using namespace lookahead;
+using lookahead::test::contains;
+using lookahead::test::error_of;
 
 namespace {
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "no error";
-}
 
 // Largest |adjoint - central difference| / max(1, |fd|) of the rollout cost's gradient.
 double gradient_error(const ShootingProblem& p, const Vec& x0, const std::vector<Vec>& u) {

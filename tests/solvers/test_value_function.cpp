@@ -16,19 +16,14 @@
 #include <lookahead/dynamics/random.hpp>
 #include <lookahead/solvers/value_function.hpp>
 
+#include "../test_support.hpp"
+
 using namespace lookahead;
+using lookahead::test::contains;
+using lookahead::test::error_of;
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "no error";
-}
 
 PeriodicValueFunction random_value(std::uint64_t seed) {
   ValueBasis b;
