@@ -1,4 +1,6 @@
-add_library(lookahead_solvers
+find_package(Ceres REQUIRED)
+lookahead_add_module(solvers
+  SOURCES
   src/trajectory.cpp
   src/cost.cpp
   src/shooting_problem.cpp
@@ -11,19 +13,6 @@ add_library(lookahead_solvers
   src/value_function.cpp
   src/sampling.cpp
   src/ceres_shooting.cpp
+  PUBLIC lookahead::dynamics
+  PRIVATE NLopt::nlopt Ceres::ceres
 )
-add_library(lookahead::solvers ALIAS lookahead_solvers)
-set_target_properties(lookahead_solvers PROPERTIES EXPORT_NAME solvers OUTPUT_NAME lookahead_solvers)
-target_include_directories(lookahead_solvers PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(lookahead_solvers PUBLIC lookahead::dynamics PRIVATE NLopt::nlopt)
-find_package(Ceres REQUIRED)
-target_link_libraries(lookahead_solvers PRIVATE Ceres::ceres)
-target_compile_features(lookahead_solvers PUBLIC cxx_std_20)
-lookahead_project_options(lookahead_solvers)
-
-install(TARGETS lookahead_solvers EXPORT lookaheadTargets
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
