@@ -1,4 +1,4 @@
-# rl/search: tree searches over a SearchModel (UCT, pUCT/MuZero) and the true-simulator model.
+# rl/search: tree searches over a SearchModel (UCT, pUCT/MuZero, Gumbel root, naive depth search, the prior alone) and the true-simulator model.
 add_library(lookahead_rl_search
   src/search_model.cpp
   src/simulator_model.cpp
@@ -7,6 +7,11 @@ add_library(lookahead_rl_search
   src/uct.cpp
   src/puct.cpp
   src/episode.cpp
+  src/gumbel.cpp
+  src/depth_search.cpp
+  src/prior_policy.cpp
+  src/search_factory.cpp
+  src/search_statistics.cpp
 )
 add_library(lookahead::rl_search ALIAS lookahead_rl_search)
 set_target_properties(lookahead_rl_search PROPERTIES EXPORT_NAME rl_search OUTPUT_NAME lookahead_rl_search)

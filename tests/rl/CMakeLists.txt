@@ -1,3 +1,4 @@
 add_subdirectory(tabular)
 add_subdirectory(nn)
 add_subdirectory(search)
+add_subdirectory(muzero)

@@ -6,6 +6,8 @@
 #include <lookahead/dynamics/error.hpp>
 #include <lookahead/rl/search/sampling.hpp>
 
+#include "tree_shape.hpp"
+
 namespace lookahead::search {
 
 void PuctOptions::validate() const {
@@ -184,6 +186,10 @@ void Puct::simulate(SearchModel& model, int simulation) {
     value = n.reward + options_.discount * value;
   }
   trace({Phase::Backup, simulation, 0, 0, -1, nodes_[0].value()});
+}
+
+TreeShape Puct::tree_shape() const {
+  return detail::shape_of_pool(nodes_, num_actions_, [](const Node& n) { return n.state >= 0; });
 }
 
 }  // namespace lookahead::search

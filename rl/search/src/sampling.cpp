@@ -111,6 +111,42 @@ std::vector<double> visit_distribution(std::span<const int> visits, double tempe
   return p;
 }
 
+double sample_gumbel(Rng& rng) {
+  // uniform() is in [0, 1); 0 would give -log(0) = inf, so redraw (chance 2^-53).
+  for (;;) {
+    const double u = rng.uniform();
+    if (u > 0.0) return -std::log(-std::log(u));
+  }
+}
+
+std::vector<double> tempered_distribution(std::span<const double> probabilities,
+                                          double temperature) {
+  if (!std::isfinite(temperature) || temperature < 0)
+    throw make_error("tempered_distribution: temperature = ", temperature, " must be >= 0");
+  if (probabilities.empty()) throw Error("tempered_distribution: no actions");
+  double max_p = 0.0;
+  for (std::size_t a = 0; a < probabilities.size(); ++a) {
+    const double p = probabilities[a];
+    if (!std::isfinite(p) || p < 0)
+      throw make_error("tempered_distribution: probabilities[", a, "] = ", p,
+                       " is not a probability");
+    max_p = std::max(max_p, p);
+  }
+  if (!(max_p > 0)) throw Error("tempered_distribution: every probability is 0");
+  std::vector<double> out(probabilities.size(), 0.0);
+  double sum = 0.0;
+  for (std::size_t a = 0; a < probabilities.size(); ++a) {
+    // Scaled by the maximum, as for visit counts, so small τ cannot overflow.
+    if (temperature == 0.0)
+      out[a] = probabilities[a] == max_p ? 1.0 : 0.0;
+    else
+      out[a] = std::pow(probabilities[a] / max_p, 1.0 / temperature);
+    sum += out[a];
+  }
+  for (double& x : out) x /= sum;
+  return out;
+}
+
 int sample_index(std::span<const double> probabilities, Rng& rng) {
   double sum = 0.0;
   for (std::size_t i = 0; i < probabilities.size(); ++i) {

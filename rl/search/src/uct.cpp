@@ -6,6 +6,8 @@
 #include <lookahead/dynamics/error.hpp>
 #include <lookahead/rl/search/sampling.hpp>
 
+#include "tree_shape.hpp"
+
 namespace lookahead::search {
 
 void UctOptions::validate() const {
@@ -173,6 +175,10 @@ void Uct::simulate(SearchModel& model, int simulation) {
   ++root.visits;
   root.q += (g - root.q) / root.visits;
   trace({Phase::Backup, simulation, 0, 0, -1, g});
+}
+
+TreeShape Uct::tree_shape() const {
+  return detail::shape_of_pool(nodes_, num_actions_, [](const Node& n) { return n.state >= 0; });
 }
 
 }  // namespace lookahead::search

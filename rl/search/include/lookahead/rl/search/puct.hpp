@@ -63,6 +63,8 @@ class Puct final : public TreeSearch {
   std::string_view name() const override { return "puct"; }
   SearchResult search(SearchModel& model, const Environment& root) override;
   SearchResult search_from_observation(SearchModel& model, const Vec& observation) override;
+  /// Evaluated nodes per depth and the root's visit share of the last tree.
+  TreeShape tree_shape() const override;
   const PuctOptions& options() const { return options_; }
   /// The value range of the last search's tree.
   const MinMaxStats& min_max() const { return min_max_; }

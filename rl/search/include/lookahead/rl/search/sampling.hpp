@@ -35,6 +35,17 @@ void add_dirichlet_noise(std::span<double> prior, double alpha, double fraction,
 /// finite, empty visits, negative counts, or all counts 0.
 std::vector<double> visit_distribution(std::span<const int> visits, double temperature);
 
+/// A standard Gumbel draw -log(-log(U)), U uniform on the open interval
+/// (0, 1) so that the result is always finite.
+double sample_gumbel(Rng& rng);
+
+/// π(a) ∝ p(a)^(1/τ) over non-negative `probabilities` (e.g. a policy prior):
+/// τ = 1 is p renormalised, τ = 0 puts all mass on the largest entries (split
+/// evenly between ties). Throws Error for τ < 0 or not finite, no entries, a
+/// negative or non-finite entry, or all entries 0.
+std::vector<double> tempered_distribution(std::span<const double> probabilities,
+                                          double temperature);
+
 /// Index i drawn with probability p[i] / sum p (p non-negative, sum > 0).
 int sample_index(std::span<const double> probabilities, Rng& rng);
 

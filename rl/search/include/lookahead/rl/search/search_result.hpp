@@ -34,6 +34,27 @@ struct SearchResult {
   int nodes = 0;
 };
 
+/// The shape of the last search's tree, for comparing the asymmetric tree of
+/// UCT/pUCT with a full-width search of the same depth (O(b^d) nodes).
+struct TreeShape {
+  /// nodes_per_depth[d]: nodes at depth d that the model evaluated (the root
+  /// is depth 0); its size is max_depth + 1.
+  std::vector<int> nodes_per_depth;
+  /// Visits summed over the nodes at each depth (same size).
+  std::vector<long long> visits_per_depth;
+  int nodes = 0;  ///< evaluated nodes, the root included
+  int max_depth = 0;
+  /// Nodes of the full-width tree of depth max_depth: sum_{i=0..d} b^i
+  /// (saturates at the largest long long).
+  long long full_width_nodes = 0;
+  /// The depth a full-width tree with `nodes` nodes would reach: the largest
+  /// d with sum_{i=0..d} b^i <= nodes.
+  int full_width_depth = 0;
+  /// The most visited root action and its share of the root's child visits.
+  int best_action = -1;
+  double best_action_visit_share = 0.0;
+};
+
 /// The four phases of a simulation, in the order they happen.
 enum class Phase { Selection, Expansion, Simulation, Backup };
 /// "selection", "expansion", "simulation", "backup".
@@ -64,6 +85,9 @@ class TreeSearch {
   /// Searches from an observation alone (needs a model that accepts one).
   virtual SearchResult search_from_observation(SearchModel& model, const Vec& observation) = 0;
   void set_trace(TraceHook hook) { trace_ = std::move(hook); }
+  /// The shape of the tree the last search built. The default (a search that
+  /// keeps no tree) is an empty shape.
+  virtual TreeShape tree_shape() const { return {}; }
 
  protected:
   void trace(const TraceEvent& event) const {

@@ -41,6 +41,8 @@ class Uct final : public TreeSearch {
   std::string_view name() const override { return "uct"; }
   SearchResult search(SearchModel& model, const Environment& root) override;
   SearchResult search_from_observation(SearchModel& model, const Vec& observation) override;
+  /// Evaluated nodes per depth and the root's visit share of the last tree.
+  TreeShape tree_shape() const override;
   const UctOptions& options() const { return options_; }
 
  private:

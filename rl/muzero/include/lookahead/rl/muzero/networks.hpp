@@ -1,0 +1,136 @@
+#pragma once
+/// \file
+/// MuZero's three networks (Schrittwieser et al. 2020) as MLPs from rl/nn:
+///   representation h: observation (stack) -> latent state,
+///   dynamics       g: (latent, one-hot action) -> (reward, next latent),
+///   prediction     f: latent -> (policy logits, value),
+/// every latent min-max scaled to [0, 1] per sample. Value and reward heads
+/// are scalars or categorical (logits over the two-hot support of h(x)).
+/// The networks are also a search::SearchModel, so Puct can plan with them.
+///
+/// Batch convention (as in rl/nn): one column per sample.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include <lookahead/dynamics/types.hpp>
+#include <lookahead/rl/nn/losses.hpp>
+#include <lookahead/rl/nn/mlp.hpp>
+#include <lookahead/rl/search/search_model.hpp>
+
+namespace lookahead::muzero {
+
+/// Sizes and heads of the three networks.
+struct MuZeroNetworksOptions {
+  /// Length of the representation's input (a stack of frames counts all of them; > 0).
+  int observation_size = 0;
+  /// Size of the discrete action set (>= 1).
+  int num_actions = 0;
+  /// Width of the latent state (>= 2: min-max scaling needs two features).
+  int latent_size = 16;
+  /// Hidden widths of each network (each > 0; may be empty for a linear map).
+  std::vector<int> representation_hidden{64};
+  std::vector<int> dynamics_hidden{64};
+  std::vector<int> prediction_hidden{64};
+  /// Hidden activation: "relu", "elu" or "tanh".
+  std::string activation = "elu";
+  /// LayerNorm before each hidden activation.
+  bool layer_norm = false;
+  /// 0: a scalar value head; S >= 1: 2S + 1 logits on the support of h(value).
+  int value_support = 0;
+  /// As value_support, for the reward head of the dynamics network.
+  int reward_support = 0;
+  /// eps of h(x) = sign(x)(sqrt(|x| + 1) - 1) + eps x for the categorical heads (> 0).
+  double support_epsilon = 0.001;
+  /// Seeds the parameter initialisation (each network from its own derived seed).
+  std::uint64_t seed = 0;
+  /// Throws Error naming the bad field and its value.
+  void validate() const;
+};
+
+/// Min-max scaling of each column to [0, 1]: (x - min) / (max - min). Below a
+/// range of kMinMaxRange the denominator is held at kMinMaxRange, so an
+/// (almost) constant latent does not blow up to rounding noise.
+inline constexpr double kMinMaxRange = 1e-5;
+Mat min_max_scale(const Eigen::Ref<const Mat>& x);
+/// dL/dx of min_max_scale at `x` given dL/ds (same shape). The column's
+/// first minimum and first maximum carry the gradient of the range.
+Mat min_max_scale_backward(const Eigen::Ref<const Mat>& x, const Eigen::Ref<const Mat>& ds);
+
+/// The three networks and their forward passes. Not thread-safe (the MLPs
+/// cache their last forward, and the search arena is shared): one per thread.
+class MuZeroNetworks final : public search::SearchModel {
+ public:
+  /// Error if the options are invalid.
+  explicit MuZeroNetworks(MuZeroNetworksOptions options);
+
+  const MuZeroNetworksOptions& options() const { return options_; }
+  int observation_size() const { return options_.observation_size; }
+  int latent_size() const { return options_.latent_size; }
+  int num_actions() const override { return options_.num_actions; }
+  /// Rows of the value head: 1 (scalar) or 2S + 1 (categorical).
+  int value_outputs() const;
+  /// Rows of the reward head: 1 (scalar) or 2S + 1 (categorical).
+  int reward_outputs() const;
+
+  /// Latents s = scale(h(observations)) (latent_size x batch).
+  Mat represent(const Eigen::Ref<const Mat>& observations);
+  /// [latent; one-hot(action)] per column: the dynamics network's input.
+  /// Error on an action outside [0, num_actions()) or mismatched sizes.
+  Mat dynamics_input(const Eigen::Ref<const Mat>& latents, const Eigen::VectorXi& actions) const;
+  struct DynamicsOutput {
+    Mat reward;  ///< reward head output (reward_outputs() x batch)
+    Mat latent;  ///< the scaled next latent (latent_size x batch)
+  };
+  /// One step of the learned model for a batch of latents and actions.
+  DynamicsOutput dynamics(const Eigen::Ref<const Mat>& latents, const Eigen::VectorXi& actions);
+  struct PredictionOutput {
+    Mat policy_logits;  ///< num_actions x batch
+    Mat value;          ///< value head output (value_outputs() x batch)
+  };
+  PredictionOutput predict(const Eigen::Ref<const Mat>& latents);
+
+  /// Scalars from a value head's output (identity, or h^-1 of the expectation).
+  Vec decode_value(const Eigen::Ref<const Mat>& value_output) const;
+  /// Scalars from a reward head's output.
+  Vec decode_reward(const Eigen::Ref<const Mat>& reward_output) const;
+  /// The supports of the categorical heads (meaningless for scalar heads).
+  nn::CategoricalSupport value_support() const;
+  nn::CategoricalSupport reward_support() const;
+
+  /// The raw networks: their parameters and gradients are what training updates.
+  /// The dynamics network's output is [raw next latent; reward head].
+  nn::Mlp& representation() { return representation_; }
+  nn::Mlp& dynamics_net() { return dynamics_; }
+  nn::Mlp& prediction() { return prediction_; }
+  const nn::Mlp& representation() const { return representation_; }
+  const nn::Mlp& dynamics_net() const { return dynamics_; }
+  const nn::Mlp& prediction() const { return prediction_; }
+  /// Every parameter of the three networks in one vector (h, g, f), and back.
+  Vec all_parameters() const;
+  void set_all_parameters(const Eigen::Ref<const Vec>& values);
+  Eigen::Index num_parameters() const;
+
+  // search::SearchModel: the learned model never reports a terminal state;
+  // states are latents kept in an arena that begin_search() empties.
+  std::string name() const override;
+  void begin_search() override { used_ = 0; }
+  void initial_inference_from_observation(const Vec& observation, search::Inference& out) override;
+  void recurrent_inference(search::StateHandle state, int action, search::Inference& out) override;
+
+ private:
+  search::StateHandle store(const Eigen::Ref<const Vec>& latent);
+  void fill_prediction(const Eigen::Ref<const Vec>& latent, search::Inference& out);
+
+  MuZeroNetworksOptions options_;
+  nn::Mlp representation_;
+  nn::Mlp dynamics_;
+  nn::Mlp prediction_;
+  std::vector<Vec> arena_;  // latents of the current search; kept to reuse their storage
+  std::size_t used_ = 0;
+};
+
+}  // namespace lookahead::muzero

@@ -1,0 +1,82 @@
+#pragma once
+/// \file
+/// MuZero's unrolled training objective and its update step. From the
+/// representation of o_t the dynamics is unrolled K steps along the stored
+/// actions; at every position k = 0..K the prediction is scored against the
+/// search policy (cross-entropy on the logits), the n-step value target and,
+/// for k >= 1, the observed reward:
+///   L = sum_k w_k (c_p CE(p_k, pi_k) + c_v l_v(v_k, z_k) + c_r l_r(r_k, u_k)),
+/// w_0 = 1 and w_k = 1/K for the unrolled steps, l MSE for a scalar head and
+/// cross-entropy against two-hot(h(target)) for a categorical one; each term
+/// is a mean over the batch. The gradient entering the dynamics network
+/// through its latent input is scaled by `dynamics_gradient_scale` (1/2 in
+/// MuZero) so the total gradient reaching the dynamics stays constant as K
+/// grows; with scale 1 the gradients are exactly dL/dparameters.
+
+#include <cstdint>
+#include <optional>
+
+#include <lookahead/rl/muzero/networks.hpp>
+#include <lookahead/rl/muzero/replay_buffer.hpp>
+#include <lookahead/rl/nn/optimizers.hpp>
+
+namespace lookahead::muzero {
+
+struct TrainingOptions {
+  /// c_p, c_v, c_r (each >= 0). MuZero weights a scalar value loss by 0.25.
+  double policy_loss_weight = 1.0;
+  double value_loss_weight = 0.25;
+  double reward_loss_weight = 1.0;
+  /// Factor on the gradient flowing back into each latent through the dynamics, in [0, 1].
+  double dynamics_gradient_scale = 0.5;
+  /// Global gradient-norm clip over the three networks (> 0; infinity turns it off).
+  double max_gradient_norm = 10.0;
+  /// Adam for every parameter; its decoupled weight_decay is the L2 term.
+  nn::AdamOptions adam{.learning_rate = 3e-3, .weight_decay = 1e-4};
+  /// If set, the learning rate of training step t is schedule->rate(t).
+  std::optional<nn::LrSchedule> schedule;
+  /// Throws Error naming the bad field and its value.
+  void validate() const;
+};
+
+/// The parts of the loss of one batch (each already weighted by w_k, not by c).
+struct LossParts {
+  double total = 0.0;   ///< c_p policy + c_v value + c_r reward
+  double policy = 0.0;  ///< sum_k w_k CE(p_k, pi_k)
+  double value = 0.0;   ///< sum_k w_k l_v
+  double reward = 0.0;  ///< sum_{k>=1} w_k l_r
+  /// Global gradient norm before clipping (0 if gradients were not computed).
+  double gradient_norm = 0.0;
+  /// Whether train_step updated the parameters (false on a non-finite loss or gradient).
+  bool applied = false;
+};
+
+/// The unrolled loss of `batch`. With `compute_gradients` the networks'
+/// gradients are zeroed and then hold the (scaled) gradient of `total`.
+/// Error if the batch does not fit the networks.
+LossParts unrolled_loss(MuZeroNetworks& networks, const Batch& batch,
+                        const TrainingOptions& options, bool compute_gradients);
+
+/// Adam over the three networks with global gradient clipping. Keeps a
+/// reference to `networks`, which must outlive it.
+class Learner {
+ public:
+  /// Error if the options are invalid.
+  Learner(MuZeroNetworks& networks, TrainingOptions options);
+  /// One update from `batch`. A non-finite loss or gradient norm leaves the
+  /// parameters untouched and is reported with applied = false.
+  LossParts train_step(const Batch& batch);
+  /// Updates applied so far.
+  std::int64_t steps() const { return steps_; }
+  const TrainingOptions& options() const { return options_; }
+
+ private:
+  MuZeroNetworks& networks_;
+  TrainingOptions options_;
+  nn::Adam representation_adam_;
+  nn::Adam dynamics_adam_;
+  nn::Adam prediction_adam_;
+  std::int64_t steps_ = 0;
+};
+
+}  // namespace lookahead::muzero

@@ -1,0 +1,407 @@
+#include <lookahead/rl/search/gumbel.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include <lookahead/dynamics/error.hpp>
+#include <lookahead/rl/search/puct.hpp>
+#include <lookahead/rl/search/sampling.hpp>
+
+#include "tree_shape.hpp"
+
+namespace lookahead::search {
+
+namespace {
+
+constexpr double kNegInf = -std::numeric_limits<double>::infinity();
+
+void check_positive(const char* field, double value) {
+  if (!std::isfinite(value) || value <= 0)
+    throw make_error("GumbelOptions: ", field, " = ", value, " must be > 0 and finite");
+}
+
+// Softmax in place; -inf entries (zero priors) get probability 0.
+void softmax_in_place(std::vector<double>& x) {
+  const double top = *std::max_element(x.begin(), x.end());
+  double sum = 0.0;
+  for (double& v : x) {
+    v = std::exp(v - top);
+    sum += v;
+  }
+  for (double& v : x) v /= sum;
+}
+
+}  // namespace
+
+void GumbelOptions::validate() const {
+  if (simulations < 1)
+    throw make_error("GumbelOptions: simulations = ", simulations, " must be >= 1");
+  if (max_considered_actions < 1)
+    throw make_error("GumbelOptions: max_considered_actions = ", max_considered_actions,
+                     " must be >= 1");
+  if (!std::isfinite(discount) || discount < 0 || discount > 1)
+    throw make_error("GumbelOptions: discount = ", discount, " must be in [0, 1]");
+  check_positive("c_visit", c_visit);
+  check_positive("c_scale", c_scale);
+  if (!std::isfinite(gumbel_scale) || gumbel_scale < 0)
+    throw make_error("GumbelOptions: gumbel_scale = ", gumbel_scale, " must be >= 0 and finite");
+  check_positive("c1", c1);
+  check_positive("c2", c2);
+  if (max_tree_depth < 1)
+    throw make_error("GumbelOptions: max_tree_depth = ", max_tree_depth, " must be >= 1");
+}
+
+std::vector<int> sequential_halving_schedule(int considered, int simulations) {
+  if (considered < 1)
+    throw make_error("sequential_halving_schedule: considered = ", considered, " must be >= 1");
+  if (simulations < 1)
+    throw make_error("sequential_halving_schedule: simulations = ", simulations, " must be >= 1");
+  std::vector<int> out;
+  out.reserve(static_cast<std::size_t>(simulations));
+  if (considered == 1) {
+    for (int s = 0; s < simulations; ++s) out.push_back(s);
+    return out;
+  }
+  int phases = 0;
+  while ((1 << phases) < considered) ++phases;
+  int remaining = considered;
+  int visits = 0;
+  while (static_cast<int>(out.size()) < simulations) {
+    const int extra = std::max(1, simulations / (phases * remaining));
+    for (int e = 0; e < extra; ++e)
+      for (int r = 0; r < remaining; ++r) out.push_back(visits + e);
+    visits += extra;
+    remaining = std::max(2, remaining / 2);
+  }
+  out.resize(static_cast<std::size_t>(simulations));
+  return out;
+}
+
+double gumbel_sigma(double q_normalized, int max_visits, double c_visit, double c_scale) {
+  return (c_visit + static_cast<double>(max_visits)) * c_scale * q_normalized;
+}
+
+double mixed_value(double raw_value, std::span<const double> prior, std::span<const int> visits,
+                   std::span<const double> q) {
+  if (prior.size() != visits.size() || q.size() != visits.size())
+    throw make_error("mixed_value: ", prior.size(), " priors, ", visits.size(), " visit counts, ",
+                     q.size(), " q values");
+  long long total_visits = 0;
+  double visited_prior = 0.0;
+  double weighted_q = 0.0;
+  for (std::size_t a = 0; a < visits.size(); ++a) {
+    if (visits[a] <= 0) continue;
+    total_visits += visits[a];
+    visited_prior += prior[a];
+    weighted_q += prior[a] * q[a];
+  }
+  if (total_visits == 0) return raw_value;
+  // A visited action with prior 0 leaves nothing to weight by; its mean Q
+  // is then the only estimate besides v̂ (the paper's formula divides by 0).
+  double q_estimate = 0.0;
+  if (visited_prior > 0) {
+    q_estimate = weighted_q / visited_prior;
+  } else {
+    long long n = 0;
+    for (std::size_t a = 0; a < visits.size(); ++a)
+      if (visits[a] > 0) {
+        q_estimate += visits[a] * q[a];
+        n += visits[a];
+      }
+    q_estimate /= static_cast<double>(n);
+  }
+  const double n = static_cast<double>(total_visits);
+  return (raw_value + n * q_estimate) / (1.0 + n);
+}
+
+GumbelSearch::GumbelSearch(GumbelOptions options) : options_(options), rng_(options.seed) {
+  options_.validate();
+}
+
+SearchResult GumbelSearch::search(SearchModel& model, const Environment& root) {
+  model.begin_search();
+  model.initial_inference(root, inference_);
+  return run(model);
+}
+
+SearchResult GumbelSearch::search_from_observation(SearchModel& model, const Vec& observation) {
+  model.begin_search();
+  model.initial_inference_from_observation(observation, inference_);
+  return run(model);
+}
+
+void GumbelSearch::expand(int node, int depth) {
+  // The pool may reallocate, so nothing holds a Node reference across this call.
+  Node& n = nodes_[static_cast<std::size_t>(node)];
+  n.state = inference_.state;
+  n.reward = inference_.reward;
+  n.terminal = inference_.terminal;
+  n.raw_value = n.terminal ? 0.0 : inference_.value;
+  if (n.terminal || depth >= options_.max_tree_depth) return;
+  const int first = static_cast<int>(nodes_.size());
+  nodes_[static_cast<std::size_t>(node)].first_child = first;
+  nodes_.resize(nodes_.size() + static_cast<std::size_t>(num_actions_));
+  for (int a = 0; a < num_actions_; ++a)
+    nodes_[static_cast<std::size_t>(first + a)].prior =
+        inference_.prior[static_cast<std::size_t>(a)];
+}
+
+double GumbelSearch::complete_q(int node) {
+  const Node& n = nodes_[static_cast<std::size_t>(node)];
+  const auto b = static_cast<std::size_t>(num_actions_);
+  child_prior_.resize(b);
+  child_visits_.resize(b);
+  child_q_.resize(b);
+  for (std::size_t a = 0; a < b; ++a) {
+    const Node& c = nodes_[static_cast<std::size_t>(n.first_child) + a];
+    child_prior_[a] = c.prior;
+    child_visits_[a] = c.visits;
+    child_q_[a] = c.visits > 0 ? c.reward + options_.discount * c.value() : 0.0;
+  }
+  const double v_mix = mixed_value(n.raw_value, child_prior_, child_visits_, child_q_);
+  completed_.resize(b);
+  for (std::size_t a = 0; a < b; ++a) completed_[a] = child_visits_[a] > 0 ? child_q_[a] : v_mix;
+  local_min_ = *std::min_element(completed_.begin(), completed_.end());
+  local_max_ = *std::max_element(completed_.begin(), completed_.end());
+  return v_mix;
+}
+
+double GumbelSearch::normalized(double q) const {
+  if (!options_.per_node_normalization) return min_max_.normalize(q);
+  // Equal values (up to rounding) carry no preference, as in MinMaxStats.
+  if (!(local_max_ - local_min_ > 1e-12)) return 0.0;
+  return (q - local_min_) / (local_max_ - local_min_);
+}
+
+void GumbelSearch::improved_policy(int node) {
+  const Node& n = nodes_[static_cast<std::size_t>(node)];
+  int max_visits = 0;
+  for (int a = 0; a < num_actions_; ++a)
+    max_visits = std::max(max_visits, nodes_[static_cast<std::size_t>(n.first_child + a)].visits);
+  improved_.resize(static_cast<std::size_t>(num_actions_));
+  for (int a = 0; a < num_actions_; ++a) {
+    const auto i = static_cast<std::size_t>(a);
+    const double p = nodes_[static_cast<std::size_t>(n.first_child + a)].prior;
+    const double logit = p > 0 ? std::log(p) : kNegInf;
+    improved_[i] = logit + gumbel_sigma(normalized(completed_[i]), max_visits, options_.c_visit,
+                                        options_.c_scale);
+  }
+  softmax_in_place(improved_);
+}
+
+double GumbelSearch::root_score(int action) const {
+  const auto a = static_cast<std::size_t>(action);
+  return stats_.gumbel[a] + stats_.logits[a] + stats_.sigma[a];
+}
+
+int GumbelSearch::select_root(int simulation) {
+  // σ needs the root's current completed Q; only the considered actions'
+  // scores are compared, and those all share max_b N(b).
+  complete_q(0);
+  const Node& root = nodes_[0];
+  int max_visits = 0;
+  for (int a = 0; a < num_actions_; ++a)
+    max_visits =
+        std::max(max_visits, nodes_[static_cast<std::size_t>(root.first_child + a)].visits);
+  for (const int a : stats_.considered)
+    stats_.sigma[static_cast<std::size_t>(a)] =
+        gumbel_sigma(normalized(completed_[static_cast<std::size_t>(a)]), max_visits,
+                     options_.c_visit, options_.c_scale);
+  const int target = stats_.schedule[static_cast<std::size_t>(simulation)];
+  int best = -1;
+  double best_score = kNegInf;
+  int fewest = std::numeric_limits<int>::max();
+  for (const int a : stats_.considered) {
+    const int visits = nodes_[static_cast<std::size_t>(root.first_child + a)].visits;
+    fewest = std::min(fewest, visits);
+    if (visits != target) continue;
+    const double score = root_score(a);
+    if (best < 0 || score > best_score) {
+      best = a;
+      best_score = score;
+    }
+  }
+  if (best >= 0) return best;
+  // Unreachable while every simulation through a root child adds one visit
+  // to it; kept so a future change cannot stall the search: the least visited.
+  for (const int a : stats_.considered)
+    if (nodes_[static_cast<std::size_t>(root.first_child + a)].visits == fewest) return a;
+  return stats_.considered.front();
+}
+
+int GumbelSearch::select_deterministic(int node) {
+  complete_q(node);
+  improved_policy(node);
+  const Node& n = nodes_[static_cast<std::size_t>(node)];
+  long long total = 0;
+  for (int a = 0; a < num_actions_; ++a)
+    total += nodes_[static_cast<std::size_t>(n.first_child + a)].visits;
+  const double denom = 1.0 + static_cast<double>(total);
+  int best = 0;
+  double best_score = kNegInf;
+  for (int a = 0; a < num_actions_; ++a) {
+    // The action whose visit share lags its improved-policy mass the most;
+    // ties go to the lower index, which keeps the selection deterministic.
+    const double score = improved_[static_cast<std::size_t>(a)] -
+                         nodes_[static_cast<std::size_t>(n.first_child + a)].visits / denom;
+    if (score > best_score) {
+      best_score = score;
+      best = a;
+    }
+  }
+  return best;
+}
+
+int GumbelSearch::select_puct(int node) {
+  const Node& n = nodes_[static_cast<std::size_t>(node)];
+  int best = 0;
+  double best_score = kNegInf;
+  for (int a = 0; a < num_actions_; ++a) {
+    const Node& c = nodes_[static_cast<std::size_t>(n.first_child + a)];
+    const double q =
+        c.visits > 0 ? min_max_.normalize(c.reward + options_.discount * c.value()) : 0.0;
+    const double score = puct_score(q, c.prior, n.visits, c.visits, options_.c1, options_.c2);
+    if (score > best_score) {
+      best_score = score;
+      best = a;
+    }
+  }
+  return best;
+}
+
+void GumbelSearch::simulate(SearchModel& model, int simulation) {
+  path_.clear();
+  actions_.clear();
+  path_.push_back(0);
+  int node = 0;
+  // Selection: the halving schedule at the root, the interior rule below.
+  while (nodes_[static_cast<std::size_t>(node)].first_child >= 0) {
+    const int a = node == 0                                            ? select_root(simulation)
+                  : options_.interior == GumbelInterior::Deterministic ? select_deterministic(node)
+                                                                       : select_puct(node);
+    node = nodes_[static_cast<std::size_t>(node)].first_child + a;
+    path_.push_back(node);
+    actions_.push_back(a);
+  }
+  const int depth = static_cast<int>(path_.size()) - 1;
+  max_depth_ = std::max(max_depth_, depth);
+  trace({Phase::Selection, simulation, node, depth, -1, 0.0});
+
+  double value = 0.0;
+  if (nodes_[static_cast<std::size_t>(node)].state < 0) {
+    const int parent = path_[path_.size() - 2];
+    model.recurrent_inference(nodes_[static_cast<std::size_t>(parent)].state, actions_.back(),
+                              inference_);
+    check_inference(model, inference_);
+    expand(node, depth);
+    value = inference_.terminal ? 0.0 : inference_.value;
+    trace({Phase::Expansion, simulation, node, depth, actions_.back(), 0.0});
+  } else if (!nodes_[static_cast<std::size_t>(node)].terminal) {
+    // A leaf at the depth cap: its mean so far stands in for a new evaluation.
+    value = nodes_[static_cast<std::size_t>(node)].value();
+  }
+  trace({Phase::Simulation, simulation, node, depth, -1, value});
+
+  for (std::size_t i = path_.size(); i-- > 0;) {
+    Node& n = nodes_[static_cast<std::size_t>(path_[i])];
+    n.value_sum += value;
+    ++n.visits;
+    min_max_.update(n.reward + options_.discount * n.value());
+    value = n.reward + options_.discount * value;
+  }
+  trace({Phase::Backup, simulation, 0, 0, -1, nodes_[0].value()});
+}
+
+SearchResult GumbelSearch::run(SearchModel& model) {
+  check_inference(model, inference_);
+  num_actions_ = model.num_actions();
+  if (num_actions_ < 1) throw make_error(model.name(), ": num_actions() = ", num_actions_);
+  const auto b = static_cast<std::size_t>(num_actions_);
+  nodes_.clear();
+  nodes_.emplace_back();
+  min_max_.reset();
+  max_depth_ = 0;
+  const double root_model_value = inference_.value;
+  expand(0, 0);
+
+  SearchResult result;
+  result.visit_counts.assign(b, 0);
+  result.q_values.assign(b, 0.0);
+  result.root_prior = inference_.prior;
+  stats_ = {};
+  if (nodes_[0].first_child < 0) {  // terminal root: nothing to search
+    result.nodes = 1;
+    return result;
+  }
+
+  // Gumbel-top-m: the m largest g(a) + logit(a) are a sample of m actions
+  // without replacement from the prior. One draw per action, always, so the
+  // random stream does not depend on the prior.
+  stats_.logits.resize(b);
+  stats_.gumbel.resize(b);
+  stats_.sigma.assign(b, 0.0);
+  for (std::size_t a = 0; a < b; ++a) {
+    const double p = result.root_prior[a];
+    stats_.logits[a] = p > 0 ? std::log(p) : kNegInf;
+    stats_.gumbel[a] = options_.gumbel_scale * sample_gumbel(rng_);
+  }
+  std::vector<int> order;
+  for (int a = 0; a < num_actions_; ++a)
+    if (result.root_prior[static_cast<std::size_t>(a)] > 0) order.push_back(a);
+  const auto m = std::min(order.size(), static_cast<std::size_t>(options_.max_considered_actions));
+  std::stable_sort(order.begin(), order.end(), [this](int x, int y) {
+    const auto i = static_cast<std::size_t>(x);
+    const auto j = static_cast<std::size_t>(y);
+    return stats_.gumbel[i] + stats_.logits[i] > stats_.gumbel[j] + stats_.logits[j];
+  });
+  order.resize(m);
+  stats_.considered = order;
+  stats_.schedule = sequential_halving_schedule(static_cast<int>(m), options_.simulations);
+
+  for (int s = 0; s < options_.simulations; ++s) simulate(model, s);
+
+  const Node& root = nodes_[0];
+  result.simulations = options_.simulations;
+  result.nodes = static_cast<int>(nodes_.size());
+  result.max_depth = max_depth_;
+  result.root_value = root.visits > 0 ? root.value() : root_model_value;
+  int max_visits = 0;
+  for (int a = 0; a < num_actions_; ++a) {
+    const Node& c = nodes_[static_cast<std::size_t>(root.first_child + a)];
+    const auto i = static_cast<std::size_t>(a);
+    result.visit_counts[i] = c.visits;
+    if (c.visits > 0) result.q_values[i] = c.reward + options_.discount * c.value();
+    max_visits = std::max(max_visits, c.visits);
+  }
+  stats_.mixed_value = complete_q(0);
+  stats_.completed_q = completed_;
+  for (std::size_t a = 0; a < b; ++a)
+    stats_.sigma[a] =
+        gumbel_sigma(normalized(completed_[a]), max_visits, options_.c_visit, options_.c_scale);
+  improved_policy(0);
+  result.policy = improved_;
+
+  // The action: among the considered actions visited most (the survivors of
+  // the halving), the largest g + logits + σ(q̂).
+  int survivor_visits = 0;
+  for (const int a : stats_.considered)
+    survivor_visits = std::max(survivor_visits, result.visit_counts[static_cast<std::size_t>(a)]);
+  double best_score = kNegInf;
+  for (const int a : stats_.considered) {
+    if (result.visit_counts[static_cast<std::size_t>(a)] != survivor_visits) continue;
+    stats_.survivors.push_back(a);
+    if (result.action < 0 || root_score(a) > best_score) {
+      result.action = a;
+      best_score = root_score(a);
+    }
+  }
+  return result;
+}
+
+TreeShape GumbelSearch::tree_shape() const {
+  return detail::shape_of_pool(nodes_, num_actions_, [](const Node& n) { return n.state >= 0; });
+}
+
+}  // namespace lookahead::search

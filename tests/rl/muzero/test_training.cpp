@@ -1,0 +1,248 @@
+// Unrolled training: the full loss gradient (through prediction, dynamics,
+// min-max scaling and representation, K steps, both head kinds, with and
+// without the 1/2 dynamics gradient scale) against central differences of an
+// independently written forward loss; a few hundred Adam steps on a fixed
+// synthetic replay reduce the loss; non-finite losses skip the update.
+#include <boost/test/unit_test.hpp>
+
+#include <cmath>
+#include <vector>
+
+#include <lookahead/dynamics/error.hpp>
+#include <lookahead/rl/muzero/training.hpp>
+#include <lookahead/rl/nn/losses.hpp>
+
+#include "muzero_test_support.hpp"
+
+using namespace lookahead;
+using namespace lookahead::muzero;
+using namespace lookahead::muzero::test;
+
+namespace {
+
+constexpr double kTolerance = 1e-6;
+
+MuZeroNetworksOptions tiny_options(int support) {
+  // tanh keeps the loss smooth, so central differences see no kinks.
+  return {.observation_size = 3,
+          .num_actions = 2,
+          .latent_size = 4,
+          .representation_hidden = {5},
+          .dynamics_hidden = {5},
+          .prediction_hidden = {5},
+          .activation = "tanh",
+          .value_support = support,
+          .reward_support = support,
+          .seed = 17};
+}
+
+Batch random_batch(int k_steps, int batch, int obs, int actions, std::uint64_t seed) {
+  Rng rng(seed);
+  Batch b;
+  b.observations.resize(obs, batch);
+  for (Eigen::Index i = 0; i < b.observations.size(); ++i)
+    b.observations.data()[i] = nn::standard_normal(rng);
+  b.actions.resize(k_steps, batch);
+  for (Eigen::Index i = 0; i < b.actions.size(); ++i)
+    b.actions.data()[i] = static_cast<int>(rng.below(static_cast<std::uint64_t>(actions)));
+  b.target_values.resize(k_steps + 1, batch);
+  b.target_rewards.resize(k_steps + 1, batch);
+  for (Eigen::Index i = 0; i < b.target_values.size(); ++i) {
+    b.target_values.data()[i] = 2.0 * nn::standard_normal(rng);
+    b.target_rewards.data()[i] = nn::standard_normal(rng);
+  }
+  b.target_rewards.row(0).setZero();
+  for (int k = 0; k <= k_steps; ++k) {
+    Mat pi(actions, batch);
+    for (int j = 0; j < batch; ++j) pi.col(j) = random_policy(actions, rng);
+    b.target_policies.push_back(pi);
+  }
+  return b;
+}
+
+double reference_head_loss(const MuZeroNetworks& net, const Mat& out, const Vec& targets,
+                           bool is_value) {
+  const int support = is_value ? net.options().value_support : net.options().reward_support;
+  if (support == 0) return (out.row(0).transpose() - targets).squaredNorm() / targets.size();
+  const nn::CategoricalSupport s = is_value ? net.value_support() : net.reward_support();
+  return nn::softmax_cross_entropy(out, s.encode(targets));
+}
+
+// The MuZero objective written directly from the networks' public forward
+// passes. With `frozen`, the dynamics sees sigma s_k + (1 - sigma) frozen_k:
+// equal in value to s_k at the parameters the latents were frozen at, but
+// with a true gradient through it of sigma times the gradient through s_k, so
+// the scaled "gradient" train_step uses is an honest derivative to check.
+double reference_loss(MuZeroNetworks& net, const Batch& batch, const TrainingOptions& o,
+                      const std::vector<Mat>* frozen, double sigma, std::vector<Mat>* latents) {
+  const int k_steps = batch.unroll_steps();
+  Mat s = net.represent(batch.observations);
+  double total = 0.0;
+  for (int k = 0; k <= k_steps; ++k) {
+    if (latents != nullptr) latents->push_back(s);
+    const double w = k == 0 ? 1.0 : 1.0 / k_steps;
+    const auto p = net.predict(s);
+    total +=
+        w * (o.policy_loss_weight *
+                 nn::softmax_cross_entropy(p.policy_logits, batch.target_policies[std::size_t(k)]) +
+             o.value_loss_weight *
+                 reference_head_loss(net, p.value, batch.target_values.row(k).transpose(), true));
+    if (k == k_steps) break;
+    const Mat in =
+        frozen != nullptr ? Mat(sigma * s + (1.0 - sigma) * (*frozen)[std::size_t(k)]) : s;
+    const auto d = net.dynamics(in, batch.actions.row(k).transpose());
+    total += (1.0 / k_steps) * o.reward_loss_weight *
+             reference_head_loss(net, d.reward, batch.target_rewards.row(k + 1).transpose(), false);
+    s = d.latent;
+  }
+  return total;
+}
+
+struct CheckResult {
+  double forward_difference = 0.0;
+  double gradient_error = 0.0;
+  Vec analytic;
+};
+
+CheckResult check_gradient(int support, int k_steps, double sigma) {
+  MuZeroNetworks net(tiny_options(support));
+  // Nudge the initial weights so no parameter sits at an exact zero (biases).
+  Rng rng(23);
+  net.set_all_parameters(net.all_parameters() + 0.3 * random_vector(net.num_parameters(), rng));
+  const Batch batch = random_batch(k_steps, 2, 3, 2, 31 + std::uint64_t(support));
+  TrainingOptions o;
+  o.policy_loss_weight = 1.0;
+  o.value_loss_weight = 0.7;
+  o.reward_loss_weight = 1.3;
+  o.dynamics_gradient_scale = sigma;
+
+  std::vector<Mat> frozen;
+  const double ref0 = reference_loss(net, batch, o, nullptr, 1.0, &frozen);
+  const LossParts parts = unrolled_loss(net, batch, o, true);
+  Vec analytic(net.num_parameters());
+  analytic << net.representation().gradients(), net.dynamics_net().gradients(),
+      net.prediction().gradients();
+
+  const auto f = [&] { return reference_loss(net, batch, o, &frozen, sigma, nullptr); };
+  Vec numeric(net.num_parameters());
+  Eigen::Index at = 0;
+  for (nn::Mlp* mlp : {&net.representation(), &net.dynamics_net(), &net.prediction()}) {
+    numeric.segment(at, mlp->num_parameters()) =
+        numeric_gradient(f, mlp->parameters().data(), mlp->num_parameters());
+    at += mlp->num_parameters();
+  }
+  CheckResult r;
+  r.forward_difference = std::fabs(parts.total - ref0);
+  r.gradient_error = relative_error(analytic, numeric);
+  r.analytic = analytic;
+  BOOST_TEST_MESSAGE("unrolled loss gradient, support "
+                     << support << ", K " << k_steps << ", scale " << sigma << ": loss "
+                     << parts.total << ", rel. error " << r.gradient_error << " over "
+                     << net.num_parameters() << " parameters");
+  return r;
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_SUITE(rl_muzero_training)
+
+BOOST_AUTO_TEST_CASE(unrolled_gradient_matches_central_differences) {
+  for (const int support : {0, 3})
+    for (const int k_steps : {2, 3}) {
+      const CheckResult exact = check_gradient(support, k_steps, 1.0);
+      const CheckResult halved = check_gradient(support, k_steps, 0.5);
+      for (const CheckResult* r : {&exact, &halved}) {
+        BOOST_TEST(r->forward_difference < 1e-12);
+        BOOST_TEST(r->gradient_error < kTolerance);
+      }
+      // The scale must matter, or the second check would prove nothing.
+      const double change = relative_error(exact.analytic, halved.analytic);
+      BOOST_TEST_MESSAGE("  gradient change from scale 1 to 1/2: " << change);
+      BOOST_TEST(change > 1e-3);
+    }
+}
+
+BOOST_AUTO_TEST_CASE(loss_parts_add_up) {
+  MuZeroNetworks net(tiny_options(0));
+  const Batch batch = random_batch(3, 4, 3, 2, 5);
+  TrainingOptions o;
+  const LossParts p = unrolled_loss(net, batch, o, false);
+  BOOST_TEST(std::fabs(p.total - (o.policy_loss_weight * p.policy + o.value_loss_weight * p.value +
+                                  o.reward_loss_weight * p.reward)) < 1e-12);
+  BOOST_TEST(p.gradient_norm == 0.0);
+  Batch wrong = batch;
+  wrong.observations.conservativeResize(2, Eigen::NoChange);
+  BOOST_CHECK_THROW(unrolled_loss(net, wrong, o, false), Error);
+  o.dynamics_gradient_scale = 1.5;
+  BOOST_CHECK_THROW(Learner(net, o), Error);
+}
+
+BOOST_AUTO_TEST_CASE(training_reduces_the_loss_on_a_fixed_replay) {
+  for (const int support : {0, 5}) {
+    const auto run = [support](int steps, LossParts& before, LossParts& after) {
+      ReplayBuffer buffer(5, 2, {.unroll_steps = 3, .td_steps = 5, .discount = 0.9}, 101);
+      Rng world(7);
+      for (int i = 0; i < 20; ++i) buffer.add(chain_trajectory(5, 12, 0.9, world));
+      MuZeroNetworks net({.observation_size = 5,
+                          .num_actions = 2,
+                          .latent_size = 8,
+                          .representation_hidden = {32},
+                          .dynamics_hidden = {32},
+                          .prediction_hidden = {32},
+                          .value_support = support,
+                          .reward_support = support,
+                          .seed = 3});
+      Learner learner(net, {});
+      Rng eval_rng(999);
+      std::vector<SamplePosition> positions;
+      for (std::size_t t = 0; t < buffer.num_trajectories(); ++t)
+        for (std::size_t s = 0; s < buffer.trajectory(t).steps(); ++s) positions.push_back({t, s});
+      const Batch eval = buffer.make_batch(positions, eval_rng);
+      before = unrolled_loss(net, eval, learner.options(), false);
+      // The policy loss cannot go below the targets' entropy.
+      double floor = 0.0;
+      for (std::size_t k = 0; k < eval.target_policies.size(); ++k) {
+        const Mat& pi = eval.target_policies[k];
+        floor += (k == 0 ? 1.0 : 1.0 / 3.0) * -(pi.array() * pi.array().log()).sum() /
+                 static_cast<double>(pi.cols());
+      }
+      BOOST_TEST_MESSAGE("policy loss floor (target entropy) " << floor);
+      for (int i = 0; i < steps; ++i) {
+        const LossParts p = learner.train_step(buffer.sample(32));
+        BOOST_TEST_REQUIRE(p.applied);
+      }
+      after = unrolled_loss(net, eval, learner.options(), false);
+      return net.all_parameters();
+    };
+    LossParts before;
+    LossParts after;
+    const Vec params = run(300, before, after);
+    BOOST_TEST_MESSAGE("support " << support << ", 300 steps: total " << before.total << " -> "
+                                  << after.total << " (policy " << before.policy << " -> "
+                                  << after.policy << ", value " << before.value << " -> "
+                                  << after.value << ", reward " << before.reward << " -> "
+                                  << after.reward << ")");
+    BOOST_TEST(after.total < 0.6 * before.total);
+    BOOST_TEST(after.value < 0.5 * before.value);
+    BOOST_TEST(after.reward < 0.5 * before.reward);
+    // The same seeds give the same numbers.
+    LossParts b2;
+    LossParts a2;
+    BOOST_TEST((run(300, b2, a2) - params).norm() == 0.0);
+    BOOST_TEST(a2.total == after.total);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(non_finite_loss_skips_the_step) {
+  MuZeroNetworks net(tiny_options(0));
+  Learner learner(net, {});
+  Batch batch = random_batch(2, 2, 3, 2, 8);
+  batch.target_values(1, 0) = std::nan("");
+  const Vec params = net.all_parameters();
+  const LossParts p = learner.train_step(batch);
+  BOOST_TEST(!p.applied);
+  BOOST_TEST(learner.steps() == 0);
+  BOOST_TEST((net.all_parameters() - params).norm() == 0.0);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
