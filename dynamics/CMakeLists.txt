@@ -7,6 +7,7 @@ lookahead_add_module(dynamics
   src/pendulum.cpp
   src/cartpole.cpp
   src/frozen_lake.cpp
+  src/maze.cpp
   src/continuous_dynamics.cpp
   src/cvode_dynamics.cpp
   src/registry.cpp

@@ -10,6 +10,7 @@ add_library(lookahead_rl_tabular
   src/exploration.cpp
   src/shaping.cpp
   src/dyna_runner.cpp
+  src/dyna_experiments.cpp
 )
 add_library(lookahead::rl_tabular ALIAS lookahead_rl_tabular)
 set_target_properties(lookahead_rl_tabular PROPERTIES EXPORT_NAME rl_tabular OUTPUT_NAME lookahead_rl_tabular)

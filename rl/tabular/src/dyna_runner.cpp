@@ -12,6 +12,8 @@
 #include <lookahead/rl/tabular/dyna_q.hpp>
 #include <lookahead/rl/tabular/prioritized_sweeping.hpp>
 
+#include "dyna_experiments.hpp"
+
 namespace lookahead::rl {
 
 namespace {
@@ -29,23 +31,6 @@ bool is_sweeping(const std::string& agent) {
 FrozenLakeMap load_map(const std::string& map) {
   if (map == "4x4" || map == "8x8") return FrozenLakeMap::named(map);
   return FrozenLakeMap::from_file(map);
-}
-
-// Linear-interpolated quantile with nullopt as +infinity; nullopt when the
-// quantile falls on or next to an infinite value.
-std::optional<double> quantile_or_never(std::vector<std::optional<double>> values, double q) {
-  if (values.empty()) return std::nullopt;
-  const double inf = std::numeric_limits<double>::infinity();
-  std::vector<double> v;
-  v.reserve(values.size());
-  for (const auto& x : values) v.push_back(x.value_or(inf));
-  std::sort(v.begin(), v.end());
-  const double pos = q * static_cast<double>(v.size() - 1);
-  const auto lo = static_cast<std::size_t>(std::floor(pos));
-  const auto hi = static_cast<std::size_t>(std::ceil(pos));
-  const double frac = pos - static_cast<double>(lo);
-  if (std::isinf(v[lo]) || std::isinf(v[hi])) return std::nullopt;
-  return v[lo] + frac * (v[hi] - v[lo]);
 }
 
 double nan_if_never(const std::optional<double>& v) {
@@ -119,6 +104,21 @@ void DynaRunConfig::validate() const {
     throw make_error("time_limit = ", *time_limit, " must be >= 1 (0: the registered limit)");
   }
   if (threads < 1) throw make_error("threads = ", threads, " must be >= 1");
+}
+
+std::optional<double> quantile_or_never(std::vector<std::optional<double>> values, double q) {
+  if (values.empty()) return std::nullopt;
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<double> v;
+  v.reserve(values.size());
+  for (const auto& x : values) v.push_back(x.value_or(inf));
+  std::sort(v.begin(), v.end());
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(pos));
+  const auto hi = static_cast<std::size_t>(std::ceil(pos));
+  const double frac = pos - static_cast<double>(lo);
+  if (std::isinf(v[lo]) || std::isinf(v[hi])) return std::nullopt;
+  return v[lo] + frac * (v[hi] - v[lo]);
 }
 
 std::optional<double> median_or_never(std::vector<std::optional<double>> values) {
@@ -225,7 +225,7 @@ CsvTable episodes_table(const DynaRun& run) {
 }
 
 std::vector<std::string> dyna_experiment_names() {
-  return {"dyna-planning"};
+  return {"dyna-planning", "dyna-maze", "dyna-ps-maze", "dyna-slippery", "dyna-improvements"};
 }
 
 DynaExperiment run_dyna_experiment(const std::string& name, const DynaExperimentSettings& s) {
@@ -233,6 +233,10 @@ DynaExperiment run_dyna_experiment(const std::string& name, const DynaExperiment
   if (std::find(names.begin(), names.end(), name) == names.end()) {
     throw make_error("unknown dyna experiment '", name, "' (valid: ", joined(names), ")");
   }
+  if (name == "dyna-maze") return detail::dyna_maze_experiment(s);
+  if (name == "dyna-ps-maze") return detail::dyna_ps_maze_experiment(s);
+  if (name == "dyna-slippery") return detail::dyna_slippery_experiment(s);
+  if (name == "dyna-improvements") return detail::dyna_improvements_experiment(s);
   const std::vector<int> budgets{0, 5, 10, 50};
   DynaRunConfig base;
   base.map = "8x8";

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <memory>
 #include <utility>
 
 #include <lookahead/dynamics/error.hpp>
@@ -103,6 +104,57 @@ TabularMdp TabularMdp::from_frozen_lake(const FrozenLakeEnv& env) {
     }
   }
   return TabularMdp(ns, na, std::move(P), std::move(goal), env.map().start_state());
+}
+
+TabularMdp TabularMdp::from_environment(const Environment& env, int num_states) {
+  const ActionSpace space = env.action_space();
+  if (!space.is_discrete()) {
+    throw make_error("TabularMdp::from_environment: ", env.name(), " has action space ",
+                     space.describe(), ", expected Discrete");
+  }
+  if (num_states <= 0) {
+    throw make_error("TabularMdp::from_environment: num_states = ", num_states, " must be > 0");
+  }
+  const int na = space.n;
+  auto state_of = [&](const Vec& obs) {
+    const double v = obs.size() == 1 ? obs(0) : -1.0;
+    if (!(v >= 0.0 && v < num_states) || v != std::floor(v)) {
+      throw make_error("TabularMdp::from_environment: ", env.name(),
+                       " gave an observation that is not a state index in [0, ", num_states, ")");
+    }
+    return static_cast<int>(v);
+  };
+  // One outcome of (s, a) after a reset with `seed`: a fresh clone each time,
+  // so no step moves the original's clocks (a maze's wall change).
+  Vec action(1);
+  auto outcome = [&](int s, int a, std::uint64_t seed) {
+    std::unique_ptr<Environment> e = env.clone();
+    e->reset(seed);
+    Vec state(1);
+    state(0) = s;
+    e->set_state(state);
+    action(0) = a;
+    const Step step = e->step(action);
+    return MdpOutcome{1.0, state_of(step.observation), step.reward, step.terminated};
+  };
+  std::vector<std::vector<MdpOutcome>> P(idx(num_states) * idx(na));
+  std::vector<bool> goal(idx(num_states), false);
+  for (int s = 0; s < num_states; ++s) {
+    for (int a = 0; a < na; ++a) {
+      const MdpOutcome o = outcome(s, a, 0);
+      const MdpOutcome again = outcome(s, a, 0x5eed);
+      if (again.next_state != o.next_state || again.reward != o.reward ||
+          again.terminated != o.terminated) {
+        throw make_error("TabularMdp::from_environment: ", env.name(), " is not deterministic: (",
+                         s, ", ", a, ") led to ", o.next_state, " and to ", again.next_state);
+      }
+      if (o.terminated && o.reward > 0.0) goal[idx(o.next_state)] = true;
+      P[idx(s * na + a)].push_back(o);
+    }
+  }
+  std::unique_ptr<Environment> e = env.clone();
+  const int start = state_of(e->reset(0));
+  return TabularMdp(num_states, na, std::move(P), std::move(goal), start);
 }
 
 void ValueIterationOptions::validate() const {

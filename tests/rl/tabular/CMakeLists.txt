@@ -4,4 +4,5 @@ lookahead_add_test(test_rl_tabular
     test_models.cpp
     test_learning.cpp
     test_exploration_shaping.cpp
+    test_maze_learning.cpp
   LIBS lookahead::rl_tabular)

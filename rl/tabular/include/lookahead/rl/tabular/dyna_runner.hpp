@@ -87,6 +87,9 @@ CsvTable episodes_table(const DynaRun& run);
 
 /// Median of values where nullopt counts as +infinity (nullopt if the median is).
 std::optional<double> median_or_never(std::vector<std::optional<double>> values);
+/// The q-quantile (q in [0, 1], linear interpolation) with nullopt as
+/// +infinity; nullopt when it falls on or next to an infinite value.
+std::optional<double> quantile_or_never(std::vector<std::optional<double>> values, double q);
 
 struct DynaExperimentSettings {
   bool quick = false;
@@ -106,14 +109,45 @@ struct DynaExperiment {
   std::vector<Table> tables;
 };
 
-/// "dyna-planning".
+/// "dyna-planning", "dyna-maze", "dyna-ps-maze", "dyna-slippery", "dyna-improvements".
 std::vector<std::string> dyna_experiment_names();
+/// Runs one experiment by name (Error listing the valid ones otherwise).
+///
 /// dyna-planning: Dyna-Q with n in {0, 5, 10, 50} on the non-slippery 8x8
 /// (epsilon 0.1, Q0 = 0: the homework's setting), 20 seeds x 1500 episodes
 /// (quick: 5 x 600). Main table: per episode, the fraction of seeds that
 /// reached the goal (moving average over 20 episodes) and the median greedy
 /// success for each n; table "n": N1, N2, first optimal episode and updates to
 /// optimal (median and quartiles) against n.
+///
+/// dyna-maze: Sutton & Barto Figure 8.2. Dyna-Q with n in {0, 5, 50} on the
+/// 6x9 Dyna maze (alpha 0.1, gamma 0.95, epsilon 0.1, Q0 = 0, random ties),
+/// 50 episodes, 30 runs (quick: 10). Main table: steps per episode (mean over
+/// runs) and the fraction of runs whose greedy policy is the 14-step path;
+/// table "n": per n, the first episode whose mean steps are within 25% of the
+/// shortest path, the median first episode with a 14-step greedy policy, and
+/// the mean steps of episode 2 and of the last 10 episodes.
+///
+/// dyna-ps-maze: Example 8.4. Dyna-Q and prioritized sweeping (both n = 5,
+/// alpha 0.1 and 1, gamma 0.95, epsilon 0.1, theta 1e-4) on the Dyna maze
+/// scaled by k = 1..5 (quick 1..3), 10 seeds (quick 3), each run (at most
+/// 1000 episodes) until its greedy policy reaches the goal within 20% of the
+/// shortest path; main table per (alpha, k): value updates until then (median
+/// and quartiles) and the Dyna-Q / prioritized sweeping ratio of the medians.
+///
+/// dyna-slippery: the slippery 8x8 (200-step limit, gamma 0.99, n = 10,
+/// epsilon 0.1) with the deterministic model (dyna), the stochastic model with
+/// sample (dyna-stoch) and expected updates (dyna-stoch-expected), and
+/// stochastic prioritized sweeping (ps-stoch), 2000 episodes x 10 seeds
+/// (quick 300 x 3). Main table: the median exact greedy success per episode;
+/// table "summary": per agent the final success (median, quartiles), updates
+/// and wall time.
+///
+/// dyna-improvements: each improvement against plain Dyna-Q (n = 10, epsilon
+/// 0.1, Q0 = 0) on the non-slippery 8x8, 1000 episodes x 20 seeds (quick
+/// 300 x 5): a Q baseline, epsilon schedules, Boltzmann, the count bonus,
+/// optimism, n over time, shaping and prioritized sweeping. One labelled row
+/// per variant: N1, N2, first optimal episode, updates to optimal, optimal seeds.
 DynaExperiment run_dyna_experiment(const std::string& name, const DynaExperimentSettings& s);
 
 }  // namespace lookahead::rl

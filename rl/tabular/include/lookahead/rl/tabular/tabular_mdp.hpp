@@ -8,6 +8,7 @@
 #include <optional>
 #include <vector>
 
+#include <lookahead/dynamics/environment.hpp>
 #include <lookahead/dynamics/frozen_lake.hpp>
 
 namespace lookahead::rl {
@@ -32,6 +33,15 @@ class TabularMdp {
 
   /// The P table of a FrozenLake environment; goals are its G cells.
   static TabularMdp from_frozen_lake(const FrozenLakeEnv& env);
+  /// The MDP of a deterministic environment whose observation and set_state
+  /// are a state index in [0, num_states) and whose actions are Discrete(n),
+  /// enumerated by set_state and one step from every (s, a), each on its own
+  /// clone (so the environment itself, and its clocks, are untouched: a maze
+  /// gives the walls it has now). The start is the state after reset(0); goals
+  /// are the states entered by a terminating step with positive reward.
+  /// Throws Error for a non-discrete action space, a state out of range, or a
+  /// step that differs under another reset seed (not deterministic).
+  static TabularMdp from_environment(const Environment& env, int num_states);
 
   int num_states() const { return num_states_; }
   int num_actions() const { return num_actions_; }
