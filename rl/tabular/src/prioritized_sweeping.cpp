@@ -127,6 +127,10 @@ void PrioritizedSweepingAgent::observe(const Experience& e) {
     --live_;
     backup(top);
     ++done;
+    // With alpha < 1 a backup leaves (1 - alpha) of the error behind; the pair
+    // goes back into the queue at that priority instead of waiting for a
+    // successor to change (otherwise it can sit far from its target for good).
+    push(top);
     const int s = top / na;
     for (const int pred : predecessors_[static_cast<std::size_t>(s)]) push(pred);
   }
