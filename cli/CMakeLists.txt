@@ -1,7 +1,7 @@
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 add_executable(lookahead main.cpp cli_util.cpp plot.cpp rollout_command.cpp mpc_command.cpp
-  experiment_command.cpp)
+  experiment_command.cpp value_command.cpp)
 target_link_libraries(lookahead PRIVATE lookahead::mpc CLI11::CLI11 nlohmann_json::nlohmann_json)
 # `dyna` and the Dyna-Q experiments need rl/tabular (LOOKAHEAD_BUILD_RL).
 if(TARGET lookahead::rl_tabular)

@@ -12,6 +12,7 @@
 #include <lookahead/dynamics/csv.hpp>
 #include <lookahead/dynamics/error.hpp>
 #include <lookahead/mpc/pendulum_mpc.hpp>
+#include <lookahead/mpc/terminal_value.hpp>
 
 #include "cli_util.hpp"
 #include "commands.hpp"
@@ -35,6 +36,7 @@ struct MpcArgs {
   std::string json;
   std::string model = "true";
   std::string plant = "gym";
+  std::string terminal_value;
   std::string fill = "repeat";
   int batch = 1;
   bool quiet = false;
@@ -67,6 +69,9 @@ int run_mpc(const MpcArgs& a, const std::string& command_line) {
     throw make_error("--init: ", c.init.size(), " entries, expected 2 (theta, thetadot)");
   c.model = a.model;
   c.plant = a.plant;
+  if (!a.terminal_value.empty())
+    c.terminal_value = std::make_shared<PeriodicValueFunction>(
+        PeriodicValueFunction::load(a.terminal_value, pendulum_dynamics_tag()));
   c.fill = a.fill == "zero" ? ShiftFill::Zero : ShiftFill::RepeatLast;
   c.batch = a.batch;
   c.threads = a.threads;
@@ -95,6 +100,8 @@ int run_mpc(const MpcArgs& a, const std::string& command_line) {
     j["solver"] = run.solver_name;
     j["model"] = a.model;
     j["plant"] = a.plant;
+    j["terminal_value"] =
+        a.terminal_value.empty() ? nlohmann::json(nullptr) : nlohmann::json(a.terminal_value);
     if (a.model.rfind("learned", 0) == 0) {
       j["learned_model"] = {{"samples", run.model.samples},
                             {"fit_cost", run.model.fit_cost},
@@ -206,6 +213,9 @@ Runner add_mpc_command(CLI::App& app, const std::string& command_line) {
                   "The plant: gym (Pendulum-v1, default) or cvode (its continuous-time ODE "
                   "integrated by CVODE, same reward and torque box, no speed clip)")
       ->check(CLI::IsMember({"gym", "cvode"}));
+  cmd->add_option("--terminal-value", args->terminal_value,
+                  "Value file from `lookahead value-fit`: its V becomes the terminal cost of every "
+                  "tick's problem");
   cmd->add_option("--fill", args->fill,
                   "Warm start: the shifted plan's last control repeats the previous one (repeat, "
                   "default) or is zero (zero, as the homework)");

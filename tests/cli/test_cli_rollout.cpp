@@ -272,4 +272,35 @@ BOOST_AUTO_TEST_CASE(mpc_bad_input_exits_2) {
   }
 }
 
+BOOST_AUTO_TEST_CASE(value_fit_then_mpc_with_the_terminal_value) {
+  const fs::path dir = tmp_dir() / "value";
+  fs::remove_all(dir);
+  const std::string file = (dir / "v.txt").string();
+  const Run fit = run_cli(
+      "value-fit --grid 4x3 --horizon 40 --fourier 2 --degree 2 --out " + quote(file), "value_fit");
+  BOOST_TEST_REQUIRE(fit.code == 0, fit.err);
+  BOOST_TEST(fit.out.find("fold CV") != std::string::npos, fit.out);
+  const Run mpc =
+      run_cli("mpc --terminal-value " + quote(file) + " --steps 20 --quiet", "value_mpc");
+  BOOST_TEST(mpc.code == 0, mpc.err);
+  // A damaged file, and one fitted for other dynamics, are errors naming the file.
+  std::string text = read_text_file(file);
+  text[text.find("weights") + 12] ^= 1;
+  write_file_atomic((dir / "damaged.txt").string(), text);
+  const Run damaged =
+      run_cli("mpc --terminal-value " + quote((dir / "damaged.txt").string()), "value_damaged");
+  BOOST_TEST(damaged.code == 2);
+  BOOST_TEST(damaged.err.find("damaged.txt") != std::string::npos, damaged.err);
+  std::string other = read_text_file(file);
+  const auto tag = other.find("Pendulum-v1");
+  other.replace(tag, 11, "CartPole-v1");
+  // Re-checksum is not possible from here, so the mismatch shows as damage
+  // first; either way the run must refuse the file.
+  write_file_atomic((dir / "other.txt").string(), other);
+  const Run foreign =
+      run_cli("mpc --terminal-value " + quote((dir / "other.txt").string()), "value_foreign");
+  BOOST_TEST(foreign.code == 2);
+  BOOST_TEST(run_cli("value-fit --grid 4 --out " + quote(file), "value_badgrid").code == 2);
+}
+
 BOOST_AUTO_TEST_SUITE_END()
