@@ -17,6 +17,7 @@ Runner add_rollout_command(CLI::App& app);
 Runner add_mpc_command(CLI::App& app, const std::string& command_line);
 Runner add_experiment_command(CLI::App& app);
 Runner add_value_fit_command(CLI::App& app);
+Runner add_search_command(CLI::App& app, const std::string& command_line);
 /// `lookahead dyna` (rl/tabular); `command_line` is recorded in its JSON.
 Runner add_dyna_command(CLI::App& app, const std::string& command_line);
 

@@ -27,6 +27,10 @@ int main(int argc, char** argv) {
   commands.emplace_back(nullptr, lookahead::cli::add_dyna_command(app, command_line));
   commands.back().first = app.get_subcommand("dyna");
 #endif
+#ifdef LOOKAHEAD_HAVE_RL_SEARCH
+  commands.emplace_back(nullptr, lookahead::cli::add_search_command(app, command_line));
+  commands.back().first = app.get_subcommand("search");
+#endif
 
   try {
     app.parse(argc, argv);

@@ -59,6 +59,13 @@ if(TARGET lookahead::rl_tabular)
     ENVIRONMENT "LOOKAHEAD_CLI=$<TARGET_FILE:lookahead>;LOOKAHEAD_TMP=${CMAKE_CURRENT_BINARY_DIR}/cli_tmp")
 endif()
 
+if(TARGET lookahead::rl_search)
+  lookahead_add_test(test_cli_search SOURCES cli/test_cli_search.cpp LIBS lookahead::dynamics
+    LABELS integration)
+  set_tests_properties(test_cli_search PROPERTIES
+    ENVIRONMENT "LOOKAHEAD_CLI=$<TARGET_FILE:lookahead>;LOOKAHEAD_TMP=${CMAKE_CURRENT_BINARY_DIR}/cli_tmp")
+endif()
+
 # Install into a temporary prefix, build examples/downstream against it, run it.
 add_test(NAME downstream_package
   COMMAND ${CMAKE_COMMAND}

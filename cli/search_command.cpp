@@ -1,0 +1,143 @@
+// `lookahead search`: act in a discrete world by tree search over the true
+// simulator (UCT, pUCT, Gumbel root, naive depth search or the prior alone)
+// and report returns and search speed.
+#include <chrono>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include <lookahead/dynamics/error.hpp>
+#include <lookahead/dynamics/registry.hpp>
+#include <lookahead/rl/search/episode.hpp>
+#include <lookahead/rl/search/search_factory.hpp>
+#include <lookahead/rl/search/simulator_model.hpp>
+
+#include "cli_util.hpp"
+#include "commands.hpp"
+
+namespace lookahead::cli {
+
+namespace {
+
+struct SearchArgs {
+  std::string env = "cartpole";
+  std::string map;
+  bool slippery = false;
+  std::string algorithm = "puct";
+  int simulations = 100;
+  int depth = 3;
+  int rollout_depth = 50;
+  double exploration = -1.0;
+  double discount = 1.0;
+  int episodes = 3;
+  int max_steps = 500;
+  std::uint64_t seed = 0;
+  std::string json;
+  bool quiet = false;
+};
+
+int run_search(const SearchArgs& a, const std::string& command_line) {
+  if (a.episodes < 1) throw make_error("--episodes: ", a.episodes, " must be >= 1");
+  if (a.max_steps < 1) throw make_error("--max-steps: ", a.max_steps, " must be >= 1");
+  EnvSpec spec;
+  spec.name = a.env;
+  spec.map = a.map;
+  spec.slippery = a.slippery;
+  const auto env = make_environment(spec);
+  search::SearchConfig config;
+  config.algorithm = search::parse_search_algorithm(a.algorithm);
+  config.uct.simulations = config.puct.simulations = config.gumbel.simulations = a.simulations;
+  config.uct.seed = config.puct.seed = config.gumbel.seed = a.seed;
+  config.uct.discount = config.puct.discount = config.gumbel.discount = a.discount;
+  if (a.exploration >= 0) config.uct.exploration = a.exploration;
+  config.depth.depth = a.depth;
+  const auto searcher = search::make_search(config);
+  search::SimulatorModelOptions mo;
+  mo.rollout_depth = a.rollout_depth;
+  mo.discount = a.discount;
+  mo.seed = a.seed;
+  search::SimulatorModel model(*env, mo);
+
+  nlohmann::json episodes = nlohmann::json::array();
+  double total_return = 0.0;
+  int total_steps = 0;
+  const auto start = std::chrono::steady_clock::now();
+  for (int e = 0; e < a.episodes; ++e) {
+    const search::EpisodeResult r = search::run_episode(
+        *searcher, model, *env, a.seed + static_cast<std::uint64_t>(e), a.max_steps);
+    total_return += r.total_reward;
+    total_steps += r.steps;
+    episodes.push_back({{"seed", a.seed + static_cast<std::uint64_t>(e)},
+                        {"steps", r.steps},
+                        {"return", r.total_reward},
+                        {"terminated", r.terminated},
+                        {"truncated", r.truncated},
+                        {"mean_root_value", r.mean_root_value},
+                        {"max_depth", r.max_depth}});
+    if (!a.quiet)
+      std::cerr << "episode " << e + 1 << "/" << a.episodes << ": " << r.steps << " steps, return "
+                << r.total_reward << "\n";
+  }
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double us_per_move = 1e6 * seconds / total_steps;
+  if (!a.json.empty()) {
+    nlohmann::json j;
+    j["command"] = command_line;
+    j["version"] = LOOKAHEAD_VERSION;
+    j["env"] = env->name();
+    j["algorithm"] = std::string(search::search_algorithm_name(config.algorithm));
+    j["simulations"] = a.simulations;
+    j["rollout_depth"] = a.rollout_depth;
+    j["episodes"] = episodes;
+    j["mean_return"] = total_return / a.episodes;
+    j["move_time_us_mean"] = us_per_move;
+    j["machine"] = {{"hardware_threads", std::thread::hardware_concurrency()}};
+    j["wall_seconds"] = seconds;
+    write_output(a.json, j.dump(2) + "\n");
+  }
+  if (!a.quiet) {
+    std::ostringstream os;
+    os << "search " << search::search_algorithm_name(config.algorithm) << " on " << env->name()
+       << " (" << a.simulations << " simulations, rollouts of " << a.rollout_depth
+       << "): mean return " << total_return / a.episodes << " over " << a.episodes
+       << " episodes\n  " << us_per_move << " us per move\n";
+    if (!a.json.empty()) os << "  summary " << a.json << "\n";
+    std::cout << os.str();
+  }
+  return 0;
+}
+
+}  // namespace
+
+Runner add_search_command(CLI::App& app, const std::string& command_line) {
+  auto args = std::make_shared<SearchArgs>();
+  auto* cmd = app.add_subcommand(
+      "search",
+      "Act in a discrete world by tree search over the true simulator (clone + step, leaf values "
+      "from random rollouts) and report the returns and the time per move");
+  cmd->add_option("--env", args->env,
+                  "World: cartpole (default), cartpole-v0, frozenlake, frozenlake8x8");
+  cmd->add_option("--map", args->map, "FrozenLake map: 4x4, 8x8 or a file");
+  cmd->add_flag("--slippery", args->slippery, "FrozenLake: slippery ice");
+  cmd->add_option("--algorithm", args->algorithm,
+                  "uct, puct (default), gumbel, depth (naive full-width search) or prior");
+  cmd->add_option("--simulations", args->simulations, "Simulations per move (default 100)");
+  cmd->add_option("--depth", args->depth, "Depth of --algorithm depth (default 3)");
+  cmd->add_option("--rollout-depth", args->rollout_depth,
+                  "Steps of each random rollout at a leaf (default 50)");
+  cmd->add_option("--exploration", args->exploration,
+                  "UCT's c (default sqrt 2; scale with the return range, e.g. 20 for CartPole)");
+  cmd->add_option("--discount", args->discount, "Discount of backups and rollouts (default 1)");
+  cmd->add_option("--episodes", args->episodes, "Episodes, from reset(seed + i) (default 3)");
+  cmd->add_option("--max-steps", args->max_steps, "Steps per episode at most (default 500)");
+  cmd->add_option("--seed", args->seed, "Seed of resets, searches and rollouts (default 0)");
+  cmd->add_option("--json", args->json, "Write a JSON summary here");
+  cmd->add_flag("--quiet", args->quiet, "No progress or summary");
+  return [args, command_line] { return run_search(*args, command_line); };
+}
+
+}  // namespace lookahead::cli
