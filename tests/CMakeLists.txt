@@ -87,3 +87,10 @@ if(LOOKAHEAD_BUILD_EXAMPLES)
       PASS_REGULAR_EXPRESSION "swing-up at step [0-9]+" TIMEOUT 120)
   endforeach()
 endif()
+
+# The Dyna-Q example prints when its greedy policy became the 14-step optimum.
+if(LOOKAHEAD_BUILD_EXAMPLES AND TARGET frozenlake_dyna)
+  add_test(NAME example_frozenlake_dyna COMMAND frozenlake_dyna)
+  set_tests_properties(example_frozenlake_dyna PROPERTIES LABELS integration
+    PASS_REGULAR_EXPRESSION "optimal \\(14 steps\\) at episode [0-9]+" TIMEOUT 120)
+endif()
