@@ -82,6 +82,19 @@ Figure figure_for(const std::string& name) {
             {{"step", "angle [rad]", {lp("step", "angle", "angle from upright")}},
              {"step", "torque [N m]", {lp("step", "action", "action")}},
              {"step", "reward", {lp("step", "reward", "reward")}}}};
+  if (name == "mpc-terminal-value")
+    return {
+        "MPC with a fitted terminal cost-to-go (10 iterations per tick)",
+        {{"horizon T [steps]",
+          "closed-loop cost from (pi, 0), 200 steps",
+          {"DATA using \"horizon\":($2 == 0 ? $3 : 1/0) with linespoints lw 2 pt 7 title 'no V'",
+           "DATA using \"horizon\":($2 == 1 ? $3 : 1/0) with linespoints lw 2 pt 7 title 'with V'",
+           "DATA using \"horizon\":4 with lines dt 2 title 'optimum'"}},
+         {"horizon T [steps]",
+          "closed-loop cost from (pi, 1), 500 steps",
+          {"DATA using \"horizon\":($2 == 0 ? $5 : 1/0) with linespoints lw 2 pt 7 title 'no V'",
+           "DATA using \"horizon\":($2 == 1 ? $5 : 1/0) with linespoints lw 2 pt 7 title 'with V'",
+           "DATA using \"horizon\":6 with lines dt 2 title 'optimum'"}}}};
   if (name == "mpc-learned")
     return {"MPC on learned models (T = 10)",
             {{"run",

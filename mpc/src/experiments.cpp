@@ -1,11 +1,14 @@
 #include <lookahead/mpc/experiments.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <memory>
 #include <numbers>
 
 #include <lookahead/dynamics/error.hpp>
 #include <lookahead/dynamics/pendulum.hpp>
 #include <lookahead/mpc/pendulum_mpc.hpp>
+#include <lookahead/mpc/terminal_value.hpp>
 
 namespace lookahead {
 
@@ -217,11 +220,48 @@ MpcExperiment learned(const MpcExperimentSettings& s) {
   return e;
 }
 
+MpcExperiment terminal_value(const MpcExperimentSettings& s) {
+  MpcExperiment e{
+      "mpc-terminal-value",
+      "Does a fitted terminal cost-to-go let a short horizon swing up near the optimum?",
+      {}};
+  e.table.header = {"horizon",        "with_value",   "cost_from_pi_0", "optimum_pi_0",
+                    "cost_from_pi_1", "optimum_pi_1", "step_us_median", "fit_cv_rmse"};
+  // The value: 100-step solves from a grid of starts, fitted by Ceres.
+  const int n_theta = s.quick ? 8 : 16, n_speed = s.quick ? 5 : 9;
+  const std::vector<ValueSample> samples =
+      pendulum_value_targets(pendulum_value_grid(n_theta, n_speed), 100, 5, std::max(1, s.threads));
+  ValueFitReport fit_report;
+  const auto value = std::make_shared<PeriodicValueFunction>(
+      fit_value_function(samples, ValueBasis{}, pendulum_dynamics_tag(), 1e-6, 5, &fit_report));
+  const Vec hanging{{kPi, 0.0}}, pushed{{kPi, 1.0}};
+  const double best0 = reference_swingup_cost(hanging, 200);
+  const double best1 = reference_swingup_cost(pushed, 500);
+  const std::vector<int> ts = s.quick ? std::vector<int>{5, 10} : std::vector<int>{5, 10, 20, 30};
+  const int total = static_cast<int>(ts.size()) * 2;
+  int done = 0;
+  for (int T : ts)
+    for (int with : {0, 1}) {
+      PendulumMpcConfig c = base_config();
+      c.horizon = T;
+      c.solver.iterations = 10;
+      if (with) c.terminal_value = value;
+      const EpisodeMetrics m0 = run_pendulum_mpc(c).metrics;
+      c.init = pushed;
+      c.steps = 500;
+      const EpisodeMetrics m1 = run_pendulum_mpc(c).metrics;
+      e.table.rows.push_back({double(T), double(with), -m0.total_reward, best0, -m1.total_reward,
+                              best1, m0.step_us_median, fit_report.cv_rmse});
+      report(s, ++done, total);
+    }
+  return e;
+}
+
 }  // namespace
 
 std::vector<std::string> mpc_experiment_names() {
-  return {"mpc-lqr-iter", "mpc-horizon",  "mpc-batch",  "mpc-init",
-          "mpc-episode",  "mpc-no-model", "mpc-learned"};
+  return {"mpc-lqr-iter", "mpc-horizon",  "mpc-batch",   "mpc-init",
+          "mpc-episode",  "mpc-no-model", "mpc-learned", "mpc-terminal-value"};
 }
 
 MpcExperiment run_mpc_experiment(const std::string& name, const MpcExperimentSettings& s) {
@@ -232,6 +272,7 @@ MpcExperiment run_mpc_experiment(const std::string& name, const MpcExperimentSet
   if (name == "mpc-episode") return episode(s);
   if (name == "mpc-no-model") return no_model(s);
   if (name == "mpc-learned") return learned(s);
+  if (name == "mpc-terminal-value") return terminal_value(s);
   std::string valid;
   for (const auto& n : mpc_experiment_names()) {
     if (!valid.empty()) valid += ", ";

@@ -42,6 +42,9 @@ std::vector<std::string> mpc_experiment_names();
 /// mpc-learned: MPC on a model fitted to random-torque data (physical
 ///   parameters; quadratic features) for several data sizes and noise levels,
 ///   against MPC on the true model.
+/// mpc-terminal-value: closed-loop cost against horizon with and without a
+///   fitted terminal cost-to-go, from (pi, 0) over 200 steps and (pi, 1) over
+///   500, next to the reference optima.
 /// Throws Error for an unknown name (listing the valid ones).
 MpcExperiment run_mpc_experiment(const std::string& name, const MpcExperimentSettings& settings);
 
