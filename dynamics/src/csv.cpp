@@ -41,12 +41,7 @@ bool parse_double(const std::string& s, double& v) {
 std::size_t CsvTable::column(const std::string& name) const {
   for (std::size_t i = 0; i < header.size(); ++i)
     if (header[i] == name) return i;
-  std::string have;
-  for (const auto& h : header) {
-    if (!have.empty()) have += ", ";
-    have += h;
-  }
-  throw make_error("no column '", name, "' (columns: ", have, ")");
+  throw make_error("no column '", name, "' (columns: ", join(header), ")");
 }
 
 bool CsvTable::has_column(const std::string& name) const {

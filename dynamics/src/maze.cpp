@@ -257,8 +257,7 @@ GridMazeEnv make_maze(const std::string& name) {
     for (const char c : digits) ok = ok && c >= '0' && c <= '9';
     if (ok) return GridMazeEnv(GridMaze::dyna_maze().scaled(std::stoi(digits)), std::nullopt, name);
   }
-  std::string valid;
-  for (const auto& n : maze_names()) valid += (valid.empty() ? "" : ", ") + n;
+  const std::string valid = join(maze_names());
   throw make_error("unknown maze '", name, "' (valid: ", valid, ", k in 1..999)");
 }
 

@@ -9,15 +9,6 @@ namespace lookahead {
 
 namespace {
 
-std::string join(const std::vector<std::string>& v) {
-  std::string s;
-  for (const auto& x : v) {
-    if (!s.empty()) s += ", ";
-    s += x;
-  }
-  return s;
-}
-
 bool is_cartpole(const std::string& n) {
   return n == "cartpole" || n == "cartpole-v0";
 }

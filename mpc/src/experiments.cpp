@@ -273,11 +273,7 @@ MpcExperiment run_mpc_experiment(const std::string& name, const MpcExperimentSet
   if (name == "mpc-no-model") return no_model(s);
   if (name == "mpc-learned") return learned(s);
   if (name == "mpc-terminal-value") return terminal_value(s);
-  std::string valid;
-  for (const auto& n : mpc_experiment_names()) {
-    if (!valid.empty()) valid += ", ";
-    valid += n;
-  }
+  const std::string valid = join(mpc_experiment_names());
   throw make_error("unknown experiment '", name, "' (valid: ", valid, ")");
 }
 

@@ -27,15 +27,6 @@ const std::vector<std::string>& supported() {
   return names;
 }
 
-std::string join(const std::vector<std::string>& v) {
-  std::string s;
-  for (const auto& x : v) {
-    if (!s.empty()) s += ", ";
-    s += x;
-  }
-  return s;
-}
-
 struct OptDeleter {
   void operator()(nlopt_opt o) const { nlopt_destroy(o); }
 };

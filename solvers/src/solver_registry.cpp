@@ -55,8 +55,7 @@ std::unique_ptr<TrajectorySolver> make_solver(const SolverSpec& spec) {
     o.seed = spec.seed;
     return std::make_unique<NloptShooting>(o);
   }
-  std::string valid;
-  for (const auto& n : solver_names()) valid += (valid.empty() ? "" : ", ") + n;
+  const std::string valid = join(solver_names());
   throw make_error("unknown solver '", spec.name, "' (valid: ", valid, ")");
 }
 

@@ -19,16 +19,6 @@ namespace lookahead::rl::detail {
 
 namespace {
 
-double nan_if_never(const std::optional<double>& v) {
-  return v.value_or(std::numeric_limits<double>::quiet_NaN());
-}
-
-template <typename T>
-std::optional<double> as_double(const std::optional<T>& v) {
-  if (!v) return std::nullopt;
-  return static_cast<double>(*v);
-}
-
 // A maze, its exact MDP (for the optimality check) and its shortest path.
 struct Maze {
   GridMazeEnv env;

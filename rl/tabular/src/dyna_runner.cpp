@@ -18,6 +18,9 @@ namespace lookahead::rl {
 
 namespace {
 
+using detail::as_double;
+using detail::nan_if_never;
+
 std::string joined(const std::vector<std::string>& names) {
   std::string out;
   for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
@@ -31,16 +34,6 @@ bool is_sweeping(const std::string& agent) {
 FrozenLakeMap load_map(const std::string& map) {
   if (map == "4x4" || map == "8x8") return FrozenLakeMap::named(map);
   return FrozenLakeMap::from_file(map);
-}
-
-double nan_if_never(const std::optional<double>& v) {
-  return v.value_or(std::numeric_limits<double>::quiet_NaN());
-}
-
-template <typename T>
-std::optional<double> as_double(const std::optional<T>& v) {
-  if (!v) return std::nullopt;
-  return static_cast<double>(*v);
 }
 
 std::unique_ptr<TabularAgent> make_agent(const DynaRunConfig& c, int ns, int na,

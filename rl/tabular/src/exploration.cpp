@@ -138,8 +138,7 @@ ExplorationPreset exploration_preset(const std::string& name) {
       return p;
     }
   }
-  std::string valid;
-  for (const auto& n : exploration_names()) valid += (valid.empty() ? "" : ", ") + n;
+  const std::string valid = join(exploration_names());
   throw make_error("unknown exploration '", name, "' (valid: ", valid, ")");
 }
 

@@ -7,7 +7,9 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <utility>
+#include <vector>
 
 namespace lookahead {
 
@@ -24,6 +26,16 @@ Error make_error(Parts&&... parts) {
   os.precision(17);
   (os << ... << std::forward<Parts>(parts));
   return Error(os.str());
+}
+
+/// The items separated by `sep`: the "(valid: a, b, c)" of error messages.
+inline std::string join(const std::vector<std::string>& items, std::string_view sep = ", ") {
+  std::string out;
+  for (const auto& item : items) {
+    if (!out.empty()) out.append(sep);
+    out.append(item);
+  }
+  return out;
 }
 
 }  // namespace lookahead
