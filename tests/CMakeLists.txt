@@ -26,6 +26,7 @@ lookahead_add_test(test_dynamics
     dynamics/test_cartpole.cpp
     dynamics/test_environment.cpp
     dynamics/test_csv.cpp
+    dynamics/test_experiment.cpp
     dynamics/test_maze.cpp
   LIBS lookahead::dynamics)
 lookahead_add_test(test_frozen_lake SOURCES dynamics/test_frozen_lake.cpp LIBS lookahead::dynamics)

@@ -1,0 +1,88 @@
+#pragma once
+/// \file
+/// The shape every experiment family shares (MPC, Dyna-Q, search, MuZero):
+/// settings in, named tables of measured numbers and findings out. The CLI
+/// writes the tables as CSV, plots them, and `lookahead report` turns the
+/// findings into the report's conclusions. Findings are generated from the
+/// measured numbers; every number a finding's text quotes is listed in
+/// `Finding::numbers` (formatted with format_quoted), so the report can show
+/// that each quoted number is one it measured.
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <lookahead/dynamics/csv.hpp>
+
+namespace lookahead {
+
+/// How much to run. Tiny: seconds (tests, smoke runs); Quick: the quick
+/// report (all experiments of all tasks together within 10 minutes on two
+/// cores); Full: the settings the task issues' targets name.
+enum class ExperimentProfile { Tiny, Quick, Full };
+
+/// "tiny", "quick", "full".
+std::string to_string(ExperimentProfile profile);
+/// Parses "tiny" | "quick" | "full"; Error naming `field` and the value.
+ExperimentProfile parse_experiment_profile(const std::string& text,
+                                           const std::string& field = "profile");
+
+struct ExperimentSettings {
+  ExperimentProfile profile = ExperimentProfile::Full;
+  int threads = 1;  ///< worker threads an experiment may use
+  int seeds = 0;    ///< independent runs where an experiment averages; 0: the profile's default
+  std::uint64_t seed = 0;  ///< base seed; run i uses a seed derived from (seed, i)
+  /// Called with (done, total) as runs finish; may be empty. Must be cheap.
+  std::function<void(int, int)> progress;
+
+  /// Error naming the field when threads < 1 or seeds < 0.
+  void validate() const;
+};
+
+/// One measured statement about an experiment, with the numbers it quotes.
+struct Finding {
+  std::string text;  ///< one to three sentences built from the numbers
+  /// Every number `text` quotes, by a short name ("reward_k1"), exactly as
+  /// printed in the text by format_quoted.
+  std::vector<std::pair<std::string, double>> numbers;
+  /// What the measurement says about the textbook claim it tests:
+  /// "confirms", "refutes", "partly", or "" when it tests no claim.
+  std::string verdict;
+  std::string claim;  ///< the claim tested (short), or ""
+};
+
+struct ExperimentTable {
+  std::string suffix;   ///< "" for the main table; written as <name>[-<suffix>].csv
+  std::string caption;  ///< one line saying what the table holds
+  CsvTable table;
+};
+
+struct ExperimentResult {
+  std::string name;      ///< e.g. "mpc-lqr-iter"
+  std::string question;  ///< the homework question it answers
+  std::vector<ExperimentTable> tables;
+  std::vector<Finding> findings;
+};
+
+/// Numbers as findings print them: 4 significant digits, no exponent for
+/// magnitudes in [1e-3, 1e7), integers without a decimal point.
+std::string format_quoted(double v);
+
+/// Builds a Finding's text and numbers together:
+///   FindingBuilder f;
+///   f << "1 iteration gives " << f.num("reward_k1", r1) << " ...";
+///   Finding x = f.done("confirms", "claim text");
+class FindingBuilder {
+ public:
+  FindingBuilder& operator<<(const std::string& text);
+  /// The number as it will appear in the text (format_quoted), recorded.
+  std::string num(const std::string& name, double value);
+  Finding done(std::string verdict = "", std::string claim = "");
+
+ private:
+  Finding finding_;
+};
+
+}  // namespace lookahead

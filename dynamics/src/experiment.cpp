@@ -1,0 +1,75 @@
+#include <lookahead/dynamics/experiment.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include <lookahead/dynamics/error.hpp>
+
+namespace lookahead {
+
+std::string to_string(ExperimentProfile profile) {
+  switch (profile) {
+    case ExperimentProfile::Tiny:
+      return "tiny";
+    case ExperimentProfile::Quick:
+      return "quick";
+    case ExperimentProfile::Full:
+      return "full";
+  }
+  return "full";
+}
+
+ExperimentProfile parse_experiment_profile(const std::string& text, const std::string& field) {
+  if (text == "tiny") return ExperimentProfile::Tiny;
+  if (text == "quick") return ExperimentProfile::Quick;
+  if (text == "full") return ExperimentProfile::Full;
+  throw make_error(field, ": '", text, "' is not a profile (valid: tiny, quick, full)");
+}
+
+void ExperimentSettings::validate() const {
+  if (threads < 1) throw make_error("threads: ", threads, " must be at least 1");
+  if (seeds < 0) throw make_error("seeds: ", seeds, " must be 0 (the profile's default) or more");
+}
+
+std::string format_quoted(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  char buf[64];
+  const double a = std::fabs(v);
+  if (v == std::round(v) && a < 1e7) {
+    std::snprintf(buf, sizeof buf, "%.0f", v);
+  } else if (a >= 1e-3 && a < 1e7) {
+    // 4 significant digits in fixed notation.
+    const int digits = a >= 1 ? static_cast<int>(std::floor(std::log10(a))) + 1
+                              : -static_cast<int>(std::floor(-std::log10(a)));
+    const int decimals = std::max(0, 4 - digits);
+    std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  } else {
+    std::snprintf(buf, sizeof buf, "%.3e", v);
+  }
+  return buf;
+}
+
+FindingBuilder& FindingBuilder::operator<<(const std::string& text) {
+  finding_.text += text;
+  return *this;
+}
+
+std::string FindingBuilder::num(const std::string& name, double value) {
+  finding_.numbers.emplace_back(name, value);
+  return format_quoted(value);
+}
+
+Finding FindingBuilder::done(std::string verdict, std::string claim) {
+  if (!verdict.empty() && verdict != "confirms" && verdict != "refutes" && verdict != "partly")
+    throw make_error("finding verdict: '", verdict,
+                     "' (valid: confirms, refutes, partly, or empty)");
+  finding_.verdict = std::move(verdict);
+  finding_.claim = std::move(claim);
+  Finding out = std::move(finding_);
+  finding_ = {};
+  return out;
+}
+
+}  // namespace lookahead
