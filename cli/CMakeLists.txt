@@ -1,11 +1,14 @@
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 add_executable(lookahead main.cpp cli_util.cpp plot.cpp rollout_command.cpp mpc_command.cpp
-  experiment_command.cpp value_command.cpp)
-target_link_libraries(lookahead PRIVATE lookahead::mpc CLI11::CLI11 nlohmann_json::nlohmann_json)
+  experiment_command.cpp value_command.cpp mpc_figures.cpp config.cpp)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
+target_link_libraries(lookahead PRIVATE lookahead::mpc CLI11::CLI11 nlohmann_json::nlohmann_json
+  PkgConfig::TOMLPP)
 # `dyna` and the Dyna-Q experiments need rl/tabular (LOOKAHEAD_BUILD_RL).
 if(TARGET lookahead::rl_tabular)
-  target_sources(lookahead PRIVATE dyna_command.cpp)
+  target_sources(lookahead PRIVATE dyna_command.cpp dyna_figures.cpp)
   target_link_libraries(lookahead PRIVATE lookahead::rl_tabular)
   target_compile_definitions(lookahead PRIVATE LOOKAHEAD_HAVE_RL_TABULAR)
 endif()

@@ -1,0 +1,68 @@
+#pragma once
+// TOML configuration files (toml++) read into option structs. Every key a
+// command understands is read through ConfigSection::read, which checks the
+// type and range and names the key and file on error; finish() then rejects
+// any key nobody read, so a typo is an error instead of a silent default.
+//
+//   ConfigFile file = ConfigFile::load("muzero.toml");
+//   ConfigSection train = file.root().section("train");
+//   train.read("batch_size", opts.batch_size, 1, 4096);
+//   file.finish();   // Error: "muzero.toml: unknown key 'train.bach_size' ..."
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace lookahead::cli {
+
+class ConfigFile;
+
+/// A table of the file (the root or a [section]); absent sections are empty.
+class ConfigSection {
+ public:
+  /// Reads `key` into `value` if present (else leaves the default). Error
+  /// naming "<file>: <path.key>" when the type is wrong or out of [lo, hi].
+  void read(const std::string& key, double& value, double lo, double hi);
+  void read(const std::string& key, int& value, int lo, int hi);
+  void read(const std::string& key, long long& value, long long lo, long long hi);
+  void read(const std::string& key, bool& value);
+  /// `allowed` empty: any string.
+  void read(const std::string& key, std::string& value,
+            const std::vector<std::string>& allowed = {});
+  void read(const std::string& key, std::vector<double>& value, double lo, double hi);
+  void read(const std::string& key, std::vector<int>& value, int lo, int hi);
+  /// A sub-table; Error when `name` exists but is not a table.
+  ConfigSection section(const std::string& name);
+  bool has(const std::string& key) const;
+  /// "train.batch_size" style path of a key in this section.
+  std::string path(const std::string& key) const;
+
+  struct Impl;  // opaque: the parsed file and the keys asked for
+
+ private:
+  friend class ConfigFile;
+  ConfigSection(std::shared_ptr<Impl> impl, const void* table, std::string prefix);
+  std::shared_ptr<Impl> impl_;
+  const void* table_;  // a toml::table, or nullptr for an absent section
+  std::string prefix_;
+};
+
+class ConfigFile {
+ public:
+  /// Parses a file; Error with the path, line and column of a syntax error.
+  static ConfigFile load(const std::string& path);
+  /// Parses text; `source` names it in errors.
+  static ConfigFile parse(const std::string& text, const std::string& source);
+  /// An empty configuration (every read keeps its default).
+  ConfigFile();
+  ConfigSection root();
+  /// Error listing every key that was never read (with the valid keys of its
+  /// section), so misspelt keys are never ignored.
+  void finish() const;
+  const std::string& source() const;
+
+ private:
+  std::shared_ptr<ConfigSection::Impl> impl_;
+};
+
+}  // namespace lookahead::cli
