@@ -1,7 +1,8 @@
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 add_executable(lookahead main.cpp cli_util.cpp plot.cpp rollout_command.cpp mpc_command.cpp
-  experiment_command.cpp value_command.cpp mpc_figures.cpp config.cpp)
+  experiment_command.cpp value_command.cpp mpc_figures.cpp config.cpp
+  experiment_output.cpp)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
 target_link_libraries(lookahead PRIVATE lookahead::mpc CLI11::CLI11 nlohmann_json::nlohmann_json

@@ -18,6 +18,7 @@
 
 #include "cli_util.hpp"
 #include "commands.hpp"
+#include "experiment_output.hpp"
 #include "figures.hpp"
 
 namespace lookahead::cli {
@@ -27,7 +28,8 @@ namespace {
 struct ExperimentArgs {
   std::string name;
   std::string out = "results/experiments";
-  bool quick = false;
+  bool quick = false;            // --quick: the same as --profile quick
+  std::string profile = "full";  // tiny | quick | full
   int threads = 2;
   bool no_plot = false;
   bool quiet = false;
@@ -78,26 +80,13 @@ int run_experiment(const ExperimentArgs& a) {
 #ifdef LOOKAHEAD_HAVE_RL_TABULAR
   if (is_dyna_experiment(a.name)) return run_dyna_experiment_command(a);
 #endif
-  MpcExperimentSettings s;
-  s.quick = a.quick;
+  ExperimentSettings s;
+  s.profile = parse_experiment_profile(a.profile, "--profile");
   s.threads = a.threads;
   s.progress = progress_line(a);
-  const MpcExperiment e = run_mpc_experiment(a.name, s);
-  const std::string csv = a.out + "/" + e.name + ".csv";
-  write_output(csv, to_csv(e.table));
-  std::string png;
-  if (!a.no_plot) {
-    png = a.out + "/" + e.name + ".png";
-    plot_png(*mpc_figure(e.name, ""), csv, png);
-  }
-  if (!a.quiet) {
-    std::ostringstream os;
-    os << e.name << ": " << e.question << "\n";
-    os << to_csv(e.table).substr(0, e.table.rows.size() > 30 ? 2000 : std::string::npos);
-    os << "  data   " << csv << "\n";
-    if (!png.empty()) os << "  figure " << png << "\n";
-    std::cout << os.str();
-  }
+  const ExperimentResult e = run_mpc_experiment(a.name, s);
+  const auto files = write_experiment_files(e, a.out, !a.no_plot);
+  if (!a.quiet) std::cout << describe_experiment(e, files);
   return 0;
 }
 
@@ -116,13 +105,21 @@ Runner add_experiment_command(CLI::App& app) {
 #endif
   cmd->add_option("name", args->name, "Experiment")->required()->check(CLI::IsMember(names));
   cmd->add_option("--out", args->out, "Output directory (default results/experiments)");
-  cmd->add_flag("--quick", args->quick, "Fewer points (seconds instead of minutes)");
+  cmd->add_option("--profile", args->profile,
+                  "How much to run: tiny (seconds), quick (the quick report's settings) or full "
+                  "(the task issues' settings; default)")
+      ->check(CLI::IsMember({"tiny", "quick", "full"}));
+  cmd->add_flag("--quick", args->quick, "The same as --profile quick");
   cmd->add_option("--threads", args->threads,
                   "Threads for the batch experiment and across the seeds of dyna experiments "
                   "(default 2)");
   cmd->add_flag("--no-plot", args->no_plot, "Write the CSV only");
   cmd->add_flag("--quiet", args->quiet, "No progress or summary");
-  return [args] { return run_experiment(*args); };
+  return [args] {
+    if (args->quick) args->profile = "quick";
+    args->quick = args->profile != "full";
+    return run_experiment(*args);
+  };
 }
 
 }  // namespace lookahead::cli

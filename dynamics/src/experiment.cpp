@@ -32,6 +32,51 @@ void ExperimentSettings::validate() const {
   if (seeds < 0) throw make_error("seeds: ", seeds, " must be 0 (the profile's default) or more");
 }
 
+std::vector<double> ExperimentSettings::list(const std::string& key,
+                                             std::vector<double> fallback) const {
+  const auto it = params.find(key);
+  return it == params.end() ? fallback : it->second;
+}
+
+std::vector<int> ExperimentSettings::int_list(const std::string& key,
+                                              std::vector<int> fallback) const {
+  const auto it = params.find(key);
+  if (it == params.end()) return fallback;
+  std::vector<int> out;
+  for (double v : it->second) out.push_back(static_cast<int>(std::lround(v)));
+  return out;
+}
+
+double ExperimentSettings::number(const std::string& key, double fallback) const {
+  const auto it = params.find(key);
+  return it == params.end() || it->second.empty() ? fallback : it->second.front();
+}
+
+void validate_params(const std::string& experiment,
+                     const std::map<std::string, std::vector<double>>& params,
+                     const std::vector<ExperimentParam>& spec) {
+  for (const auto& [key, values] : params) {
+    const auto it = std::find_if(spec.begin(), spec.end(),
+                                 [&](const ExperimentParam& p) { return p.key == key; });
+    const std::string name = experiment + "." + key;
+    if (it == spec.end()) {
+      std::vector<std::string> valid;
+      for (const auto& p : spec) valid.push_back(p.key);
+      throw make_error(name, ": unknown setting (valid: ", valid.empty() ? "none" : join(valid),
+                       ")");
+    }
+    if (values.empty()) throw make_error(name, ": needs at least one value");
+    if (!it->list && values.size() != 1)
+      throw make_error(name, ": takes one number, not a list of ", values.size());
+    for (double v : values) {
+      if (!(v >= it->lo && v <= it->hi))
+        throw make_error(name, " = ", v, " is out of range [", it->lo, ", ", it->hi, "]");
+      if (it->integer && v != std::round(v))
+        throw make_error(name, " = ", v, " must be a whole number");
+    }
+  }
+}
+
 std::string format_quoted(double v) {
   if (std::isnan(v)) return "nan";
   if (std::isinf(v)) return v > 0 ? "inf" : "-inf";

@@ -10,14 +10,18 @@
 #include <lookahead/dynamics/pendulum.hpp>
 #include <lookahead/mpc/batch.hpp>
 #include <lookahead/mpc/experiments.hpp>
+
 #include <lookahead/mpc/mpc_controller.hpp>
 #include <lookahead/mpc/pendulum_mpc.hpp>
 #include <lookahead/mpc/terminal_value.hpp>
 #include <lookahead/solvers/box_ilqr.hpp>
 #include <lookahead/solvers/cost.hpp>
 #include <lookahead/solvers/sampling.hpp>
+#include "../test_support.hpp"
 
 using namespace lookahead;
+using lookahead::test::contains;
+using lookahead::test::error_of;
 
 namespace {
 
@@ -195,31 +199,53 @@ BOOST_AUTO_TEST_CASE(batches_match_serial_solves) {
 }
 
 BOOST_AUTO_TEST_CASE(experiments_produce_their_tables) {
-  MpcExperimentSettings quick;
-  quick.quick = true;
+  ExperimentSettings quick;
+  quick.profile = ExperimentProfile::Quick;
   quick.threads = 2;
+  quick.params["lqr_iter"] = {1, 2, 5, 10, 100};
   int calls = 0;
   quick.progress = [&calls](int, int) { ++calls; };
-  const MpcExperiment lqr = run_mpc_experiment("mpc-lqr-iter", quick);
-  BOOST_TEST(lqr.table.rows.size() == 5u);
+  const ExperimentResult lqr_result = run_mpc_experiment("mpc-lqr-iter", quick);
+  const CsvTable& lqr = lqr_result.tables.at(0).table;
+  BOOST_TEST(lqr.rows.size() == 5u);  // the params override the profile's sweep
   BOOST_TEST(calls == 5);
-  const std::size_t K = lqr.table.column("lqr_iter"), it = lqr.table.column("iterations_max"),
-                    held = lqr.table.column("held_upright");
-  for (const auto& row : lqr.table.rows) {
+  const std::size_t K = lqr.column("lqr_iter"), it = lqr.column("iterations_max"),
+                    held = lqr.column("held_upright");
+  for (const auto& row : lqr.rows) {
     BOOST_TEST(row[it] <= row[K]);  // the cap binds
-    BOOST_TEST(row[lqr.table.column("step_us_median")] > 0.0);
+    BOOST_TEST(row[lqr.column("step_us_median")] > 0.0);
   }
-  BOOST_TEST(lqr.table.rows.back()[held] == 1.0);  // 100 iterations swing up and hold
+  BOOST_TEST(lqr.rows.back()[held] == 1.0);  // 100 iterations swing up and hold
+  // Every finding quotes the numbers it records, and one of them is the
+  // measured reward at K = 1.
+  BOOST_REQUIRE(!lqr_result.findings.empty());
+  for (const Finding& f : lqr_result.findings)
+    for (const auto& [name, value] : f.numbers)
+      BOOST_TEST(contains(f.text, format_quoted(value)), name << " in: " << f.text);
+  BOOST_TEST(lqr_result.findings[0].numbers[1].second == lqr.rows[0][lqr.column("total_reward")]);
+
   // Batches: the same episodes whatever the thread count.
-  const MpcExperiment batch = run_mpc_experiment("mpc-batch", quick);
-  BOOST_REQUIRE_EQUAL(batch.table.rows.size(), 4u);
-  const std::size_t mean = batch.table.column("batch_reward_mean");
-  BOOST_TEST(batch.table.rows[2][mean] == batch.table.rows[3][mean]);
-  const MpcExperiment ep = run_mpc_experiment("mpc-episode", quick);
-  BOOST_TEST(ep.table.rows.size() == 200u);
-  BOOST_TEST(std::abs(ep.table.rows.front()[ep.table.column("angle")]) > 3.0);  // starts hanging
-  BOOST_TEST(std::abs(ep.table.rows.back()[ep.table.column("angle")]) < 0.1);   // ends upright
+  quick.params.clear();
+  quick.profile = ExperimentProfile::Tiny;
+  const CsvTable batch = run_mpc_experiment("mpc-batch", quick).tables.at(0).table;
+  BOOST_REQUIRE_EQUAL(batch.rows.size(), 4u);
+  const std::size_t mean = batch.column("batch_reward_mean");
+  BOOST_TEST(batch.rows[2][mean] == batch.rows[3][mean]);
+  const CsvTable ep = run_mpc_experiment("mpc-episode", quick).tables.at(0).table;
+  BOOST_TEST(ep.rows.size() == 200u);
+  BOOST_TEST(std::abs(ep.rows.front()[ep.column("angle")]) > 3.0);  // starts hanging
+  BOOST_TEST(std::abs(ep.rows.back()[ep.column("angle")]) < 0.1);   // ends upright
   BOOST_CHECK_THROW(run_mpc_experiment("mpc-magic", quick), Error);
+  // Overrides are checked against the experiment's own settings.
+  quick.params["lqr_itre"] = {3};
+  BOOST_TEST(contains(error_of([&] { run_mpc_experiment("mpc-lqr-iter", quick); }),
+                      "mpc-lqr-iter.lqr_itre: unknown setting (valid: lqr_iter)"));
+  quick.params = {{"lqr_iter", {2.5}}};
+  BOOST_TEST(
+      contains(error_of([&] { run_mpc_experiment("mpc-lqr-iter", quick); }), "whole number"));
+  quick.params = {{"horizon", {0}}};
+  BOOST_TEST(contains(error_of([&] { run_mpc_experiment("mpc-horizon", quick); }),
+                      "mpc-horizon.horizon = 0 is out of range"));
 }
 
 BOOST_AUTO_TEST_CASE(pendulum_mpc_config_is_validated) {

@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -29,6 +30,16 @@ std::string to_string(ExperimentProfile profile);
 ExperimentProfile parse_experiment_profile(const std::string& text,
                                            const std::string& field = "profile");
 
+/// A setting an experiment lets its user override (from the report's TOML
+/// config, `[experiment.<name>]`): a number or a list of numbers.
+struct ExperimentParam {
+  std::string key;            ///< e.g. "lqr_iter"
+  std::string description;    ///< one line, with the unit
+  double lo = 0.0, hi = 0.0;  ///< every value must lie in [lo, hi]
+  bool integer = false;       ///< values must be whole numbers
+  bool list = true;           ///< a list of values (a sweep) rather than one number
+};
+
 struct ExperimentSettings {
   ExperimentProfile profile = ExperimentProfile::Full;
   int threads = 1;  ///< worker threads an experiment may use
@@ -36,10 +47,25 @@ struct ExperimentSettings {
   std::uint64_t seed = 0;  ///< base seed; run i uses a seed derived from (seed, i)
   /// Called with (done, total) as runs finish; may be empty. Must be cheap.
   std::function<void(int, int)> progress;
+  /// Overrides of the experiment's own settings, by ExperimentParam::key.
+  std::map<std::string, std::vector<double>> params;
 
   /// Error naming the field when threads < 1 or seeds < 0.
   void validate() const;
+  /// params[key] if set, else `fallback` (the profile's default).
+  std::vector<double> list(const std::string& key, std::vector<double> fallback) const;
+  std::vector<int> int_list(const std::string& key, std::vector<int> fallback) const;
+  double number(const std::string& key, double fallback) const;
+  /// The seed count: `seeds` if set, else the profile's `fallback`.
+  int seeds_or(int fallback) const { return seeds > 0 ? seeds : fallback; }
 };
+
+/// Error naming "<experiment>.<key>" for a key not in `spec` (listing the
+/// valid ones), an empty list, a list where one number is expected, or a
+/// value outside its range or not whole when it must be.
+void validate_params(const std::string& experiment,
+                     const std::map<std::string, std::vector<double>>& params,
+                     const std::vector<ExperimentParam>& spec);
 
 /// One measured statement about an experiment, with the numbers it quotes.
 struct Finding {

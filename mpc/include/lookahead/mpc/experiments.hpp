@@ -1,33 +1,23 @@
 #pragma once
 /// \file
 /// The MPC task's experiments, each answering one of the homework's
-/// questions with a table of measured numbers (the CLI writes them as CSV and
-/// plots them). Every run goes through run_pendulum_mpc, the same path as
-/// `lookahead mpc`.
+/// questions with tables of measured numbers and findings drawn from them
+/// (the CLI writes the tables as CSV and plots them; `lookahead report`
+/// quotes the findings). Every run goes through run_pendulum_mpc, the same
+/// path as `lookahead mpc`.
 
-#include <functional>
 #include <string>
 #include <vector>
 
-#include <lookahead/dynamics/csv.hpp>
+#include <lookahead/dynamics/experiment.hpp>
 
 namespace lookahead {
 
-struct MpcExperimentSettings {
-  bool quick = false;  ///< fewer points, for smoke tests and the quick report
-  int threads = 1;     ///< threads for the batch experiment's largest setting
-  /// Called after each run with (done, total); may be empty.
-  std::function<void(int, int)> progress;
-};
-
-struct MpcExperiment {
-  std::string name;      ///< e.g. "mpc-lqr-iter"
-  std::string question;  ///< the homework question it answers
-  CsvTable table;
-};
-
 /// Names accepted by run_mpc_experiment.
 std::vector<std::string> mpc_experiment_names();
+
+/// The settings each experiment lets a config override (ExperimentSettings::params).
+std::vector<ExperimentParam> mpc_experiment_params(const std::string& name);
 
 /// mpc-lqr-iter: iterations per tick K (T = 10, eps = 1e-6 so K binds) against
 ///   total reward, solve time per step and the iterations actually used.
@@ -45,7 +35,8 @@ std::vector<std::string> mpc_experiment_names();
 /// mpc-terminal-value: closed-loop cost against horizon with and without a
 ///   fitted terminal cost-to-go, from (pi, 0) over 200 steps and (pi, 1) over
 ///   500, next to the reference optima.
-/// Throws Error for an unknown name (listing the valid ones).
-MpcExperiment run_mpc_experiment(const std::string& name, const MpcExperimentSettings& settings);
+/// Throws Error for an unknown name (listing the valid ones) or a bad
+/// parameter (validate_params).
+ExperimentResult run_mpc_experiment(const std::string& name, const ExperimentSettings& settings);
 
 }  // namespace lookahead
