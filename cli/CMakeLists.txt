@@ -1,12 +1,17 @@
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
-add_executable(lookahead main.cpp cli_util.cpp plot.cpp rollout_command.cpp mpc_command.cpp
-  experiment_command.cpp value_command.cpp mpc_figures.cpp config.cpp
-  experiment_output.cpp)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
-target_link_libraries(lookahead PRIVATE lookahead::mpc CLI11::CLI11 nlohmann_json::nlohmann_json
-  PkgConfig::TOMLPP)
+# The program's parts that unit tests exercise directly (not installed).
+add_library(lookahead_cli_support STATIC config.cpp report_document.cpp)
+target_include_directories(lookahead_cli_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(lookahead_cli_support PUBLIC lookahead::dynamics PRIVATE PkgConfig::TOMLPP)
+lookahead_project_options(lookahead_cli_support)
+add_executable(lookahead main.cpp cli_util.cpp plot.cpp rollout_command.cpp mpc_command.cpp
+  experiment_command.cpp value_command.cpp mpc_figures.cpp
+  experiment_output.cpp report_command.cpp report_questions.cpp)
+target_link_libraries(lookahead PRIVATE lookahead_cli_support lookahead::mpc CLI11::CLI11
+  nlohmann_json::nlohmann_json)
 # `dyna` and the Dyna-Q experiments need rl/tabular (LOOKAHEAD_BUILD_RL).
 if(TARGET lookahead::rl_tabular)
   target_sources(lookahead PRIVATE dyna_command.cpp dyna_figures.cpp)

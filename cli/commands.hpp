@@ -16,6 +16,8 @@ Runner add_rollout_command(CLI::App& app);
 /// `command_line` is recorded in the JSON summaries.
 Runner add_mpc_command(CLI::App& app, const std::string& command_line);
 Runner add_experiment_command(CLI::App& app);
+/// `lookahead report`: every task's experiments, one report.
+Runner add_report_command(CLI::App& app, const std::string& command_line);
 Runner add_value_fit_command(CLI::App& app);
 Runner add_search_command(CLI::App& app, const std::string& command_line);
 /// `lookahead dyna` (rl/tabular); `command_line` is recorded in its JSON.

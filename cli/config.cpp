@@ -24,7 +24,9 @@ struct ConfigSection::Impl {
 
 namespace {
 
-const toml::table* as_table(const void* t) { return static_cast<const toml::table*>(t); }
+const toml::table* as_table(const void* t) {
+  return static_cast<const toml::table*>(t);
+}
 
 std::string join_path(const std::string& prefix, const std::string& key) {
   return prefix.empty() ? key : prefix + "." + key;
@@ -66,7 +68,9 @@ std::string show(const T& v) {
 ConfigSection::ConfigSection(std::shared_ptr<Impl> impl, const void* table, std::string prefix)
     : impl_(std::move(impl)), table_(table), prefix_(std::move(prefix)) {}
 
-std::string ConfigSection::path(const std::string& key) const { return join_path(prefix_, key); }
+std::string ConfigSection::path(const std::string& key) const {
+  return join_path(prefix_, key);
+}
 
 bool ConfigSection::has(const std::string& key) const {
   return table_ && as_table(table_)->contains(key);
@@ -99,8 +103,8 @@ long long integer_of(const ConfigSection::Impl& impl, const std::string& path,
 }
 
 template <class T>
-void check_range(const ConfigSection::Impl& impl, const std::string& path, const toml::node& n,
-                 T v, T lo, T hi) {
+void check_range(const ConfigSection::Impl& impl, const std::string& path, const toml::node& n, T v,
+                 T lo, T hi) {
   if (!(v >= lo && v <= hi))
     throw make_error(impl.source, ": ", path, where(n), " = ", show(v), " is out of range [",
                      show(lo), ", ", show(hi), "]");
@@ -152,8 +156,7 @@ void ConfigSection::read(const std::string& key, std::string& value,
   value = *s;
 }
 
-void ConfigSection::read(const std::string& key, std::vector<double>& value, double lo,
-                         double hi) {
+void ConfigSection::read(const std::string& key, std::vector<double>& value, double lo, double hi) {
   const toml::node* n = lookup(*impl_, table_, prefix_, key);
   if (!n) return;
   const toml::array* a = n->as_array();
@@ -183,6 +186,27 @@ void ConfigSection::read(const std::string& key, std::vector<int>& value, int lo
   value = std::move(out);
 }
 
+void ConfigSection::read_numbers(const std::string& key, std::vector<double>& value) {
+  const toml::node* n = lookup(*impl_, table_, prefix_, key);
+  if (!n) return;
+  if (!n->as_array()) {
+    value = {number_of(*impl_, path(key), *n)};
+    return;
+  }
+  const toml::array& a = *n->as_array();
+  std::vector<double> out;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    out.push_back(number_of(*impl_, path(key) + "[" + std::to_string(i) + "]", a[i]));
+  value = std::move(out);
+}
+
+std::vector<std::string> ConfigSection::keys() const {
+  std::vector<std::string> out;
+  if (!table_) return out;
+  for (auto&& [k, v] : *as_table(table_)) out.emplace_back(k.str());
+  return out;
+}
+
 ConfigSection ConfigSection::section(const std::string& name) {
   const std::string p = path(name);
   impl_->asked[prefix_].insert(name);
@@ -203,17 +227,23 @@ ConfigFile ConfigFile::parse(const std::string& text, const std::string& source)
   try {
     f.impl_->root = toml::parse(text, source);
   } catch (const toml::parse_error& e) {
-    throw make_error(source, " line ", e.source().begin.line, ", column ",
-                     e.source().begin.column, ": ", e.description());
+    throw make_error(source, " line ", e.source().begin.line, ", column ", e.source().begin.column,
+                     ": ", e.description());
   }
   return f;
 }
 
-ConfigFile ConfigFile::load(const std::string& path) { return parse(read_text_file(path), path); }
+ConfigFile ConfigFile::load(const std::string& path) {
+  return parse(read_text_file(path), path);
+}
 
-ConfigSection ConfigFile::root() { return ConfigSection(impl_, &impl_->root, ""); }
+ConfigSection ConfigFile::root() {
+  return ConfigSection(impl_, &impl_->root, "");
+}
 
-const std::string& ConfigFile::source() const { return impl_->source; }
+const std::string& ConfigFile::source() const {
+  return impl_->source;
+}
 
 namespace {
 
@@ -225,10 +255,10 @@ void collect_unknown(const ConfigSection::Impl& impl, const toml::table& t,
     const std::string p = join_path(prefix, key);
     const bool known = asked != impl.asked.end() && asked->second.count(key);
     if (!known) {
-      std::string valid = asked == impl.asked.end()
-                              ? "none"
-                              : join(std::vector<std::string>(asked->second.begin(),
-                                                              asked->second.end()));
+      std::string valid =
+          asked == impl.asked.end()
+              ? "none"
+              : join(std::vector<std::string>(asked->second.begin(), asked->second.end()));
       out.push_back("'" + p + "'" + where(v) + " (valid" +
                     (prefix.empty() ? "" : " in [" + prefix + "]") + ": " + valid + ")");
     } else if (v.is_table() && impl.sections.count(p)) {

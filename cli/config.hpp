@@ -31,6 +31,10 @@ class ConfigSection {
             const std::vector<std::string>& allowed = {});
   void read(const std::string& key, std::vector<double>& value, double lo, double hi);
   void read(const std::string& key, std::vector<int>& value, int lo, int hi);
+  /// A number or an array of numbers, as a list (one number: a list of one).
+  void read_numbers(const std::string& key, std::vector<double>& value);
+  /// The keys present in this section, sorted.
+  std::vector<std::string> keys() const;
   /// A sub-table; Error when `name` exists but is not a table.
   ConfigSection section(const std::string& name);
   bool has(const std::string& key) const;

@@ -11,7 +11,7 @@ namespace {
 
 // Points per labelled row (the first CSV column), one panel per column.
 Panel labelled_panel(const std::string& column, const std::string& ylabel, bool logy = false) {
-  return Figure{
+  return Panel{
       "",
       ylabel,
       {"DATA using 0:\"" + column + "\":xtic(1) with points pt 7 ps 1.5 title '" + column + "'"},

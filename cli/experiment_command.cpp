@@ -76,6 +76,7 @@ int run_dyna_experiment_command(const ExperimentArgs& a) {
 }
 #endif
 
+
 int run_experiment(const ExperimentArgs& a) {
 #ifdef LOOKAHEAD_HAVE_RL_TABULAR
   if (is_dyna_experiment(a.name)) return run_dyna_experiment_command(a);
@@ -85,7 +86,7 @@ int run_experiment(const ExperimentArgs& a) {
   s.threads = a.threads;
   s.progress = progress_line(a);
   const ExperimentResult e = run_mpc_experiment(a.name, s);
-  const auto files = write_experiment_files(e, a.out, !a.no_plot);
+  const auto files = write_experiment_files(e, a.out, a.no_plot ? "" : a.out);
   if (!a.quiet) std::cout << describe_experiment(e, files);
   return 0;
 }

@@ -4,19 +4,48 @@
 
 #include <lookahead/dynamics/csv.hpp>
 
+#include <lookahead/mpc/experiments.hpp>
+#ifdef LOOKAHEAD_REPORT_DYNA
+#include <lookahead/rl/tabular/dyna_runner.hpp>
+#endif
+#ifdef LOOKAHEAD_REPORT_SEARCH
+#include <lookahead/rl/search/experiments.hpp>
+#endif
+#ifdef LOOKAHEAD_REPORT_MUZERO
+#include <lookahead/rl/muzero/experiments.hpp>
+#endif
+
 #include "cli_util.hpp"
 
 namespace lookahead::cli {
 
+std::vector<ExperimentFamily> experiment_families() {
+  std::vector<ExperimentFamily> f;
+  f.push_back({"mpc", mpc_experiment_names(), run_mpc_experiment, mpc_experiment_params});
+  // Families without overridable settings accept no parameters.
+  const auto none = [](const std::string&) { return std::vector<ExperimentParam>{}; };
+#ifdef LOOKAHEAD_REPORT_DYNA
+  f.push_back({"dyna", rl::dyna_experiment_names(), rl::run_dyna_experiment, none});
+#endif
+#ifdef LOOKAHEAD_REPORT_SEARCH
+  f.push_back({"search", search::search_experiment_names(), search::run_search_experiment, none});
+#endif
+#ifdef LOOKAHEAD_REPORT_MUZERO
+  f.push_back({"muzero", muzero::muzero_experiment_names(), muzero::run_muzero_experiment, none});
+#endif
+  (void)none;
+  return f;
+}
+
 std::optional<Figure> experiment_figure(const std::string& name, const std::string& suffix) {
   if (auto f = mpc_figure(name, suffix)) return f;
-#ifdef LOOKAHEAD_HAVE_RL_TABULAR
+#ifdef LOOKAHEAD_REPORT_DYNA
   if (auto f = dyna_figure(name, suffix)) return f;
 #endif
-#ifdef LOOKAHEAD_HAVE_RL_SEARCH_FIGURES
+#ifdef LOOKAHEAD_REPORT_SEARCH
   if (auto f = search_figure(name, suffix)) return f;
 #endif
-#ifdef LOOKAHEAD_HAVE_RL_MUZERO
+#ifdef LOOKAHEAD_REPORT_MUZERO
   if (auto f = muzero_figure(name, suffix)) return f;
 #endif
   return std::nullopt;
@@ -26,17 +55,18 @@ std::string table_stem(const std::string& name, const std::string& suffix) {
   return suffix.empty() ? name : name + "-" + suffix;
 }
 
-std::vector<WrittenTable> write_experiment_files(const ExperimentResult& e, const std::string& dir,
-                                                 bool plot) {
+std::vector<WrittenTable> write_experiment_files(const ExperimentResult& e,
+                                                 const std::string& csv_dir,
+                                                 const std::string& png_dir) {
   std::vector<WrittenTable> out;
   for (const auto& t : e.tables) {
     const std::string stem = table_stem(e.name, t.suffix);
     WrittenTable w;
-    w.csv = dir + "/" + stem + ".csv";
+    w.csv = csv_dir + "/" + stem + ".csv";
     write_output(w.csv, to_csv(t.table));
-    if (plot) {
+    if (!png_dir.empty()) {
       if (const auto fig = experiment_figure(e.name, t.suffix)) {
-        w.png = dir + "/" + stem + ".png";
+        w.png = png_dir + "/" + stem + ".png";
         plot_png(*fig, w.csv, w.png);
       }
     }

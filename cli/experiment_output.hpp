@@ -3,6 +3,7 @@
 // PNG figure, and a short text summary with its findings. Shared by
 // `lookahead experiment` and `lookahead report`.
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -11,6 +12,18 @@
 #include "figures.hpp"
 
 namespace lookahead::cli {
+
+/// One family of experiments (a task's module): its names, how to run one
+/// and which of its settings a config may override.
+struct ExperimentFamily {
+  std::string name;  ///< "mpc", "dyna", "search", "muzero"
+  std::vector<std::string> experiments;
+  std::function<ExperimentResult(const std::string&, const ExperimentSettings&)> run;
+  std::function<std::vector<ExperimentParam>(const std::string&)> params;
+};
+
+/// Every family this build has (the rl ones need LOOKAHEAD_BUILD_RL).
+std::vector<ExperimentFamily> experiment_families();
 
 /// The figure of any family's table (nullopt if none is defined).
 std::optional<Figure> experiment_figure(const std::string& name, const std::string& suffix);
@@ -23,10 +36,12 @@ struct WrittenTable {
   std::string png;  ///< path of the figure, "" when not plotted
 };
 
-/// Writes DIR/<stem>.csv for each table and, when `plot`, DIR/<stem>.png
-/// (every file atomically). Returns the paths in table order.
-std::vector<WrittenTable> write_experiment_files(const ExperimentResult& e, const std::string& dir,
-                                                 bool plot);
+/// Writes CSV_DIR/<stem>.csv for each table and, unless `png_dir` is empty,
+/// PNG_DIR/<stem>.png for each table that has a figure (every file
+/// atomically). Returns the paths in table order.
+std::vector<WrittenTable> write_experiment_files(const ExperimentResult& e,
+                                                 const std::string& csv_dir,
+                                                 const std::string& png_dir);
 
 /// The question, each small table (up to 30 rows) and the findings, as text.
 std::string describe_experiment(const ExperimentResult& e, const std::vector<WrittenTable>& files);

@@ -21,6 +21,8 @@ int main(int argc, char** argv) {
   commands.back().first = app.get_subcommand("mpc");
   commands.emplace_back(nullptr, lookahead::cli::add_experiment_command(app));
   commands.back().first = app.get_subcommand("experiment");
+  commands.emplace_back(nullptr, lookahead::cli::add_report_command(app, command_line));
+  commands.back().first = app.get_subcommand("report");
   commands.emplace_back(nullptr, lookahead::cli::add_value_fit_command(app));
   commands.back().first = app.get_subcommand("value-fit");
 #ifdef LOOKAHEAD_HAVE_RL_TABULAR

@@ -95,3 +95,12 @@ if(LOOKAHEAD_BUILD_EXAMPLES AND TARGET frozenlake_dyna)
   set_tests_properties(example_frozenlake_dyna PROPERTIES LABELS integration
     PASS_REGULAR_EXPRESSION "optimal \\(14 steps\\) at episode [0-9]+" TIMEOUT 120)
 endif()
+
+# The CLI's config reader and report renderers (unit), and `lookahead report`
+# end to end on the tiny profile (integration).
+lookahead_add_test(test_cli_support SOURCES cli/test_config.cpp LIBS lookahead_cli_support)
+find_package(nlohmann_json REQUIRED)
+lookahead_add_test(test_cli_report SOURCES cli/test_cli_report.cpp
+  LIBS lookahead::dynamics nlohmann_json::nlohmann_json LABELS integration)
+set_tests_properties(test_cli_report PROPERTIES TIMEOUT 900
+  ENVIRONMENT "LOOKAHEAD_CLI=$<TARGET_FILE:lookahead>;LOOKAHEAD_TMP=${CMAKE_CURRENT_BINARY_DIR}/cli_tmp;LOOKAHEAD_SOURCE_DIR=${CMAKE_SOURCE_DIR}")

@@ -86,9 +86,7 @@ std::string format_quoted(double v) {
     std::snprintf(buf, sizeof buf, "%.0f", v);
   } else if (a >= 1e-3 && a < 1e7) {
     // 4 significant digits in fixed notation.
-    const int digits = a >= 1 ? static_cast<int>(std::floor(std::log10(a))) + 1
-                              : -static_cast<int>(std::floor(-std::log10(a)));
-    const int decimals = std::max(0, 4 - digits);
+    const int decimals = std::max(0, 3 - static_cast<int>(std::floor(std::log10(a))));
     std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
   } else {
     std::snprintf(buf, sizeof buf, "%.3e", v);

@@ -19,6 +19,7 @@ BOOST_AUTO_TEST_CASE(format_quoted_keeps_four_significant_digits) {
   BOOST_TEST(format_quoted(412.302) == "412.3");
   BOOST_TEST(format_quoted(0.886) == "0.8860");
   BOOST_TEST(format_quoted(0.0012345) == "0.001234");
+  BOOST_TEST(format_quoted(0.01) == "0.01000");
   BOOST_TEST(format_quoted(14.0) == "14");
   BOOST_TEST(format_quoted(-2.0) == "-2");
   BOOST_TEST(format_quoted(7.9) == "7.900");

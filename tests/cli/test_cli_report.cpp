@@ -1,0 +1,166 @@
+// `lookahead report` end to end on the tiny profile: every file, every
+// figure the Markdown references, the summary's schema, findings that quote
+// the numbers they record, results independent of --jobs, bad input, and an
+// interrupted run that leaves the earlier report intact.
+#include <filesystem>
+#include <regex>
+#include <set>
+
+#include <boost/test/unit_test.hpp>
+#include <nlohmann/json.hpp>
+
+#include <lookahead/dynamics/csv.hpp>
+#include <lookahead/dynamics/experiment.hpp>
+
+#include "../test_support.hpp"
+#include "cli_test_support.hpp"
+
+using namespace lookahead;
+using lookahead::test::cli_tmp_dir;
+using lookahead::test::contains;
+using lookahead::test::run_cli;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::set<std::string> listing(const fs::path& dir) {
+  std::set<std::string> out;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    out.insert(fs::relative(e.path(), dir).string());
+  return out;
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_SUITE(cli_report)
+
+BOOST_AUTO_TEST_CASE(tiny_report_has_every_file_and_consistent_numbers) {
+  const fs::path dir = cli_tmp_dir("report") / "tiny";
+  fs::remove_all(dir);
+  const auto r =
+      run_cli("report --profile tiny --jobs 2 --out '" + dir.string() + "'", "tiny", "report");
+  BOOST_REQUIRE_MESSAGE(r.code == 0, r.err);
+  BOOST_TEST(contains(r.err, "experiments"));  // progress lines
+  for (const char* f : {"index.md", "index.html", "summary.json"})
+    BOOST_TEST(fs::exists(dir / f), f);
+  const std::string md = read_text_file((dir / "index.md").string());
+  // Every image and data link of the Markdown exists.
+  const std::regex link(R"(\]\(((figures|data)/[^)]+)\))");
+  int links = 0;
+  for (std::sregex_iterator it(md.begin(), md.end(), link), end; it != end; ++it, ++links)
+    BOOST_TEST(fs::exists(dir / (*it)[1].str()), (*it)[1].str());
+  BOOST_TEST(links > 10);
+  const std::string html = read_text_file((dir / "index.html").string());
+  BOOST_TEST(contains(html, "data:image/png;base64,iVBOR"));  // figures embedded
+  BOOST_TEST(!contains(html, "src=\"figures/"));
+
+  const auto j = nlohmann::json::parse(read_text_file((dir / "summary.json").string()));
+  BOOST_TEST(j.at("schema").get<std::string>() == "lookahead-report/1");
+  for (const char* k : {"version", "command_line", "profile", "config", "machine", "wall_seconds",
+                        "seeds", "seed", "jobs", "started_utc", "experiments", "questions"})
+    BOOST_TEST(j.contains(k), k);
+  BOOST_TEST(j.at("profile").get<std::string>() == "tiny");
+  BOOST_REQUIRE(j.at("experiments").size() >= 8u);
+  int findings = 0;
+  for (const auto& e : j.at("experiments")) {
+    for (const auto& t : e.at("tables")) {
+      BOOST_TEST(fs::exists(dir / t.at("csv").get<std::string>()));
+      const CsvTable csv = read_csv((dir / t.at("csv").get<std::string>()).string());
+      BOOST_TEST(csv.rows.size() == t.at("rows").size());
+      BOOST_TEST(csv.header == t.at("header").get<std::vector<std::string>>());
+    }
+    for (const auto& f : e.at("findings")) {
+      ++findings;
+      const std::string text = f.at("text");
+      BOOST_TEST(contains(md, text), "the report states: " << text);
+      for (const auto& n : f.at("numbers")) {
+        const std::string quoted = n.at("quoted");
+        BOOST_TEST(contains(text, quoted), quoted << " in " << text);
+        if (n.at("value").is_number())
+          BOOST_TEST(format_quoted(n.at("value").get<double>()) == quoted);
+      }
+    }
+  }
+  BOOST_TEST(findings >= 8);
+}
+
+BOOST_AUTO_TEST_CASE(results_do_not_depend_on_jobs) {
+  const fs::path a = cli_tmp_dir("report") / "serial", b = cli_tmp_dir("report") / "parallel";
+  const std::string only = " --profile tiny --quiet --only mpc-lqr-iter,mpc-init,mpc-episode";
+  BOOST_REQUIRE(run_cli("report --jobs 1 --out '" + a.string() + "'" + only, "j1", "report").code ==
+                0);
+  BOOST_REQUIRE(run_cli("report --jobs 3 --out '" + b.string() + "'" + only, "j3", "report").code ==
+                0);
+  for (const char* name : {"mpc-lqr-iter", "mpc-init", "mpc-episode"}) {
+    const CsvTable x = read_csv((a / "data" / (std::string(name) + ".csv")).string());
+    const CsvTable y = read_csv((b / "data" / (std::string(name) + ".csv")).string());
+    const std::string col = x.has_column("total_reward") ? "total_reward" : "reward";
+    BOOST_TEST(x.column_values(col) == y.column_values(col), name);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(bad_input_is_named_and_destroys_nothing) {
+  const fs::path base = cli_tmp_dir("report");
+  const fs::path cfg = base / "bad.toml";
+  write_file_atomic(cfg.string(), "profile = \"tiny\"\n[experiment.mpc-lqr-iter]\nlqr_itr = [1]\n");
+  auto r = run_cli("report --config '" + cfg.string() + "' --out '" + (base / "x").string() + "'",
+                   "badkey", "report");
+  BOOST_TEST(r.code == 2);
+  BOOST_TEST(contains(r.err, "unknown key 'experiment.mpc-lqr-iter.lqr_itr'"), r.err);
+  write_file_atomic(cfg.string(), "[experiment.mpc-horizon]\nhorizon = [0, 10]\n");
+  r = run_cli("report --config '" + cfg.string() + "' --out '" + (base / "x").string() + "'",
+              "badvalue", "report");
+  BOOST_TEST(r.code == 2);
+  BOOST_TEST(contains(r.err, "mpc-horizon.horizon = 0 is out of range"), r.err);
+  write_file_atomic(cfg.string(), "[experiment.mpc-magic]\n");
+  r = run_cli("report --config '" + cfg.string() + "'", "badexp", "report");
+  BOOST_TEST(contains(r.err, "[experiment.mpc-magic] is not an experiment"), r.err);
+  r = run_cli("report --only mpc-magic", "badonly", "report");
+  BOOST_TEST(r.code == 2);
+  BOOST_TEST(contains(r.err, "--only: 'mpc-magic'"), r.err);
+  // A directory that is not a report is never replaced.
+  const fs::path mine = base / "not_a_report";
+  fs::create_directories(mine);
+  write_file_atomic((mine / "thesis.txt").string(), "precious");
+  r = run_cli("report --profile tiny --only mpc-init --out '" + mine.string() + "'", "mine",
+              "report");
+  BOOST_TEST(r.code == 2);
+  BOOST_TEST(contains(r.err, "is not a lookahead report"), r.err);
+  BOOST_TEST(read_text_file((mine / "thesis.txt").string()) == "precious");
+}
+
+BOOST_AUTO_TEST_CASE(the_shipped_config_is_valid) {
+  const char* src = std::getenv("LOOKAHEAD_SOURCE_DIR");
+  BOOST_REQUIRE(src);
+  const fs::path dir = cli_tmp_dir("report") / "shipped";
+  const auto r = run_cli("report --config '" + std::string(src) +
+                             "/examples/configs/report.toml' --profile tiny --quiet --only "
+                             "mpc-init --out '" +
+                             dir.string() + "'",
+                         "shipped", "report");
+  BOOST_TEST(r.code == 0, r.err);
+  const auto j = nlohmann::json::parse(read_text_file((dir / "summary.json").string()));
+  BOOST_TEST(contains(j.at("config").at("source").get<std::string>(), "report.toml"));
+}
+
+BOOST_AUTO_TEST_CASE(an_interrupted_run_leaves_the_earlier_report_intact) {
+  const fs::path dir = cli_tmp_dir("report") / "kill";
+  fs::remove_all(dir);
+  BOOST_REQUIRE(run_cli("report --profile tiny --quiet --only mpc-init,mpc-episode --out '" +
+                            dir.string() + "'",
+                        "before", "report")
+                    .code == 0);
+  const auto files = listing(dir);
+  const std::string summary = read_text_file((dir / "summary.json").string());
+  // The full profile runs for minutes; SIGKILL it after two seconds.
+  const char* cli = std::getenv("LOOKAHEAD_CLI");
+  const std::string cmd = "timeout -s KILL 2 '" + std::string(cli) +
+                          "' report --profile full --quiet --only mpc --out '" + dir.string() +
+                          "' >/dev/null 2>&1";
+  const int status = std::system(cmd.c_str());
+  BOOST_TEST(status != 0);  // it was killed, not finished
+  BOOST_TEST(listing(dir) == files, "no file added to or removed from the earlier report");
+  BOOST_TEST(read_text_file((dir / "summary.json").string()) == summary);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
