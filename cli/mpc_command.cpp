@@ -38,6 +38,7 @@ struct MpcArgs {
   std::string plant = "gym";
   std::string terminal_value;
   std::string fill = "repeat";
+  int switch_restarts = 0;
   int batch = 1;
   bool quiet = false;
 };
@@ -73,6 +74,7 @@ int run_mpc(const MpcArgs& a, const std::string& command_line) {
     c.terminal_value = std::make_shared<PeriodicValueFunction>(
         PeriodicValueFunction::load(a.terminal_value, pendulum_dynamics_tag()));
   c.fill = a.fill == "zero" ? ShiftFill::Zero : ShiftFill::RepeatLast;
+  c.switch_restarts = a.switch_restarts;
   c.batch = a.batch;
   c.threads = a.threads;
   c.seed = a.seed;
@@ -119,6 +121,7 @@ int run_mpc(const MpcArgs& a, const std::string& command_line) {
     j["samples"] = a.samples;
     j["seed"] = a.seed;
     j["fill"] = a.fill;
+    j["switch_restarts"] = a.switch_restarts;
     j["init"] = {c.init(0), c.init(1)};
     j["steps"] = m.steps;
     j["total_reward"] = m.total_reward;
@@ -219,6 +222,9 @@ Runner add_mpc_command(CLI::App& app, const std::string& command_line) {
   cmd->add_option("--fill", args->fill,
                   "Warm start: the shifted plan's last control repeats the previous one (repeat, "
                   "default) or is zero (zero, as the homework)");
+  cmd->add_option("--switch-restarts", args->switch_restarts,
+                  "Each tick, also solve from the cheapest of 2R one-switch bang-bang plans and "
+                  "keep the better plan (escapes plans stuck on a torque limit; default 0 = off)");
   cmd->add_option("--batch", args->batch,
                   "Closed-loop episodes run in parallel (N_BATCH); episode 0 starts at --init, "
                   "episode i at reset(seed + i)");

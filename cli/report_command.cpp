@@ -85,9 +85,9 @@ struct ReportConfig {
 };
 
 // Default threads per experiment: one (jobs run experiments side by side),
-// except where parallel hardware is the question.
+// except where parallel hardware is the question or a fit needs many solves.
 int default_threads(const std::string& name) {
-  return name == "mpc-batch" ? 2 : 1;
+  return name == "mpc-batch" || name == "mpc-terminal-value" ? 2 : 1;
 }
 
 ReportConfig load_report_config(const ReportArgs& a, const std::vector<ExperimentFamily>& fams) {

@@ -22,6 +22,9 @@ struct ValueFitArgs {
   int tail_stride = 5;
   int fourier = 4;
   int degree = 6;
+  std::string basis = "fourier-legendre";
+  int theta_cells = 24;
+  int speed_cells = 16;
   double ridge = 1e-6;
   int folds = 5;
   int threads = 2;
@@ -42,6 +45,9 @@ int run_value_fit(const ValueFitArgs& a) {
   ValueBasis basis;
   basis.fourier_order = a.fourier;
   basis.poly_degree = a.degree;
+  basis.kind = a.basis;
+  basis.theta_cells = a.theta_cells;
+  basis.speed_cells = a.speed_cells;
   basis.validate();
   const auto start = std::chrono::steady_clock::now();
   const std::vector<ValueSample> samples = pendulum_value_targets(
@@ -60,8 +66,12 @@ int run_value_fit(const ValueFitArgs& a) {
     std::ostringstream os;
     os << "value-fit: " << report.samples << " cost-to-go samples (" << a.grid << " grid, "
        << a.horizon << "-step solves) in " << seconds << " s\n"
-       << "  basis   Fourier order " << a.fourier << " x Legendre degree " << a.degree << " ("
-       << basis.size() << " weights)\n"
+       << "  basis   "
+       << (a.basis == "bspline" ? "cubic B-splines, " + std::to_string(a.theta_cells) +
+                                      " angle x " + std::to_string(a.speed_cells) + " speed cells"
+                                : "Fourier order " + std::to_string(a.fourier) +
+                                      " x Legendre degree " + std::to_string(a.degree))
+       << " (" << basis.size() << " weights)\n"
        << "  RMSE    train " << report.train_rmse << ", " << report.folds << "-fold CV "
        << report.cv_rmse << "\n"
        << "  V(pi, 0) = " << v.value(Vec{{3.141592653589793, 0.0}}) << "\n"
@@ -87,7 +97,16 @@ Runner add_value_fit_command(CLI::App& app) {
       "Also use every N-th state of each solved trajectory (0: starts only; default 5)");
   cmd->add_option("--fourier", args->fourier, "Fourier order in theta (default 4)");
   cmd->add_option("--degree", args->degree, "Legendre degree in thetadot (default 6)");
-  cmd->add_option("--ridge", args->ridge, "Ridge penalty per sample (default 1e-6)");
+  cmd->add_option("--basis", args->basis,
+                  "fourier-legendre (global, default) or bspline (local cubic splines, periodic "
+                  "in the angle; follows the cliffs of the cost-to-go better)")
+      ->check(CLI::IsMember({"fourier-legendre", "bspline"}));
+  cmd->add_option("--theta-cells", args->theta_cells, "bspline: cells over 2 pi (default 24)");
+  cmd->add_option("--speed-cells", args->speed_cells,
+                  "bspline: cells over [-8, 8] rad/s (default 16)");
+  cmd->add_option("--ridge", args->ridge,
+                  "Penalty per sample: on the weights (fourier-legendre) or on their second "
+                  "differences (bspline); default 1e-6");
   cmd->add_option("--folds", args->folds, "Cross-validation folds (default 5; 0 = none)");
   cmd->add_option("--threads", args->threads, "Threads for the solves (default 2)");
   cmd->add_option("--out", args->out, "Value file to write")->required();

@@ -165,7 +165,22 @@ ExperimentResult lqr_iter(const ExperimentSettings& s) {
 
 // ----------------------------------------------------------------- horizon
 
-std::vector<Finding> horizon_findings(const CsvTable& t) {
+// The rows of `t` whose column `col` equals `value`.
+CsvTable rows_where(const CsvTable& t, const std::string& col, double value) {
+  CsvTable out;
+  out.header = t.header;
+  const std::size_t c = t.column(col);
+  for (std::size_t i = 0; i < t.rows.size(); ++i)
+    if (t.rows[i][c] == value) {
+      out.rows.push_back(t.rows[i]);
+      if (!t.labels.empty()) out.labels.push_back(t.labels[i]);
+    }
+  return out;
+}
+
+std::vector<Finding> horizon_findings(const CsvTable& all, int restarts_count) {
+  const CsvTable t = rows_where(all, "switch_restarts", 0);
+  const CsvTable restarts = rows_where(all, "switch_restarts", restarts_count);
   std::vector<Finding> out;
   const std::size_t b = argmax(t, "total_reward");
   const std::size_t T = t.column("horizon"), R = t.column("total_reward"),
@@ -193,9 +208,33 @@ std::vector<Finding> horizon_findings(const CsvTable& t) {
     }
     if (worse > 0)
       f << " Longer was not always better: " << worse_text
-        << " did worse than a shorter horizon, because 10 iterations per tick from a shifted "
-           "plan do not reach a good local optimum of the longer problem.";
+        << " did worse than a shorter horizon (without restarts).";
     out.push_back(f.done(worse == 0 ? "confirms" : "partly", "longer horizons plan better"));
+  }
+  if (!restarts.rows.empty()) {
+    // The same horizons with bang-bang restarts: the failures above are local
+    // optima of the box-constrained problem, not a property of the horizon.
+    FindingBuilder f;
+    const std::size_t br = argmax(restarts, "total_reward");
+    const double t_best = restarts.rows[br][T];
+    double plain_at = std::nan("");
+    for (const auto& row : t.rows)
+      if (row[T] == t_best) plain_at = row[R];
+    int plain_held = 0, restart_held = 0;
+    for (const auto& row : t.rows) plain_held += row[H] > 0;
+    for (const auto& row : restarts.rows) restart_held += row[H] > 0;
+    f << "With " << f.num("restarts", restarts.rows[br][restarts.column("switch_restarts")])
+      << " bang-bang restarts per tick the best horizon was T = " << f.num("best_horizon_r", t_best)
+      << " with reward " << f.num("best_reward_r", restarts.rows[br][R]) << " ("
+      << f.num("best_gap_percent_r", 100 * restarts.rows[br][G])
+      << "% above the optimal cost; without restarts " << f.num("reward_plain_at_best", plain_at)
+      << "), and " << f.num("held_r", restart_held) << " of "
+      << f.num("horizons", restarts.rows.size()) << " horizons swung up and held against "
+      << f.num("held_plain", plain_held)
+      << " without: the long-horizon failures are plans stuck with every torque on its limit "
+         "(a local optimum of the box-constrained problem), which more iterations do not leave.";
+    const bool longest = t_best == restarts.rows.back()[T];
+    out.push_back(f.done(longest ? "confirms" : "partly", "longer horizons plan better"));
   }
   {
     FindingBuilder f;
@@ -212,28 +251,33 @@ std::vector<Finding> horizon_findings(const CsvTable& t) {
 
 ExperimentResult horizon(const ExperimentSettings& s) {
   CsvTable t;
-  t.header = with_metrics({"horizon", "gap_to_optimum"});
+  t.header = with_metrics({"horizon", "switch_restarts", "gap_to_optimum"});
   const double best = reference_swingup_cost(base_config().init, base_config().steps);
   const std::vector<int> ts =
-      s.int_list("horizon", by_profile<std::vector<int>>(s, {5, 10, 20}, {5, 10, 20, 30, 40, 50},
+      s.int_list("horizon", by_profile<std::vector<int>>(s, {5, 10, 20}, {5, 10, 20, 30, 40, 70},
                                                          {5, 10, 15, 20, 30, 40, 50, 70, 100}));
-  for (std::size_t i = 0; i < ts.size(); ++i) {
-    PendulumMpcConfig c = base_config();
-    c.horizon = ts[i];
-    c.solver.iterations = 10;
-    const EpisodeMetrics metrics = run_pendulum_mpc(c).metrics;
-    std::vector<double> row{double(ts[i]), (-metrics.total_reward - best) / best};
-    const auto m = metric_columns(metrics);
-    row.insert(row.end(), m.begin(), m.end());
-    t.rows.push_back(row);
-    report(s, static_cast<int>(i + 1), static_cast<int>(ts.size()));
-  }
-  ExperimentResult e =
-      make_result("mpc-horizon", "Do TIMESTEPS (the horizon) matter?",
-                  "Closed-loop episode per horizon T (10 iterations per tick); gap_to_optimum is "
-                  "(cost - 295.30) / 295.30",
-                  t);
-  e.findings = horizon_findings(e.tables[0].table);
+  const int restarts = static_cast<int>(s.number("switch_restarts", 8));
+  const int total = static_cast<int>(ts.size()) * 2;
+  int done = 0;
+  for (int r : {0, restarts})
+    for (int T : ts) {
+      PendulumMpcConfig c = base_config();
+      c.horizon = T;
+      c.solver.iterations = 10;
+      c.switch_restarts = r;
+      const EpisodeMetrics metrics = run_pendulum_mpc(c).metrics;
+      std::vector<double> row{double(T), double(r), (-metrics.total_reward - best) / best};
+      const auto m = metric_columns(metrics);
+      row.insert(row.end(), m.begin(), m.end());
+      t.rows.push_back(row);
+      report(s, ++done, total);
+    }
+  ExperimentResult e = make_result(
+      "mpc-horizon", "Do TIMESTEPS (the horizon) matter?",
+      "Closed-loop episode per horizon T (10 iterations per tick), without (switch_restarts = 0) "
+      "and with bang-bang restarts; gap_to_optimum is (cost - 295.30) / 295.30",
+      t);
+  e.findings = horizon_findings(e.tables[0].table, restarts);
   return e;
 }
 
@@ -507,13 +551,18 @@ ExperimentResult terminal_value(const ExperimentSettings& s) {
   CsvTable t;
   t.header = {"horizon",        "with_value",   "cost_from_pi_0", "optimum_pi_0",
               "cost_from_pi_1", "optimum_pi_1", "step_us_median", "fit_cv_rmse"};
-  // The value: 100-step solves from a grid of starts, fitted by Ceres.
-  const int n_theta = by_profile(s, 6, 8, 16), n_speed = by_profile(s, 3, 5, 9);
-  const std::vector<ValueSample> samples =
-      pendulum_value_targets(pendulum_value_grid(n_theta, n_speed), 100, 5, std::max(1, s.threads));
+  // The value: 100-step solves from a grid of starts (every state along each
+  // solution a sample), fitted by Ceres on periodic cubic B-splines.
+  const int n_theta = by_profile(s, 6, 16, 16), n_speed = by_profile(s, 3, 9, 9);
+  const std::vector<ValueSample> samples = pendulum_value_targets(
+      pendulum_value_grid(n_theta, n_speed), 100, 1, std::max(1, s.threads));
+  ValueBasis basis;
+  basis.kind = "bspline";
+  basis.theta_cells = by_profile(s, 8, 32, 32);
+  basis.speed_cells = by_profile(s, 6, 24, 24);
   ValueFitReport fit_report;
-  const auto value = std::make_shared<PeriodicValueFunction>(
-      fit_value_function(samples, ValueBasis{}, pendulum_dynamics_tag(), 1e-6, 5, &fit_report));
+  const auto value = std::make_shared<PeriodicValueFunction>(fit_value_function(
+      samples, basis, pendulum_dynamics_tag(), 1e-5, s.profile == P::Tiny ? 0 : 5, &fit_report));
   const Vec hanging{{kPi, 0.0}}, pushed{{kPi, 1.0}};
   const double best0 = reference_swingup_cost(hanging, 200);
   const double best1 = reference_swingup_cost(pushed, 500);
@@ -575,7 +624,9 @@ std::vector<ExperimentParam> mpc_experiment_params(const std::string& name) {
   if (name == "mpc-lqr-iter")
     return {{"lqr_iter", "caps on iLQR iterations per tick", 1, 1000, true, true}};
   if (name == "mpc-horizon")
-    return {{"horizon", "planning horizons T [steps]", 1, 500, true, true}};
+    return {{"horizon", "planning horizons T [steps]", 1, 500, true, true},
+            {"switch_restarts", "bang-bang restarts per tick of the second sweep", 1, 100, true,
+             false}};
   if (name == "mpc-batch") return {{"batch", "batch sizes [episodes]", 1, 4096, true, true}};
   if (name == "mpc-terminal-value")
     return {{"horizon", "planning horizons T [steps]", 1, 500, true, true}};

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include <lookahead/dynamics/error.hpp>
 
@@ -18,10 +19,18 @@ Trajectory shift_plan(const Trajectory& plan, const ShootingProblem& problem, Sh
   return out;
 }
 
+void MpcOptions::validate() const {
+  if (switch_restarts < 0 || switch_restarts > 1000)
+    throw make_error("MpcOptions: switch_restarts = ", switch_restarts, " must be in [0, 1000]");
+}
+
 MpcController::MpcController(ShootingProblem problem, std::unique_ptr<TrajectorySolver> solver,
                              MpcOptions options)
     : problem_(std::move(problem)), solver_(std::move(solver)), options_(options) {
   if (!solver_) throw Error("MpcController: solver is null");
+  options_.validate();
+  if (options_.switch_restarts > 0 && !problem_.bounded())
+    throw Error("MpcController: switch_restarts needs a control box (the problem is unbounded)");
 }
 
 namespace {
@@ -49,6 +58,30 @@ Vec MpcController::act(const Vec& x) {
   }
   SolveResult result =
       solver_->solve(problem_, x, options_.warm_start && has_plan_ ? &fallback : nullptr);
+  if (options_.switch_restarts > 0) {
+    // The cheapest one-switch bang-bang plan, polished by the same solver.
+    const int T = problem_.horizon(), R = options_.switch_restarts;
+    Trajectory best, trial;
+    double best_cost = std::numeric_limits<double>::infinity();
+    std::vector<Vec> u(static_cast<std::size_t>(T));
+    for (int order = 0; order < 2; ++order)
+      for (int k = 0; k < R; ++k) {
+        const int s = static_cast<int>(std::lround(double(k) * T / R));
+        for (int t = 0; t < T; ++t)
+          u[static_cast<std::size_t>(t)] =
+              (t < s) == (order == 0) ? problem_.u_max() : problem_.u_min();
+        const double c = problem_.rollout(x, u, trial);
+        if (c < best_cost) {
+          best_cost = c;
+          best = trial;
+        }
+      }
+    SolveResult alt = solver_->solve(problem_, x, &best);
+    if (usable(alt, T) && (!usable(result, T) || alt.cost < result.cost)) {
+      result = std::move(alt);
+      ++restarts_taken_;
+    }
+  }
   if (!usable(result, problem_.horizon())) {
     ++failures_;
     result.trajectory = fallback;

@@ -24,6 +24,9 @@ void PendulumMpcConfig::validate() const {
   if (steps < 1) throw make_error("PendulumMpcConfig: steps = ", steps, " must be >= 1");
   if (batch < 1) throw make_error("PendulumMpcConfig: batch = ", batch, " must be >= 1");
   if (threads < 1) throw make_error("PendulumMpcConfig: threads = ", threads, " must be >= 1");
+  if (switch_restarts < 0 || switch_restarts > 1000)
+    throw make_error("PendulumMpcConfig: switch_restarts = ", switch_restarts,
+                     " must be in [0, 1000]");
   if (init.size() != 2 || !init.allFinite())
     throw make_error("PendulumMpcConfig: init has ", init.size(),
                      " entries or is not finite; expected theta, thetadot");
@@ -157,6 +160,7 @@ PendulumMpcRun run_pendulum_mpc(const PendulumMpcConfig& c) {
   run.model = report;
   MpcOptions options;
   options.fill = c.fill;
+  options.switch_restarts = c.switch_restarts;
   const auto batch_start = std::chrono::steady_clock::now();
   run.episodes = run_closed_loop_batch(problem, make, make_env, c.batch, c.steps,
                                        c.batch > 1 ? c.threads : 1, options);
@@ -183,7 +187,10 @@ SolveResult best_swingup_trajectory(const Vec& init, int steps) {
                               Vec::Constant(1, params.max_torque));
   SolveResult best;
   best.cost = std::numeric_limits<double>::infinity();
-  for (int T : {50, 55, 60, 65}) {
+  // Short horizons find the best plans near upright (where a long first solve
+  // from zero torque settles for falling and swinging back), long ones the
+  // best swing-ups from below.
+  for (int T : {10, 20, 30, 50, 55, 60, 65}) {
     PendulumMpcConfig c;
     c.horizon = T;
     c.steps = steps;

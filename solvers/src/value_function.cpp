@@ -36,7 +36,29 @@ void ValueBasis::validate() const {
     throw make_error("ValueBasis: poly_degree = ", poly_degree, " must be in [0, 50]");
   if (!(speed_scale > 0) || !std::isfinite(speed_scale))
     throw make_error("ValueBasis: speed_scale = ", speed_scale, " must be > 0");
+  if (kind != "fourier-legendre" && kind != "bspline")
+    throw make_error("ValueBasis: kind = '", kind, "' (valid: fourier-legendre, bspline)");
+  if (theta_cells < 4 || theta_cells > 512)
+    throw make_error("ValueBasis: theta_cells = ", theta_cells, " must be in [4, 512]");
+  if (speed_cells < 1 || speed_cells > 512)
+    throw make_error("ValueBasis: speed_cells = ", speed_cells, " must be in [1, 512]");
 }
+
+namespace {
+
+// The four uniform cubic B-spline pieces at t in [0, 1) and their first two
+// derivatives in t.
+void cubic_pieces(double t, Vec& b, Vec& db, Vec& ddb) {
+  const double t2 = t * t, t3 = t2 * t, u = 1.0 - t;
+  b.resize(4);
+  db.resize(4);
+  ddb.resize(4);
+  b << u * u * u / 6, (3 * t3 - 6 * t2 + 4) / 6, (-3 * t3 + 3 * t2 + 3 * t + 1) / 6, t3 / 6;
+  db << -u * u / 2, 1.5 * t2 - 2 * t, -1.5 * t2 + t + 0.5, t2 / 2;
+  ddb << u, 3 * t - 2, -3 * t + 1, t;
+}
+
+}  // namespace
 
 PeriodicValueFunction::PeriodicValueFunction(ValueBasis basis, Vec weights, std::string tag)
     : basis_(basis), w_(std::move(weights)), tag_(std::move(tag)) {
@@ -50,10 +72,33 @@ PeriodicValueFunction::PeriodicValueFunction(ValueBasis basis, Vec weights, std:
 }
 
 void PeriodicValueFunction::evaluate_basis(const Vec& x, Vec& f, Vec& df, Vec& ddf, Vec& p, Vec& dp,
-                                           Vec& ddp, bool& clamped) const {
+                                           Vec& ddp, bool& clamped, int* f_index,
+                                           int* p_index) const {
   if (x.size() != 2)
     throw make_error("PeriodicValueFunction: state has ", x.size(),
                      " entries, expected 2 (theta, thetadot)");
+  if (basis_.kind == "bspline") {
+    constexpr double kTwoPi = 6.283185307179586;
+    const int nt = basis_.theta_cells, ns = basis_.speed_cells;
+    double a = std::fmod(x(0) / kTwoPi * nt, nt);
+    if (a < 0) a += nt;
+    const int i = std::min(static_cast<int>(std::floor(a)), nt - 1);
+    cubic_pieces(a - i, f, df, ddf);
+    df *= nt / kTwoPi;
+    ddf *= (nt / kTwoPi) * (nt / kTwoPi);
+    const double raw = x(1) / basis_.speed_scale;
+    clamped = raw < -1.0 || raw > 1.0;
+    const double sa = (std::clamp(raw, -1.0, 1.0) + 1.0) / 2.0 * ns;
+    const int j = std::min(static_cast<int>(std::floor(sa)), ns - 1);
+    cubic_pieces(sa - j, p, dp, ddp);
+    dp *= ns / 2.0;  // per unit of s
+    ddp *= (ns / 2.0) * (ns / 2.0);
+    for (int q = 0; q < 4; ++q) {
+      f_index[q] = ((i - 1 + q) % nt + nt) % nt;
+      p_index[q] = j + q;
+    }
+    return;
+  }
   const int M = basis_.fourier_order, K = basis_.poly_degree;
   f.resize(2 * M + 1);
   df.resize(2 * M + 1);
@@ -90,14 +135,32 @@ void PeriodicValueFunction::evaluate_basis(const Vec& x, Vec& f, Vec& df, Vec& d
   }
 }
 
+namespace {
+
+// Weight index of (angle function j, speed function k) for either basis.
+struct BasisIndex {
+  int columns;  // speed functions per angle function
+  const int* f_index;
+  const int* p_index;
+  int operator()(int j, int k) const {
+    return (f_index ? f_index[j] : j) * columns + (p_index ? p_index[k] : k);
+  }
+};
+
+}  // namespace
+
 void PeriodicValueFunction::features(const Vec& x, Vec& phi) const {
   Vec f, df, ddf, p, dp, ddp;
   bool clamped = false;
-  evaluate_basis(x, f, df, ddf, p, dp, ddp, clamped);
-  phi.resize(basis_.size());
-  const int K1 = basis_.poly_degree + 1;
+  int fi[4], pi[4];
+  const bool spline = basis_.kind == "bspline";
+  evaluate_basis(x, f, df, ddf, p, dp, ddp, clamped, fi, pi);
+  phi.setZero(basis_.size());
+  const BasisIndex at{spline ? basis_.speed_cells + 3 : basis_.poly_degree + 1,
+                      spline ? fi : nullptr, spline ? pi : nullptr};
   for (Eigen::Index j = 0; j < f.size(); ++j)
-    for (int k = 0; k < K1; ++k) phi(j * K1 + k) = f(j) * p(k);
+    for (Eigen::Index k = 0; k < p.size(); ++k)
+      phi(at(static_cast<int>(j), static_cast<int>(k))) += f(j) * p(k);
 }
 
 double PeriodicValueFunction::value(const Vec& x) const {
@@ -109,13 +172,16 @@ double PeriodicValueFunction::value(const Vec& x) const {
 void PeriodicValueFunction::derivatives(const Vec& x, TerminalDerivatives& d) const {
   Vec f, df, ddf, p, dp, ddp;
   bool clamped = false;
-  evaluate_basis(x, f, df, ddf, p, dp, ddp, clamped);
-  const int K1 = basis_.poly_degree + 1;
+  int fi[4], pi[4];
+  const bool spline = basis_.kind == "bspline";
+  evaluate_basis(x, f, df, ddf, p, dp, ddp, clamped, fi, pi);
+  const BasisIndex at{spline ? basis_.speed_cells + 3 : basis_.poly_degree + 1,
+                      spline ? fi : nullptr, spline ? pi : nullptr};
   const double inv = clamped ? 0.0 : 1.0 / basis_.speed_scale;
   double v = 0, vt = 0, vw = 0, vtt = 0, vtw = 0, vww = 0;
   for (Eigen::Index j = 0; j < f.size(); ++j)
-    for (int k = 0; k < K1; ++k) {
-      const double w = w_(j * K1 + k);
+    for (Eigen::Index k = 0; k < p.size(); ++k) {
+      const double w = w_(at(static_cast<int>(j), static_cast<int>(k)));
       v += w * f(j) * p(k);
       vt += w * df(j) * p(k);
       vw += w * f(j) * dp(k) * inv;
@@ -138,7 +204,9 @@ void PeriodicValueFunction::save(const std::string& path) const {
   std::ostringstream body;
   body << kMagic << " " << kFormatVersion << "\n"
        << "dynamics " << tag_ << "\n"
-       << "basis fourier-legendre " << basis_.fourier_order << " " << basis_.poly_degree << " "
+       << "basis " << basis_.kind << " "
+       << (basis_.kind == "bspline" ? basis_.theta_cells : basis_.fourier_order) << " "
+       << (basis_.kind == "bspline" ? basis_.speed_cells : basis_.poly_degree) << " "
        << format_number(basis_.speed_scale) << "\n"
        << "weights " << w_.size() << "\n";
   for (Eigen::Index i = 0; i < w_.size(); ++i) body << format_number(w_(i)) << "\n";
@@ -176,11 +244,19 @@ PeriodicValueFunction PeriodicValueFunction::load(const std::string& path,
   if (!expected_tag.empty() && tag != expected_tag)
     throw fail("fitted for '" + tag + "', expected '" + expected_tag + "'");
   ValueBasis b;
-  std::string kind, scale;
-  if (!(in >> word >> kind >> b.fourier_order >> b.poly_degree >> scale) || word != "basis" ||
-      kind != "fourier-legendre")
+  std::string scale;
+  int n1 = 0, n2 = 0;
+  if (!(in >> word >> b.kind >> n1 >> n2 >> scale) || word != "basis" ||
+      (b.kind != "fourier-legendre" && b.kind != "bspline"))
     throw fail("bad basis line");
+  (b.kind == "bspline" ? b.theta_cells : b.fourier_order) = n1;
+  (b.kind == "bspline" ? b.speed_cells : b.poly_degree) = n2;
   b.speed_scale = std::stod(scale);
+  try {
+    b.validate();
+  } catch (const Error& e) {
+    throw fail(e.what());
+  }
   Eigen::Index n = 0;
   if (!(in >> word >> n) || word != "weights" || n != b.size())
     throw fail("weight count does not match the basis");
@@ -209,22 +285,45 @@ PeriodicValueFunction fit_value_function(const std::vector<ValueSample>& samples
     Phi.row(i) = phi.transpose();
     y(i) = samples[i].value;
   }
-  // Weighted ridge least squares on the rows `use`, by Ceres.
+  // The penalty's rows: the identity (ridge) or, for B-splines, second
+  // differences along the angle (periodic) and along the speed.
+  Mat D;
+  if (basis.kind == "bspline") {
+    const int nt = basis.theta_cells, nc = basis.speed_cells + 3;
+    D.setZero(nt * nc + nt * (nc - 2), nf);
+    int row = 0;
+    for (int i = 0; i < nt; ++i)
+      for (int j = 0; j < nc; ++j, ++row) {
+        D(row, ((i + nt - 1) % nt) * nc + j) += 1.0;
+        D(row, i * nc + j) -= 2.0;
+        D(row, ((i + 1) % nt) * nc + j) += 1.0;
+      }
+    for (int i = 0; i < nt; ++i)
+      for (int j = 1; j + 1 < nc; ++j, ++row) {
+        D(row, i * nc + j - 1) += 1.0;
+        D(row, i * nc + j) -= 2.0;
+        D(row, i * nc + j + 1) += 1.0;
+      }
+  } else {
+    D = Mat::Identity(nf, nf);
+  }
+  const int nd = static_cast<int>(D.rows());
+  // Penalised least squares on the rows `use`, by Ceres.
   const auto solve = [&](const std::vector<int>& use, LeastSquaresResult* out) {
     const int m = static_cast<int>(use.size());
     const double sr = std::sqrt(ridge * m);
     LeastSquaresProblem p;
     p.num_parameters = nf;
-    p.num_residuals = m + nf;
+    p.num_residuals = m + nd;
     p.evaluate = [&](const Vec& w, Vec& r, Mat* J) {
-      r.resize(m + nf);
-      if (J) J->setZero(m + nf, nf);
+      r.resize(m + nd);
+      if (J) J->setZero(m + nd, nf);
       for (int i = 0; i < m; ++i) {
         r(i) = Phi.row(use[i]).dot(w) - y(use[i]);
         if (J) J->row(i) = Phi.row(use[i]);
       }
-      r.tail(nf) = sr * w;
-      if (J) J->bottomRows(nf) = sr * Mat::Identity(nf, nf);
+      r.tail(nd) = sr * (D * w);
+      if (J) J->bottomRows(nd) = sr * D;
       return true;
     };
     *out = solve_least_squares(p, Vec::Zero(nf));

@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include <lookahead/dynamics/error.hpp>
+#include <lookahead/dynamics/linear_dynamics.hpp>
 #include <lookahead/dynamics/pendulum.hpp>
 #include <lookahead/mpc/batch.hpp>
 #include <lookahead/mpc/experiments.hpp>
@@ -366,3 +367,29 @@ BOOST_AUTO_TEST_CASE(value_targets_are_costs_to_go) {
 }
 
 BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_CASE(bang_bang_restarts_leave_the_torque_limit_optimum) {
+  // At T = 70 the warm-started iLQR settles on a plan that pushes +2 against
+  // gravity forever (every control on the bound: a KKT point) and never
+  // swings up; the restarts find the swing-up, at the optimum 295.30.
+  PendulumMpcConfig c;
+  c.horizon = 70;
+  c.solver.name = "ilqr";
+  c.solver.iterations = 10;
+  const EpisodeMetrics plain = run_pendulum_mpc(c).metrics;
+  BOOST_TEST(!plain.held_upright);
+  c.switch_restarts = 8;
+  const EpisodeMetrics restarted = run_pendulum_mpc(c).metrics;
+  BOOST_TEST(restarted.held_upright);
+  BOOST_TEST(-restarted.total_reward == 295.30, boost::test_tools::tolerance(1e-3));
+  c.switch_restarts = -1;
+  BOOST_TEST(contains(error_of([&] { run_pendulum_mpc(c); }), "switch_restarts = -1"));
+  MpcOptions o;
+  o.switch_restarts = 2;
+  const auto lin = std::make_shared<LinearDynamics>(Mat::Identity(1, 1), Mat::Identity(1, 1));
+  const ShootingProblem unbounded(
+      lin, std::make_shared<QuadraticCost>(Vec::Zero(1), Mat::Identity(1, 1), Mat::Identity(1, 1)),
+      nullptr, 5);
+  BOOST_TEST(contains(error_of([&] { MpcController m(unbounded, std::make_unique<BoxIlqr>(), o); }),
+                      "needs a control box"));
+}

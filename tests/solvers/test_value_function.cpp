@@ -25,10 +25,15 @@ namespace fs = std::filesystem;
 
 namespace {
 
-PeriodicValueFunction random_value(std::uint64_t seed) {
+PeriodicValueFunction random_value(std::uint64_t seed, const std::string& kind = "") {
   ValueBasis b;
   b.fourier_order = 3;
   b.poly_degree = 4;
+  if (kind == "bspline") {
+    b.kind = kind;
+    b.theta_cells = 8;
+    b.speed_cells = 5;
+  }
   Rng rng(seed);
   Vec w(b.size());
   for (Eigen::Index i = 0; i < w.size(); ++i) w(i) = rng.uniform(-1, 1);
@@ -40,25 +45,75 @@ PeriodicValueFunction random_value(std::uint64_t seed) {
 BOOST_AUTO_TEST_SUITE(value_function)
 
 BOOST_AUTO_TEST_CASE(gradient_matches_finite_differences_and_hessian_is_psd) {
-  const PeriodicValueFunction v = random_value(1);
-  for (const Vec& x : {Vec{{0.3, 1.0}}, Vec{{-2.5, -6.0}}, Vec{{3.1, 7.5}}}) {
-    TerminalDerivatives d;
-    v.derivatives(x, d);
-    for (int i = 0; i < 2; ++i) {
-      Vec xp = x, xm = x;
-      xp(i) += 1e-6;
-      xm(i) -= 1e-6;
-      BOOST_TEST(std::abs(d.lx(i) - (v.value(xp) - v.value(xm)) / 2e-6) < 1e-6);
+  for (const std::string kind : {"fourier-legendre", "bspline"}) {
+    const PeriodicValueFunction v = random_value(1, kind);
+    // Points inside cells of the spline grid (8 x 5) and across the angle wrap.
+    for (const Vec& x : {Vec{{0.3, 1.0}}, Vec{{-2.5, -6.0}}, Vec{{3.1, 7.5}}, Vec{{-3.1, 0.5}}}) {
+      TerminalDerivatives d;
+      v.derivatives(x, d);
+      for (int i = 0; i < 2; ++i) {
+        Vec xp = x, xm = x;
+        xp(i) += 1e-6;
+        xm(i) -= 1e-6;
+        BOOST_TEST(std::abs(d.lx(i) - (v.value(xp) - v.value(xm)) / 2e-6) < 1e-6, kind);
+      }
+      // The PSD projection of the Hessian, against one from differences of
+      // the gradient.
+      Mat H(2, 2);
+      for (int i = 0; i < 2; ++i) {
+        Vec xp = x, xm = x;
+        xp(i) += 1e-5;
+        xm(i) -= 1e-5;
+        TerminalDerivatives dp, dm;
+        v.derivatives(xp, dp);
+        v.derivatives(xm, dm);
+        H.col(i) = (dp.lx - dm.lx) / 2e-5;
+      }
+      const Eigen::SelfAdjointEigenSolver<Mat> eig(0.5 * (H + H.transpose()));
+      const Mat psd = eig.eigenvectors() * eig.eigenvalues().cwiseMax(0.0).asDiagonal() *
+                      eig.eigenvectors().transpose();
+      BOOST_TEST((d.lxx - psd).cwiseAbs().maxCoeff() < 1e-4 * (1 + psd.cwiseAbs().maxCoeff()),
+                 kind);
+      BOOST_TEST(d.lxx.selfadjointView<Eigen::Lower>().eigenvalues().minCoeff() >= -1e-12);
+      BOOST_TEST(std::abs(d.value - v.value(x)) < 1e-12);
     }
-    BOOST_TEST(d.lxx.selfadjointView<Eigen::Lower>().eigenvalues().minCoeff() >= -1e-12);
-    BOOST_TEST(std::abs(d.value - v.value(x)) < 1e-12);
+    // Periodic in the angle.
+    BOOST_TEST(std::abs(v.value(Vec{{0.4, 2.0}}) -
+                        v.value(Vec{{0.4 + 2 * std::numbers::pi, 2.0}})) < 1e-12,
+               kind);
   }
-  // Periodic in the angle.
-  BOOST_TEST(std::abs(v.value(Vec{{0.4, 2.0}}) - v.value(Vec{{0.4 + 2 * std::numbers::pi, 2.0}})) <
-             1e-12);
+}
+
+BOOST_AUTO_TEST_CASE(spline_partition_of_unity) {
+  // Cubic B-splines sum to one: unit weights give V = 1 everywhere.
+  ValueBasis b;
+  b.kind = "bspline";
+  b.theta_cells = 6;
+  b.speed_cells = 3;
+  const PeriodicValueFunction one(b, Vec::Ones(b.size()), "t");
+  for (const Vec& x : {Vec{{0.0, 0.0}}, Vec{{2.9, -7.9}}, Vec{{-1.0, 8.0}}, Vec{{5.0, 3.3}}})
+    BOOST_TEST(std::abs(one.value(x) - 1.0) < 1e-12);
+  b.theta_cells = 3;
+  BOOST_TEST(contains(error_of([&] { b.validate(); }), "theta_cells = 3"));
+  b.kind = "wavelet";
+  BOOST_TEST(contains(error_of([&] { b.validate(); }), "kind = 'wavelet'"));
 }
 
 BOOST_AUTO_TEST_CASE(fit_recovers_a_function_of_the_basis) {
+  const PeriodicValueFunction spline = random_value(5, "bspline");
+  {
+    std::vector<ValueSample> samples;
+    Rng rng(6);
+    for (int i = 0; i < 600; ++i) {
+      const Vec x{{rng.uniform(-std::numbers::pi, std::numbers::pi), rng.uniform(-8, 8)}};
+      samples.push_back({x, spline.value(x)});
+    }
+    ValueFitReport report;
+    const PeriodicValueFunction fit =
+        fit_value_function(samples, spline.basis(), "test dynamics", 0.0, 0, &report);
+    BOOST_TEST(report.train_rmse < 1e-8);
+    BOOST_TEST((fit.weights() - spline.weights()).cwiseAbs().maxCoeff() < 1e-6);
+  }
   const PeriodicValueFunction truth = random_value(2);
   std::vector<ValueSample> samples;
   Rng rng(3);
@@ -82,6 +137,12 @@ BOOST_AUTO_TEST_CASE(value_file_round_trip_and_damage) {
       fs::temp_directory_path() / ("lookahead_value_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const std::string path = (dir / "v.txt").string();
+  const PeriodicValueFunction s = random_value(7, "bspline");
+  s.save(path);
+  const PeriodicValueFunction s_back = PeriodicValueFunction::load(path, "test dynamics");
+  BOOST_TEST(s_back.basis().kind == "bspline");
+  BOOST_TEST(s_back.basis().theta_cells == 8);
+  BOOST_TEST(s_back.value(Vec{{1.0, 2.0}}) == s.value(Vec{{1.0, 2.0}}));
   const PeriodicValueFunction v = random_value(4);
   v.save(path);
   const PeriodicValueFunction back = PeriodicValueFunction::load(path, "test dynamics");

@@ -26,6 +26,15 @@ Trajectory shift_plan(const Trajectory& plan, const ShootingProblem& problem,
 struct MpcOptions {
   bool warm_start = true;  ///< shift the previous plan into the next solve
   ShiftFill fill = ShiftFill::RepeatLast;
+  /// Bang-bang restarts per tick (0 = off; needs a control box). A
+  /// warm-started local solver can settle at a plan with every control on one
+  /// bound (pushing against a limit it cannot pass: a KKT point), which long
+  /// horizons reach from hanging down. With R > 0 the controller also rolls
+  /// out the 2R plans "one bound until step s, the other after" (s = k T / R,
+  /// both orders), solves from the cheapest of them as well, and keeps the
+  /// better of the two solves. Costs one extra solve and 2RT model steps.
+  int switch_restarts = 0;
+  void validate() const;  ///< Error naming the field
 };
 
 /// Holds a problem, a solver and the current plan. Not thread-safe (the
@@ -41,10 +50,13 @@ class MpcController {
   Vec act(const Vec& x);
   /// Ticks whose solve failed and fell back to the previous plan.
   int failures() const { return failures_; }
+  /// Ticks at which a bang-bang restart gave the better plan.
+  int restarts_taken() const { return restarts_taken_; }
   /// Forgets the plan and the failure count (the next act() starts cold).
   void reset() {
     has_plan_ = false;
     failures_ = 0;
+    restarts_taken_ = 0;
   }
   const SolveResult& last_result() const { return last_; }
   const ShootingProblem& problem() const { return problem_; }
@@ -57,6 +69,7 @@ class MpcController {
   SolveResult last_;
   bool has_plan_ = false;
   int failures_ = 0;
+  int restarts_taken_ = 0;
 };
 
 /// One closed-loop episode: the environment's state is the controller's

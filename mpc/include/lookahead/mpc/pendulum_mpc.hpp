@@ -38,6 +38,8 @@ struct PendulumMpcConfig {
   /// to (the plant itself stays exact); 0 = clean data.
   double learn_noise = 0.0;
   ShiftFill fill = ShiftFill::RepeatLast;
+  /// MpcOptions::switch_restarts: bang-bang restarts per tick (0 = off).
+  int switch_restarts = 0;
   /// Episodes run in parallel; episode i > 0 starts at PendulumEnv::reset(seed + i).
   int batch = 1;
   int threads = 1;  ///< across the batch when batch > 1, else given to the solver

@@ -1,11 +1,19 @@
 #pragma once
 /// \file
 /// A smooth cost-to-go V(theta, thetadot) for pendulum-like states, periodic
-/// in the angle: a Fourier series in theta times Legendre polynomials in the
-/// scaled speed s = clamp(thetadot / speed_scale, -1, 1),
+/// in the angle, linear in its weights over one of two bases of the angle and
+/// the scaled speed s = clamp(thetadot / speed_scale, -1, 1):
 ///
-///   V(x) = sum_{j < 2M+1} sum_{k <= K} w_jk f_j(theta) P_k(s),
-///   f = (1, cos theta, sin theta, ..., cos M theta, sin M theta),
+///  * "fourier-legendre": a Fourier series in theta times Legendre
+///    polynomials in s, V = sum_jk w_jk f_j(theta) P_k(s) with
+///    f = (1, cos theta, sin theta, ..., cos M theta, sin M theta) — global,
+///    few weights, but it rounds off the cliffs of the true cost-to-go (where
+///    a state stops being catchable without a swing);
+///  * "bspline": uniform cubic B-splines, periodic in theta (theta_cells
+///    cells over 2 pi) times clamped in s (speed_cells cells over [-1, 1]):
+///    local support, C2, so it follows those cliffs; fitted with a
+///    second-difference smoothness penalty instead of a ridge, which fills
+///    cells without samples smoothly.
 ///
 /// fitted by Ceres least squares to cost-to-go samples, used as a
 /// TerminalCost (value, gradient and a Hessian clipped to be positive
@@ -20,10 +28,16 @@
 namespace lookahead {
 
 struct ValueBasis {
-  int fourier_order = 4;     ///< M
-  int poly_degree = 6;       ///< K
-  double speed_scale = 8.0;  ///< thetadot mapped to [-1, 1] by this
-  int size() const { return (2 * fourier_order + 1) * (poly_degree + 1); }
+  int fourier_order = 4;                  ///< M ("fourier-legendre")
+  int poly_degree = 6;                    ///< K ("fourier-legendre")
+  double speed_scale = 8.0;               ///< thetadot mapped to [-1, 1] by this
+  std::string kind = "fourier-legendre";  ///< or "bspline"
+  int theta_cells = 24;                   ///< "bspline": cells over 2 pi (>= 4)
+  int speed_cells = 16;                   ///< "bspline": cells over [-1, 1] (>= 1)
+  int size() const {
+    return kind == "bspline" ? theta_cells * (speed_cells + 3)
+                             : (2 * fourier_order + 1) * (poly_degree + 1);
+  }
   void validate() const;  ///< throws Error naming the field
 };
 
@@ -52,8 +66,11 @@ class PeriodicValueFunction final : public TerminalCost {
 
  private:
   // f_j and its first two derivatives in theta; P_k(s) and two derivatives in s.
+  // For "bspline", f holds the 4 active periodic splines (their indices in
+  // f_index) and p the 4 active speed splines (p_index), derivatives in the
+  // raw theta and thetadot.
   void evaluate_basis(const Vec& x, Vec& f, Vec& df, Vec& ddf, Vec& p, Vec& dp, Vec& ddp,
-                      bool& clamped) const;
+                      bool& clamped, int* f_index = nullptr, int* p_index = nullptr) const;
 
   ValueBasis basis_;
   Vec w_;
@@ -73,8 +90,9 @@ struct ValueFitReport {
   bool converged = false;
 };
 
-/// Least-squares weights with ridge penalty `ridge` (per sample), plus
-/// `folds`-fold cross-validation (0 or 1: none) of the same fit.
+/// Least-squares weights with penalty `ridge` (per sample; for "bspline" on
+/// the second differences of the weights along both axes, else on the
+/// weights), plus `folds`-fold cross-validation (0 or 1: none) of the same fit.
 PeriodicValueFunction fit_value_function(const std::vector<ValueSample>& samples,
                                          const ValueBasis& basis, const std::string& dynamics_tag,
                                          double ridge, int folds, ValueFitReport* report);
