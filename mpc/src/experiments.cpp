@@ -554,8 +554,8 @@ ExperimentResult terminal_value(const ExperimentSettings& s) {
   // The value: 100-step solves from a grid of starts (every state along each
   // solution a sample), fitted by Ceres on periodic cubic B-splines.
   const int n_theta = by_profile(s, 6, 16, 16), n_speed = by_profile(s, 3, 9, 9);
-  const std::vector<ValueSample> samples = pendulum_value_targets(
-      pendulum_value_grid(n_theta, n_speed), 100, 1, std::max(1, s.threads));
+  const std::vector<ValueSample> samples =
+      pendulum_value_targets(pendulum_value_grid(n_theta, n_speed), 100, 1, std::max(1, s.threads));
   ValueBasis basis;
   basis.kind = "bspline";
   basis.theta_cells = by_profile(s, 8, 32, 32);
@@ -601,9 +601,32 @@ ExperimentResult terminal_value(const ExperimentSettings& s) {
     << f.num("cost_without", without) << " without and " << f.num("cost_with", with)
     << " with the fitted cost-to-go (optimum " << f.num("optimum_0", best0) << "); from (pi, 1) "
     << f.num("cost_without_1", without1) << " and " << f.num("cost_with_1", with1) << " (optimum "
-    << f.num("optimum_1", best1) << "). The fit's cross-validated RMSE was "
-    << f.num("cv_rmse", fit_report.cv_rmse) << ".";
+    << f.num("optimum_1", best1) << "). The fit's "
+    << (fit_report.folds > 0 ? "cross-validated" : "training") << " RMSE was "
+    << f.num("fit_rmse", fit_report.folds > 0 ? fit_report.cv_rmse : fit_report.train_rmse)
+    << " over " << f.num("samples", fit_report.samples) << " cost-to-go samples.";
   e.findings.push_back(f.done());
+  // The shortest horizon at which V brings both starts within 5% of the
+  // optimum, and what V costs in solve time at T = 10.
+  {
+    FindingBuilder g;
+    double t_ok = -1, c0 = 0, c1 = 0, us_with = 0, us_without = 0;
+    for (const auto& row : t.rows) {
+      if (row[0] == T10) (row[1] > 0 ? us_with : us_without) = row[6];
+      if (row[1] > 0 && t_ok < 0 && row[2] <= 1.05 * best0 && row[4] <= 1.05 * best1)
+        t_ok = row[0], c0 = row[2], c1 = row[4];
+    }
+    if (t_ok > 0)
+      g << "With the fitted value, T = " << g.num("horizon_within_5_percent", t_ok)
+        << " was the shortest horizon within 5% of both optima (" << g.num("cost_0_at", c0)
+        << " and " << g.num("cost_1_at", c1) << ").";
+    else
+      g << "No horizon tried brought both starts within 5% of the optimum with the fitted value.";
+    g << " At T = " << g.num("horizon", T10) << " the value raised the median solve time per step "
+      << "from " << g.num("step_us_without", us_without) << " to " << g.num("step_us_with", us_with)
+      << " us.";
+    e.findings.push_back(g.done());
+  }
   return e;
 }
 

@@ -41,8 +41,11 @@ BOOST_AUTO_TEST_CASE(tiny_report_has_every_file_and_consistent_numbers) {
       run_cli("report --profile tiny --jobs 2 --out '" + dir.string() + "'", "tiny", "report");
   BOOST_REQUIRE_MESSAGE(r.code == 0, r.err);
   BOOST_TEST(contains(r.err, "experiments"));  // progress lines
-  for (const char* f : {"index.md", "index.html", "summary.json"})
+  for (const char* f : {"index.md", "index.html", "summary.json", "report.tex"})
     BOOST_TEST(fs::exists(dir / f), f);
+  // Without pdflatex the command says how to get the PDF instead of failing.
+  BOOST_TEST((fs::exists(dir / "report.pdf") || contains(r.out, "install pdflatex")), r.out);
+  BOOST_TEST(contains(read_text_file((dir / "report.tex").string()), "\\begin{document}"));
   const std::string md = read_text_file((dir / "index.md").string());
   // Every image and data link of the Markdown exists.
   const std::regex link(R"(\]\(((figures|data)/[^)]+)\))");
