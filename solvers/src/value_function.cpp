@@ -164,6 +164,32 @@ void PeriodicValueFunction::features(const Vec& x, Vec& phi) const {
 }
 
 double PeriodicValueFunction::value(const Vec& x) const {
+  if (basis_.kind == "bspline" && x.size() == 2) {
+    // 16 active weights, no allocation: searches call this at every leaf.
+    constexpr double kTwoPi = 6.283185307179586;
+    const int nt = basis_.theta_cells, ns = basis_.speed_cells, nc = ns + 3;
+    double a = std::fmod(x(0) / kTwoPi * nt, nt);
+    if (a < 0) a += nt;
+    const int i = std::min(static_cast<int>(std::floor(a)), nt - 1);
+    const double sa = (std::clamp(x(1) / basis_.speed_scale, -1.0, 1.0) + 1.0) / 2.0 * ns;
+    const int j = std::min(static_cast<int>(std::floor(sa)), ns - 1);
+    const auto pieces = [](double t, double b[4]) {
+      const double t2 = t * t, t3 = t2 * t, u = 1.0 - t;
+      b[0] = u * u * u / 6;
+      b[1] = (3 * t3 - 6 * t2 + 4) / 6;
+      b[2] = (-3 * t3 + 3 * t2 + 3 * t + 1) / 6;
+      b[3] = t3 / 6;
+    };
+    double f[4], p[4];
+    pieces(a - i, f);
+    pieces(sa - j, p);
+    double v = 0.0;
+    for (int q = 0; q < 4; ++q) {
+      const int row = ((i - 1 + q) % nt + nt) % nt;
+      for (int r = 0; r < 4; ++r) v += f[q] * p[r] * w_(row * nc + j + r);
+    }
+    return v;
+  }
   Vec phi;
   features(x, phi);
   return w_.dot(phi);
