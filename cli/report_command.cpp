@@ -393,12 +393,14 @@ ReportDocument build_document(const ReportInputs& in) {
   // Verdicts at a glance: every finding that tests a claim.
   std::vector<std::vector<std::string>> glance;
   int confirms = 0, refutes = 0, partly = 0;
+  std::set<const Finding*> counted;
   for (const auto& q : report_questions()) {
     for (const auto& src : q.sources) {
       const auto it = index.find(src.experiment);
       if (it == index.end()) continue;
       for (const auto& f : outcomes[it->second].result.findings) {
         if (f.verdict.empty() || !finding_matches(f, src.claim_words)) continue;
+        if (!counted.insert(&f).second) continue;  // listed under an earlier question
         confirms += f.verdict == "confirms";
         refutes += f.verdict == "refutes";
         partly += f.verdict == "partly";

@@ -90,7 +90,7 @@ const std::vector<ReportQuestion>& report_questions() {
        "3",
        "Does planning even help here, and how (the reward is sparse: 1 at the goal)?",
        {},
-       {{"dyna-planning", {"help", "sparse", "propagat"}}}},
+       {{"dyna-planning", {"N1", "n+1"}}}},
       {2,
        "4",
        "With N1 episodes to the first goal and N2 more to the second, how does n affect N1 and "

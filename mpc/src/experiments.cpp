@@ -553,7 +553,7 @@ ExperimentResult terminal_value(const ExperimentSettings& s) {
               "cost_from_pi_1", "optimum_pi_1", "step_us_median", "fit_cv_rmse"};
   // The value: 100-step solves from a grid of starts (every state along each
   // solution a sample), fitted by Ceres on periodic cubic B-splines.
-  const int n_theta = by_profile(s, 6, 16, 16), n_speed = by_profile(s, 3, 9, 9);
+  const int n_theta = by_profile(s, 6, 16, 24), n_speed = by_profile(s, 3, 9, 13);
   const std::vector<ValueSample> samples =
       pendulum_value_targets(pendulum_value_grid(n_theta, n_speed), 100, 1, std::max(1, s.threads));
   ValueBasis basis;
@@ -568,13 +568,16 @@ ExperimentResult terminal_value(const ExperimentSettings& s) {
   const double best1 = reference_swingup_cost(pushed, 500);
   const std::vector<int> ts =
       s.int_list("horizon", by_profile<std::vector<int>>(s, {10}, {5, 10, 20}, {5, 10, 20, 30}));
+  // Three iterations per tick: with V the solver rarely meets eps (V's
+  // kinks make it oscillate), so a larger cap buys time, not cost.
+  const int iterations = static_cast<int>(s.number("lqr_iter", 3));
   const int total = static_cast<int>(ts.size()) * 2;
   int done = 0;
   for (int T : ts)
     for (int with : {0, 1}) {
       PendulumMpcConfig c = base_config();
       c.horizon = T;
-      c.solver.iterations = 10;
+      c.solver.iterations = iterations;
       if (with) c.terminal_value = value;
       const EpisodeMetrics m0 = run_pendulum_mpc(c).metrics;
       c.init = pushed;
@@ -587,8 +590,8 @@ ExperimentResult terminal_value(const ExperimentSettings& s) {
   ExperimentResult e = make_result(
       "mpc-terminal-value",
       "Does a fitted terminal cost-to-go let a short horizon swing up near the optimum?",
-      "Closed-loop cost per horizon, without (with_value = 0) and with the fitted V, next to the "
-      "reference optima",
+      "Closed-loop cost per horizon (3 iLQR iterations per tick), without (with_value = 0) and "
+      "with the fitted V, next to the reference optima",
       t);
   // The T = 10 pair, the homework's horizon, or the first horizon.
   const double T10 = std::find(ts.begin(), ts.end(), 10) != ts.end() ? 10.0 : double(ts.front());
@@ -652,7 +655,8 @@ std::vector<ExperimentParam> mpc_experiment_params(const std::string& name) {
              false}};
   if (name == "mpc-batch") return {{"batch", "batch sizes [episodes]", 1, 4096, true, true}};
   if (name == "mpc-terminal-value")
-    return {{"horizon", "planning horizons T [steps]", 1, 500, true, true}};
+    return {{"horizon", "planning horizons T [steps]", 1, 500, true, true},
+            {"lqr_iter", "iLQR iterations per tick", 1, 1000, true, false}};
   if (std::find(names().begin(), names().end(), name) == names().end())
     throw make_error("unknown experiment '", name, "' (valid: ", join(names()), ")");
   return {};
