@@ -3,9 +3,16 @@
 // iteration from a fixed seeded state, reported as simulations per second. Rollouts dominate, so
 // this is the simulator's speed as much as the tree's.
 //   bench_search --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+//
+// pUCT over MuZero's learned model (BM_puct_muzero*): the default networks of
+// rl/muzero at latent 32 and 64, MLP width 64 and 128, network inference
+// included, one thread; Batched runs B trees with one batched network call
+// per simulation through the networks' public batched forward passes.
 #include <benchmark/benchmark.h>
 
 #include <memory>
+#include <span>
+#include <vector>
 
 #include <lookahead/dynamics/registry.hpp>
 #include <lookahead/rl/search/depth_search.hpp>
@@ -13,6 +20,10 @@
 #include <lookahead/rl/search/puct.hpp>
 #include <lookahead/rl/search/simulator_model.hpp>
 #include <lookahead/rl/search/uct.hpp>
+#ifdef LOOKAHEAD_BENCH_MUZERO
+#include <lookahead/rl/muzero/networks.hpp>
+#include <lookahead/rl/nn/losses.hpp>
+#endif
 
 using namespace lookahead;
 using namespace lookahead::search;
@@ -84,6 +95,143 @@ BENCHMARK(BM_DepthSearchCartPole)
     ->ArgsProduct({{4, 8, 12}, {1, 10}})
     ->ArgNames({"depth", "rollout_depth"})
     ->Unit(benchmark::kMicrosecond);
+
+#ifdef LOOKAHEAD_BENCH_MUZERO
+muzero::MuZeroNetworksOptions muzero_options(int latent, int width) {
+  muzero::MuZeroNetworksOptions o;
+  o.observation_size = 4;  // CartPole
+  o.num_actions = 2;
+  o.latent_size = latent;
+  o.representation_hidden = {width};
+  o.dynamics_hidden = {width};
+  o.prediction_hidden = {width};
+  o.seed = 3;
+  return o;
+}
+
+const Vec kObservation = (Vec(4) << 0.01, -0.02, 0.03, 0.04).finished();
+
+void BM_puct_muzero(benchmark::State& state) {
+  muzero::MuZeroNetworks net(
+      muzero_options(static_cast<int>(state.range(0)), static_cast<int>(state.range(1))));
+  Puct puct({.simulations = static_cast<int>(state.range(2)), .discount = 0.997, .seed = 1});
+  long long simulations = 0;
+  for (auto _ : state) {
+    const SearchResult r = puct.search_from_observation(net, kObservation);
+    simulations += r.simulations;
+    benchmark::DoNotOptimize(r.action);
+  }
+  state.counters["simulations_per_second"] =
+      benchmark::Counter(static_cast<double>(simulations), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_puct_muzero)
+    ->ArgsProduct({{32, 64}, {64, 128}, {50, 200}})
+    ->ArgNames({"latent", "width", "simulations"})
+    ->Unit(benchmark::kMicrosecond);
+
+// The model alone: one recurrent inference (dynamics + prediction of
+// MuZeroNetworks, as pUCT calls it), to split a simulation's time between
+// the network and the tree.
+void BM_MuZeroRecurrentInference(benchmark::State& state) {
+  muzero::MuZeroNetworks net(
+      muzero_options(static_cast<int>(state.range(0)), static_cast<int>(state.range(1))));
+  Inference out;
+  for (auto _ : state) {
+    net.begin_search();
+    net.initial_inference_from_observation(kObservation, out);
+    net.recurrent_inference(out.state, 1, out);
+    benchmark::DoNotOptimize(out.value);
+  }
+  state.counters["inferences_per_second"] = benchmark::Counter(
+      2.0 * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_MuZeroRecurrentInference)
+    ->ArgsProduct({{32, 64}, {64, 128}})
+    ->ArgNames({"latent", "width"})
+    ->Unit(benchmark::kMicrosecond);
+
+// MuZero's networks as a SearchModel whose recurrent inference batches:
+// the latents of all requests go through dynamics and prediction as one
+// matrix. Uses only the networks' public batched forward passes.
+class BatchedMuZeroModel final : public SearchModel {
+ public:
+  explicit BatchedMuZeroModel(muzero::MuZeroNetworks& net) : net_(net) {}
+  std::string name() const override { return "BatchedMuZeroModel"; }
+  int num_actions() const override { return net_.num_actions(); }
+  void begin_search() override { used_ = 0; }
+  void initial_inference_from_observation(const Vec& observation, Inference& out) override {
+    out.reward = 0.0;
+    fill(net_.represent(observation), std::span<Inference>(&out, 1));
+  }
+  void recurrent_inference(StateHandle state, int action, Inference& out) override {
+    const StateHandle s[1] = {state};
+    const int a[1] = {action};
+    recurrent_inference_batch(s, a, std::span<Inference>(&out, 1));
+  }
+  void recurrent_inference_batch(std::span<const StateHandle> states, std::span<const int> actions,
+                                 std::span<Inference> out) override {
+    const auto b = static_cast<Eigen::Index>(states.size());
+    latents_.resize(net_.latent_size(), b);
+    actions_.resize(b);
+    for (Eigen::Index i = 0; i < b; ++i) {
+      latents_.col(i) = arena_.col(states[static_cast<std::size_t>(i)]);
+      actions_(i) = actions[static_cast<std::size_t>(i)];
+    }
+    const auto d = net_.dynamics(latents_, actions_);
+    const Vec rewards = net_.decode_reward(d.reward);
+    for (Eigen::Index i = 0; i < b; ++i) out[static_cast<std::size_t>(i)].reward = rewards(i);
+    fill(d.latent, out);
+  }
+
+ private:
+  // Stores the columns of `latents` and fills out[i]'s state, value and prior.
+  void fill(const Mat& latents, std::span<Inference> out) {
+    const auto p = net_.predict(latents);
+    const Vec values = net_.decode_value(p.value);
+    const Mat prior = nn::softmax(p.policy_logits);
+    for (Eigen::Index i = 0; i < latents.cols(); ++i) {
+      if (used_ == arena_.cols()) arena_.conservativeResize(latents.rows(), 2 * used_ + 64);
+      arena_.col(used_) = latents.col(i);
+      Inference& o = out[static_cast<std::size_t>(i)];
+      o.state = static_cast<StateHandle>(used_++);
+      o.terminal = false;
+      o.value = values(i);
+      o.prior.assign(prior.col(i).data(), prior.col(i).data() + prior.rows());
+    }
+  }
+
+  muzero::MuZeroNetworks& net_;
+  Mat arena_;
+  Eigen::Index used_ = 0;
+  Mat latents_;
+  Eigen::VectorXi actions_;
+};
+
+void BM_puct_muzero_batched(benchmark::State& state) {
+  muzero::MuZeroNetworks net(
+      muzero_options(static_cast<int>(state.range(0)), static_cast<int>(state.range(1))));
+  BatchedMuZeroModel model(net);
+  const int trees = static_cast<int>(state.range(2));
+  std::vector<PuctOptions> options;
+  for (int i = 0; i < trees; ++i)
+    options.push_back(
+        {.simulations = 200, .discount = 0.997, .seed = static_cast<std::uint64_t>(i)});
+  BatchedPuct batched(options);
+  const std::vector<Vec> observations(static_cast<std::size_t>(trees), kObservation);
+  long long simulations = 0;
+  for (auto _ : state) {
+    const auto results = batched.search_from_observations(model, observations);
+    for (const SearchResult& r : results) simulations += r.simulations;
+    benchmark::DoNotOptimize(results.front().action);
+  }
+  state.counters["simulations_per_second"] =
+      benchmark::Counter(static_cast<double>(simulations), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_puct_muzero_batched)
+    ->ArgsProduct({{32, 64}, {64, 128}, {1, 16, 64}})
+    ->ArgNames({"latent", "width", "trees"})
+    ->Unit(benchmark::kMicrosecond);
+#endif
 
 }  // namespace
 

@@ -22,5 +22,9 @@ Runner add_value_fit_command(CLI::App& app);
 Runner add_search_command(CLI::App& app, const std::string& command_line);
 /// `lookahead dyna` (rl/tabular); `command_line` is recorded in its JSON.
 Runner add_dyna_command(CLI::App& app, const std::string& command_line);
+#ifdef LOOKAHEAD_HAVE_RL_MUZERO
+/// `lookahead muzero train|eval` (rl/muzero); `command_line` is recorded in its JSON.
+Runner add_muzero_command(CLI::App& app, const std::string& command_line);
+#endif
 
 }  // namespace lookahead::cli

@@ -9,6 +9,7 @@
 
 #include <lookahead/dynamics/csv.hpp>
 #include <lookahead/dynamics/error.hpp>
+#include <lookahead/dynamics/maze.hpp>
 #include <lookahead/rl/tabular/dyna_runner.hpp>
 #include <lookahead/rl/tabular/shaping.hpp>
 
@@ -25,6 +26,7 @@ struct DynaArgs {
   std::string planning_schedule;
   double planning_end = 0.0;
   double planning_time = 100.0;
+  int planning_confidence = 0;
   std::string csv;
   std::string json;
   bool quiet = false;
@@ -62,6 +64,15 @@ int run_dyna_command(DynaArgs a, const std::string& command_line) {
     s.clock = rl::ScheduleClock::Episode;
     c.planning_schedule = s;
   }
+  if (a.planning_confidence != 0) {
+    if (a.planning_confidence < 0)
+      throw make_error("--planning-confidence: ", a.planning_confidence, " must be >= 1");
+    rl::ConfidencePlanning p;
+    p.min_steps = 0;
+    p.max_steps = c.planning;
+    p.confirmations = a.planning_confidence;
+    c.planning_confidence = p;
+  }
   const rl::DynaRun run = rl::run_dyna(c);
   const rl::DynaSummary& m = run.summary;
   if (!a.csv.empty()) write_output(a.csv, to_csv(rl::episodes_table(run)));
@@ -71,6 +82,7 @@ int run_dyna_command(DynaArgs a, const std::string& command_line) {
     j["version"] = LOOKAHEAD_VERSION;
     j["agent"] = m.agent;
     j["map"] = m.map;
+    j["maze"] = c.maze.empty() ? nlohmann::json(nullptr) : nlohmann::json(c.maze);
     j["slippery"] = m.slippery;
     j["episodes"] = m.episodes;
     j["seeds"] = m.seeds;
@@ -86,9 +98,15 @@ int run_dyna_command(DynaArgs a, const std::string& command_line) {
                                              {"end", c.planning_schedule->end},
                                              {"time_episodes", c.planning_schedule->time}}
                             : nlohmann::json(nullptr);
+    j["planning_confidence"] =
+        c.planning_confidence
+            ? nlohmann::json{{"max_steps", c.planning_confidence->max_steps},
+                             {"confirmations", c.planning_confidence->confirmations}}
+            : nlohmann::json(nullptr);
     j["time_limit"] = m.time_limit ? nlohmann::json(*m.time_limit) : nlohmann::json(nullptr);
     j["alpha"] = c.alpha;
     j["gamma"] = c.gamma;
+    j["run_to_empty"] = c.run_to_empty;
     j["kappa"] = c.agent == "dyna-plus" ? nlohmann::json(c.kappa) : nlohmann::json(nullptr);
     j["n1_median"] = or_null(m.n1_median);
     j["n2_median"] = or_null(m.n2_median);
@@ -109,10 +127,16 @@ int run_dyna_command(DynaArgs a, const std::string& command_line) {
   if (!a.quiet) {
     std::ostringstream os;
     os.precision(6);
-    os << "dyna " << m.agent << " n=" << c.planning << (c.planning_schedule ? " (scheduled)" : "")
-       << " on " << m.map << (m.slippery ? " slippery" : " non-slippery") << ", " << m.seeds
-       << " seeds x " << m.episodes << " episodes, explore " << c.explore << ", shaping "
-       << c.shaping << (m.shaping_changes_task ? " (changes the task)" : "") << "\n"
+    os << "dyna " << m.agent << " n=" << c.planning
+       << (c.planning_schedule     ? " (scheduled)"
+           : c.planning_confidence ? " (max, by model confidence)"
+                                   : "")
+       << " on " << m.map
+       << (!c.maze.empty() ? " (maze)"
+           : m.slippery    ? " slippery"
+                           : " non-slippery")
+       << ", " << m.seeds << " seeds x " << m.episodes << " episodes, explore " << c.explore
+       << ", shaping " << c.shaping << (m.shaping_changes_task ? " (changes the task)" : "") << "\n"
        << "  N1 (first goal)        median " << text_or_never(m.n1_median) << " (" << m.n1_reached
        << " of " << m.seeds << " seeds reached it)\n"
        << "  N2 (to second goal)    median " << text_or_never(m.n2_median) << "\n"
@@ -147,6 +171,9 @@ Runner add_dyna_command(CLI::App& app, const std::string& command_line) {
       "policy's success probability within the time limit, from the P table).");
   cmd->add_option("--map", c.map, "4x4, 8x8 (default) or a map file (rows of S F H G)");
   cmd->add_flag("--slippery", c.slippery, "Slippery ice (default: not slippery)");
+  cmd->add_option("--maze", c.maze,
+                  "Train on a Sutton & Barto maze instead of a lake: " + join(maze_names()) +
+                      " (no time limit unless --time-limit N)");
   cmd->add_option("--agent", c.agent, "Agent: " + join(rl::dyna_agent_names()) + " (default dyna)");
   cmd->add_option("--planning,-n", c.planning,
                   "Planning budget n per real step (default 10; q ignores it)");
@@ -156,6 +183,9 @@ Runner add_dyna_command(CLI::App& app, const std::string& command_line) {
   cmd->add_option("--planning-end", args->planning_end, "Final n of --planning-schedule");
   cmd->add_option("--planning-time", args->planning_time,
                   "Time scale of --planning-schedule in episodes (default 100)");
+  cmd->add_option("--planning-confidence", args->planning_confidence,
+                  "K: n = round(--planning x the fraction of observed pairs whose model is "
+                  "confident: K agreeing outcomes in a row, or K observations for a count model)");
   cmd->add_option("--episodes", c.episodes, "Episodes per seed (default 500)");
   cmd->add_option("--seeds", c.seeds, "Seeds (independent runs, default 10)");
   cmd->add_option("--seed", c.seed, "First seed (default 0); run i uses seed + i");
@@ -175,6 +205,9 @@ Runner add_dyna_command(CLI::App& app, const std::string& command_line) {
   cmd->add_option("--gamma", c.gamma, "Discount (default 0.95)");
   cmd->add_option("--kappa", c.kappa, "dyna-plus: bonus kappa (default 0.001)");
   cmd->add_option("--theta", c.theta, "ps: priority threshold (default 1e-4)");
+  cmd->add_flag("--run-to-empty", c.run_to_empty,
+                "ps: plan until the queue is empty after every real step (--planning is then "
+                "ignored; needs --theta > 0)");
   cmd->add_option("--threads", c.threads, "Threads across seeds (default 1; same results)");
   cmd->add_option("--csv", args->csv, "Write the per-episode records here (- for stdout)");
   cmd->add_option("--json", args->json, "Write the JSON summary here (- for stdout)");

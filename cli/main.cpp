@@ -33,6 +33,10 @@ int main(int argc, char** argv) {
   commands.emplace_back(nullptr, lookahead::cli::add_search_command(app, command_line));
   commands.back().first = app.get_subcommand("search");
 #endif
+#ifdef LOOKAHEAD_HAVE_RL_MUZERO
+  commands.emplace_back(nullptr, lookahead::cli::add_muzero_command(app, command_line));
+  commands.back().first = app.get_subcommand("muzero");
+#endif
 
   try {
     app.parse(argc, argv);

@@ -30,7 +30,7 @@ const std::vector<ReportQuestion>& report_questions() {
        "3",
        "Why many simulations from a node rather than one?",
        {"estimates become more reliable (variance falls) as simulations grow"},
-       {{"search-simulations", {}}}},
+       {{"search-simulations", {}}, {"muzero-ablation", {"simulations"}}}},
       {1,
        "4",
        "What do random rollouts contribute to a position's value?",

@@ -1,6 +1,8 @@
 // `lookahead search`: act in a discrete world by tree search over the true
 // simulator (UCT, pUCT, Gumbel root, naive depth search or the prior alone)
-// and report returns and search speed.
+// and report returns and search speed. Pendulum-v1 is searched through a
+// discretised torque set with a fitted cost-to-go (`--value`) at the leaves.
+#include <algorithm>
 #include <chrono>
 #include <iostream>
 #include <memory>
@@ -10,8 +12,10 @@
 #include <nlohmann/json.hpp>
 
 #include <lookahead/dynamics/error.hpp>
+#include <lookahead/dynamics/pendulum.hpp>
 #include <lookahead/dynamics/registry.hpp>
 #include <lookahead/rl/search/episode.hpp>
+#include <lookahead/rl/search/pendulum_search.hpp>
 #include <lookahead/rl/search/search_factory.hpp>
 #include <lookahead/rl/search/simulator_model.hpp>
 
@@ -37,39 +41,83 @@ struct SearchArgs {
   std::uint64_t seed = 0;
   std::string json;
   bool quiet = false;
+  bool reuse_tree = false;
+  int rollouts_per_leaf = 1;
+  double c1 = 1.25;
+  std::string value;  // pendulum: the value file
+  int torques = 5;    // pendulum: size of the torque set
+  std::string init;   // start state after reset, e.g. "3.14159,0"
 };
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
 
 int run_search(const SearchArgs& a, const std::string& command_line) {
   if (a.episodes < 1) throw make_error("--episodes: ", a.episodes, " must be >= 1");
   if (a.max_steps < 1) throw make_error("--max-steps: ", a.max_steps, " must be >= 1");
-  EnvSpec spec;
-  spec.name = a.env;
-  spec.map = a.map;
-  spec.slippery = a.slippery;
-  const auto env = make_environment(spec);
+  if (a.rollouts_per_leaf < 1)
+    throw make_error("--rollouts-per-leaf: ", a.rollouts_per_leaf, " must be >= 1");
+  const bool pendulum = a.env == "pendulum";
+  if (pendulum && a.value.empty())
+    throw make_error(
+        "--env pendulum: tree search needs a discrete action set and a leaf value; "
+        "pass --value FILE (from `lookahead value-fit`) and optionally --torques N");
+  if (!pendulum && !a.value.empty())
+    throw make_error("--value: a value file applies to --env pendulum only, not ", a.env);
+  std::unique_ptr<Environment> env;
+  std::unique_ptr<PeriodicValueFunction> value;
+  if (pendulum) {
+    value = std::make_unique<PeriodicValueFunction>(search::load_pendulum_value(a.value));
+    env = std::make_unique<search::DiscretizedActions>(
+        std::make_unique<TimeLimit>(std::make_unique<PendulumEnv>(), a.max_steps),
+        search::torque_set(a.torques));
+  } else {
+    EnvSpec spec;
+    spec.name = a.env;
+    spec.map = a.map;
+    spec.slippery = a.slippery;
+    env = make_environment(spec);
+  }
+  Vec init;
+  if (!a.init.empty()) init = parse_vector(a.init, "--init");
   search::SearchConfig config;
   config.algorithm = search::parse_search_algorithm(a.algorithm);
   config.uct.simulations = config.puct.simulations = config.gumbel.simulations = a.simulations;
   config.uct.seed = config.puct.seed = config.gumbel.seed = a.seed;
   config.uct.discount = config.puct.discount = config.gumbel.discount = a.discount;
   if (a.exploration >= 0) config.uct.exploration = a.exploration;
+  config.puct.reuse_tree = a.reuse_tree;
+  config.puct.c1 = config.gumbel.c1 = a.c1;
+  if (pendulum) config.puct.dirichlet_fraction = 0.0;  // a deterministic control task
   config.depth.depth = a.depth;
   const auto searcher = search::make_search(config);
   search::SimulatorModelOptions mo;
   mo.rollout_depth = a.rollout_depth;
   mo.discount = a.discount;
   mo.seed = a.seed;
+  mo.rollouts_per_leaf = a.rollouts_per_leaf;
+  // The value file holds the cost still to pay; a reward is −cost.
+  if (value)
+    mo.value_function = [&value](const Environment& e) { return -value->value(e.state()); };
   search::SimulatorModel model(*env, mo);
 
   nlohmann::json episodes = nlohmann::json::array();
   double total_return = 0.0;
   int total_steps = 0;
+  long long total_simulations = 0;
+  std::vector<double> move_seconds;
   const auto start = std::chrono::steady_clock::now();
   for (int e = 0; e < a.episodes; ++e) {
-    const search::EpisodeResult r = search::run_episode(
-        *searcher, model, *env, a.seed + static_cast<std::uint64_t>(e), a.max_steps);
+    const search::EpisodeResult r =
+        search::run_episode(*searcher, model, *env, a.seed + static_cast<std::uint64_t>(e),
+                            a.max_steps, init.size() > 0 ? &init : nullptr);
     total_return += r.total_reward;
     total_steps += r.steps;
+    total_simulations += r.simulations;
+    move_seconds.insert(move_seconds.end(), r.move_seconds.begin(), r.move_seconds.end());
     episodes.push_back({{"seed", a.seed + static_cast<std::uint64_t>(e)},
                         {"steps", r.steps},
                         {"return", r.total_reward},
@@ -84,17 +132,28 @@ int run_search(const SearchArgs& a, const std::string& command_line) {
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const double us_per_move = 1e6 * seconds / total_steps;
+  double search_seconds = 0.0;
+  for (const double t : move_seconds) search_seconds += t;
+  const double us_median = 1e6 * median(move_seconds);
+  const double sims_per_second = search_seconds > 0 ? total_simulations / search_seconds : 0.0;
   if (!a.json.empty()) {
     nlohmann::json j;
     j["command"] = command_line;
     j["version"] = LOOKAHEAD_VERSION;
     j["env"] = env->name();
     j["algorithm"] = std::string(search::search_algorithm_name(config.algorithm));
+    j["algo"] = j["algorithm"];
     j["simulations"] = a.simulations;
     j["rollout_depth"] = a.rollout_depth;
     j["episodes"] = episodes;
     j["mean_return"] = total_return / a.episodes;
     j["move_time_us_mean"] = us_per_move;
+    j["move_time_us_median"] = us_median;
+    j["simulations_per_second"] = sims_per_second;
+    j["reuse_tree"] = a.reuse_tree;
+    j["rollouts_per_leaf"] = a.rollouts_per_leaf;
+    j["value"] = a.value.empty() ? nlohmann::json(nullptr) : nlohmann::json(a.value);
+    if (pendulum) j["torques"] = a.torques;
     j["machine"] = {{"hardware_threads", std::thread::hardware_concurrency()}};
     j["wall_seconds"] = seconds;
     write_output(a.json, j.dump(2) + "\n");
@@ -104,7 +163,8 @@ int run_search(const SearchArgs& a, const std::string& command_line) {
     os << "search " << search::search_algorithm_name(config.algorithm) << " on " << env->name()
        << " (" << a.simulations << " simulations, rollouts of " << a.rollout_depth
        << "): mean return " << total_return / a.episodes << " over " << a.episodes
-       << " episodes\n  " << us_per_move << " us per move\n";
+       << " episodes\n  " << us_per_move << " us per move (median search " << us_median << " us), "
+       << sims_per_second << " simulations per second\n";
     if (!a.json.empty()) os << "  summary " << a.json << "\n";
     std::cout << os.str();
   }
@@ -120,7 +180,17 @@ Runner add_search_command(CLI::App& app, const std::string& command_line) {
       "Act in a discrete world by tree search over the true simulator (clone + step, leaf values "
       "from random rollouts) and report the returns and the time per move");
   cmd->add_option("--env", args->env,
-                  "World: cartpole (default), cartpole-v0, frozenlake, frozenlake8x8");
+                  "World: cartpole (default), cartpole-v0, frozenlake, frozenlake8x8, pendulum "
+                  "(needs --value)");
+  cmd->add_option("--value", args->value,
+                  "pendulum: value file from `lookahead value-fit`; its -V is the leaf value");
+  cmd->add_option("--torques", args->torques, "pendulum: torques spread over [-2, 2] (default 5)");
+  cmd->add_option("--init", args->init,
+                  "Start state after each reset, e.g. 3.141592653589793,0 (pendulum: theta, "
+                  "thetadot)");
+  cmd->add_option("--rollouts-per-leaf", args->rollouts_per_leaf,
+                  "Random rollouts averaged per leaf (default 1)");
+  cmd->add_option("--c1", args->c1, "pUCT's c1 (default 1.25)");
   cmd->add_option("--map", args->map, "FrozenLake map: 4x4, 8x8 or a file");
   cmd->add_flag("--slippery", args->slippery, "FrozenLake: slippery ice");
   cmd->add_option("--algorithm", args->algorithm,
@@ -136,6 +206,8 @@ Runner add_search_command(CLI::App& app, const std::string& command_line) {
   cmd->add_option("--max-steps", args->max_steps, "Steps per episode at most (default 500)");
   cmd->add_option("--seed", args->seed, "Seed of resets, searches and rollouts (default 0)");
   cmd->add_option("--json", args->json, "Write a JSON summary here");
+  cmd->add_flag("--reuse-tree,!--no-reuse-tree", args->reuse_tree,
+                "puct: keep the chosen child's subtree as the next root (default off)");
   cmd->add_flag("--quiet", args->quiet, "No progress or summary");
   return [args, command_line] { return run_search(*args, command_line); };
 }

@@ -15,7 +15,16 @@ endforeach()
 
 # Tabular planning on FrozenLake (rl/tabular).
 if(TARGET lookahead::rl_tabular)
-  add_executable(frozenlake_dyna frozenlake_dyna.cpp)
-  target_link_libraries(frozenlake_dyna PRIVATE lookahead::rl_tabular)
-  lookahead_project_options(frozenlake_dyna)
+  foreach(example frozenlake_dyna frozenlake_prioritized_sweeping dyna_maze)
+    add_executable(${example} ${example}.cpp)
+    target_link_libraries(${example} PRIVATE lookahead::rl_tabular)
+    lookahead_project_options(${example})
+  endforeach()
+endif()
+
+# MuZero on CartPole (rl/muzero).
+if(TARGET lookahead::rl_muzero)
+  add_executable(cartpole_muzero cartpole_muzero.cpp)
+  target_link_libraries(cartpole_muzero PRIVATE lookahead::rl_muzero)
+  lookahead_project_options(cartpole_muzero)
 endif()

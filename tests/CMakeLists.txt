@@ -67,6 +67,14 @@ if(TARGET lookahead::rl_search)
     ENVIRONMENT "LOOKAHEAD_CLI=$<TARGET_FILE:lookahead>;LOOKAHEAD_TMP=${CMAKE_CURRENT_BINARY_DIR}/cli_tmp")
 endif()
 
+if(TARGET lookahead::rl_muzero)
+  find_package(nlohmann_json REQUIRED)
+  lookahead_add_test(test_cli_muzero SOURCES cli/test_cli_muzero.cpp
+    LIBS lookahead::dynamics nlohmann_json::nlohmann_json LABELS integration)
+  set_tests_properties(test_cli_muzero PROPERTIES
+    ENVIRONMENT "LOOKAHEAD_CLI=$<TARGET_FILE:lookahead>;LOOKAHEAD_TMP=${CMAKE_CURRENT_BINARY_DIR}/cli_tmp")
+endif()
+
 # Install into a temporary prefix, build examples/downstream against it, run it.
 add_test(NAME downstream_package
   COMMAND ${CMAKE_COMMAND}
@@ -95,6 +103,18 @@ if(LOOKAHEAD_BUILD_EXAMPLES AND TARGET frozenlake_dyna)
   set_tests_properties(example_frozenlake_dyna PROPERTIES LABELS integration
     PASS_REGULAR_EXPRESSION "optimal \\(14 steps\\) at episode [0-9]+" TIMEOUT 120)
 endif()
+# The maze example prints when its greedy policy became the 14-step path; the
+# prioritized-sweeping one when it needed fewer updates than Dyna-Q.
+if(LOOKAHEAD_BUILD_EXAMPLES AND TARGET dyna_maze)
+  add_test(NAME example_dyna_maze COMMAND dyna_maze)
+  set_tests_properties(example_dyna_maze PROPERTIES LABELS integration
+    PASS_REGULAR_EXPRESSION "optimal \\(14 steps\\) at episode [0-9]+" TIMEOUT 120)
+endif()
+if(LOOKAHEAD_BUILD_EXAMPLES AND TARGET frozenlake_prioritized_sweeping)
+  add_test(NAME example_frozenlake_prioritized_sweeping COMMAND frozenlake_prioritized_sweeping)
+  set_tests_properties(example_frozenlake_prioritized_sweeping PROPERTIES LABELS integration
+    PASS_REGULAR_EXPRESSION "prioritized sweeping needed fewer updates" TIMEOUT 120)
+endif()
 
 # The CLI's config reader and report renderers (unit), and `lookahead report`
 # end to end on the tiny profile (integration).
@@ -104,3 +124,10 @@ lookahead_add_test(test_cli_report SOURCES cli/test_cli_report.cpp
   LIBS lookahead::dynamics nlohmann_json::nlohmann_json LABELS integration)
 set_tests_properties(test_cli_report PROPERTIES TIMEOUT 900
   ENVIRONMENT "LOOKAHEAD_CLI=$<TARGET_FILE:lookahead>;LOOKAHEAD_TMP=${CMAKE_CURRENT_BINARY_DIR}/cli_tmp;LOOKAHEAD_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+
+# The MuZero example trains on a small budget and prints its greedy returns.
+if(LOOKAHEAD_BUILD_EXAMPLES AND TARGET cartpole_muzero)
+  add_test(NAME example_cartpole_muzero COMMAND cartpole_muzero 1500 1)
+  set_tests_properties(example_cartpole_muzero PROPERTIES LABELS integration
+    PASS_REGULAR_EXPRESSION "mean return [0-9.]+" TIMEOUT 300)
+endif()

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <sstream>
 
 #include <lookahead/dynamics/error.hpp>
 
@@ -148,6 +149,13 @@ void PendulumEnv::set_state(const Vec& state) {
 
 std::unique_ptr<Environment> PendulumEnv::clone() const {
   return std::make_unique<PendulumEnv>(*this);
+}
+
+std::string pendulum_dynamics_tag(const PendulumParams& p) {
+  std::ostringstream os;
+  os << "Pendulum-v1 g=" << p.g << " m=" << p.m << " l=" << p.l << " dt=" << p.dt
+     << " max_speed=" << p.max_speed << " max_torque=" << p.max_torque;
+  return os.str();
 }
 
 }  // namespace lookahead

@@ -1,7 +1,6 @@
 #include <lookahead/mpc/terminal_value.hpp>
 
 #include <numbers>
-#include <sstream>
 
 #include <lookahead/dynamics/error.hpp>
 #include <lookahead/dynamics/parallel.hpp>
@@ -10,14 +9,6 @@
 #include <lookahead/solvers/cost.hpp>
 
 namespace lookahead {
-
-std::string pendulum_dynamics_tag() {
-  const PendulumParams p;
-  std::ostringstream os;
-  os << "Pendulum-v1 g=" << p.g << " m=" << p.m << " l=" << p.l << " dt=" << p.dt
-     << " max_speed=" << p.max_speed << " max_torque=" << p.max_torque;
-  return os.str();
-}
 
 std::vector<Vec> pendulum_value_grid(int n_theta, int n_speed) {
   if (n_theta < 1 || n_speed < 1)

@@ -4,5 +4,8 @@ lookahead_add_module(rl_muzero
   src/networks.cpp
   src/replay_buffer.cpp
   src/training.cpp
+  src/agent.cpp
+  src/trainer.cpp
+  src/experiments.cpp
   PUBLIC lookahead::rl_nn lookahead::rl_search
 )

@@ -6,6 +6,7 @@ lookahead_add_module(rl_search
   src/sampling.cpp
   src/search_result.cpp
   src/uct.cpp
+  src/prior_tree.cpp
   src/puct.cpp
   src/episode.cpp
   src/gumbel.cpp
@@ -13,5 +14,7 @@ lookahead_add_module(rl_search
   src/prior_policy.cpp
   src/search_factory.cpp
   src/search_statistics.cpp
-  PUBLIC lookahead::dynamics
+  src/pendulum_search.cpp
+  src/experiments.cpp
+  PUBLIC lookahead::dynamics lookahead::solvers
 )

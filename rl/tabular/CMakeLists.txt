@@ -12,5 +12,6 @@ lookahead_add_module(rl_tabular
   src/shaping.cpp
   src/dyna_runner.cpp
   src/dyna_experiments.cpp
+  src/dyna_maze_experiments.cpp
   PUBLIC lookahead::dynamics
 )

@@ -112,6 +112,14 @@ BOOST_AUTO_TEST_CASE(bad_input_is_one_line_and_exit_2) {
       {"--time-limit 0", "--time-limit: '0'"},
       {"--map /nonexistent/lake.txt", "/nonexistent/lake.txt"},
       {"--planning-schedule cubic", "unknown schedule 'cubic'"},
+      {"--maze labyrinth",
+       "unknown maze 'labyrinth' (valid: dyna-maze, blocking-maze, "
+       "shortcut-maze, dyna-maze-k<k>"},
+      {"--maze dyna-maze --slippery", "maze = dyna-maze: mazes are deterministic"},
+      {"--planning-confidence -2", "--planning-confidence: -2"},
+      {"--agent ps --planning-confidence 3", "needs a dyna agent, not ps"},
+      {"--run-to-empty", "run_to_empty needs a prioritized-sweeping agent, not dyna"},
+      {"--agent ps --run-to-empty --theta 0", "theta = 0 must be > 0 with run_to_empty"},
   };
   int i = 0;
   for (const auto& [flags, text] : cases) {
@@ -125,10 +133,55 @@ BOOST_AUTO_TEST_CASE(bad_input_is_one_line_and_exit_2) {
   }
 }
 
+BOOST_AUTO_TEST_CASE(mazes_by_name) {
+  // Figure 8.2's maze: Dyna-Q n = 50 has the 14-step path within 20 episodes.
+  const std::string json = path("maze.json");
+  const Run r = run_cli(
+      "dyna --maze dyna-maze --agent dyna --planning 50 --episodes 20 --seeds 3 "
+      "--quiet --json " +
+          quote(json),
+      "maze");
+  BOOST_TEST_REQUIRE(r.code == 0, r.err);
+  const auto j = nlohmann::json::parse(read_text_file(json));
+  BOOST_TEST(j["map"] == "dyna-maze");
+  BOOST_TEST(j["maze"] == "dyna-maze");
+  BOOST_TEST(j["shortest_path"] == 14);
+  BOOST_TEST(j["time_limit"].is_null());
+  BOOST_TEST(j["optimal_seeds"].get<int>() == 3);
+  // The scaled mazes of Example 8.4 and the changing ones are names too.
+  const std::pair<const char*, int> mazes[] = {
+      {"dyna-maze-k2", 27}, {"blocking-maze", 10}, {"shortcut-maze", 16}};
+  for (const auto& [maze, shortest] : mazes) {
+    const std::string jm = path(std::string(maze) + ".json");
+    const Run m =
+        run_cli(std::string("dyna --maze ") + maze +
+                    " --agent dyna-plus --episodes 3 --seeds 1 --quiet --json " + quote(jm),
+                maze);
+    BOOST_TEST_REQUIRE(m.code == 0, m.err);
+    const auto jj = nlohmann::json::parse(read_text_file(jm));
+    BOOST_TEST(jj["map"] == maze);
+    BOOST_TEST(jj["shortest_path"].get<int>() == shortest, maze);  // of the first layout
+  }
+}
+
+BOOST_AUTO_TEST_CASE(planning_by_model_confidence) {
+  const std::string json = path("confidence.json");
+  const Run r = run_cli(
+      "dyna --agent dyna --planning 10 --planning-confidence 3 --explore "
+      "optimistic --episodes 60 --seeds 2 --quiet --json " +
+          quote(json),
+      "confidence");
+  BOOST_TEST_REQUIRE(r.code == 0, r.err);
+  const auto j = nlohmann::json::parse(read_text_file(json));
+  BOOST_TEST(j["planning_confidence"]["confirmations"] == 3);
+  BOOST_TEST(j["planning_confidence"]["max_steps"] == 10);
+  BOOST_TEST(j["optimal_seeds"].get<int>() == 2);
+}
+
 BOOST_AUTO_TEST_CASE(the_planning_experiment_writes_its_tables) {
   const std::string dir = path("experiment");
-  const Run r =
-      run_cli("experiment dyna-planning --quick --no-plot --quiet --out " + quote(dir), "exp");
+  const Run r = run_cli(
+      "experiment dyna-planning --profile tiny --no-plot --quiet --out " + quote(dir), "exp");
   BOOST_TEST_REQUIRE(r.code == 0, r.err);
   const CsvTable per_n = read_csv(dir + "/dyna-planning-n.csv");
   BOOST_TEST_REQUIRE(per_n.rows.size() == 4u);
@@ -139,7 +192,7 @@ BOOST_AUTO_TEST_CASE(the_planning_experiment_writes_its_tables) {
   for (const double v : n1) BOOST_TEST(v == n1[0]);
   BOOST_TEST(n2[3] < n2[0]);
   const CsvTable curves = read_csv(dir + "/dyna-planning.csv");
-  BOOST_TEST(curves.rows.size() == 600u);
+  BOOST_TEST(curves.rows.size() == 1000u);  // the tiny profile's episodes
   BOOST_TEST(curves.has_column("greedy_success_n50"));
 }
 

@@ -37,8 +37,8 @@ BOOST_AUTO_TEST_SUITE(cli_report)
 BOOST_AUTO_TEST_CASE(tiny_report_has_every_file_and_consistent_numbers) {
   const fs::path dir = cli_tmp_dir("report") / "tiny";
   fs::remove_all(dir);
-  const auto r =
-      run_cli("report --profile tiny --jobs 2 --out '" + dir.string() + "'", "tiny", "report");
+  const auto r = run_cli("report --profile tiny --jobs 2 --latex --out '" + dir.string() + "'",
+                         "tiny", "report");
   BOOST_REQUIRE_MESSAGE(r.code == 0, r.err);
   BOOST_TEST(contains(r.err, "experiments"));  // progress lines
   for (const char* f : {"index.md", "index.html", "summary.json", "report.tex"})

@@ -138,12 +138,52 @@ LossParts unrolled_loss(MuZeroNetworks& net, const Batch& batch, const TrainingO
   return parts;
 }
 
+namespace {
+
+AdamState zero_adam(Eigen::Index n) {
+  AdamState a;
+  a.m = Vec::Zero(n);
+  a.v = Vec::Zero(n);
+  return a;
+}
+
+// nn::Adam::step, on state the checkpoint can see.
+void adam_step(AdamState& a, const nn::AdamOptions& o, double lr, Eigen::Ref<Vec> parameters,
+               const Eigen::Ref<const Vec>& gradients) {
+  ++a.t;
+  a.beta1_power *= o.beta1;
+  a.beta2_power *= o.beta2;
+  a.m = o.beta1 * a.m + (1.0 - o.beta1) * gradients;
+  a.v = o.beta2 * a.v + (1.0 - o.beta2) * gradients.cwiseAbs2();
+  const double c1 = 1.0 - a.beta1_power;
+  const double c2 = 1.0 - a.beta2_power;
+  if (o.weight_decay > 0.0) parameters *= 1.0 - lr * o.weight_decay;
+  parameters.array() -= lr * (a.m.array() / c1) / ((a.v.array() / c2).sqrt() + o.epsilon);
+}
+
+void check_adam(const char* which, const AdamState& a, Eigen::Index n) {
+  if (a.m.size() != n || a.v.size() != n)
+    throw make_error("Learner::set_state: ", which, " moments have ", a.m.size(), " and ",
+                     a.v.size(), " entries, the network has ", n, " parameters");
+  if (a.t < 0) throw make_error("Learner::set_state: ", which, " step count ", a.t, " < 0");
+}
+
+}  // namespace
+
 Learner::Learner(MuZeroNetworks& networks, TrainingOptions options)
-    : networks_(networks),
-      options_((options.validate(), std::move(options))),
-      representation_adam_(networks.representation().num_parameters(), options_.adam),
-      dynamics_adam_(networks.dynamics_net().num_parameters(), options_.adam),
-      prediction_adam_(networks.prediction().num_parameters(), options_.adam) {}
+    : networks_(networks), options_((options.validate(), std::move(options))) {
+  state_.representation = zero_adam(networks.representation().num_parameters());
+  state_.dynamics = zero_adam(networks.dynamics_net().num_parameters());
+  state_.prediction = zero_adam(networks.prediction().num_parameters());
+}
+
+void Learner::set_state(const LearnerState& state) {
+  if (state.steps < 0) throw make_error("Learner::set_state: steps = ", state.steps, " < 0");
+  check_adam("representation", state.representation, networks_.representation().num_parameters());
+  check_adam("dynamics", state.dynamics, networks_.dynamics_net().num_parameters());
+  check_adam("prediction", state.prediction, networks_.prediction().num_parameters());
+  state_ = state;
+}
 
 LossParts Learner::train_step(const Batch& batch) {
   LossParts parts = unrolled_loss(networks_, batch, options_, true);
@@ -152,20 +192,16 @@ LossParts Learner::train_step(const Batch& batch) {
   const double scale = parts.gradient_norm > options_.max_gradient_norm
                            ? options_.max_gradient_norm / parts.gradient_norm
                            : 1.0;
-  if (options_.schedule) {
-    const double rate = options_.schedule->rate(steps_);
-    representation_adam_.set_learning_rate(rate);
-    dynamics_adam_.set_learning_rate(rate);
-    prediction_adam_.set_learning_rate(rate);
-  }
-  const auto update = [scale](nn::Mlp& mlp, nn::Adam& adam) {
+  const double rate =
+      options_.schedule ? options_.schedule->rate(state_.steps) : options_.adam.learning_rate;
+  const auto update = [&](nn::Mlp& mlp, AdamState& adam) {
     mlp.gradients() *= scale;
-    adam.step(mlp.parameters(), mlp.gradients());
+    adam_step(adam, options_.adam, rate, mlp.parameters(), mlp.gradients());
   };
-  update(networks_.representation(), representation_adam_);
-  update(networks_.dynamics_net(), dynamics_adam_);
-  update(networks_.prediction(), prediction_adam_);
-  ++steps_;
+  update(networks_.representation(), state_.representation);
+  update(networks_.dynamics_net(), state_.dynamics);
+  update(networks_.prediction(), state_.prediction);
+  ++state_.steps;
   parts.applied = true;
   return parts;
 }

@@ -9,6 +9,7 @@
 #include <lookahead/rl/search/puct.hpp>
 #include <lookahead/rl/search/sampling.hpp>
 
+#include "prior_tree.hpp"
 #include "tree_shape.hpp"
 
 namespace lookahead::search {
@@ -116,8 +117,17 @@ double mixed_value(double raw_value, std::span<const double> prior, std::span<co
   return (raw_value + n * q_estimate) / (1.0 + n);
 }
 
-GumbelSearch::GumbelSearch(GumbelOptions options) : options_(options), rng_(options.seed) {
+GumbelSearch::GumbelSearch(GumbelOptions options)
+    : options_(options), rng_(options.seed), tree_(std::make_unique<detail::PriorTree>()) {
   options_.validate();
+}
+
+GumbelSearch::~GumbelSearch() = default;
+GumbelSearch::GumbelSearch(GumbelSearch&&) noexcept = default;
+GumbelSearch& GumbelSearch::operator=(GumbelSearch&&) noexcept = default;
+
+const MinMaxStats& GumbelSearch::min_max() const {
+  return tree_->min_max();
 }
 
 SearchResult GumbelSearch::search(SearchModel& model, const Environment& root) {
@@ -132,30 +142,14 @@ SearchResult GumbelSearch::search_from_observation(SearchModel& model, const Vec
   return run(model);
 }
 
-void GumbelSearch::expand(int node, int depth) {
-  // The pool may reallocate, so nothing holds a Node reference across this call.
-  Node& n = nodes_[static_cast<std::size_t>(node)];
-  n.state = inference_.state;
-  n.reward = inference_.reward;
-  n.terminal = inference_.terminal;
-  n.raw_value = n.terminal ? 0.0 : inference_.value;
-  if (n.terminal || depth >= options_.max_tree_depth) return;
-  const int first = static_cast<int>(nodes_.size());
-  nodes_[static_cast<std::size_t>(node)].first_child = first;
-  nodes_.resize(nodes_.size() + static_cast<std::size_t>(num_actions_));
-  for (int a = 0; a < num_actions_; ++a)
-    nodes_[static_cast<std::size_t>(first + a)].prior =
-        inference_.prior[static_cast<std::size_t>(a)];
-}
-
 double GumbelSearch::complete_q(int node) {
-  const Node& n = nodes_[static_cast<std::size_t>(node)];
+  const detail::PriorNode& n = tree_->node(node);
   const auto b = static_cast<std::size_t>(num_actions_);
   child_prior_.resize(b);
   child_visits_.resize(b);
   child_q_.resize(b);
   for (std::size_t a = 0; a < b; ++a) {
-    const Node& c = nodes_[static_cast<std::size_t>(n.first_child) + a];
+    const detail::PriorNode& c = tree_->child(node, static_cast<int>(a));
     child_prior_[a] = c.prior;
     child_visits_[a] = c.visits;
     child_q_[a] = c.visits > 0 ? c.reward + options_.discount * c.value() : 0.0;
@@ -169,21 +163,20 @@ double GumbelSearch::complete_q(int node) {
 }
 
 double GumbelSearch::normalized(double q) const {
-  if (!options_.per_node_normalization) return min_max_.normalize(q);
+  if (!options_.per_node_normalization) return tree_->min_max().normalize(q);
   // Equal values (up to rounding) carry no preference, as in MinMaxStats.
   if (!(local_max_ - local_min_ > 1e-12)) return 0.0;
   return (q - local_min_) / (local_max_ - local_min_);
 }
 
 void GumbelSearch::improved_policy(int node) {
-  const Node& n = nodes_[static_cast<std::size_t>(node)];
   int max_visits = 0;
   for (int a = 0; a < num_actions_; ++a)
-    max_visits = std::max(max_visits, nodes_[static_cast<std::size_t>(n.first_child + a)].visits);
+    max_visits = std::max(max_visits, tree_->child(node, a).visits);
   improved_.resize(static_cast<std::size_t>(num_actions_));
   for (int a = 0; a < num_actions_; ++a) {
     const auto i = static_cast<std::size_t>(a);
-    const double p = nodes_[static_cast<std::size_t>(n.first_child + a)].prior;
+    const double p = tree_->child(node, a).prior;
     const double logit = p > 0 ? std::log(p) : kNegInf;
     improved_[i] = logit + gumbel_sigma(normalized(completed_[i]), max_visits, options_.c_visit,
                                         options_.c_scale);
@@ -200,11 +193,9 @@ int GumbelSearch::select_root(int simulation) {
   // σ needs the root's current completed Q; only the considered actions'
   // scores are compared, and those all share max_b N(b).
   complete_q(0);
-  const Node& root = nodes_[0];
   int max_visits = 0;
   for (int a = 0; a < num_actions_; ++a)
-    max_visits =
-        std::max(max_visits, nodes_[static_cast<std::size_t>(root.first_child + a)].visits);
+    max_visits = std::max(max_visits, tree_->child(0, a).visits);
   for (const int a : stats_.considered)
     stats_.sigma[static_cast<std::size_t>(a)] =
         gumbel_sigma(normalized(completed_[static_cast<std::size_t>(a)]), max_visits,
@@ -214,7 +205,7 @@ int GumbelSearch::select_root(int simulation) {
   double best_score = kNegInf;
   int fewest = std::numeric_limits<int>::max();
   for (const int a : stats_.considered) {
-    const int visits = nodes_[static_cast<std::size_t>(root.first_child + a)].visits;
+    const int visits = tree_->child(0, a).visits;
     fewest = std::min(fewest, visits);
     if (visits != target) continue;
     const double score = root_score(a);
@@ -227,25 +218,23 @@ int GumbelSearch::select_root(int simulation) {
   // Unreachable while every simulation through a root child adds one visit
   // to it; kept so a future change cannot stall the search: the least visited.
   for (const int a : stats_.considered)
-    if (nodes_[static_cast<std::size_t>(root.first_child + a)].visits == fewest) return a;
+    if (tree_->child(0, a).visits == fewest) return a;
   return stats_.considered.front();
 }
 
 int GumbelSearch::select_deterministic(int node) {
   complete_q(node);
   improved_policy(node);
-  const Node& n = nodes_[static_cast<std::size_t>(node)];
   long long total = 0;
-  for (int a = 0; a < num_actions_; ++a)
-    total += nodes_[static_cast<std::size_t>(n.first_child + a)].visits;
+  for (int a = 0; a < num_actions_; ++a) total += tree_->child(node, a).visits;
   const double denom = 1.0 + static_cast<double>(total);
   int best = 0;
   double best_score = kNegInf;
   for (int a = 0; a < num_actions_; ++a) {
     // The action whose visit share lags its improved-policy mass the most;
     // ties go to the lower index, which keeps the selection deterministic.
-    const double score = improved_[static_cast<std::size_t>(a)] -
-                         nodes_[static_cast<std::size_t>(n.first_child + a)].visits / denom;
+    const double score =
+        improved_[static_cast<std::size_t>(a)] - tree_->child(node, a).visits / denom;
     if (score > best_score) {
       best_score = score;
       best = a;
@@ -255,13 +244,13 @@ int GumbelSearch::select_deterministic(int node) {
 }
 
 int GumbelSearch::select_puct(int node) {
-  const Node& n = nodes_[static_cast<std::size_t>(node)];
+  const detail::PriorNode& n = tree_->node(node);
   int best = 0;
   double best_score = kNegInf;
   for (int a = 0; a < num_actions_; ++a) {
-    const Node& c = nodes_[static_cast<std::size_t>(n.first_child + a)];
+    const detail::PriorNode& c = tree_->child(node, a);
     const double q =
-        c.visits > 0 ? min_max_.normalize(c.reward + options_.discount * c.value()) : 0.0;
+        c.visits > 0 ? tree_->min_max().normalize(c.reward + options_.discount * c.value()) : 0.0;
     const double score = puct_score(q, c.prior, n.visits, c.visits, options_.c1, options_.c2);
     if (score > best_score) {
       best_score = score;
@@ -272,46 +261,29 @@ int GumbelSearch::select_puct(int node) {
 }
 
 void GumbelSearch::simulate(SearchModel& model, int simulation) {
-  path_.clear();
-  actions_.clear();
-  path_.push_back(0);
-  int node = 0;
+  detail::PriorTree& tree = *tree_;
   // Selection: the halving schedule at the root, the interior rule below.
-  while (nodes_[static_cast<std::size_t>(node)].first_child >= 0) {
-    const int a = node == 0                                            ? select_root(simulation)
-                  : options_.interior == GumbelInterior::Deterministic ? select_deterministic(node)
-                                                                       : select_puct(node);
-    node = nodes_[static_cast<std::size_t>(node)].first_child + a;
-    path_.push_back(node);
-    actions_.push_back(a);
-  }
-  const int depth = static_cast<int>(path_.size()) - 1;
-  max_depth_ = std::max(max_depth_, depth);
+  tree.select_leaf([this, simulation](int node) {
+    return node == 0                                            ? select_root(simulation)
+           : options_.interior == GumbelInterior::Deterministic ? select_deterministic(node)
+                                                                : select_puct(node);
+  });
+  const int node = tree.leaf();
+  const int depth = tree.leaf_depth();
   trace({Phase::Selection, simulation, node, depth, -1, 0.0});
 
   double value = 0.0;
-  if (nodes_[static_cast<std::size_t>(node)].state < 0) {
-    const int parent = path_[path_.size() - 2];
-    model.recurrent_inference(nodes_[static_cast<std::size_t>(parent)].state, actions_.back(),
-                              inference_);
+  if (tree.leaf_needs_model()) {
+    model.recurrent_inference(tree.leaf_parent_state(), tree.leaf_action(), inference_);
     check_inference(model, inference_);
-    expand(node, depth);
-    value = inference_.terminal ? 0.0 : inference_.value;
-    trace({Phase::Expansion, simulation, node, depth, actions_.back(), 0.0});
-  } else if (!nodes_[static_cast<std::size_t>(node)].terminal) {
-    // A leaf at the depth cap: its mean so far stands in for a new evaluation.
-    value = nodes_[static_cast<std::size_t>(node)].value();
+    value = tree.expand_leaf(inference_);
+    trace({Phase::Expansion, simulation, node, depth, tree.leaf_action(), 0.0});
+  } else {
+    value = tree.revisited_leaf_value();
   }
   trace({Phase::Simulation, simulation, node, depth, -1, value});
-
-  for (std::size_t i = path_.size(); i-- > 0;) {
-    Node& n = nodes_[static_cast<std::size_t>(path_[i])];
-    n.value_sum += value;
-    ++n.visits;
-    min_max_.update(n.reward + options_.discount * n.value());
-    value = n.reward + options_.discount * value;
-  }
-  trace({Phase::Backup, simulation, 0, 0, -1, nodes_[0].value()});
+  tree.backup(value);
+  trace({Phase::Backup, simulation, 0, 0, -1, tree.node(0).value()});
 }
 
 SearchResult GumbelSearch::run(SearchModel& model) {
@@ -319,19 +291,16 @@ SearchResult GumbelSearch::run(SearchModel& model) {
   num_actions_ = model.num_actions();
   if (num_actions_ < 1) throw make_error(model.name(), ": num_actions() = ", num_actions_);
   const auto b = static_cast<std::size_t>(num_actions_);
-  nodes_.clear();
-  nodes_.emplace_back();
-  min_max_.reset();
-  max_depth_ = 0;
   const double root_model_value = inference_.value;
-  expand(0, 0);
+  tree_->reset(inference_, num_actions_, options_.max_tree_depth, options_.discount,
+               1 + static_cast<std::size_t>(options_.simulations + 1) * b);
 
   SearchResult result;
   result.visit_counts.assign(b, 0);
   result.q_values.assign(b, 0.0);
   result.root_prior = inference_.prior;
   stats_ = {};
-  if (nodes_[0].first_child < 0) {  // terminal root: nothing to search
+  if (tree_->node(0).first_child < 0) {  // terminal root: nothing to search
     result.nodes = 1;
     return result;
   }
@@ -362,14 +331,14 @@ SearchResult GumbelSearch::run(SearchModel& model) {
 
   for (int s = 0; s < options_.simulations; ++s) simulate(model, s);
 
-  const Node& root = nodes_[0];
+  const detail::PriorNode& root = tree_->node(0);
   result.simulations = options_.simulations;
-  result.nodes = static_cast<int>(nodes_.size());
-  result.max_depth = max_depth_;
+  result.nodes = tree_->size();
+  result.max_depth = tree_->max_depth();
   result.root_value = root.visits > 0 ? root.value() : root_model_value;
   int max_visits = 0;
   for (int a = 0; a < num_actions_; ++a) {
-    const Node& c = nodes_[static_cast<std::size_t>(root.first_child + a)];
+    const detail::PriorNode& c = tree_->child(0, a);
     const auto i = static_cast<std::size_t>(a);
     result.visit_counts[i] = c.visits;
     if (c.visits > 0) result.q_values[i] = c.reward + options_.discount * c.value();
@@ -401,7 +370,8 @@ SearchResult GumbelSearch::run(SearchModel& model) {
 }
 
 TreeShape GumbelSearch::tree_shape() const {
-  return detail::shape_of_pool(nodes_, num_actions_, [](const Node& n) { return n.state >= 0; });
+  return detail::shape_of_pool(tree_->nodes(), num_actions_,
+                               [](const detail::PriorNode& n) { return n.state >= 0; });
 }
 
 }  // namespace lookahead::search

@@ -1,11 +1,13 @@
 #include <lookahead/rl/search/puct.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
 #include <lookahead/dynamics/error.hpp>
 #include <lookahead/rl/search/sampling.hpp>
 
+#include "puct_core.hpp"
 #include "tree_shape.hpp"
 
 namespace lookahead::search {
@@ -37,159 +39,163 @@ double puct_score(double q_normalized, double prior, int parent_visits, int chil
   return q_normalized + prior * pb_c;
 }
 
-Puct::Puct(PuctOptions options) : options_(options), rng_(options.seed) {
+Puct::Puct(PuctOptions options) : options_(options) {
   options_.validate();
+  core_ = std::make_unique<detail::PuctCore>(options_);
+}
+
+Puct::~Puct() = default;
+Puct::Puct(Puct&&) noexcept = default;
+Puct& Puct::operator=(Puct&&) noexcept = default;
+
+const MinMaxStats& Puct::min_max() const {
+  return core_->tree().min_max();
 }
 
 SearchResult Puct::search(SearchModel& model, const Environment& root) {
+  // A kept subtree is only valid for the model whose handles it holds, and
+  // only if that model says its root is the state we are now in.
+  const bool reuse = kept_ && kept_for_ == &model && core_->searchable() &&
+                     model.same_state(core_->tree().node(0).state, root);
+  kept_ = false;
+  if (reuse) return run(model, true);
   model.begin_search();
   model.initial_inference(root, inference_);
-  return run(model);
+  return run(model, false);
 }
 
 SearchResult Puct::search_from_observation(SearchModel& model, const Vec& observation) {
+  // A learned model cannot confirm that an observation is the latent of a
+  // kept node, so searches from observations always start afresh.
+  kept_ = false;
   model.begin_search();
   model.initial_inference_from_observation(observation, inference_);
-  return run(model);
+  return run(model, false);
 }
 
-void Puct::expand(int node, int depth) {
-  // Gives the node its children with the priors in inference_. The pool may
-  // reallocate, so nothing holds a Node reference across this call.
-  Node& n = nodes_[static_cast<std::size_t>(node)];
-  n.state = inference_.state;
-  n.reward = inference_.reward;
-  n.terminal = inference_.terminal;
-  if (n.terminal || depth >= options_.max_tree_depth) return;
-  const int first = static_cast<int>(nodes_.size());
-  nodes_[static_cast<std::size_t>(node)].first_child = first;
-  nodes_.resize(nodes_.size() + static_cast<std::size_t>(num_actions_));
-  for (int a = 0; a < num_actions_; ++a)
-    nodes_[static_cast<std::size_t>(first + a)].prior =
-        inference_.prior[static_cast<std::size_t>(a)];
+void Puct::advance(int action) {
+  kept_ = options_.reuse_tree && core_->advance(action);
 }
 
-SearchResult Puct::run(SearchModel& model) {
-  check_inference(model, inference_);
-  num_actions_ = model.num_actions();
-  if (num_actions_ < 1) throw make_error(model.name(), ": num_actions() = ", num_actions_);
-  nodes_.clear();
-  nodes_.emplace_back();
-  min_max_.reset();
-  max_depth_ = 0;
-  const double root_model_value = inference_.value;
-  expand(0, 0);
-
-  SearchResult result;
-  result.visit_counts.assign(static_cast<std::size_t>(num_actions_), 0);
-  result.q_values.assign(static_cast<std::size_t>(num_actions_), 0.0);
-  result.root_prior = inference_.prior;
-  if (nodes_[0].first_child < 0) {  // terminal root: nothing to search
-    result.root_value = 0.0;
-    result.nodes = 1;
-    return result;
-  }
-  if (options_.dirichlet_fraction > 0) {
-    noise_.resize(static_cast<std::size_t>(num_actions_));
-    sample_dirichlet(options_.dirichlet_alpha, noise_, rng_);
-    const double f = options_.dirichlet_fraction;
-    for (int a = 0; a < num_actions_; ++a) {
-      Node& child = nodes_[static_cast<std::size_t>(nodes_[0].first_child + a)];
-      child.prior = (1.0 - f) * child.prior + f * noise_[static_cast<std::size_t>(a)];
-      result.root_prior[static_cast<std::size_t>(a)] = child.prior;
-    }
-  }
-  for (int s = 0; s < options_.simulations; ++s) simulate(model, s);
-
-  const Node& root = nodes_[0];
-  result.simulations = options_.simulations;
-  result.nodes = static_cast<int>(nodes_.size());
-  result.max_depth = max_depth_;
-  result.root_value = root.visits > 0 ? root.value() : root_model_value;
-  for (int a = 0; a < num_actions_; ++a) {
-    const Node& child = nodes_[static_cast<std::size_t>(root.first_child + a)];
-    result.visit_counts[static_cast<std::size_t>(a)] = child.visits;
-    if (child.visits > 0)
-      result.q_values[static_cast<std::size_t>(a)] =
-          child.reward + options_.discount * child.value();
-  }
-  result.policy = visit_distribution(result.visit_counts, 1.0);
-  result.action = select_action(result.visit_counts, options_.temperature, rng_);
-  return result;
+void Puct::reset_tree() {
+  kept_ = false;
+  core_->advance(-1);  // empties the tree
 }
 
-int Puct::select_child(int node) {
-  const Node& n = nodes_[static_cast<std::size_t>(node)];
-  double unvisited = 0.0;
-  if (options_.unvisited_value == UnvisitedValue::ParentMean && n.visits > 0)
-    unvisited = min_max_.normalize(n.value());
-  int best = 0;
-  double best_score = -std::numeric_limits<double>::infinity();
-  int ties = 0;
-  for (int a = 0; a < num_actions_; ++a) {
-    const Node& child = nodes_[static_cast<std::size_t>(n.first_child + a)];
-    const double q = child.visits > 0
-                         ? min_max_.normalize(child.reward + options_.discount * child.value())
-                         : unvisited;
-    const double score =
-        puct_score(q, child.prior, n.visits, child.visits, options_.c1, options_.c2);
-    if (score > best_score) {
-      best_score = score;
-      best = a;
-      ties = 1;
-    } else if (score == best_score && rng_.below(static_cast<std::uint64_t>(++ties)) == 0) {
-      best = a;  // reservoir choice among exact ties (e.g. the first simulation)
-    }
-  }
-  return best;
-}
-
-void Puct::simulate(SearchModel& model, int simulation) {
-  path_.clear();
-  actions_.clear();
-  path_.push_back(0);
-  int node = 0;
-  // Selection: down through nodes the model has already evaluated.
-  while (nodes_[static_cast<std::size_t>(node)].first_child >= 0) {
-    const int a = select_child(node);
-    node = nodes_[static_cast<std::size_t>(node)].first_child + a;
-    path_.push_back(node);
-    actions_.push_back(a);
-  }
-  const int depth = static_cast<int>(path_.size()) - 1;
-  if (depth > max_depth_) max_depth_ = depth;
-  trace({Phase::Selection, simulation, node, depth, -1, 0.0});
-
-  double value = 0.0;
-  if (nodes_[static_cast<std::size_t>(node)].state < 0) {
-    // Expansion: one model call evaluates the leaf and gives its priors.
-    const int parent = path_[path_.size() - 2];
-    model.recurrent_inference(nodes_[static_cast<std::size_t>(parent)].state, actions_.back(),
-                              inference_);
+SearchResult Puct::run(SearchModel& model, bool reused) {
+  last_reused_ = reused;
+  if (reused) {
+    core_->start_reused();
+  } else {
     check_inference(model, inference_);
-    expand(node, depth);
-    value = inference_.terminal ? 0.0 : inference_.value;
-    trace({Phase::Expansion, simulation, node, depth, actions_.back(), 0.0});
-  } else if (!nodes_[static_cast<std::size_t>(node)].terminal) {
-    // A leaf at the depth cap: its mean so far stands in for a new evaluation.
-    value = nodes_[static_cast<std::size_t>(node)].value();
+    const int b = model.num_actions();
+    if (b < 1) throw make_error(model.name(), ": num_actions() = ", b);
+    core_->start_fresh(b, inference_);
   }
-  trace({Phase::Simulation, simulation, node, depth, -1, value});
-
-  // Backup: each node on the path gets the return from its own state; its
-  // Q as its parent sees it, r + γ·V, widens the tree's min-max range.
-  for (std::size_t i = path_.size(); i-- > 0;) {
-    Node& n = nodes_[static_cast<std::size_t>(path_[i])];
-    n.value_sum += value;
-    ++n.visits;
-    min_max_.update(n.reward + options_.discount * n.value());
-    value = n.reward + options_.discount * value;
+  kept_for_ = &model;
+  if (!core_->searchable()) return core_->result();
+  detail::PriorTree& tree = core_->tree();
+  for (int s = 0; s < options_.simulations; ++s) {
+    double value = 0.0;
+    if (core_->select()) {
+      trace({Phase::Selection, s, tree.leaf(), tree.leaf_depth(), -1, 0.0});
+      // Expansion: one model call evaluates the leaf and gives its priors.
+      model.recurrent_inference(tree.leaf_parent_state(), tree.leaf_action(), inference_);
+      check_inference(model, inference_);
+      value = core_->finish_expanded(inference_);
+      if (tracing()) {
+        trace({Phase::Expansion, s, tree.leaf(), tree.leaf_depth(), tree.leaf_action(), 0.0});
+        trace({Phase::Simulation, s, tree.leaf(), tree.leaf_depth(), -1, value});
+      }
+    } else {
+      trace({Phase::Selection, s, tree.leaf(), tree.leaf_depth(), -1, 0.0});
+      value = core_->finish_revisited();
+      trace({Phase::Simulation, s, tree.leaf(), tree.leaf_depth(), -1, value});
+    }
+    trace({Phase::Backup, s, 0, 0, -1, tree.node(0).value()});
   }
-  trace({Phase::Backup, simulation, 0, 0, -1, nodes_[0].value()});
+  return core_->result();
 }
 
 TreeShape Puct::tree_shape() const {
-  return detail::shape_of_pool(nodes_, num_actions_, [](const Node& n) { return n.state >= 0; });
+  return detail::shape_of_pool(core_->tree().nodes(), core_->tree().num_actions(),
+                               [](const detail::PriorNode& n) { return n.state >= 0; });
+}
+
+BatchedPuct::BatchedPuct(std::vector<PuctOptions> options) {
+  if (options.empty()) throw make_error("BatchedPuct: needs at least one tree, got 0 options");
+  for (const PuctOptions& o : options) {
+    o.validate();
+    cores_.push_back(std::make_unique<detail::PuctCore>(o));
+  }
+}
+
+BatchedPuct::~BatchedPuct() = default;
+BatchedPuct::BatchedPuct(BatchedPuct&&) noexcept = default;
+BatchedPuct& BatchedPuct::operator=(BatchedPuct&&) noexcept = default;
+
+std::vector<SearchResult> BatchedPuct::search(SearchModel& model,
+                                              std::span<const Environment* const> roots) {
+  if (roots.size() != cores_.size())
+    throw make_error("BatchedPuct: ", roots.size(), " roots for ", cores_.size(), " trees");
+  model.begin_search();
+  inferences_.resize(cores_.size());
+  model.initial_inference_batch(roots, inferences_);
+  return run(model);
+}
+
+std::vector<SearchResult> BatchedPuct::search_from_observations(SearchModel& model,
+                                                                std::span<const Vec> observations) {
+  if (observations.size() != cores_.size())
+    throw make_error("BatchedPuct: ", observations.size(), " observations for ", cores_.size(),
+                     " trees");
+  model.begin_search();
+  inferences_.resize(cores_.size());
+  model.initial_inference_batch(observations, inferences_);
+  return run(model);
+}
+
+std::vector<SearchResult> BatchedPuct::run(SearchModel& model) {
+  const int b = model.num_actions();
+  if (b < 1) throw make_error(model.name(), ": num_actions() = ", b);
+  for (std::size_t i = 0; i < cores_.size(); ++i) {
+    check_inference(model, inferences_[i]);
+    cores_[i]->start_fresh(b, inferences_[i]);
+  }
+  batch_calls_ = 0;
+  batched_leaves_ = 0;
+  int most = 0;
+  for (const auto& c : cores_) most = std::max(most, c->options().simulations);
+  for (int s = 0; s < most; ++s) {
+    // Traverse every tree; the leaves that need the model wait for one call.
+    waiting_.clear();
+    states_.clear();
+    actions_.clear();
+    for (std::size_t i = 0; i < cores_.size(); ++i) {
+      detail::PuctCore& c = *cores_[i];
+      if (s >= c.options().simulations || !c.searchable()) continue;
+      if (c.select()) {
+        waiting_.push_back(static_cast<int>(i));
+        states_.push_back(c.tree().leaf_parent_state());
+        actions_.push_back(c.tree().leaf_action());
+      } else {
+        c.finish_revisited();
+      }
+    }
+    if (waiting_.empty()) continue;
+    const std::span<Inference> out(inferences_.data(), waiting_.size());
+    model.recurrent_inference_batch(states_, actions_, out);
+    ++batch_calls_;
+    batched_leaves_ += static_cast<long long>(waiting_.size());
+    for (std::size_t k = 0; k < waiting_.size(); ++k) {
+      check_inference(model, out[k]);
+      cores_[static_cast<std::size_t>(waiting_[k])]->finish_expanded(out[k]);
+    }
+  }
+  std::vector<SearchResult> results;
+  results.reserve(cores_.size());
+  for (const auto& c : cores_) results.push_back(c->result());
+  return results;
 }
 
 }  // namespace lookahead::search

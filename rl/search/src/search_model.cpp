@@ -11,6 +11,43 @@ void SearchModel::initial_inference_from_observation(const Vec& /*observation*/,
   throw make_error(name(), ": needs the environment to start a search, not only an observation");
 }
 
+namespace {
+
+void check_batch_sizes(const SearchModel& model, const char* what, std::size_t inputs,
+                       std::size_t outputs) {
+  if (inputs != outputs)
+    throw make_error(model.name(), ": ", what, " has ", inputs, " inputs but ", outputs,
+                     " outputs");
+}
+
+}  // namespace
+
+void SearchModel::recurrent_inference_batch(std::span<const StateHandle> states,
+                                            std::span<const int> actions,
+                                            std::span<Inference> out) {
+  check_batch_sizes(*this, "recurrent_inference_batch", states.size(), out.size());
+  check_batch_sizes(*this, "recurrent_inference_batch (actions)", actions.size(), out.size());
+  for (std::size_t i = 0; i < states.size(); ++i)
+    recurrent_inference(states[i], actions[i], out[i]);
+}
+
+void SearchModel::initial_inference_batch(std::span<const Vec> observations,
+                                          std::span<Inference> out) {
+  check_batch_sizes(*this, "initial_inference_batch", observations.size(), out.size());
+  for (std::size_t i = 0; i < observations.size(); ++i)
+    initial_inference_from_observation(observations[i], out[i]);
+}
+
+void SearchModel::initial_inference_batch(std::span<const Environment* const> roots,
+                                          std::span<Inference> out) {
+  check_batch_sizes(*this, "initial_inference_batch", roots.size(), out.size());
+  for (std::size_t i = 0; i < roots.size(); ++i) {
+    if (roots[i] == nullptr)
+      throw make_error(name(), ": initial_inference_batch root ", i, " is null");
+    initial_inference(*roots[i], out[i]);
+  }
+}
+
 void check_inference(const SearchModel& model, Inference& inference) {
   if (!std::isfinite(inference.reward))
     throw make_error(model.name(), ": reward = ", inference.reward, " is not finite");

@@ -56,6 +56,17 @@ void SimulatorModel::recurrent_inference(StateHandle state, int action, Inferenc
        out);
 }
 
+bool SimulatorModel::same_state(StateHandle state, const Environment& root) const {
+  if (state < 0 || state >= arena_size()) return false;
+  const Environment& e = *arena_[static_cast<std::size_t>(state)];
+  if (e.name() != root.name() || e.elapsed_steps() != root.elapsed_steps()) return false;
+  const Vec a = e.state();
+  const Vec b = root.state();
+  const Vec oa = e.observation();
+  const Vec ob = root.observation();
+  return a.size() == b.size() && oa.size() == ob.size() && a == b && oa == ob;
+}
+
 void SimulatorModel::fill(StateHandle state, double reward, bool terminal, Inference& out) {
   out.state = state;
   out.reward = reward;

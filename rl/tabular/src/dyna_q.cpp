@@ -27,6 +27,16 @@ PlanningModel planning_model_from_string(const std::string& name) {
                    "' (valid: deterministic, stochastic-sample, stochastic-expected)");
 }
 
+void ConfidencePlanning::validate(const std::string& field) const {
+  if (min_steps < 0) throw make_error(field, ".min_steps = ", min_steps, " must be >= 0");
+  if (max_steps < min_steps) {
+    throw make_error(field, ".max_steps = ", max_steps, " must be >= min_steps = ", min_steps);
+  }
+  if (confirmations < 1) {
+    throw make_error(field, ".confirmations = ", confirmations, " must be >= 1");
+  }
+}
+
 void DynaQOptions::validate() const {
   if (!(alpha > 0.0 && alpha <= 1.0)) {
     throw make_error("DynaQOptions: alpha = ", alpha, " outside (0, 1]");
@@ -40,6 +50,12 @@ void DynaQOptions::validate() const {
   }
   if (planning_schedule) {
     planning_schedule->validate("DynaQOptions: planning_schedule", 0.0, 1e9);
+  }
+  if (planning_confidence) {
+    planning_confidence->validate("DynaQOptions: planning_confidence");
+    if (planning_schedule) {
+      throw make_error("DynaQOptions: planning_confidence and planning_schedule are exclusive");
+    }
   }
   if (!(kappa >= 0.0) || !std::isfinite(kappa)) {
     throw make_error("DynaQOptions: kappa = ", kappa, " must be finite and >= 0");
@@ -80,9 +96,47 @@ DynaQAgent::DynaQAgent(int num_states, int num_actions, const DynaQOptions& opti
       acting_rng_(seed),
       planning_rng_(derived_seed(seed, 1)),
       last_tried_(static_cast<std::size_t>(num_states) * static_cast<std::size_t>(num_actions), 0),
-      visited_(static_cast<std::size_t>(num_states), false) {}
+      visited_(static_cast<std::size_t>(num_states), false),
+      streak_(options.planning_confidence
+                  ? static_cast<std::size_t>(num_states) * static_cast<std::size_t>(num_actions)
+                  : 0,
+              0) {}
+
+double DynaQAgent::model_confidence() const {
+  if (observed_pairs_ == 0) return 0.0;
+  return static_cast<double>(confident_pairs_) / static_cast<double>(observed_pairs_);
+}
+
+bool DynaQAgent::keeps_model() const {
+  return options_.planning_steps > 0 || options_.planning_schedule || options_.planning_confidence;
+}
+
+void DynaQAgent::update_confidence(const Experience& e) {
+  // Called before the model records e.
+  const int k = options_.planning_confidence->confirmations;
+  int& streak = streak_[static_cast<std::size_t>(e.state * q_.num_actions() + e.action)];
+  const bool was = streak >= k;
+  if (streak == 0) ++observed_pairs_;
+  if (options_.model == PlanningModel::Deterministic) {
+    bool agrees = false;
+    if (det_model_.known(e.state, e.action)) {
+      const auto& m = det_model_.at(e.state, e.action);
+      agrees = m.next_state == e.next_state && m.reward == e.reward && m.terminated == e.terminated;
+    }
+    streak = agrees ? streak + 1 : 1;
+  } else {
+    ++streak;  // the count of observations: a count model only sharpens
+  }
+  const bool now = streak >= k;
+  confident_pairs_ += static_cast<int>(now) - static_cast<int>(was);
+}
 
 int DynaQAgent::current_planning_steps() const {
+  if (options_.planning_confidence) {
+    const ConfidencePlanning& c = *options_.planning_confidence;
+    return static_cast<int>(
+        std::lround(c.min_steps + (c.max_steps - c.min_steps) * model_confidence()));
+  }
   if (!options_.planning_schedule) return options_.planning_steps;
   const Schedule& sc = *options_.planning_schedule;
   const auto t = sc.clock == ScheduleClock::Episode ? explorer_.episodes() : steps_;
@@ -93,7 +147,7 @@ std::string DynaQAgent::name() const {
   switch (options_.model) {
     case PlanningModel::Deterministic:
       if (options_.kappa > 0.0) return "dyna-plus";
-      return options_.planning_steps == 0 && !options_.planning_schedule ? "q" : "dyna";
+      return keeps_model() ? "dyna" : "q";
     case PlanningModel::StochasticSample:
       return "dyna-stoch";
     case PlanningModel::StochasticExpected:
@@ -114,14 +168,17 @@ void DynaQAgent::q_update(int s, int a, double reward, int next, bool terminated
 
 void DynaQAgent::observe(const Experience& e) {
   q_update(e.state, e.action, e.reward, e.next_state, e.terminated);
-  const int n = current_planning_steps();
+  const int scheduled = current_planning_steps();  // a step clock reads the step before this one
   ++steps_;
-  if (n == 0 && !options_.planning_schedule) return;  // Q-learning keeps no model
+  if (!keeps_model()) return;  // Q-learning keeps no model
+  if (options_.planning_confidence) update_confidence(e);
   if (options_.model == PlanningModel::Deterministic) {
     det_model_.update(e);
   } else {
     stoch_model_.update(e);
   }
+  // The confidence budget counts this observation.
+  const int n = options_.planning_confidence ? current_planning_steps() : scheduled;
   if (options_.kappa > 0.0) {
     last_tried_[static_cast<std::size_t>(e.state * q_.num_actions() + e.action)] = steps_;
     if (!visited_[static_cast<std::size_t>(e.state)]) {

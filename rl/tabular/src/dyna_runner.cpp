@@ -8,6 +8,7 @@
 
 #include <lookahead/dynamics/error.hpp>
 #include <lookahead/dynamics/frozen_lake.hpp>
+#include <lookahead/dynamics/maze.hpp>
 #include <lookahead/dynamics/parallel.hpp>
 #include <lookahead/rl/tabular/dyna_q.hpp>
 #include <lookahead/rl/tabular/prioritized_sweeping.hpp>
@@ -19,7 +20,6 @@ namespace lookahead::rl {
 namespace {
 
 using detail::as_double;
-using detail::nan_if_never;
 
 std::string joined(const std::vector<std::string>& names) {
   std::string out;
@@ -54,6 +54,7 @@ std::unique_ptr<TabularAgent> make_agent(const DynaRunConfig& c, int ns, int na,
     o.exploration = ex;
     o.planning_steps = c.planning;
     o.theta = c.theta;
+    o.run_to_empty = c.run_to_empty;
     o.initial_q = q0;
     o.model = c.agent == "ps" ? SweepModel::Deterministic : SweepModel::Stochastic;
     return std::make_unique<PrioritizedSweepingAgent>(ns, na, o, seed);
@@ -63,7 +64,10 @@ std::unique_ptr<TabularAgent> make_agent(const DynaRunConfig& c, int ns, int na,
   o.gamma = c.gamma;
   o.exploration = ex;
   o.planning_steps = c.agent == "q" ? 0 : c.planning;
-  if (c.agent != "q") o.planning_schedule = c.planning_schedule;
+  if (c.agent != "q") {
+    o.planning_schedule = c.planning_schedule;
+    o.planning_confidence = c.planning_confidence;
+  }
   o.initial_q = q0;
   if (c.agent == "dyna-stoch") o.model = PlanningModel::StochasticSample;
   if (c.agent == "dyna-stoch-expected") o.model = PlanningModel::StochasticExpected;
@@ -91,12 +95,25 @@ void DynaRunConfig::validate() const {
   if (planning_schedule && (agent == "q" || is_sweeping(agent))) {
     throw make_error("a planning schedule needs a dyna agent, not ", agent);
   }
+  if (planning_confidence) {
+    planning_confidence->validate("planning_confidence");
+    if (agent == "q" || is_sweeping(agent))
+      throw make_error("a planning budget by model confidence needs a dyna agent, not ", agent);
+    if (planning_schedule)
+      throw make_error("planning_confidence and planning_schedule are exclusive");
+  }
+  if (run_to_empty && !is_sweeping(agent))
+    throw make_error("run_to_empty needs a prioritized-sweeping agent, not ", agent);
   if (episodes < 1) throw make_error("episodes = ", episodes, " must be >= 1");
   if (seeds < 1) throw make_error("seeds = ", seeds, " must be >= 1");
   if (time_limit && *time_limit < 0) {
     throw make_error("time_limit = ", *time_limit, " must be >= 1 (0: the registered limit)");
   }
   if (threads < 1) throw make_error("threads = ", threads, " must be >= 1");
+  if (!maze.empty()) {
+    make_maze(maze);  // throws for an unknown name, listing the valid ones
+    if (slippery) throw make_error("maze = ", maze, ": mazes are deterministic (no --slippery)");
+  }
 }
 
 std::optional<double> quantile_or_never(std::vector<std::optional<double>> values, double q) {
@@ -121,14 +138,24 @@ std::optional<double> median_or_never(std::vector<std::optional<double>> values)
 DynaRun run_dyna(const DynaRunConfig& config) {
   config.validate();
   const auto started = std::chrono::steady_clock::now();
-  FrozenLakeOptions lake_options;
-  lake_options.slippery = config.slippery;
-  const FrozenLakeMap map = load_map(config.map);
-  const FrozenLakeEnv prototype(map, lake_options,
-                                config.map == "8x8" ? "FrozenLake8x8-v1" : "FrozenLake-v1");
-  const TabularMdp mdp = TabularMdp::from_frozen_lake(prototype);
+  // The world: a FrozenLake by map, or a Sutton & Barto maze by name.
+  std::unique_ptr<Environment> prototype;
+  if (config.maze.empty()) {
+    FrozenLakeOptions lake_options;
+    lake_options.slippery = config.slippery;
+    prototype =
+        std::make_unique<FrozenLakeEnv>(load_map(config.map), lake_options,
+                                        config.map == "8x8" ? "FrozenLake8x8-v1" : "FrozenLake-v1");
+  } else {
+    prototype = std::make_unique<GridMazeEnv>(make_maze(config.maze));
+  }
+  const TabularMdp mdp =
+      config.maze.empty()
+          ? TabularMdp::from_frozen_lake(static_cast<const FrozenLakeEnv&>(*prototype))
+          : TabularMdp::from_environment(*prototype,
+                                         static_cast<const GridMazeEnv&>(*prototype).num_states());
   std::optional<int> limit;
-  if (config.time_limit)
+  if (config.time_limit && (*config.time_limit > 0 || config.maze.empty()))
     limit = *config.time_limit > 0 ? *config.time_limit : config.map == "4x4" ? 100 : 200;
   ShapingOptions shaping_options;
   shaping_options.kind = shaping_from_string(config.shaping);
@@ -139,7 +166,7 @@ DynaRun run_dyna(const DynaRunConfig& config) {
   run.config = config;
   DynaSummary& sum = run.summary;
   sum.agent = config.agent;
-  sum.map = config.map;
+  sum.map = config.maze.empty() ? config.map : config.maze;
   sum.slippery = config.slippery;
   sum.episodes = config.episodes;
   sum.seeds = config.seeds;
@@ -162,7 +189,7 @@ DynaRun run_dyna(const DynaRunConfig& config) {
   run.results.resize(static_cast<std::size_t>(config.seeds));
   parallel_for(config.seeds, config.threads, [&](int i) {
     const std::uint64_t seed = config.seed + static_cast<std::uint64_t>(i);
-    std::unique_ptr<Environment> env = std::make_unique<FrozenLakeEnv>(prototype);
+    std::unique_ptr<Environment> env = prototype->clone();
     if (limit) env = std::make_unique<TimeLimit>(std::move(env), *limit);
     auto agent = make_agent(config, mdp.num_states(), mdp.num_actions(), seed);
     TrainOptions t;
@@ -218,96 +245,22 @@ CsvTable episodes_table(const DynaRun& run) {
 }
 
 std::vector<std::string> dyna_experiment_names() {
-  return {"dyna-planning", "dyna-maze", "dyna-ps-maze", "dyna-slippery", "dyna-improvements"};
+  return {"dyna-planning", "dyna-maze",         "dyna-ps-maze",
+          "dyna-slippery", "dyna-improvements", "dyna-changing-maze"};
 }
 
-DynaExperiment run_dyna_experiment(const std::string& name, const DynaExperimentSettings& s) {
+ExperimentResult run_dyna_experiment(const std::string& name, const ExperimentSettings& s) {
   const auto names = dyna_experiment_names();
   if (std::find(names.begin(), names.end(), name) == names.end()) {
     throw make_error("unknown dyna experiment '", name, "' (valid: ", joined(names), ")");
   }
+  s.validate();
   if (name == "dyna-maze") return detail::dyna_maze_experiment(s);
   if (name == "dyna-ps-maze") return detail::dyna_ps_maze_experiment(s);
   if (name == "dyna-slippery") return detail::dyna_slippery_experiment(s);
   if (name == "dyna-improvements") return detail::dyna_improvements_experiment(s);
-  const std::vector<int> budgets{0, 5, 10, 50};
-  DynaRunConfig base;
-  base.map = "8x8";
-  base.slippery = false;
-  base.explore = "epsilon";
-  base.episodes = s.quick ? 600 : 1500;
-  base.seeds = s.quick ? 5 : 20;
-  base.threads = s.threads;
-  const int window = 20;
-
-  DynaExperiment e;
-  e.name = name;
-  e.question =
-      "Does planning (n = 0, 5, 10, 50) change N1 (episodes to the first goal) and N2 (from the "
-      "first to the second), and how fast the greedy policy becomes the 14-step path? "
-      "Non-slippery 8x8, epsilon 0.1, Q0 = 0, alpha 0.1, gamma 0.95.";
-  CsvTable curves;
-  curves.header.push_back("episode");
-  CsvTable per_n;
-  per_n.header = {"n",
-                  "n1_median",
-                  "n1_q1",
-                  "n1_q3",
-                  "n2_median",
-                  "n2_q1",
-                  "n2_q3",
-                  "first_optimal_median",
-                  "first_optimal_q1",
-                  "first_optimal_q3",
-                  "updates_to_optimal_median",
-                  "optimal_seeds",
-                  "updates_per_second"};
-  std::vector<DynaRun> runs;
-  for (std::size_t k = 0; k < budgets.size(); ++k) {
-    DynaRunConfig c = base;
-    c.agent = budgets[k] == 0 ? "q" : "dyna";
-    c.planning = budgets[k];
-    runs.push_back(run_dyna(c));
-    if (s.progress) s.progress(static_cast<int>(k + 1), static_cast<int>(budgets.size()));
-    const std::string n = std::to_string(budgets[k]);
-    curves.header.push_back("success_rate_n" + n);
-    curves.header.push_back("greedy_success_n" + n);
-    const DynaRun& r = runs.back();
-    std::vector<std::optional<double>> n1, n2, opt;
-    for (const auto& t : r.results) {
-      n1.push_back(as_double(t.n1));
-      n2.push_back(as_double(t.n2));
-      opt.push_back(as_double(t.first_optimal_episode));
-    }
-    per_n.rows.push_back(
-        {double(budgets[k]), nan_if_never(r.summary.n1_median),
-         nan_if_never(quantile_or_never(n1, 0.25)), nan_if_never(quantile_or_never(n1, 0.75)),
-         nan_if_never(r.summary.n2_median), nan_if_never(quantile_or_never(n2, 0.25)),
-         nan_if_never(quantile_or_never(n2, 0.75)),
-         nan_if_never(r.summary.first_optimal_episode_median),
-         nan_if_never(quantile_or_never(opt, 0.25)), nan_if_never(quantile_or_never(opt, 0.75)),
-         nan_if_never(r.summary.updates_to_optimal_median), double(r.summary.optimal_reached),
-         r.summary.updates_per_second});
-  }
-  for (int ep = 0; ep < base.episodes; ++ep) {
-    std::vector<double> row{double(ep + 1)};
-    for (const DynaRun& r : runs) {
-      // Success rate: fraction of seeds reaching the goal, averaged over the
-      // last `window` episodes; greedy success: median over seeds.
-      double hits = 0.0;
-      const int from = std::max(0, ep - window + 1);
-      for (const auto& t : r.results)
-        for (int j = from; j <= ep; ++j) hits += t.episodes[std::size_t(j)].reached_goal ? 1 : 0;
-      row.push_back(hits / (double(r.results.size()) * double(ep - from + 1)));
-      std::vector<std::optional<double>> g;
-      for (const auto& t : r.results) g.push_back(t.episodes[std::size_t(ep)].greedy_success);
-      row.push_back(median_or_never(g).value_or(0.0));
-    }
-    curves.rows.push_back(std::move(row));
-  }
-  e.tables.push_back({"", std::move(curves)});
-  e.tables.push_back({"n", std::move(per_n)});
-  return e;
+  if (name == "dyna-changing-maze") return detail::dyna_changing_maze_experiment(s);
+  return detail::dyna_planning_experiment(s);
 }
 
 }  // namespace lookahead::rl

@@ -25,6 +25,10 @@ void PrioritizedSweepingOptions::validate() const {
   if (!std::isfinite(initial_q)) {
     throw make_error("PrioritizedSweepingOptions: initial_q = ", initial_q, " must be finite");
   }
+  if (run_to_empty && !(theta > 0.0)) {
+    throw make_error("PrioritizedSweepingOptions: theta = ", theta,
+                     " must be > 0 with run_to_empty (else the sweep need not end)");
+  }
 }
 
 namespace {
@@ -118,7 +122,7 @@ void PrioritizedSweepingAgent::observe(const Experience& e) {
   push(pair);
 
   int done = 0;
-  while (done < options_.planning_steps && !queue_.empty()) {
+  while ((options_.run_to_empty || done < options_.planning_steps) && !queue_.empty()) {
     const auto [priority, top] = queue_.top();
     queue_.pop();
     auto& queued = queued_priority_[static_cast<std::size_t>(top)];

@@ -1,5 +1,6 @@
 #include <boost/test/unit_test.hpp>
 
+#include <algorithm>
 #include <cstdint>
 #include <optional>
 #include <vector>
@@ -155,10 +156,41 @@ BOOST_AUTO_TEST_CASE(prioritized_sweeping_needs_fewer_updates_on_a_scaled_maze) 
   BOOST_TEST(median(ps) * 5 < median(dyna));
 }
 
+BOOST_AUTO_TEST_CASE(run_to_empty_sweeps_until_the_queue_is_empty) {
+  GridMazeEnv maze = make_maze("dyna-maze");
+  const TabularMdp mdp = TabularMdp::from_environment(maze, maze.num_states());
+  PrioritizedSweepingOptions o;
+  o.alpha = 1.0;
+  o.gamma = 0.95;
+  o.exploration = ExplorationOptions::epsilon_greedy(0.1);
+  o.planning_steps = 1;
+  o.run_to_empty = true;
+  PrioritizedSweepingAgent agent(mdp.num_states(), 4, o, 3);
+  Vec action(1);
+  int s = static_cast<int>(maze.reset(0)(0));
+  std::int64_t most = 0;
+  for (int t = 0; t < 3000; ++t) {
+    const int a = agent.act(s);
+    action(0) = a;
+    const auto step = maze.step(action);
+    const int next = static_cast<int>(step.observation(0));
+    const std::int64_t before = agent.value_updates();
+    agent.observe({s, a, step.reward, next, step.terminated});
+    most = std::max(most, agent.value_updates() - before);
+    BOOST_TEST_REQUIRE(agent.queued() == 0u);  // swept to the end, whatever the budget
+    s = step.terminated ? static_cast<int>(maze.reset(0)(0)) : next;
+  }
+  BOOST_TEST(most > 1);  // more than planning_steps backups after some step
+  // The swept values make the greedy policy the 14-step path.
+  BOOST_TEST(policy_success_probability(mdp, agent.greedy_policy(), 14) == 1.0);
+  o.theta = 0.0;
+  BOOST_CHECK_THROW(PrioritizedSweepingAgent(mdp.num_states(), 4, o, 3), Error);
+}
+
 BOOST_AUTO_TEST_CASE(maze_experiments_write_their_tables) {
-  DynaExperimentSettings s;
-  s.quick = true;
-  const DynaExperiment e = run_dyna_experiment("dyna-maze", s);
+  lookahead::ExperimentSettings s;
+  s.profile = lookahead::ExperimentProfile::Quick;
+  const lookahead::ExperimentResult e = run_dyna_experiment("dyna-maze", s);
   BOOST_TEST_REQUIRE(e.tables.size() == 2u);
   BOOST_TEST(e.tables[0].table.rows.size() == 50u);
   const lookahead::CsvTable& per_n = e.tables[1].table;

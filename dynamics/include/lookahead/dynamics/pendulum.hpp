@@ -34,6 +34,11 @@ struct PendulumParams {
 /// ((x + pi) mod 2 pi) - pi with floor-mod, as Gymnasium computes it: pi maps to -pi.
 double angle_normalize(double x);
 
+/// One line naming the Gym step's constants ("Pendulum-v1 g=10 m=1 ..."):
+/// value files fitted for these dynamics carry it, so a file fitted for
+/// others is rejected by every user of such files (MPC and search).
+std::string pendulum_dynamics_tag(const PendulumParams& params = {});
+
 /// The Pendulum-v1 reward of state x = (theta, thetadot) and an already clipped torque u.
 double pendulum_reward(const PendulumParams& p, const Vec& x, double u_clipped);
 

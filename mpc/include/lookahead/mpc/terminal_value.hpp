@@ -7,12 +7,10 @@
 #include <string>
 #include <vector>
 
+#include <lookahead/dynamics/pendulum.hpp>  // pendulum_dynamics_tag
 #include <lookahead/solvers/value_function.hpp>
 
 namespace lookahead {
-
-/// The tag a pendulum value file carries: the Gym step's constants.
-std::string pendulum_dynamics_tag();
 
 /// Start states on a grid: n_theta angles in [-pi, pi) times n_speed speeds in [-8, 8].
 std::vector<Vec> pendulum_value_grid(int n_theta, int n_speed);

@@ -57,6 +57,26 @@ struct LossParts {
 LossParts unrolled_loss(MuZeroNetworks& networks, const Batch& batch,
                         const TrainingOptions& options, bool compute_gradients);
 
+/// Adam's moments for one network: what a checkpoint must keep so that a
+/// resumed run takes exactly the steps an uninterrupted one would. The update
+/// is nn::Adam's (bias correction, decoupled weight decay), kept here because
+/// nn::Adam does not expose its moments.
+struct AdamState {
+  Vec m;
+  Vec v;
+  std::int64_t t = 0;
+  double beta1_power = 1.0;  ///< beta1^t
+  double beta2_power = 1.0;  ///< beta2^t
+};
+
+/// Everything a Learner changes besides the parameters.
+struct LearnerState {
+  std::int64_t steps = 0;
+  AdamState representation;
+  AdamState dynamics;
+  AdamState prediction;
+};
+
 /// Adam over the three networks with global gradient clipping. Keeps a
 /// reference to `networks`, which must outlive it.
 class Learner {
@@ -67,16 +87,17 @@ class Learner {
   /// parameters untouched and is reported with applied = false.
   LossParts train_step(const Batch& batch);
   /// Updates applied so far.
-  std::int64_t steps() const { return steps_; }
+  std::int64_t steps() const { return state_.steps; }
   const TrainingOptions& options() const { return options_; }
+  /// The optimiser state, for checkpoints.
+  const LearnerState& state() const { return state_; }
+  /// Restores a state; Error if its moment sizes do not fit the networks.
+  void set_state(const LearnerState& state);
 
  private:
   MuZeroNetworks& networks_;
   TrainingOptions options_;
-  nn::Adam representation_adam_;
-  nn::Adam dynamics_adam_;
-  nn::Adam prediction_adam_;
-  std::int64_t steps_ = 0;
+  LearnerState state_;
 };
 
 }  // namespace lookahead::muzero

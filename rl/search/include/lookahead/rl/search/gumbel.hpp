@@ -11,6 +11,7 @@
 /// that node, or MuZero's pUCT score.
 
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <string_view>
 #include <vector>
@@ -98,14 +99,23 @@ struct GumbelRootStats {
   std::vector<int> schedule;
 };
 
+namespace detail {
+class PriorTree;
+}
+
 /// Gumbel MuZero search over any SearchModel. SearchResult::policy holds the
 /// improved policy softmax(logits + σ(completed Q)) (the training target),
 /// not the visit distribution; root_prior is the model's prior (no Dirichlet
-/// noise: the Gumbel draw is the exploration).
+/// noise: the Gumbel draw is the exploration). The tree (shared with Puct)
+/// is a flat node pool; it is not reused between moves, because sequential
+/// halving's schedule assumes a root without visits.
 class GumbelSearch final : public TreeSearch {
  public:
   /// Throws Error for invalid options.
   explicit GumbelSearch(GumbelOptions options = {});
+  ~GumbelSearch() override;
+  GumbelSearch(GumbelSearch&&) noexcept;
+  GumbelSearch& operator=(GumbelSearch&&) noexcept;
 
   std::string_view name() const override { return "gumbel"; }
   SearchResult search(SearchModel& model, const Environment& root) override;
@@ -114,23 +124,10 @@ class GumbelSearch final : public TreeSearch {
   const GumbelOptions& options() const { return options_; }
   /// The root of the last search.
   const GumbelRootStats& root_stats() const { return stats_; }
-  const MinMaxStats& min_max() const { return min_max_; }
+  const MinMaxStats& min_max() const;
 
  private:
-  struct Node {
-    StateHandle state = -1;  // -1 until the model has been asked about it
-    int first_child = -1;    // children are contiguous: first_child + action
-    int visits = 0;
-    double value_sum = 0.0;
-    double reward = 0.0;
-    double prior = 0.0;
-    double raw_value = 0.0;  // the model's value of this state: v̂ of the mixed value
-    bool terminal = false;
-    double value() const { return visits > 0 ? value_sum / visits : 0.0; }
-  };
-
   SearchResult run(SearchModel& model);
-  void expand(int node, int depth);
   void simulate(SearchModel& model, int simulation);
   int select_root(int simulation);
   int select_deterministic(int node);
@@ -146,9 +143,7 @@ class GumbelSearch final : public TreeSearch {
   GumbelOptions options_;
   Rng rng_;
   int num_actions_ = 0;
-  std::vector<Node> nodes_;
-  std::vector<int> path_;
-  std::vector<int> actions_;
+  std::unique_ptr<detail::PriorTree> tree_;
   std::vector<double> completed_;  // per-node scratch, reused so selection does not allocate
   std::vector<double> improved_;
   std::vector<double> child_prior_;
@@ -158,8 +153,6 @@ class GumbelSearch final : public TreeSearch {
   double local_max_ = 0.0;
   GumbelRootStats stats_;
   Inference inference_;
-  MinMaxStats min_max_;
-  int max_depth_ = 0;
 };
 
 }  // namespace lookahead::search

@@ -8,6 +8,8 @@
 /// the root visit counts with a temperature.
 
 #include <cstdint>
+#include <memory>
+#include <span>
 #include <string_view>
 #include <vector>
 
@@ -44,6 +46,11 @@ struct PuctOptions {
   int max_tree_depth = 1000;
   /// Seeds the noise, the move draw and tie-breaks.
   std::uint64_t seed = 0;
+  /// After advance(a), the next search() starts from child a's subtree (its
+  /// visits and values kept, fresh root noise) when the model confirms it is
+  /// the new root's state (SearchModel::same_state); false always starts a
+  /// new tree. The new simulations add to the kept ones.
+  bool reuse_tree = false;
   /// Throws Error naming the bad field and its value.
   void validate() const;
 };
@@ -53,49 +60,79 @@ struct PuctOptions {
 double puct_score(double q_normalized, double prior, int parent_visits, int child_visits, double c1,
                   double c2);
 
-/// MuZero's search over any SearchModel. The node pool is kept between
-/// searches, so after the first search the hot loop does not allocate.
+namespace detail {
+class PuctCore;
+}
+
+/// MuZero's search over any SearchModel. The tree is a flat node pool kept
+/// between searches, so after the first search the hot loop does not allocate.
 class Puct final : public TreeSearch {
  public:
   /// Throws Error for invalid options.
   explicit Puct(PuctOptions options = {});
+  ~Puct() override;
+  Puct(Puct&&) noexcept;
+  Puct& operator=(Puct&&) noexcept;
 
   std::string_view name() const override { return "puct"; }
   SearchResult search(SearchModel& model, const Environment& root) override;
   SearchResult search_from_observation(SearchModel& model, const Vec& observation) override;
+  /// Keeps root child `action`'s subtree for the next search (reuse_tree).
+  void advance(int action) override;
+  /// Forgets the kept tree: the next search starts afresh.
+  void reset_tree();
+  /// True when the last search continued a kept tree.
+  bool last_search_reused() const { return last_reused_; }
   /// Evaluated nodes per depth and the root's visit share of the last tree.
   TreeShape tree_shape() const override;
   const PuctOptions& options() const { return options_; }
   /// The value range of the last search's tree.
-  const MinMaxStats& min_max() const { return min_max_; }
+  const MinMaxStats& min_max() const;
 
  private:
-  struct Node {
-    StateHandle state = -1;  // -1 until the model has been asked about it
-    int first_child = -1;    // children are contiguous: first_child + action
-    int visits = 0;
-    double value_sum = 0.0;  // sum of backed-up values of this node's state
-    double reward = 0.0;     // reward of the edge into it
-    double prior = 0.0;
-    bool terminal = false;
-    double value() const { return visits > 0 ? value_sum / visits : 0.0; }
-  };
-
-  SearchResult run(SearchModel& model);
-  void expand(int node, int depth);
-  void simulate(SearchModel& model, int simulation);
-  int select_child(int node);
+  SearchResult run(SearchModel& model, bool reused);
 
   PuctOptions options_;
-  Rng rng_;
-  int num_actions_ = 0;
-  std::vector<Node> nodes_;
-  std::vector<int> path_;
-  std::vector<int> actions_;
-  std::vector<double> noise_;
+  std::unique_ptr<detail::PuctCore> core_;
   Inference inference_;
-  MinMaxStats min_max_;
-  int max_depth_ = 0;
+  const SearchModel* kept_for_ = nullptr;  // the model the kept tree's handles belong to
+  bool kept_ = false;
+  bool last_reused_ = false;
+};
+
+/// B pUCT searches run together: every simulation selects a leaf in each
+/// tree, evaluates all the leaves that need the model in one
+/// recurrent_inference_batch call, and backs each up. Tree i uses
+/// options[i] (e.g. its own seed), and its result is identical to that of a
+/// Puct(options[i]) search from the same root over a deterministic model:
+/// the same random draws happen in the same order. Trees are not reused.
+class BatchedPuct {
+ public:
+  /// One tree per entry; throws Error for an empty list or invalid options.
+  explicit BatchedPuct(std::vector<PuctOptions> options);
+  ~BatchedPuct();
+  BatchedPuct(BatchedPuct&&) noexcept;
+  BatchedPuct& operator=(BatchedPuct&&) noexcept;
+
+  int trees() const { return static_cast<int>(cores_.size()); }
+  /// One search per root (roots.size() == trees(), Error otherwise).
+  std::vector<SearchResult> search(SearchModel& model, std::span<const Environment* const> roots);
+  std::vector<SearchResult> search_from_observations(SearchModel& model,
+                                                     std::span<const Vec> observations);
+  /// Model calls of the last search: batched calls and the leaves they held.
+  long long batch_calls() const { return batch_calls_; }
+  long long batched_leaves() const { return batched_leaves_; }
+
+ private:
+  std::vector<SearchResult> run(SearchModel& model);
+
+  std::vector<std::unique_ptr<detail::PuctCore>> cores_;
+  std::vector<Inference> inferences_;
+  std::vector<StateHandle> states_;
+  std::vector<int> actions_;
+  std::vector<int> waiting_;  // trees whose leaf is in the current batch
+  long long batch_calls_ = 0;
+  long long batched_leaves_ = 0;
 };
 
 }  // namespace lookahead::search

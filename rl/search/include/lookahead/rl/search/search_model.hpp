@@ -8,6 +8,7 @@
 /// MuZero model both implement it.
 
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -56,6 +57,29 @@ class SearchModel {
   virtual void initial_inference_from_observation(const Vec& observation, Inference& out);
   /// Transition from `state` by `action` (in [0, num_actions())).
   virtual void recurrent_inference(StateHandle state, int action, Inference& out) = 0;
+
+  /// Recurrent inference for many (state, action) pairs at once, e.g. the
+  /// leaves of several trees searched together; out[i] answers
+  /// (states[i], actions[i]). A model whose inference batches (a network)
+  /// overrides it; the default calls recurrent_inference in order, so any
+  /// model works. The spans have equal sizes (Error otherwise).
+  virtual void recurrent_inference_batch(std::span<const StateHandle> states,
+                                         std::span<const int> actions, std::span<Inference> out);
+  /// Initial inference for many observations at once (same contract; the
+  /// default calls initial_inference_from_observation in order).
+  virtual void initial_inference_batch(std::span<const Vec> observations, std::span<Inference> out);
+  /// Initial inference for many acting environments at once (the default
+  /// calls initial_inference in order).
+  virtual void initial_inference_batch(std::span<const Environment* const> roots,
+                                       std::span<Inference> out);
+
+  /// True when `state` (a handle of this model, possibly from an earlier
+  /// search that was not followed by begin_search()) is exactly the state
+  /// `root` is in, so a search may keep the subtree below it. The default,
+  /// for models that cannot tell (a learned model), is false.
+  virtual bool same_state(StateHandle /*state*/, const Environment& /*root*/) const {
+    return false;
+  }
 };
 
 /// Throws Error naming `model` when an inference is malformed: a non-finite

@@ -85,6 +85,12 @@ class TreeSearch {
   /// Searches from an observation alone (needs a model that accepts one).
   virtual SearchResult search_from_observation(SearchModel& model, const Vec& observation) = 0;
   void set_trace(TraceHook hook) { trace_ = std::move(hook); }
+  /// Tells the search that `action` was taken at the root of its last
+  /// search. A search that reuses its tree (pUCT with
+  /// PuctOptions::reuse_tree) keeps that child's subtree as the root of the
+  /// next search(), if the model confirms it is the state the next root is
+  /// in (SearchModel::same_state). The default keeps nothing.
+  virtual void advance(int /*action*/) {}
   /// The shape of the tree the last search built. The default (a search that
   /// keeps no tree) is an empty shape.
   virtual TreeShape tree_shape() const { return {}; }

@@ -52,6 +52,12 @@ class SimulatorModel final : public SearchModel {
   /// Clones `root` into the arena; value from rollouts (or the value function).
   void initial_inference(const Environment& root, Inference& out) override;
   void recurrent_inference(StateHandle state, int action, Inference& out) override;
+  /// True when the arena still holds `state` and it equals `root` exactly
+  /// (name, step count, simulator state and observation): a deterministic
+  /// world's child is then the state the acting environment reached. The
+  /// arena is only emptied by begin_search(), so a reused tree must not be
+  /// shared with another search on the same model.
+  bool same_state(StateHandle state, const Environment& root) const override;
 
   /// The environment behind a handle (for tests and value functions).
   const Environment& environment(StateHandle state) const;

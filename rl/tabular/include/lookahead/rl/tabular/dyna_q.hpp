@@ -33,6 +33,22 @@ std::string to_string(PlanningModel model);
 /// Parses the names of to_string; throws Error naming the value otherwise.
 PlanningModel planning_model_from_string(const std::string& name);
 
+/// The planning budget driven by how much of the model is trustworthy: the
+/// "change n over time" question answered by the model instead of the clock.
+/// n = round(min_steps + (max_steps - min_steps) c), where c is the fraction
+/// of observed (s, a) whose model is confident. Deterministic model: a pair is
+/// confident after `confirmations` observations in a row that agree with its
+/// model (a changed outcome resets its count to 1), so n grows as the model
+/// settles and shrinks while it keeps changing (a slippery lake, a moved
+/// wall). Stochastic models: after `confirmations` observations of the pair.
+struct ConfidencePlanning {
+  int min_steps = 0;      ///< n while no pair is confident (>= 0)
+  int max_steps = 50;     ///< n when every observed pair is (>= min_steps)
+  int confirmations = 3;  ///< observations that make a pair confident (>= 1)
+  /// Throws Error naming `field`.member and the value.
+  void validate(const std::string& field) const;
+};
+
 struct DynaQOptions {
   double alpha = 0.1;   ///< step size in (0, 1]
   double gamma = 0.95;  ///< discount in [0, 1]
@@ -42,6 +58,9 @@ struct DynaQOptions {
   /// When set, n at each real step is round(schedule(t)) (>= 0), replacing
   /// planning_steps: the "change n over time" variant (grow or shrink).
   std::optional<Schedule> planning_schedule;
+  /// When set, n follows the model's confidence (see ConfidencePlanning),
+  /// replacing planning_steps; exclusive with planning_schedule.
+  std::optional<ConfidencePlanning> planning_confidence;
   /// Initial Q (finite): the Q baseline. 0 is the homework's; >= the largest
   /// return (1 on FrozenLake) is optimism that drives exploration.
   double initial_q = 0.0;
@@ -74,6 +93,9 @@ class DynaQAgent final : public TabularAgent {
   const Explorer& explorer() const { return explorer_; }
   /// The planning budget n of the next real step.
   int current_planning_steps() const;
+  /// Fraction of observed (s, a) whose model is confident (planning_confidence
+  /// only; 0 before the first observation or without it).
+  double model_confidence() const;
   void end_episode() override { explorer_.end_episode(); }
   /// Real steps since (s, a) was last taken (since the start if never).
   std::int64_t steps_since_tried(int s, int a) const {
@@ -84,6 +106,8 @@ class DynaQAgent final : public TabularAgent {
   void q_update(int s, int a, double reward, int next, bool terminated);
   void plan_once();
   void plan_once_plus();
+  void update_confidence(const Experience& e);
+  bool keeps_model() const;
 
   DynaQOptions options_;
   QTable q_;
@@ -98,6 +122,10 @@ class DynaQAgent final : public TabularAgent {
   std::vector<std::int64_t> last_tried_;
   std::vector<bool> visited_;
   std::vector<int> visited_list_;
+  // planning_confidence: per pair, agreeing observations in a row (or the count).
+  std::vector<int> streak_;
+  std::int64_t observed_pairs_ = 0;
+  std::int64_t confident_pairs_ = 0;
 };
 
 /// The seed of a secondary stream derived from an agent's seed (planning).

@@ -34,6 +34,10 @@ struct PrioritizedSweepingOptions {
   ExplorationOptions exploration;
   int planning_steps = 5;  ///< n >= 1 queue pops with a backup per real step
   double theta = 1e-4;     ///< priority threshold >= 0: smaller errors are not queued
+  /// Plan until the queue is empty after every real step instead of at most
+  /// planning_steps backups (needs theta > 0, which makes the sweep finite:
+  /// every backup shrinks the error it leaves by (1 - alpha) or gamma).
+  bool run_to_empty = false;
   double initial_q = 0.0;  ///< initial Q (finite)
   SweepModel model = SweepModel::Deterministic;
   /// Throws Error naming the bad field and its value.

@@ -1,0 +1,114 @@
+#pragma once
+/// \file
+/// The MuZero agent: chooses an action from a (stacked) observation by
+/// planning with the learned model. Four ways to act, selectable by name:
+/// pUCT search ("mcts"), Gumbel root search ("gumbel"), naive full-width
+/// depth search ("naive") and the policy prior alone ("policy"). The move is
+/// drawn with a temperature that follows a schedule over episodes or
+/// training steps (the homework: 1.0 until episode 250, then lower).
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <lookahead/dynamics/random.hpp>
+#include <lookahead/dynamics/types.hpp>
+#include <lookahead/rl/muzero/networks.hpp>
+#include <lookahead/rl/search/depth_search.hpp>
+#include <lookahead/rl/search/gumbel.hpp>
+#include <lookahead/rl/search/puct.hpp>
+
+namespace lookahead::muzero {
+
+/// How the agent acts.
+enum class ActingMode { Mcts, Gumbel, Naive, Policy };
+/// "mcts", "gumbel", "naive", "policy".
+std::string acting_mode_name(ActingMode mode);
+/// The inverse of acting_mode_name; also accepts "puct" (Mcts), "depth"
+/// (Naive) and "prior" (Policy). Error naming the value and the accepted names.
+ActingMode parse_acting_mode(const std::string& name);
+/// The names parse_acting_mode accepts first ("mcts", "gumbel", "naive", "policy").
+std::vector<std::string> acting_mode_names();
+
+/// A piecewise-constant temperature: `initial` before the first threshold,
+/// then steps[i].second from steps[i].first on. Thresholds count episodes or
+/// training steps, as `by` says, and must increase strictly.
+struct TemperatureSchedule {
+  enum class By { Episode, TrainingStep };
+  By by = By::Episode;
+  double initial = 1.0;
+  std::vector<std::pair<std::int64_t, double>> steps;
+  /// The temperature for the episode / training step counters (>= 0).
+  double at(std::int64_t episode, std::int64_t training_step) const;
+  /// Error naming the bad field: a negative or non-finite temperature, or
+  /// thresholds that are negative or not strictly increasing.
+  void validate() const;
+  /// A fixed temperature.
+  static TemperatureSchedule constant(double temperature);
+  /// The homework's: 1.0 until episode 250, then 0.75, 0.65, 0.55, 0.3 and
+  /// 0.25 every 50 episodes (from 250, 300, 350, 400, 450).
+  static TemperatureSchedule homework();
+};
+/// "episode" or "training_step".
+std::string schedule_by_name(TemperatureSchedule::By by);
+/// The inverse of schedule_by_name; Error naming the value.
+TemperatureSchedule::By parse_schedule_by(const std::string& name);
+
+struct AgentOptions {
+  ActingMode mode = ActingMode::Mcts;
+  /// pUCT's options (Mcts). Its temperature and seed are ignored: the agent
+  /// draws the move itself, and seeds every search from begin_episode's seed.
+  search::PuctOptions puct{.simulations = 50, .dirichlet_alpha = 0.25};
+  /// Gumbel's options (Gumbel); gumbel_scale applies while exploring, a
+  /// greedy move uses scale 0.
+  search::GumbelOptions gumbel{.simulations = 16, .interior = search::GumbelInterior::Puct};
+  /// Naive depth search (Naive); its epsilon applies while exploring only.
+  search::DepthSearchOptions depth{.depth = 3};
+  /// Throws Error naming the bad field.
+  void validate() const;
+};
+
+/// What the agent decided at one observation.
+struct Decision {
+  int action = 0;
+  /// The search's root value (the model's value for Policy).
+  double root_value = 0.0;
+  /// The policy target: root visit distribution (Mcts), the improved policy
+  /// (Gumbel), the greedy distribution over backed-up values (Naive), the
+  /// prior (Policy).
+  Vec policy;
+};
+
+/// Chooses actions. Every episode starts with begin_episode(seed), which
+/// reseeds the searches and the move draw, so an episode's decisions depend
+/// only on the networks, the observations and that seed (which is what lets
+/// the trainer resume exactly without saving search state).
+class Agent {
+ public:
+  /// Error if the options are invalid.
+  explicit Agent(AgentOptions options);
+  const AgentOptions& options() const { return options_; }
+
+  /// Reseeds everything random in the agent.
+  void begin_episode(std::uint64_t seed);
+  /// Plans from `observation` (a stack the representation takes) with the
+  /// networks' model and draws the action: argmax for temperature 0 (and no
+  /// root noise or Gumbel sampling: the greedy evaluation move), else from
+  /// the visits (or prior) raised to 1/temperature. Error for a negative
+  /// temperature.
+  Decision act(MuZeroNetworks& networks, const Vec& observation, double temperature);
+
+ private:
+  AgentOptions options_;
+  Rng rng_;
+  std::uint64_t episode_seed_ = 0;
+  std::uint64_t move_ = 0;
+};
+
+/// Draws an index from weights^(1/temperature) (argmax, lowest index on ties,
+/// for temperature 0). Error for no positive weight or a negative temperature.
+int sample_with_temperature(const std::vector<double>& weights, double temperature, Rng& rng);
+
+}  // namespace lookahead::muzero

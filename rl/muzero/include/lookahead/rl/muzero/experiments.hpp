@@ -1,0 +1,31 @@
+#pragma once
+/// \file
+/// The MuZero experiments of Task 1 (questions.md), run by `lookahead
+/// experiment <name>`:
+///   muzero-agents   — learning curves (greedy evaluation return against
+///                     environment steps and against wall time) of the
+///                     homework's three agents: MCTS (pUCT), naive depth
+///                     search and policy-only acting, each trained by its own
+///                     self-play; median and spread over seeds.
+///   muzero-ablation — the default CartPole-v1 configuration with one knob
+///                     changed at a time: simulations, unroll K, n-step,
+///                     temperature schedule, c1; final and area-under-curve
+///                     return per setting.
+/// Runs go over (setting, seed) pairs with parallel_for on `threads`; every
+/// number except the wall times is the same for any thread count.
+
+#include <string>
+#include <vector>
+
+#include <lookahead/dynamics/experiment.hpp>
+
+namespace lookahead::muzero {
+
+/// "muzero-agents", "muzero-ablation".
+std::vector<std::string> muzero_experiment_names();
+
+/// Runs one experiment. Error for an unknown name (listing the valid ones)
+/// or invalid settings.
+ExperimentResult run_muzero_experiment(const std::string& name, const ExperimentSettings& s);
+
+}  // namespace lookahead::muzero

@@ -1,0 +1,232 @@
+#pragma once
+/// \file
+/// The MuZero learning loop on any discrete-action Environment: self-play
+/// episodes by the Agent, whole trajectories into the ReplayBuffer, training
+/// steps interleaved at a set ratio of training steps to environment steps,
+/// periodic greedy evaluation, a CSV log, progress callbacks and atomic
+/// checkpoints from which a run resumes exactly.
+///
+/// Determinism: episode i is reset with a seed derived from (seed, i) and the
+/// agent is reseeded per episode, the replay buffer's generator is part of the
+/// checkpoint, and training happens only between episodes. So a run that is
+/// stopped (at an episode boundary) and resumed from its checkpoint produces
+/// the same numbers as an uninterrupted run with the same seed; only wall
+/// times differ.
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <lookahead/dynamics/csv.hpp>
+#include <lookahead/dynamics/environment.hpp>
+#include <lookahead/rl/muzero/agent.hpp>
+#include <lookahead/rl/muzero/networks.hpp>
+#include <lookahead/rl/muzero/replay_buffer.hpp>
+#include <lookahead/rl/muzero/training.hpp>
+
+namespace lookahead::muzero {
+
+struct TrainerOptions {
+  /// Architecture; observation_size and num_actions are filled from the
+  /// environment (times replay.stack_frames) when left 0. The seed is
+  /// derived from `seed` below, whatever it says here.
+  MuZeroNetworksOptions networks{.latent_size = 16,
+                                 .representation_hidden = {64},
+                                 .dynamics_hidden = {64},
+                                 .prediction_hidden = {64},
+                                 .value_support = 20,
+                                 .reward_support = 5};
+  ReplayOptions replay{.unroll_steps = 5, .td_steps = 50, .discount = 0.997};
+  TrainingOptions training;
+  AgentOptions agent;
+  /// Temperature of the self-play moves (evaluation is greedy).
+  TemperatureSchedule temperature = TemperatureSchedule::constant(1.0);
+  /// Samples per training step (>= 1).
+  int batch_size = 128;
+  /// Training steps per environment step (> 0): after each episode, training
+  /// runs until training_steps >= training_ratio * env_steps.
+  double training_ratio = 2.0;
+  /// Environment steps stored before the first training step (>= 0).
+  std::int64_t warmup_steps = 0;
+
+  /// Budget: the run stops at the first episode boundary where one is reached
+  /// (0 turns a limit off; at least one of steps and episodes must be on).
+  std::int64_t max_env_steps = 10000;
+  std::int64_t max_episodes = 0;
+  /// Wall-clock limit in seconds (0: none). Where it stops depends on the
+  /// machine, so it breaks the resume guarantee; tests leave it 0.
+  double max_wall_seconds = 0.0;
+
+  /// Greedy evaluation every this many environment steps (0: never) over
+  /// eval_episodes episodes (>= 1) with the agent's own search.
+  std::int64_t eval_interval_steps = 500;
+  int eval_episodes = 20;
+  /// An evaluation mean at or above this counts as solved. nullopt: the
+  /// environment's registered threshold (CartPole-v1 475, CartPole-v0 195,
+  /// FrozenLake-v1 0.7, FrozenLake8x8-v1 0.85).
+  std::optional<double> solve_threshold;
+  /// Stop at the first solved evaluation.
+  bool stop_when_solved = false;
+
+  /// A directory for checkpoints ("" for none): `checkpoint.bin` is rewritten
+  /// atomically every checkpoint_interval episodes (>= 1) and at the end.
+  std::string checkpoint_dir;
+  std::int64_t checkpoint_interval_episodes = 20;
+  /// Seeds the networks, the replay buffer, the episodes and the agent.
+  std::uint64_t seed = 0;
+
+  /// Throws Error naming the bad field and its value.
+  void validate() const;
+};
+
+/// The default configuration for an environment of the registry by its
+/// registry name ("cartpole", "cartpole-v0", "frozenlake", "frozenlake8x8"):
+/// TrainerOptions{} (tuned on CartPole-v1), with the evaluation threshold
+/// left to the environment. Error for another name.
+TrainerOptions default_trainer_options(const std::string& env_name);
+/// The homework's CartPole-v0 settings: 40 simulations, K = 7, n = 15,
+/// gamma = 0.99, the homework temperature schedule, at most 100 episodes.
+TrainerOptions homework_trainer_options();
+
+/// The registered solve threshold of an environment id (see TrainerOptions).
+/// Error for an id without one.
+double default_solve_threshold(const std::string& env_id);
+
+/// Why a run stopped.
+enum class TrainerStatus {
+  Running,        ///< not stopped yet
+  EnvStepLimit,   ///< max_env_steps reached
+  EpisodeLimit,   ///< max_episodes reached
+  WallTimeLimit,  ///< max_wall_seconds reached
+  Solved,         ///< an evaluation reached the threshold (stop_when_solved)
+  NonFiniteLoss   ///< a training loss or gradient was NaN/inf: the update was skipped and the
+                  ///< run stopped; the checkpoint on disk is the last good one
+};
+/// "running", "env_step_limit", "episode_limit", "wall_time_limit", "solved", "non_finite_loss".
+std::string trainer_status_name(TrainerStatus status);
+
+/// One row of the log: one self-play episode, with the mean losses of the
+/// training steps after it and the evaluation if one ran.
+struct LogRow {
+  std::int64_t episode = 0;  ///< 1-based
+  std::int64_t env_steps = 0;
+  std::int64_t training_steps = 0;
+  double wall_seconds = 0.0;
+  double episode_return = 0.0;
+  std::int64_t episode_length = 0;
+  double temperature = 0.0;
+  double loss_total = 0.0;  ///< NaN if no training step followed the episode
+  double loss_policy = 0.0;
+  double loss_value = 0.0;
+  double loss_reward = 0.0;
+  double eval_mean_return = 0.0;  ///< NaN if no evaluation ran after the episode
+  double eval_std_return = 0.0;
+};
+/// The log as a CSV table (column names as the LogRow fields).
+CsvTable log_table(const std::vector<LogRow>& rows);
+
+/// Counters and results of a run so far.
+struct TrainerSummary {
+  TrainerStatus status = TrainerStatus::Running;
+  std::int64_t env_steps = 0;
+  std::int64_t episodes = 0;
+  std::int64_t training_steps = 0;
+  std::int64_t evaluations = 0;
+  /// Wall time of the training so far, across resumed sessions.
+  double wall_seconds = 0.0;
+  /// The last evaluation's mean return (NaN before the first).
+  double eval_mean_return = 0.0;
+  double best_eval_mean_return = 0.0;
+  double solve_threshold = 0.0;
+  /// The first solved evaluation, if any.
+  std::optional<std::int64_t> env_steps_to_solve;
+  std::optional<std::int64_t> episodes_to_solve;
+  std::optional<double> wall_seconds_to_solve;
+  /// Describes the NonFiniteLoss stop (empty otherwise).
+  std::string message;
+};
+
+/// Greedy evaluation of a fixed network.
+struct EvaluationResult {
+  std::vector<double> returns;
+  std::vector<std::int64_t> lengths;
+  double mean_return = 0.0;
+  double std_return = 0.0;
+};
+/// `episodes` (>= 1) greedy episodes (temperature 0) acting by `agent`
+/// from `prototype`'s clones, episode j reset with a seed derived from (seed,
+/// j); `stack_frames` observations form the network input.
+EvaluationResult evaluate(MuZeroNetworks& networks, const Environment& prototype,
+                          const AgentOptions& agent, int episodes, int stack_frames,
+                          std::uint64_t seed);
+
+/// What the progress callback sees after every episode.
+struct TrainerProgress {
+  const TrainerSummary& summary;
+  const LogRow& row;
+  const TrainerOptions& options;
+};
+using ProgressCallback = std::function<void(const TrainerProgress&)>;
+
+/// The learning loop. Holds its own clone of the environment.
+class Trainer {
+ public:
+  /// Error if the options are invalid or the environment is not discrete.
+  Trainer(const Environment& environment, TrainerOptions options);
+  ~Trainer();
+  Trainer(const Trainer&) = delete;
+  Trainer& operator=(const Trainer&) = delete;
+
+  void set_progress(ProgressCallback callback) { progress_ = std::move(callback); }
+  /// Runs until a budget is reached, the run is solved (if asked) or a loss is
+  /// not finite; may be called again after raising the budget.
+  TrainerSummary run();
+
+  /// Writes the whole state to `dir`/checkpoint.bin (creating `dir`)
+  /// atomically: a failed write leaves the previous file intact.
+  void save_checkpoint(const std::string& dir) const;
+  /// Restores a state written by save_checkpoint. Error naming the file when
+  /// it is missing, damaged (truncated, bad magic or version, checksum
+  /// mismatch) or written with another configuration (naming the first field
+  /// that differs). The budget fields may differ: a resumed run can go on.
+  void load_checkpoint(const std::string& dir);
+  /// Whether `dir` holds a checkpoint file.
+  static bool has_checkpoint(const std::string& dir);
+
+  const TrainerOptions& options() const { return options_; }
+  /// Replaces the budget (max_env_steps, max_episodes, max_wall_seconds)
+  /// only; Error if it is invalid.
+  void set_budget(std::int64_t max_env_steps, std::int64_t max_episodes, double max_wall_seconds);
+  const TrainerSummary& summary() const { return summary_; }
+  const std::vector<LogRow>& log() const { return log_; }
+  MuZeroNetworks& networks() { return networks_; }
+  const MuZeroNetworks& networks() const { return networks_; }
+  const ReplayBuffer& replay() const { return replay_; }
+  const Environment& environment() const { return *env_; }
+  /// The configuration as "key = value" lines: what a checkpoint must match.
+  std::vector<std::pair<std::string, std::string>> fingerprint() const;
+
+ private:
+  Trajectory play_episode(std::int64_t episode_index, double temperature);
+  void train_until_ratio(LogRow& row);
+  void maybe_evaluate(LogRow& row);
+
+  std::unique_ptr<Environment> env_;
+  TrainerOptions options_;
+  MuZeroNetworks networks_;
+  ReplayBuffer replay_;
+  Learner learner_;
+  Agent agent_;
+  TrainerSummary summary_;
+  std::vector<LogRow> log_;
+  std::int64_t next_eval_at_ = 0;
+  ProgressCallback progress_;
+};
+
+/// A stable mix of two seeds (the trainer's derived seeds).
+std::uint64_t derive_seed(std::uint64_t seed, std::uint64_t stream, std::uint64_t index = 0);
+
+}  // namespace lookahead::muzero

@@ -1,0 +1,208 @@
+#include <lookahead/rl/muzero/agent.hpp>
+
+#include <cmath>
+
+#include <lookahead/dynamics/error.hpp>
+#include <lookahead/rl/search/prior_policy.hpp>
+
+namespace lookahead::muzero {
+
+namespace {
+
+std::uint64_t mix_seed(std::uint64_t a, std::uint64_t b) {
+  Rng rng(a ^ (0x9e3779b97f4a7c15ULL * (b + 0x632be59bd9b4e019ULL)));
+  return rng();
+}
+
+Vec to_vec(const std::vector<double>& v) {
+  Vec out(static_cast<Eigen::Index>(v.size()));
+  for (std::size_t i = 0; i < v.size(); ++i) out(static_cast<Eigen::Index>(i)) = v[i];
+  return out;
+}
+
+}  // namespace
+
+std::string acting_mode_name(ActingMode mode) {
+  switch (mode) {
+    case ActingMode::Mcts:
+      return "mcts";
+    case ActingMode::Gumbel:
+      return "gumbel";
+    case ActingMode::Naive:
+      return "naive";
+    case ActingMode::Policy:
+      return "policy";
+  }
+  return "?";
+}
+
+std::vector<std::string> acting_mode_names() {
+  return {"mcts", "gumbel", "naive", "policy"};
+}
+
+ActingMode parse_acting_mode(const std::string& name) {
+  if (name == "mcts" || name == "puct") return ActingMode::Mcts;
+  if (name == "gumbel") return ActingMode::Gumbel;
+  if (name == "naive" || name == "depth") return ActingMode::Naive;
+  if (name == "policy" || name == "prior") return ActingMode::Policy;
+  throw make_error("unknown search '", name, "' (valid: ", join(acting_mode_names()),
+                   "; also puct, depth, prior)");
+}
+
+std::string schedule_by_name(TemperatureSchedule::By by) {
+  return by == TemperatureSchedule::By::Episode ? "episode" : "training_step";
+}
+
+TemperatureSchedule::By parse_schedule_by(const std::string& name) {
+  if (name == "episode") return TemperatureSchedule::By::Episode;
+  if (name == "training_step") return TemperatureSchedule::By::TrainingStep;
+  throw make_error("temperature schedule by '", name, "' (valid: episode, training_step)");
+}
+
+double TemperatureSchedule::at(std::int64_t episode, std::int64_t training_step) const {
+  const std::int64_t t = by == By::Episode ? episode : training_step;
+  double temperature = initial;
+  for (const auto& [threshold, value] : steps) {
+    if (t < threshold) break;
+    temperature = value;
+  }
+  return temperature;
+}
+
+void TemperatureSchedule::validate() const {
+  if (!(initial >= 0.0) || !std::isfinite(initial))
+    throw make_error("TemperatureSchedule: initial = ", initial, " must be finite and >= 0");
+  for (std::size_t i = 0; i < steps.size(); ++i) {
+    if (steps[i].first < 0)
+      throw make_error("TemperatureSchedule: steps[", i, "] threshold = ", steps[i].first,
+                       " must be >= 0");
+    if (i > 0 && steps[i].first <= steps[i - 1].first)
+      throw make_error("TemperatureSchedule: steps[", i, "] threshold = ", steps[i].first,
+                       " must be greater than the one before (", steps[i - 1].first, ")");
+    if (!(steps[i].second >= 0.0) || !std::isfinite(steps[i].second))
+      throw make_error("TemperatureSchedule: steps[", i, "] temperature = ", steps[i].second,
+                       " must be finite and >= 0");
+  }
+}
+
+TemperatureSchedule TemperatureSchedule::constant(double temperature) {
+  TemperatureSchedule s;
+  s.initial = temperature;
+  return s;
+}
+
+TemperatureSchedule TemperatureSchedule::homework() {
+  TemperatureSchedule s;
+  s.by = By::Episode;
+  s.initial = 1.0;
+  s.steps = {{250, 0.75}, {300, 0.65}, {350, 0.55}, {400, 0.3}, {450, 0.25}};
+  return s;
+}
+
+void AgentOptions::validate() const {
+  puct.validate();
+  gumbel.validate();
+  depth.validate();
+}
+
+int sample_with_temperature(const std::vector<double>& weights, double temperature, Rng& rng) {
+  if (!(temperature >= 0.0) || !std::isfinite(temperature))
+    throw make_error("sample_with_temperature: temperature = ", temperature,
+                     " must be finite and >= 0");
+  int best = -1;
+  double best_w = 0.0;
+  for (std::size_t i = 0; i < weights.size(); ++i)
+    if (weights[i] > best_w) {
+      best_w = weights[i];
+      best = static_cast<int>(i);
+    }
+  if (best < 0) throw make_error("sample_with_temperature: no positive weight");
+  if (temperature == 0.0) return best;
+  // (w / w_max)^(1/τ) so small temperatures do not underflow every weight.
+  std::vector<double> p(weights.size(), 0.0);
+  double total = 0.0;
+  for (std::size_t i = 0; i < weights.size(); ++i) {
+    if (weights[i] > 0.0) p[i] = std::pow(weights[i] / best_w, 1.0 / temperature);
+    total += p[i];
+  }
+  double u = rng.uniform() * total;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p[i] <= 0.0) continue;
+    u -= p[i];
+    if (u < 0.0) return static_cast<int>(i);
+  }
+  return best;
+}
+
+Agent::Agent(AgentOptions options) : options_(std::move(options)) {
+  options_.validate();
+}
+
+void Agent::begin_episode(std::uint64_t seed) {
+  episode_seed_ = seed;
+  move_ = 0;
+  rng_.reseed(mix_seed(seed, 0xa9e47ULL));
+}
+
+Decision Agent::act(MuZeroNetworks& networks, const Vec& observation, double temperature) {
+  if (!(temperature >= 0.0) || !std::isfinite(temperature))
+    throw make_error("Agent::act: temperature = ", temperature, " must be finite and >= 0");
+  const bool greedy = temperature == 0.0;
+  // Each move's search gets its own seed: no search state outlives a move.
+  const std::uint64_t search_seed = mix_seed(episode_seed_, ++move_);
+  Decision d;
+  switch (options_.mode) {
+    case ActingMode::Mcts: {
+      search::PuctOptions o = options_.puct;
+      o.temperature = 0.0;
+      o.seed = search_seed;
+      if (greedy) o.dirichlet_fraction = 0.0;
+      search::Puct puct(o);
+      const search::SearchResult r = puct.search_from_observation(networks, observation);
+      std::vector<double> visits(r.visit_counts.begin(), r.visit_counts.end());
+      d.action = sample_with_temperature(visits, temperature, rng_);
+      d.root_value = r.root_value;
+      d.policy = to_vec(r.policy);
+      break;
+    }
+    case ActingMode::Gumbel: {
+      search::GumbelOptions o = options_.gumbel;
+      o.seed = search_seed;
+      if (greedy) o.gumbel_scale = 0.0;
+      search::GumbelSearch gumbel(o);
+      const search::SearchResult r = gumbel.search_from_observation(networks, observation);
+      // The Gumbel draw is the exploration: the search's own action, at any
+      // positive temperature; 0 makes it deterministic.
+      d.action = r.action;
+      d.root_value = r.root_value;
+      d.policy = to_vec(r.policy);
+      break;
+    }
+    case ActingMode::Naive: {
+      search::DepthSearchOptions o = options_.depth;
+      o.seed = search_seed;
+      if (greedy) o.epsilon = 0.0;
+      search::DepthSearch depth(o);
+      const search::SearchResult r = depth.search_from_observation(networks, observation);
+      // Explores by the search's own ε (the homework's naive agent), not by
+      // temperature: backed-up values are returns, whose scale a temperature
+      // would have to know.
+      d.action = r.action;
+      d.root_value = r.root_value;
+      d.policy = to_vec(r.policy);
+      break;
+    }
+    case ActingMode::Policy: {
+      search::PriorPolicy prior(
+          search::PriorPolicyOptions{.temperature = 0.0, .seed = search_seed});
+      const search::SearchResult r = prior.search_from_observation(networks, observation);
+      d.action = sample_with_temperature(r.policy, temperature, rng_);
+      d.root_value = r.root_value;
+      d.policy = to_vec(r.policy);
+      break;
+    }
+  }
+  return d;
+}
+
+}  // namespace lookahead::muzero

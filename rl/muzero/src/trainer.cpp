@@ -1,0 +1,787 @@
+#include <lookahead/rl/muzero/trainer.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <limits>
+#include <utility>
+
+#include <lookahead/dynamics/csv.hpp>
+#include <lookahead/dynamics/error.hpp>
+#include <lookahead/rl/nn/serialization.hpp>
+
+namespace lookahead::muzero {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr char kMagic[8] = {'L', 'K', 'H', 'D', 'M', 'Z', 'C', 'K'};
+constexpr std::uint32_t kCheckpointVersion = 1;
+constexpr const char* kCheckpointFile = "checkpoint.bin";
+
+using Clock = std::chrono::steady_clock;
+
+// ---- little-endian byte stream of the checkpoint -------------------------
+
+class Writer {
+ public:
+  void raw(const void* p, std::size_t n) { buf_.append(static_cast<const char*>(p), n); }
+  void u32(std::uint32_t v) { raw(&v, sizeof v); }
+  void u64(std::uint64_t v) { raw(&v, sizeof v); }
+  void i64(std::int64_t v) { raw(&v, sizeof v); }
+  void f64(double v) { raw(&v, sizeof v); }
+  void str(const std::string& s) {
+    u64(s.size());
+    raw(s.data(), s.size());
+  }
+  void vec(const Vec& v) {
+    u64(static_cast<std::uint64_t>(v.size()));
+    raw(v.data(), sizeof(double) * static_cast<std::size_t>(v.size()));
+  }
+  std::string& buffer() { return buf_; }
+
+ private:
+  std::string buf_;
+};
+
+class Reader {
+ public:
+  Reader(std::string_view bytes, std::string source) : bytes_(bytes), source_(std::move(source)) {}
+  void raw(void* p, std::size_t n) {
+    if (n > bytes_.size() - pos_) throw make_error(source_, ": truncated (damaged checkpoint)");
+    std::memcpy(p, bytes_.data() + pos_, n);
+    pos_ += n;
+  }
+  std::uint32_t u32() {
+    std::uint32_t v = 0;
+    raw(&v, sizeof v);
+    return v;
+  }
+  std::uint64_t u64() {
+    std::uint64_t v = 0;
+    raw(&v, sizeof v);
+    return v;
+  }
+  std::int64_t i64() {
+    std::int64_t v = 0;
+    raw(&v, sizeof v);
+    return v;
+  }
+  double f64() {
+    double v = 0;
+    raw(&v, sizeof v);
+    return v;
+  }
+  std::size_t count(std::size_t element_size) {
+    const std::uint64_t n = u64();
+    if (element_size > 0 && n > (bytes_.size() - pos_) / element_size)
+      throw make_error(source_, ": a length of ", n, " runs past the end (damaged checkpoint)");
+    return static_cast<std::size_t>(n);
+  }
+  std::string str() {
+    const std::size_t n = count(1);
+    std::string s(n, '\0');
+    raw(s.data(), n);
+    return s;
+  }
+  Vec vec() {
+    const std::size_t n = count(sizeof(double));
+    Vec v(static_cast<Eigen::Index>(n));
+    raw(v.data(), sizeof(double) * n);
+    return v;
+  }
+  bool at_end() const { return pos_ == bytes_.size(); }
+
+ private:
+  std::string_view bytes_;
+  std::string source_;
+  std::size_t pos_ = 0;
+};
+
+void write_adam(Writer& w, const AdamState& a) {
+  w.vec(a.m);
+  w.vec(a.v);
+  w.i64(a.t);
+  w.f64(a.beta1_power);
+  w.f64(a.beta2_power);
+}
+
+AdamState read_adam(Reader& r) {
+  AdamState a;
+  a.m = r.vec();
+  a.v = r.vec();
+  a.t = r.i64();
+  a.beta1_power = r.f64();
+  a.beta2_power = r.f64();
+  return a;
+}
+
+void write_optional(Writer& w, const std::optional<std::int64_t>& v) {
+  w.u32(v ? 1 : 0);
+  w.i64(v.value_or(0));
+}
+void write_optional(Writer& w, const std::optional<double>& v) {
+  w.u32(v ? 1 : 0);
+  w.f64(v.value_or(0.0));
+}
+std::optional<std::int64_t> read_optional_i64(Reader& r) {
+  const bool has = r.u32() != 0;
+  const std::int64_t v = r.i64();
+  return has ? std::optional<std::int64_t>(v) : std::nullopt;
+}
+std::optional<double> read_optional_f64(Reader& r) {
+  const bool has = r.u32() != 0;
+  const double v = r.f64();
+  return has ? std::optional<double>(v) : std::nullopt;
+}
+
+std::string num(double v) {
+  return format_number(v);
+}
+std::string ints(const std::vector<int>& v) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? "," : "") + std::to_string(v[i]);
+  return s + "]";
+}
+
+MuZeroNetworksOptions resolve_networks(const TrainerOptions& o, const Environment& env) {
+  MuZeroNetworksOptions n = o.networks;
+  if (n.observation_size == 0) n.observation_size = env.observation_dim() * o.replay.stack_frames;
+  if (n.num_actions == 0) n.num_actions = env.action_space().n;
+  n.seed = derive_seed(o.seed, 1);
+  return n;
+}
+
+const Environment& checked_discrete(const Environment& env) {
+  if (!env.action_space().is_discrete())
+    throw make_error("Trainer: ", env.name(), " has action space ", env.action_space().describe(),
+                     "; MuZero here needs a discrete one");
+  return env;
+}
+
+double mean_of(const std::vector<double>& v) {
+  double s = 0.0;
+  for (double x : v) s += x;
+  return v.empty() ? kNaN : s / static_cast<double>(v.size());
+}
+
+}  // namespace
+
+std::uint64_t derive_seed(std::uint64_t seed, std::uint64_t stream, std::uint64_t index) {
+  Rng a(seed ^ (0x9e3779b97f4a7c15ULL * (stream + 1)));
+  Rng b(a() ^ (0xd1b54a32d192ed03ULL * (index + 1)));
+  return b();
+}
+
+double default_solve_threshold(const std::string& env_id) {
+  if (env_id == "CartPole-v1") return 475.0;
+  if (env_id == "CartPole-v0") return 195.0;
+  if (env_id == "FrozenLake-v1") return 0.7;
+  if (env_id == "FrozenLake8x8-v1") return 0.85;
+  throw make_error("no registered solve threshold for '", env_id,
+                   "'; set TrainerOptions::solve_threshold");
+}
+
+TrainerOptions default_trainer_options(const std::string& env_name) {
+  if (env_name != "cartpole" && env_name != "cartpole-v0" && env_name != "frozenlake" &&
+      env_name != "frozenlake8x8")
+    throw make_error("default_trainer_options: unknown environment '", env_name,
+                     "' (valid: cartpole, cartpole-v0, frozenlake, frozenlake8x8)");
+  return TrainerOptions{};
+}
+
+TrainerOptions homework_trainer_options() {
+  TrainerOptions o;
+  o.agent.puct.simulations = 40;
+  o.replay.unroll_steps = 7;
+  o.replay.td_steps = 15;
+  o.replay.discount = 0.99;
+  o.agent.puct.discount = o.agent.gumbel.discount = o.agent.depth.discount = 0.99;
+  o.temperature = TemperatureSchedule::homework();
+  o.max_env_steps = 0;
+  o.max_episodes = 100;
+  o.solve_threshold = 200.0;
+  return o;
+}
+
+std::string trainer_status_name(TrainerStatus status) {
+  switch (status) {
+    case TrainerStatus::Running:
+      return "running";
+    case TrainerStatus::EnvStepLimit:
+      return "env_step_limit";
+    case TrainerStatus::EpisodeLimit:
+      return "episode_limit";
+    case TrainerStatus::WallTimeLimit:
+      return "wall_time_limit";
+    case TrainerStatus::Solved:
+      return "solved";
+    case TrainerStatus::NonFiniteLoss:
+      return "non_finite_loss";
+  }
+  return "?";
+}
+
+void TrainerOptions::validate() const {
+  replay.validate();
+  training.validate();
+  agent.validate();
+  temperature.validate();
+  if (batch_size < 1)
+    throw make_error("TrainerOptions: batch_size = ", batch_size, " must be >= 1");
+  if (!(training_ratio > 0.0) || !std::isfinite(training_ratio))
+    throw make_error("TrainerOptions: training_ratio = ", training_ratio,
+                     " must be finite and > 0");
+  if (warmup_steps < 0)
+    throw make_error("TrainerOptions: warmup_steps = ", warmup_steps, " must be >= 0");
+  if (max_env_steps < 0)
+    throw make_error("TrainerOptions: max_env_steps = ", max_env_steps, " must be >= 0");
+  if (max_episodes < 0)
+    throw make_error("TrainerOptions: max_episodes = ", max_episodes, " must be >= 0");
+  if (max_env_steps == 0 && max_episodes == 0)
+    throw make_error("TrainerOptions: max_env_steps and max_episodes are both 0 (no budget)");
+  if (!(max_wall_seconds >= 0.0))
+    throw make_error("TrainerOptions: max_wall_seconds = ", max_wall_seconds, " must be >= 0");
+  if (eval_interval_steps < 0)
+    throw make_error("TrainerOptions: eval_interval_steps = ", eval_interval_steps,
+                     " must be >= 0");
+  if (eval_episodes < 1)
+    throw make_error("TrainerOptions: eval_episodes = ", eval_episodes, " must be >= 1");
+  if (solve_threshold && !std::isfinite(*solve_threshold))
+    throw make_error("TrainerOptions: solve_threshold = ", *solve_threshold, " must be finite");
+  if (checkpoint_interval_episodes < 1)
+    throw make_error("TrainerOptions: checkpoint_interval_episodes = ",
+                     checkpoint_interval_episodes, " must be >= 1");
+}
+
+CsvTable log_table(const std::vector<LogRow>& rows) {
+  CsvTable t;
+  t.header = {"episode",     "env_steps",   "training_steps", "wall_seconds", "return",
+              "length",      "temperature", "loss_total",     "loss_policy",  "loss_value",
+              "loss_reward", "eval_mean",   "eval_std"};
+  for (const LogRow& r : rows)
+    t.rows.push_back({static_cast<double>(r.episode), static_cast<double>(r.env_steps),
+                      static_cast<double>(r.training_steps), r.wall_seconds, r.episode_return,
+                      static_cast<double>(r.episode_length), r.temperature, r.loss_total,
+                      r.loss_policy, r.loss_value, r.loss_reward, r.eval_mean_return,
+                      r.eval_std_return});
+  return t;
+}
+
+EvaluationResult evaluate(MuZeroNetworks& networks, const Environment& prototype,
+                          const AgentOptions& agent_options, int episodes, int stack_frames,
+                          std::uint64_t seed) {
+  if (episodes < 1) throw make_error("evaluate: episodes = ", episodes, " must be >= 1");
+  if (stack_frames < 1)
+    throw make_error("evaluate: stack_frames = ", stack_frames, " must be >= 1");
+  checked_discrete(prototype);
+  Agent agent(agent_options);
+  EvaluationResult result;
+  for (int j = 0; j < episodes; ++j) {
+    auto env = prototype.clone();
+    Trajectory tr;
+    tr.observations.push_back(env->reset(derive_seed(seed, 0, static_cast<std::uint64_t>(j))));
+    agent.begin_episode(derive_seed(seed, 1, static_cast<std::uint64_t>(j)));
+    double ret = 0.0;
+    std::int64_t length = 0;
+    for (;;) {
+      const Vec input = stack_observations(tr, tr.observations.size() - 1, stack_frames);
+      const Decision d = agent.act(networks, input, 0.0);
+      const Step s = env->step(Vec::Constant(1, static_cast<double>(d.action)));
+      ret += s.reward;
+      ++length;
+      if (s.terminated || s.truncated) break;
+      tr.observations.push_back(s.observation);
+      // Only the last `stack_frames` observations are ever read.
+      if (tr.observations.size() > static_cast<std::size_t>(stack_frames) + 1)
+        tr.observations.erase(tr.observations.begin());
+    }
+    result.returns.push_back(ret);
+    result.lengths.push_back(length);
+  }
+  result.mean_return = mean_of(result.returns);
+  double var = 0.0;
+  for (double r : result.returns) var += (r - result.mean_return) * (r - result.mean_return);
+  result.std_return = std::sqrt(var / static_cast<double>(result.returns.size()));
+  return result;
+}
+
+Trainer::Trainer(const Environment& environment, TrainerOptions options)
+    : env_(checked_discrete(environment).clone()),
+      options_((options.validate(), std::move(options))),
+      networks_(resolve_networks(options_, *env_)),
+      replay_(networks_.observation_size() / options_.replay.stack_frames, networks_.num_actions(),
+              options_.replay, derive_seed(options_.seed, 2)),
+      learner_(networks_, options_.training),
+      agent_(options_.agent) {
+  if (networks_.observation_size() != env_->observation_dim() * options_.replay.stack_frames)
+    throw make_error("TrainerOptions: networks.observation_size = ", networks_.observation_size(),
+                     " but ", env_->name(), " observations have ", env_->observation_dim(),
+                     " entries x ", options_.replay.stack_frames, " stacked frames");
+  if (networks_.num_actions() != env_->action_space().n)
+    throw make_error("TrainerOptions: networks.num_actions = ", networks_.num_actions(), " but ",
+                     env_->name(), " has ", env_->action_space().n, " actions");
+  summary_.solve_threshold =
+      options_.solve_threshold ? *options_.solve_threshold : default_solve_threshold(env_->name());
+  summary_.eval_mean_return = kNaN;
+  summary_.best_eval_mean_return = kNaN;
+  next_eval_at_ = options_.eval_interval_steps;
+}
+
+Trainer::~Trainer() = default;
+
+void Trainer::set_budget(std::int64_t max_env_steps, std::int64_t max_episodes,
+                         double max_wall_seconds) {
+  TrainerOptions o = options_;
+  o.max_env_steps = max_env_steps;
+  o.max_episodes = max_episodes;
+  o.max_wall_seconds = max_wall_seconds;
+  o.validate();
+  options_ = std::move(o);
+}
+
+std::vector<std::pair<std::string, std::string>> Trainer::fingerprint() const {
+  const TrainerOptions& o = options_;
+  const MuZeroNetworksOptions& n = networks_.options();
+  const TrainingOptions& t = o.training;
+  const AgentOptions& a = o.agent;
+  std::vector<std::pair<std::string, std::string>> f = {
+      {"env", env_->name()},
+      {"env.observation_dim", std::to_string(env_->observation_dim())},
+      {"env.actions", std::to_string(env_->action_space().n)},
+      {"seed", std::to_string(o.seed)},
+      {"network.observation_size", std::to_string(n.observation_size)},
+      {"network.latent_size", std::to_string(n.latent_size)},
+      {"network.representation_hidden", ints(n.representation_hidden)},
+      {"network.dynamics_hidden", ints(n.dynamics_hidden)},
+      {"network.prediction_hidden", ints(n.prediction_hidden)},
+      {"network.activation", n.activation},
+      {"network.layer_norm", n.layer_norm ? "true" : "false"},
+      {"network.value_support", std::to_string(n.value_support)},
+      {"network.reward_support", std::to_string(n.reward_support)},
+      {"network.support_epsilon", num(n.support_epsilon)},
+      {"replay.unroll_steps", std::to_string(o.replay.unroll_steps)},
+      {"replay.td_steps", std::to_string(o.replay.td_steps)},
+      {"replay.discount", num(o.replay.discount)},
+      {"replay.stack_frames", std::to_string(o.replay.stack_frames)},
+      {"replay.capacity_steps", std::to_string(o.replay.capacity_steps)},
+      {"train.policy_loss_weight", num(t.policy_loss_weight)},
+      {"train.value_loss_weight", num(t.value_loss_weight)},
+      {"train.reward_loss_weight", num(t.reward_loss_weight)},
+      {"train.dynamics_gradient_scale", num(t.dynamics_gradient_scale)},
+      {"train.max_gradient_norm", num(t.max_gradient_norm)},
+      {"train.learning_rate", num(t.adam.learning_rate)},
+      {"train.beta1", num(t.adam.beta1)},
+      {"train.beta2", num(t.adam.beta2)},
+      {"train.adam_epsilon", num(t.adam.epsilon)},
+      {"train.weight_decay", num(t.adam.weight_decay)},
+      {"train.schedule",
+       t.schedule
+           ? std::to_string(static_cast<int>(t.schedule->kind)) + "," + num(t.schedule->base_rate) +
+                 "," + std::to_string(t.schedule->warmup_steps) + "," +
+                 std::to_string(t.schedule->step_size) + "," + num(t.schedule->gamma) + "," +
+                 std::to_string(t.schedule->decay_steps) + "," + num(t.schedule->min_rate)
+           : "none"},
+      {"train.batch_size", std::to_string(o.batch_size)},
+      {"train.training_ratio", num(o.training_ratio)},
+      {"train.warmup_steps", std::to_string(o.warmup_steps)},
+      {"agent.search", acting_mode_name(a.mode)},
+      {"agent.simulations", std::to_string(a.puct.simulations)},
+      {"agent.discount", num(a.puct.discount)},
+      {"agent.c1", num(a.puct.c1)},
+      {"agent.c2", num(a.puct.c2)},
+      {"agent.dirichlet_alpha", num(a.puct.dirichlet_alpha)},
+      {"agent.dirichlet_fraction", num(a.puct.dirichlet_fraction)},
+      {"agent.unvisited_value", std::to_string(static_cast<int>(a.puct.unvisited_value))},
+      {"agent.max_tree_depth", std::to_string(a.puct.max_tree_depth)},
+      {"agent.gumbel_simulations", std::to_string(a.gumbel.simulations)},
+      {"agent.gumbel_considered", std::to_string(a.gumbel.max_considered_actions)},
+      {"agent.gumbel_discount", num(a.gumbel.discount)},
+      {"agent.gumbel_c_visit", num(a.gumbel.c_visit)},
+      {"agent.gumbel_c_scale", num(a.gumbel.c_scale)},
+      {"agent.gumbel_scale", num(a.gumbel.gumbel_scale)},
+      {"agent.gumbel_interior", std::to_string(static_cast<int>(a.gumbel.interior))},
+      {"agent.naive_depth", std::to_string(a.depth.depth)},
+      {"agent.naive_discount", num(a.depth.discount)},
+      {"agent.naive_epsilon", num(a.depth.epsilon)},
+      {"temperature.by", schedule_by_name(o.temperature.by)},
+      {"temperature.initial", num(o.temperature.initial)},
+      {"eval.interval_steps", std::to_string(o.eval_interval_steps)},
+      {"eval.episodes", std::to_string(o.eval_episodes)},
+      {"eval.solve_threshold", num(summary_.solve_threshold)},
+  };
+  std::string steps;
+  for (const auto& [threshold, value] : o.temperature.steps)
+    steps += (steps.empty() ? "" : ";") + std::to_string(threshold) + ":" + num(value);
+  f.emplace_back("temperature.steps", steps);
+  return f;
+}
+
+Trajectory Trainer::play_episode(std::int64_t episode_index, double temperature) {
+  const auto index = static_cast<std::uint64_t>(episode_index);
+  auto env = env_->clone();
+  Trajectory tr;
+  tr.observations.push_back(env->reset(derive_seed(options_.seed, 3, index)));
+  agent_.begin_episode(derive_seed(options_.seed, 4, index));
+  const int frames = options_.replay.stack_frames;
+  for (;;) {
+    const Vec input = stack_observations(tr, tr.observations.size() - 1, frames);
+    const Decision d = agent_.act(networks_, input, temperature);
+    const Step s = env->step(Vec::Constant(1, static_cast<double>(d.action)));
+    tr.actions.push_back(d.action);
+    tr.rewards.push_back(s.reward);
+    tr.root_values.push_back(d.root_value);
+    tr.policies.push_back(d.policy);
+    tr.observations.push_back(s.observation);
+    if (s.terminated) {
+      tr.terminated = true;
+      break;
+    }
+    if (s.truncated) {
+      // The return goes on past the time limit: bootstrap from the model's value there.
+      tr.terminated = false;
+      search::Inference inf;
+      networks_.begin_search();
+      networks_.initial_inference_from_observation(
+          stack_observations(tr, tr.observations.size() - 1, frames), inf);
+      tr.final_value = inf.value;
+      break;
+    }
+  }
+  return tr;
+}
+
+void Trainer::train_until_ratio(LogRow& row) {
+  row.loss_total = row.loss_policy = row.loss_value = row.loss_reward = kNaN;
+  if (replay_.num_steps() < options_.warmup_steps || replay_.num_steps() == 0) return;
+  const auto target = static_cast<std::int64_t>(
+      std::floor(options_.training_ratio * static_cast<double>(summary_.env_steps)));
+  double total = 0, policy = 0, value = 0, reward = 0;
+  std::int64_t n = 0;
+  while (learner_.steps() < target) {
+    const Batch batch = replay_.sample(options_.batch_size);
+    const LossParts parts = learner_.train_step(batch);
+    if (!parts.applied) {
+      summary_.status = TrainerStatus::NonFiniteLoss;
+      summary_.message =
+          make_error("training step ", learner_.steps() + 1, " after ", summary_.env_steps,
+                     " env steps: loss ", parts.total, ", gradient norm ", parts.gradient_norm,
+                     " (update skipped, training stopped)")
+              .what();
+      break;
+    }
+    total += parts.total;
+    policy += parts.policy;
+    value += parts.value;
+    reward += parts.reward;
+    ++n;
+  }
+  summary_.training_steps = learner_.steps();
+  if (n > 0) {
+    const double dn = static_cast<double>(n);
+    row.loss_total = total / dn;
+    row.loss_policy = policy / dn;
+    row.loss_value = value / dn;
+    row.loss_reward = reward / dn;
+  }
+}
+
+void Trainer::maybe_evaluate(LogRow& row) {
+  row.eval_mean_return = row.eval_std_return = kNaN;
+  if (options_.eval_interval_steps == 0 || summary_.env_steps < next_eval_at_) return;
+  while (next_eval_at_ <= summary_.env_steps) next_eval_at_ += options_.eval_interval_steps;
+  const EvaluationResult e = evaluate(
+      networks_, *env_, options_.agent, options_.eval_episodes, options_.replay.stack_frames,
+      derive_seed(options_.seed, 5, static_cast<std::uint64_t>(summary_.evaluations)));
+  ++summary_.evaluations;
+  row.eval_mean_return = e.mean_return;
+  row.eval_std_return = e.std_return;
+  summary_.eval_mean_return = e.mean_return;
+  if (!(summary_.best_eval_mean_return >= e.mean_return))
+    summary_.best_eval_mean_return = e.mean_return;
+  if (!summary_.env_steps_to_solve && e.mean_return >= summary_.solve_threshold) {
+    summary_.env_steps_to_solve = summary_.env_steps;
+    summary_.episodes_to_solve = summary_.episodes;
+    summary_.wall_seconds_to_solve = summary_.wall_seconds;
+  }
+}
+
+TrainerSummary Trainer::run() {
+  const auto start = Clock::now();
+  const double wall_before = summary_.wall_seconds;
+  const auto update_wall = [&] {
+    summary_.wall_seconds =
+        wall_before + std::chrono::duration<double>(Clock::now() - start).count();
+  };
+  summary_.status = TrainerStatus::Running;
+  for (;;) {
+    update_wall();
+    if (options_.max_env_steps > 0 && summary_.env_steps >= options_.max_env_steps) {
+      summary_.status = TrainerStatus::EnvStepLimit;
+      break;
+    }
+    if (options_.max_episodes > 0 && summary_.episodes >= options_.max_episodes) {
+      summary_.status = TrainerStatus::EpisodeLimit;
+      break;
+    }
+    if (options_.max_wall_seconds > 0 && summary_.wall_seconds >= options_.max_wall_seconds) {
+      summary_.status = TrainerStatus::WallTimeLimit;
+      break;
+    }
+    if (options_.stop_when_solved && summary_.env_steps_to_solve) {
+      summary_.status = TrainerStatus::Solved;
+      break;
+    }
+    LogRow row;
+    row.temperature = options_.temperature.at(summary_.episodes, summary_.training_steps);
+    Trajectory tr = play_episode(summary_.episodes, row.temperature);
+    for (double r : tr.rewards) row.episode_return += r;
+    row.episode_length = static_cast<std::int64_t>(tr.steps());
+    summary_.env_steps += row.episode_length;
+    ++summary_.episodes;
+    replay_.add(std::move(tr));
+    train_until_ratio(row);
+    if (summary_.status == TrainerStatus::NonFiniteLoss) {
+      row.episode = summary_.episodes;
+      row.env_steps = summary_.env_steps;
+      row.training_steps = summary_.training_steps;
+      update_wall();
+      row.wall_seconds = summary_.wall_seconds;
+      row.eval_mean_return = row.eval_std_return = kNaN;
+      log_.push_back(row);
+      // No checkpoint: the one on disk is the last good state.
+      return summary_;
+    }
+    update_wall();
+    maybe_evaluate(row);
+    update_wall();
+    row.episode = summary_.episodes;
+    row.env_steps = summary_.env_steps;
+    row.training_steps = summary_.training_steps;
+    row.wall_seconds = summary_.wall_seconds;
+    log_.push_back(row);
+    if (progress_) progress_(TrainerProgress{summary_, log_.back(), options_});
+    if (!options_.checkpoint_dir.empty() &&
+        summary_.episodes % options_.checkpoint_interval_episodes == 0)
+      save_checkpoint(options_.checkpoint_dir);
+  }
+  if (!options_.checkpoint_dir.empty()) save_checkpoint(options_.checkpoint_dir);
+  return summary_;
+}
+
+bool Trainer::has_checkpoint(const std::string& dir) {
+  return std::filesystem::exists(std::filesystem::path(dir) / kCheckpointFile);
+}
+
+void Trainer::save_checkpoint(const std::string& dir) const {
+  Writer w;
+  w.raw(kMagic, sizeof kMagic);
+  w.u32(kCheckpointVersion);
+  w.u64(0);  // total length, patched below
+  const auto fields = fingerprint();
+  w.u64(fields.size());
+  for (const auto& [k, v] : fields) {
+    w.str(k);
+    w.str(v);
+  }
+  w.str(nn::serialize_mlp(networks_.representation()));
+  w.str(nn::serialize_mlp(networks_.dynamics_net()));
+  w.str(nn::serialize_mlp(networks_.prediction()));
+  const LearnerState& ls = learner_.state();
+  w.i64(ls.steps);
+  write_adam(w, ls.representation);
+  write_adam(w, ls.dynamics);
+  write_adam(w, ls.prediction);
+  const Rng::State rs = replay_.rng().state();
+  for (std::uint64_t s : rs.s) w.u64(s);
+  w.u64(replay_.num_trajectories());
+  for (std::size_t i = 0; i < replay_.num_trajectories(); ++i) {
+    const Trajectory& tr = replay_.trajectory(i);
+    w.u64(tr.steps());
+    for (const Vec& o : tr.observations) w.vec(o);
+    for (std::size_t t = 0; t < tr.steps(); ++t) {
+      w.i64(tr.actions[t]);
+      w.f64(tr.rewards[t]);
+      w.f64(tr.root_values[t]);
+      w.vec(tr.policies[t]);
+    }
+    w.u32(tr.terminated ? 1 : 0);
+    w.f64(tr.final_value);
+  }
+  const TrainerSummary& s = summary_;
+  w.i64(static_cast<std::int64_t>(s.status));
+  w.i64(s.env_steps);
+  w.i64(s.episodes);
+  w.i64(s.training_steps);
+  w.i64(s.evaluations);
+  w.f64(s.wall_seconds);
+  w.f64(s.eval_mean_return);
+  w.f64(s.best_eval_mean_return);
+  write_optional(w, s.env_steps_to_solve);
+  write_optional(w, s.episodes_to_solve);
+  write_optional(w, s.wall_seconds_to_solve);
+  w.i64(next_eval_at_);
+  w.u64(log_.size());
+  for (const LogRow& r : log_) {
+    w.i64(r.episode);
+    w.i64(r.env_steps);
+    w.i64(r.training_steps);
+    w.f64(r.wall_seconds);
+    w.f64(r.episode_return);
+    w.i64(r.episode_length);
+    w.f64(r.temperature);
+    w.f64(r.loss_total);
+    w.f64(r.loss_policy);
+    w.f64(r.loss_value);
+    w.f64(r.loss_reward);
+    w.f64(r.eval_mean_return);
+    w.f64(r.eval_std_return);
+  }
+  std::string& bytes = w.buffer();
+  const std::uint64_t total = bytes.size() + sizeof(std::uint64_t);
+  std::memcpy(bytes.data() + sizeof kMagic + sizeof(std::uint32_t), &total, sizeof total);
+  const std::uint64_t checksum = nn::fnv1a64(bytes);
+  bytes.append(reinterpret_cast<const char*>(&checksum), sizeof checksum);
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw make_error("cannot create checkpoint directory '", dir, "': ", ec.message());
+  write_file_atomic((std::filesystem::path(dir) / kCheckpointFile).string(), bytes);
+  write_file_atomic((std::filesystem::path(dir) / "log.csv").string(), to_csv(log_table(log_)));
+}
+
+void Trainer::load_checkpoint(const std::string& dir) {
+  const std::string path = (std::filesystem::path(dir) / kCheckpointFile).string();
+  if (!std::filesystem::exists(path)) throw make_error("no checkpoint at '", path, "'");
+  const std::string bytes = read_text_file(path);
+  const std::size_t header = sizeof kMagic + sizeof(std::uint32_t) + sizeof(std::uint64_t);
+  if (bytes.size() < header + sizeof(std::uint64_t))
+    throw make_error(path, ": truncated (", bytes.size(), " bytes; damaged checkpoint)");
+  if (std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0)
+    throw make_error(path, ": wrong magic (not a lookahead MuZero checkpoint)");
+  Reader r(bytes, path);
+  char magic[8];
+  r.raw(magic, sizeof magic);
+  const std::uint32_t version = r.u32();
+  if (version != kCheckpointVersion)
+    throw make_error(path, ": unsupported checkpoint version ", version, " (this build reads ",
+                     kCheckpointVersion, ")");
+  const std::uint64_t total = r.u64();
+  if (total != bytes.size())
+    throw make_error(path, ": truncated or extended (", bytes.size(), " bytes, header says ", total,
+                     "; damaged checkpoint)");
+  std::uint64_t stored = 0;
+  std::memcpy(&stored, bytes.data() + bytes.size() - sizeof stored, sizeof stored);
+  if (nn::fnv1a64(std::string_view(bytes).substr(0, bytes.size() - sizeof stored)) != stored)
+    throw make_error(path, ": checksum mismatch (damaged checkpoint)");
+  Reader body(std::string_view(bytes).substr(0, bytes.size() - sizeof stored), path);
+  body.raw(magic, sizeof magic);
+  body.u32();
+  body.u64();
+
+  // The configuration must match field by field (the budget is not part of it).
+  const auto mine = fingerprint();
+  const std::size_t nf = body.count(16);
+  std::vector<std::pair<std::string, std::string>> theirs;
+  for (std::size_t i = 0; i < nf; ++i) {
+    std::string k = body.str();
+    std::string v = body.str();
+    theirs.emplace_back(std::move(k), std::move(v));
+  }
+  for (const auto& [k, v] : mine) {
+    const auto it =
+        std::find_if(theirs.begin(), theirs.end(), [&](const auto& kv) { return kv.first == k; });
+    if (it == theirs.end())
+      throw make_error(path, ": written by another configuration ('", k, "' is missing there)");
+    if (it->second != v)
+      throw make_error(path, ": written by another configuration: '", k, "' is ", it->second,
+                       " there and ", v, " here");
+  }
+  if (theirs.size() != mine.size())
+    throw make_error(path, ": written by another configuration (", theirs.size(),
+                     " fields, expected ", mine.size(), ")");
+
+  // Read everything into temporaries first: a failure leaves this trainer unchanged.
+  nn::Mlp h = nn::deserialize_mlp(body.str(), path + " (representation)");
+  nn::Mlp g = nn::deserialize_mlp(body.str(), path + " (dynamics)");
+  nn::Mlp f = nn::deserialize_mlp(body.str(), path + " (prediction)");
+  if (!(h.spec() == networks_.representation().spec()) ||
+      !(g.spec() == networks_.dynamics_net().spec()) ||
+      !(f.spec() == networks_.prediction().spec()))
+    throw make_error(path, ": network architecture differs from the configuration");
+  LearnerState ls;
+  ls.steps = body.i64();
+  ls.representation = read_adam(body);
+  ls.dynamics = read_adam(body);
+  ls.prediction = read_adam(body);
+  Rng::State rs{};
+  for (std::uint64_t& s : rs.s) s = body.u64();
+  ReplayBuffer replay(networks_.observation_size() / options_.replay.stack_frames,
+                      networks_.num_actions(), options_.replay, 0);
+  const std::size_t ntraj = body.count(8);
+  for (std::size_t i = 0; i < ntraj; ++i) {
+    Trajectory tr;
+    const std::size_t steps = body.count(8);
+    for (std::size_t t = 0; t <= steps; ++t) tr.observations.push_back(body.vec());
+    for (std::size_t t = 0; t < steps; ++t) {
+      tr.actions.push_back(static_cast<int>(body.i64()));
+      tr.rewards.push_back(body.f64());
+      tr.root_values.push_back(body.f64());
+      tr.policies.push_back(body.vec());
+    }
+    tr.terminated = body.u32() != 0;
+    tr.final_value = body.f64();
+    replay.add(std::move(tr));  // validates
+  }
+  Rng rng;
+  rng.set_state(rs);
+  replay.set_rng(rng);
+  TrainerSummary s = summary_;
+  const std::int64_t status = body.i64();
+  if (status < 0 || status > static_cast<std::int64_t>(TrainerStatus::NonFiniteLoss))
+    throw make_error(path, ": bad status ", status, " (damaged checkpoint)");
+  s.status = static_cast<TrainerStatus>(status);
+  s.env_steps = body.i64();
+  s.episodes = body.i64();
+  s.training_steps = body.i64();
+  s.evaluations = body.i64();
+  s.wall_seconds = body.f64();
+  s.eval_mean_return = body.f64();
+  s.best_eval_mean_return = body.f64();
+  s.env_steps_to_solve = read_optional_i64(body);
+  s.episodes_to_solve = read_optional_i64(body);
+  s.wall_seconds_to_solve = read_optional_f64(body);
+  const std::int64_t next_eval = body.i64();
+  std::vector<LogRow> log(body.count(13 * 8));
+  for (LogRow& row : log) {
+    row.episode = body.i64();
+    row.env_steps = body.i64();
+    row.training_steps = body.i64();
+    row.wall_seconds = body.f64();
+    row.episode_return = body.f64();
+    row.episode_length = body.i64();
+    row.temperature = body.f64();
+    row.loss_total = body.f64();
+    row.loss_policy = body.f64();
+    row.loss_value = body.f64();
+    row.loss_reward = body.f64();
+    row.eval_mean_return = body.f64();
+    row.eval_std_return = body.f64();
+  }
+  if (!body.at_end()) throw make_error(path, ": trailing bytes (damaged checkpoint)");
+  if (ls.steps != s.training_steps)
+    throw make_error(path, ": optimiser steps ", ls.steps, " != training steps ", s.training_steps,
+                     " (damaged checkpoint)");
+
+  learner_.set_state(ls);  // checks the moment sizes first
+  networks_.representation().set_parameters(h.parameters());
+  networks_.dynamics_net().set_parameters(g.parameters());
+  networks_.prediction().set_parameters(f.parameters());
+  replay_ = std::move(replay);
+  summary_ = s;
+  next_eval_at_ = next_eval;
+  log_ = std::move(log);
+}
+
+}  // namespace lookahead::muzero

@@ -1,0 +1,197 @@
+// The MuZero agent: each acting mode (pUCT, Gumbel, naive depth search, the
+// prior) chooses a valid action with a policy target of its kind, the same
+// seed gives the same decisions, temperature 0 is the greedy move, and
+// temperature schedules follow their (threshold, temperature) lists.
+#include <boost/test/unit_test.hpp>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include <lookahead/dynamics/error.hpp>
+#include <lookahead/rl/muzero/agent.hpp>
+
+using namespace lookahead;
+using namespace lookahead::muzero;
+
+namespace {
+
+MuZeroNetworks small_networks(std::uint64_t seed) {
+  MuZeroNetworksOptions o;
+  o.observation_size = 4;
+  o.num_actions = 3;
+  o.latent_size = 6;
+  o.representation_hidden = {8};
+  o.dynamics_hidden = {8};
+  o.prediction_hidden = {8};
+  o.value_support = 5;
+  o.reward_support = 3;
+  o.seed = seed;
+  return MuZeroNetworks(o);
+}
+
+Vec observation() {
+  Vec o(4);
+  o << 0.1, -0.2, 0.05, 0.3;
+  return o;
+}
+
+AgentOptions options_for(ActingMode mode) {
+  AgentOptions o;
+  o.mode = mode;
+  o.puct.simulations = 20;
+  o.gumbel.simulations = 8;
+  o.depth.depth = 2;
+  return o;
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_SUITE(muzero_agent)
+
+BOOST_AUTO_TEST_CASE(every_mode_acts_with_its_policy_target) {
+  for (ActingMode mode :
+       {ActingMode::Mcts, ActingMode::Gumbel, ActingMode::Naive, ActingMode::Policy}) {
+    BOOST_TEST_CONTEXT(acting_mode_name(mode)) {
+      MuZeroNetworks net = small_networks(3);
+      Agent agent(options_for(mode));
+      agent.begin_episode(11);
+      const Decision d = agent.act(net, observation(), 1.0);
+      BOOST_TEST(d.action >= 0);
+      BOOST_TEST(d.action < 3);
+      BOOST_REQUIRE_EQUAL(d.policy.size(), 3);
+      BOOST_TEST(std::abs(d.policy.sum() - 1.0) < 1e-9);
+      BOOST_TEST((d.policy.array() >= 0.0).all());
+      BOOST_TEST(std::isfinite(d.root_value));
+    }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(modes_differ_in_what_they_return) {
+  MuZeroNetworks net = small_networks(5);
+  // pUCT's policy is the root visit distribution: multiples of 1/(visits).
+  Agent mcts(options_for(ActingMode::Mcts));
+  mcts.begin_episode(1);
+  const Decision m = mcts.act(net, observation(), 1.0);
+  // (19 or 20 child visits, depending on whether the root's own expansion counts)
+  bool integral = false;
+  for (double total_visits : {19.0, 20.0}) {
+    bool all = true;
+    for (Eigen::Index a = 0; a < 3; ++a) {
+      const double visits = m.policy(a) * total_visits;
+      all = all && std::abs(visits - std::round(visits)) < 1e-9;
+    }
+    integral = integral || all;
+  }
+  BOOST_TEST(integral);
+  // The prior agent returns the network's own prior, the same for any seed.
+  Agent prior(options_for(ActingMode::Policy));
+  prior.begin_episode(1);
+  const Decision p1 = prior.act(net, observation(), 0.0);
+  prior.begin_episode(2);
+  const Decision p2 = prior.act(net, observation(), 0.0);
+  BOOST_TEST((p1.policy - p2.policy).norm() == 0.0);
+  BOOST_TEST(p1.action == p2.action);
+  int best = 0;
+  p1.policy.maxCoeff(&best);
+  BOOST_TEST(p1.action == best);
+  // Naive search's target is greedy: all mass on its best backed-up actions.
+  Agent naive(options_for(ActingMode::Naive));
+  naive.begin_episode(1);
+  const Decision n = naive.act(net, observation(), 0.0);
+  BOOST_TEST(n.policy(n.action) > 0.3);
+  BOOST_TEST(n.policy.maxCoeff() == n.policy(n.action));
+}
+
+BOOST_AUTO_TEST_CASE(same_seed_same_decisions_and_greedy_is_argmax) {
+  MuZeroNetworks net = small_networks(9);
+  Agent a(options_for(ActingMode::Mcts));
+  Agent b(options_for(ActingMode::Mcts));
+  std::vector<int> actions_a, actions_b;
+  a.begin_episode(42);
+  b.begin_episode(42);
+  for (int i = 0; i < 10; ++i) {
+    actions_a.push_back(a.act(net, observation() * (1.0 + 0.1 * i), 1.0).action);
+    actions_b.push_back(b.act(net, observation() * (1.0 + 0.1 * i), 1.0).action);
+  }
+  BOOST_TEST(actions_a == actions_b, boost::test_tools::per_element());
+  // Greedy: no root noise, the most visited action.
+  a.begin_episode(7);
+  const Decision g = a.act(net, observation(), 0.0);
+  int best = 0;
+  g.policy.maxCoeff(&best);
+  BOOST_TEST(g.action == best);
+  BOOST_CHECK_THROW(a.act(net, observation(), -1.0), Error);
+}
+
+BOOST_AUTO_TEST_CASE(mode_names_parse_and_unknown_is_an_error) {
+  BOOST_TEST(acting_mode_name(parse_acting_mode("mcts")) == "mcts");
+  BOOST_TEST(acting_mode_name(parse_acting_mode("puct")) == "mcts");
+  BOOST_TEST(acting_mode_name(parse_acting_mode("naive")) == "naive");
+  BOOST_TEST(acting_mode_name(parse_acting_mode("depth")) == "naive");
+  BOOST_TEST(acting_mode_name(parse_acting_mode("prior")) == "policy");
+  BOOST_TEST(acting_mode_name(parse_acting_mode("gumbel")) == "gumbel");
+  try {
+    parse_acting_mode("alphabeta");
+    BOOST_FAIL("no error");
+  } catch (const Error& e) {
+    BOOST_TEST(std::string(e.what()).find("alphabeta") != std::string::npos);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(homework_temperature_schedule) {
+  const TemperatureSchedule s = TemperatureSchedule::homework();
+  BOOST_TEST(s.at(0, 0) == 1.0);
+  BOOST_TEST(s.at(249, 100000) == 1.0);  // by episode: training steps do not matter
+  BOOST_TEST(s.at(250, 0) == 0.75);
+  BOOST_TEST(s.at(299, 0) == 0.75);
+  BOOST_TEST(s.at(300, 0) == 0.65);
+  BOOST_TEST(s.at(350, 0) == 0.55);
+  BOOST_TEST(s.at(400, 0) == 0.3);
+  BOOST_TEST(s.at(450, 0) == 0.25);
+  BOOST_TEST(s.at(100000, 0) == 0.25);
+  TemperatureSchedule by_step;
+  by_step.by = TemperatureSchedule::By::TrainingStep;
+  by_step.initial = 1.0;
+  by_step.steps = {{1000, 0.5}, {2000, 0.25}};
+  BOOST_TEST(by_step.at(100000, 999) == 1.0);
+  BOOST_TEST(by_step.at(0, 1000) == 0.5);
+  BOOST_TEST(by_step.at(0, 5000) == 0.25);
+}
+
+BOOST_AUTO_TEST_CASE(schedule_validation_names_the_field) {
+  TemperatureSchedule s;
+  s.steps = {{100, 0.5}, {100, 0.25}};
+  try {
+    s.validate();
+    BOOST_FAIL("no error");
+  } catch (const Error& e) {
+    BOOST_TEST(std::string(e.what()).find("steps[1]") != std::string::npos);
+  }
+  s.steps = {{100, -0.5}};
+  BOOST_CHECK_THROW(s.validate(), Error);
+  s = TemperatureSchedule::constant(-1.0);
+  BOOST_CHECK_THROW(s.validate(), Error);
+}
+
+BOOST_AUTO_TEST_CASE(sampling_with_temperature) {
+  Rng rng(5);
+  const std::vector<double> w{1.0, 3.0, 0.0, 4.0};
+  BOOST_TEST(sample_with_temperature(w, 0.0, rng) == 3);
+  std::vector<int> counts(4, 0);
+  const int n = 40000;
+  for (int i = 0; i < n; ++i)
+    ++counts[static_cast<std::size_t>(sample_with_temperature(w, 1.0, rng))];
+  BOOST_TEST(counts[2] == 0);  // a zero weight is never drawn
+  BOOST_TEST(std::abs(counts[0] / double(n) - 0.125) < 0.01);
+  BOOST_TEST(std::abs(counts[1] / double(n) - 0.375) < 0.01);
+  // A low temperature sharpens towards the argmax: (3/4)^(1/0.25) = 0.32 relative weight.
+  std::fill(counts.begin(), counts.end(), 0);
+  for (int i = 0; i < n; ++i)
+    ++counts[static_cast<std::size_t>(sample_with_temperature(w, 0.25, rng))];
+  const double p3 = 1.0 / (1.0 + std::pow(0.75, 4.0) + std::pow(0.25, 4.0));
+  BOOST_TEST(std::abs(counts[3] / double(n) - p3) < 0.01);
+  BOOST_CHECK_THROW(sample_with_temperature({0.0, 0.0}, 1.0, rng), Error);
+}
+
+BOOST_AUTO_TEST_SUITE_END()

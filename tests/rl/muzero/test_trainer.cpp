@@ -1,0 +1,332 @@
+// The MuZero trainer on tiny budgets: it runs and logs consistently, a run
+// stopped at a checkpoint and resumed equals the uninterrupted run bit for
+// bit, damaged or mismatched checkpoints are clear errors, a non-finite loss
+// stops training with a status and leaves the last good checkpoint, and bad
+// options name their field.
+#include <boost/test/unit_test.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <string>
+
+#include <lookahead/dynamics/csv.hpp>
+#include <lookahead/dynamics/error.hpp>
+#include <lookahead/dynamics/registry.hpp>
+#include <lookahead/rl/muzero/trainer.hpp>
+
+using namespace lookahead;
+using namespace lookahead::muzero;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::unique_ptr<Environment> cartpole() {
+  EnvSpec spec;
+  spec.name = "cartpole";
+  return make_environment(spec);
+}
+
+// Small and fast: a few hundred steps of CartPole in well under a second.
+TrainerOptions tiny_options() {
+  TrainerOptions o;
+  o.networks.latent_size = 8;
+  o.networks.representation_hidden = {16};
+  o.networks.dynamics_hidden = {16};
+  o.networks.prediction_hidden = {16};
+  o.networks.value_support = 5;
+  o.networks.reward_support = 2;
+  o.replay.unroll_steps = 3;
+  o.replay.td_steps = 5;
+  o.agent.puct.simulations = 6;
+  o.batch_size = 8;
+  o.training_ratio = 0.5;
+  o.max_env_steps = 300;
+  o.eval_interval_steps = 100;
+  o.eval_episodes = 2;
+  o.seed = 3;
+  return o;
+}
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("lookahead_test_muzero_" + name);
+  fs::remove_all(p);
+  return p;
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+bool same_row(const LogRow& a, const LogRow& b) {
+  const auto same = [](double x, double y) { return (std::isnan(x) && std::isnan(y)) || x == y; };
+  return a.episode == b.episode && a.env_steps == b.env_steps &&
+         a.training_steps == b.training_steps && a.episode_length == b.episode_length &&
+         same(a.episode_return, b.episode_return) && same(a.temperature, b.temperature) &&
+         same(a.loss_total, b.loss_total) && same(a.loss_policy, b.loss_policy) &&
+         same(a.loss_value, b.loss_value) && same(a.loss_reward, b.loss_reward) &&
+         same(a.eval_mean_return, b.eval_mean_return);
+}
+
+// CartPole whose rewards become 1e300 from the `poison_from`-th reset on
+// (counted across clones), so the training loss overflows.
+class PoisonedCartPole final : public Environment {
+ public:
+  PoisonedCartPole(std::unique_ptr<Environment> inner, std::shared_ptr<int> resets, int from)
+      : inner_(std::move(inner)), resets_(std::move(resets)), from_(from) {}
+  Vec reset(std::uint64_t seed) override {
+    poisoned_ = ++*resets_ >= from_;
+    return inner_->reset(seed);
+  }
+  Step step(const Vec& action) override {
+    Step s = inner_->step(action);
+    if (poisoned_) s.reward = 1e300;
+    return s;
+  }
+  ActionSpace action_space() const override { return inner_->action_space(); }
+  int observation_dim() const override { return inner_->observation_dim(); }
+  Vec observation() const override { return inner_->observation(); }
+  Vec state() const override { return inner_->state(); }
+  void set_state(const Vec& state) override { inner_->set_state(state); }
+  std::unique_ptr<Environment> clone() const override {
+    auto c = std::make_unique<PoisonedCartPole>(inner_->clone(), resets_, from_);
+    c->poisoned_ = poisoned_;
+    return c;
+  }
+  std::string name() const override { return inner_->name(); }
+  int elapsed_steps() const override { return inner_->elapsed_steps(); }
+
+ private:
+  std::unique_ptr<Environment> inner_;
+  std::shared_ptr<int> resets_;
+  int from_;
+  bool poisoned_ = false;
+};
+
+}  // namespace
+
+BOOST_AUTO_TEST_SUITE(muzero_trainer)
+
+BOOST_AUTO_TEST_CASE(tiny_run_trains_evaluates_and_logs) {
+  const auto env = cartpole();
+  TrainerOptions o = tiny_options();
+  Trainer t(*env, o);
+  int calls = 0;
+  t.set_progress([&](const TrainerProgress& p) {
+    ++calls;
+    BOOST_TEST(p.row.episode == p.summary.episodes);
+  });
+  const TrainerSummary s = t.run();
+  BOOST_TEST(trainer_status_name(s.status) == "env_step_limit");
+  BOOST_TEST(s.env_steps >= 300);
+  BOOST_TEST(calls == s.episodes);
+  BOOST_REQUIRE_EQUAL(t.log().size(), static_cast<std::size_t>(s.episodes));
+  // Env steps add up, and training keeps the ratio after every episode.
+  std::int64_t steps = 0;
+  int evals = 0;
+  for (const LogRow& r : t.log()) {
+    steps += r.episode_length;
+    BOOST_TEST(r.env_steps == steps);
+    BOOST_TEST(r.training_steps == static_cast<std::int64_t>(std::floor(0.5 * r.env_steps)));
+    BOOST_TEST(r.episode_return == static_cast<double>(r.episode_length));  // CartPole pays 1
+    if (!std::isnan(r.eval_mean_return)) ++evals;
+    if (r.training_steps > 0) BOOST_TEST(std::isfinite(r.loss_total));
+  }
+  BOOST_TEST(evals == s.evaluations);
+  BOOST_TEST(evals >= 3);  // at 100, 200, 300 steps (the first boundary past each)
+  BOOST_TEST(s.training_steps == static_cast<std::int64_t>(std::floor(0.5 * s.env_steps)));
+  BOOST_TEST(t.replay().num_steps() == s.env_steps);
+  const CsvTable table = log_table(t.log());
+  BOOST_TEST(table.rows.size() == t.log().size());
+  BOOST_TEST(table.has_column("loss_value"));
+  BOOST_TEST(table.has_column("eval_mean"));
+}
+
+BOOST_AUTO_TEST_CASE(resume_equals_uninterrupted_run_bit_for_bit) {
+  const auto env = cartpole();
+  const fs::path dir = temp_dir("resume");
+  TrainerOptions o = tiny_options();
+  o.max_env_steps = 600;
+  Trainer whole(*env, o);
+  whole.run();
+
+  TrainerOptions first = o;
+  first.max_env_steps = 250;
+  first.checkpoint_dir = dir.string();
+  {
+    Trainer part(*env, first);
+    part.run();
+    BOOST_TEST(part.summary().env_steps < whole.summary().env_steps);
+  }
+  Trainer resumed(*env, first);
+  resumed.load_checkpoint(dir.string());
+  resumed.set_budget(600, 0, 0.0);
+  resumed.run();
+
+  BOOST_TEST(resumed.summary().env_steps == whole.summary().env_steps);
+  BOOST_TEST(resumed.summary().episodes == whole.summary().episodes);
+  BOOST_TEST(resumed.summary().training_steps == whole.summary().training_steps);
+  BOOST_TEST(resumed.summary().evaluations == whole.summary().evaluations);
+  BOOST_REQUIRE_EQUAL(resumed.log().size(), whole.log().size());
+  for (std::size_t i = 0; i < whole.log().size(); ++i)
+    BOOST_TEST(same_row(resumed.log()[i], whole.log()[i]), "log row " << i);
+  const Vec a = resumed.networks().all_parameters();
+  const Vec b = whole.networks().all_parameters();
+  BOOST_TEST((a - b).cwiseAbs().maxCoeff() == 0.0);
+  BOOST_TEST(resumed.replay().num_steps() == whole.replay().num_steps());
+  BOOST_TEST(fs::exists(dir / "log.csv"));
+  fs::remove_all(dir);
+}
+
+BOOST_AUTO_TEST_CASE(damaged_and_mismatched_checkpoints_are_errors) {
+  const auto env = cartpole();
+  const fs::path dir = temp_dir("damaged");
+  TrainerOptions o = tiny_options();
+  o.max_env_steps = 100;
+  o.checkpoint_dir = dir.string();
+  {
+    Trainer t(*env, o);
+    t.run();
+  }
+  const fs::path file = dir / "checkpoint.bin";
+  const std::string good = read_text_file(file.string());
+  Trainer fresh(*env, o);
+  BOOST_CHECK_NO_THROW(fresh.load_checkpoint(dir.string()));
+
+  // A flipped byte in the middle.
+  std::string flipped = good;
+  flipped[flipped.size() / 2] = static_cast<char>(flipped[flipped.size() / 2] ^ 0x5a);
+  write_file_atomic(file.string(), flipped);
+  Trainer t1(*env, o);
+  BOOST_TEST(error_of([&] { t1.load_checkpoint(dir.string()); }).find("checksum") !=
+             std::string::npos);
+  // Truncated.
+  write_file_atomic(file.string(), good.substr(0, good.size() - 100));
+  BOOST_TEST(error_of([&] { t1.load_checkpoint(dir.string()); }).find("truncated") !=
+             std::string::npos);
+  // Not a checkpoint.
+  write_file_atomic(file.string(), std::string(200, 'x'));
+  BOOST_TEST(error_of([&] { t1.load_checkpoint(dir.string()); }).find("magic") !=
+             std::string::npos);
+  // Another configuration: the field that differs is named.
+  write_file_atomic(file.string(), good);
+  TrainerOptions other = o;
+  other.replay.td_steps = 7;
+  Trainer t2(*env, other);
+  const std::string mismatch = error_of([&] { t2.load_checkpoint(dir.string()); });
+  BOOST_TEST(mismatch.find("replay.td_steps") != std::string::npos, mismatch);
+  TrainerOptions seed = o;
+  seed.seed = 4;
+  Trainer t3(*env, seed);
+  BOOST_TEST(error_of([&] { t3.load_checkpoint(dir.string()); }).find("'seed'") !=
+             std::string::npos);
+  // A failed load leaves the trainer as it was; a good file still loads after all that.
+  BOOST_TEST(t1.summary().episodes == 0);
+  BOOST_CHECK_NO_THROW(t1.load_checkpoint(dir.string()));
+  BOOST_TEST(t1.summary().env_steps >= 100);
+  // Missing.
+  BOOST_TEST(error_of([&] {
+               t1.load_checkpoint((dir / "nowhere").string());
+             }).find("no checkpoint") != std::string::npos);
+  BOOST_TEST(!Trainer::has_checkpoint((dir / "nowhere").string()));
+  fs::remove_all(dir);
+}
+
+BOOST_AUTO_TEST_CASE(non_finite_loss_stops_and_keeps_the_last_good_checkpoint) {
+  const fs::path dir = temp_dir("nan");
+  auto resets = std::make_shared<int>(0);
+  EnvSpec spec;
+  spec.name = "cartpole";
+  const PoisonedCartPole env(make_environment(spec), resets, 4);
+  TrainerOptions o = tiny_options();
+  o.networks.value_support = 0;  // scalar heads: the squared error overflows to inf
+  o.networks.reward_support = 0;
+  o.max_env_steps = 5000;
+  o.eval_interval_steps = 0;
+  o.checkpoint_dir = dir.string();
+  o.checkpoint_interval_episodes = 1;
+  Trainer t(env, o);
+  const TrainerSummary s = t.run();
+  BOOST_TEST(trainer_status_name(s.status) == "non_finite_loss");
+  BOOST_TEST(!s.message.empty());
+  BOOST_TEST(s.episodes == 4);
+  // The file on disk is from episode 3, the last one trained without overflow.
+  Trainer back(env, o);
+  back.load_checkpoint(dir.string());
+  BOOST_TEST(back.summary().episodes == 3);
+  BOOST_TEST(back.networks().all_parameters().allFinite());
+  fs::remove_all(dir);
+}
+
+BOOST_AUTO_TEST_CASE(invalid_options_name_the_field) {
+  const auto env = cartpole();
+  TrainerOptions o = tiny_options();
+  o.batch_size = 0;
+  BOOST_TEST(error_of([&] { Trainer t(*env, o); }).find("batch_size") != std::string::npos);
+  o = tiny_options();
+  o.training_ratio = -1.0;
+  BOOST_TEST(error_of([&] { Trainer t(*env, o); }).find("training_ratio") != std::string::npos);
+  o = tiny_options();
+  o.max_env_steps = 0;
+  o.max_episodes = 0;
+  BOOST_TEST(error_of([&] { Trainer t(*env, o); }).find("max_episodes") != std::string::npos);
+  o = tiny_options();
+  o.replay.unroll_steps = 0;
+  BOOST_TEST(error_of([&] { Trainer t(*env, o); }).find("unroll_steps") != std::string::npos);
+  o = tiny_options();
+  o.agent.puct.simulations = 0;
+  BOOST_TEST(error_of([&] { Trainer t(*env, o); }).find("simulations") != std::string::npos);
+  EnvSpec pendulum;
+  pendulum.name = "pendulum";
+  BOOST_TEST(error_of([&] {
+               Trainer t(*make_environment(pendulum), tiny_options());
+             }).find("discrete") != std::string::npos);
+}
+
+BOOST_AUTO_TEST_CASE(frozen_lake_and_cartpole_v0_run) {
+  for (const char* name : {"frozenlake", "cartpole-v0"}) {
+    BOOST_TEST_CONTEXT(name) {
+      EnvSpec spec;
+      spec.name = name;
+      const auto env = make_environment(spec);
+      TrainerOptions o = tiny_options();
+      o.max_env_steps = 120;
+      Trainer t(*env, o);
+      const TrainerSummary s = t.run();
+      BOOST_TEST(s.env_steps >= 120);
+      BOOST_TEST(s.evaluations >= 1);
+      BOOST_TEST(s.solve_threshold == default_solve_threshold(env->name()));
+    }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(evaluate_is_greedy_and_seeded) {
+  const auto env = cartpole();
+  TrainerOptions o = tiny_options();
+  Trainer t(*env, o);
+  const EvaluationResult a = evaluate(t.networks(), *env, o.agent, 3, 1, 17);
+  const EvaluationResult b = evaluate(t.networks(), *env, o.agent, 3, 1, 17);
+  BOOST_REQUIRE_EQUAL(a.returns.size(), 3u);
+  BOOST_TEST(a.returns == b.returns, boost::test_tools::per_element());
+  BOOST_TEST(a.mean_return == (a.returns[0] + a.returns[1] + a.returns[2]) / 3.0);
+  BOOST_CHECK_THROW(evaluate(t.networks(), *env, o.agent, 0, 1, 17), Error);
+}
+
+BOOST_AUTO_TEST_CASE(learner_state_round_trips_and_checks_sizes) {
+  const auto env = cartpole();
+  Trainer t(*env, tiny_options());
+  MuZeroNetworks net = t.networks();
+  Learner learner(net, TrainingOptions{});
+  LearnerState s = learner.state();
+  BOOST_TEST(s.steps == 0);
+  s.dynamics.m.resize(3);
+  BOOST_TEST(error_of([&] { learner.set_state(s); }).find("dynamics") != std::string::npos);
+}
+
+BOOST_AUTO_TEST_SUITE_END()

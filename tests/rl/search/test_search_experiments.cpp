@@ -1,0 +1,115 @@
+// The search experiments at the tiny profile: every one produces its tables
+// and findings, every number a finding quotes is a number of its tables, the
+// thread count does not change the numbers; and the Pendulum swing-up by
+// pUCT with a fitted value, with its bad inputs.
+#include <boost/test/unit_test.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <string>
+
+#include <lookahead/dynamics/error.hpp>
+#include <lookahead/dynamics/pendulum.hpp>
+#include <lookahead/rl/search/experiments.hpp>
+#include <lookahead/rl/search/pendulum_search.hpp>
+
+using namespace lookahead;
+using namespace lookahead::search;
+
+namespace {
+
+bool in_tables(const ExperimentResult& r, double v) {
+  for (const ExperimentTable& t : r.tables)
+    for (const auto& row : t.table.rows)
+      for (const double x : row)
+        if (x == v || format_quoted(x) == format_quoted(v)) return true;
+  return false;
+}
+
+ExperimentSettings tiny(int threads) {
+  ExperimentSettings s;
+  s.profile = ExperimentProfile::Tiny;
+  s.threads = threads;
+  return s;
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_SUITE(rl_search_experiments)
+
+BOOST_AUTO_TEST_CASE(every_experiment_gives_tables_and_findings_from_them) {
+  const auto names = search_experiment_names();
+  BOOST_TEST(names.size() == 8u);
+  for (const std::string& name : names) {
+    const ExperimentResult r = run_search_experiment(name, tiny(2));
+    BOOST_TEST_CONTEXT(name) {
+      BOOST_TEST(r.name == name);
+      BOOST_TEST(!r.question.empty());
+      BOOST_TEST_REQUIRE(!r.tables.empty());
+      for (const ExperimentTable& t : r.tables) {
+        BOOST_TEST(!t.table.rows.empty());
+        for (const auto& row : t.table.rows) BOOST_TEST(row.size() == t.table.header.size());
+        BOOST_TEST((t.table.labels.empty() || t.table.labels.size() == t.table.rows.size()));
+        for (const std::string& l : t.table.labels) BOOST_TEST(l.find(',') == std::string::npos);
+      }
+      BOOST_TEST_REQUIRE(!r.findings.empty());
+      for (const Finding& f : r.findings) {
+        BOOST_TEST(!f.numbers.empty());
+        for (const auto& [key, value] : f.numbers) {
+          BOOST_TEST_CONTEXT(key) {
+            BOOST_TEST(f.text.find(format_quoted(value)) != std::string::npos);
+            BOOST_TEST(in_tables(r, value));
+          }
+        }
+        BOOST_TEST((f.verdict.empty() || !f.claim.empty()));
+      }
+    }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(numbers_do_not_depend_on_the_thread_count) {
+  for (const char* name : {"search-ucb-c", "search-priors"}) {
+    const ExperimentResult one = run_search_experiment(name, tiny(1));
+    const ExperimentResult two = run_search_experiment(name, tiny(2));
+    BOOST_TEST_REQUIRE(one.tables.size() == two.tables.size());
+    for (std::size_t i = 0; i < one.tables.size(); ++i)
+      BOOST_TEST(one.tables[i].table.rows == two.tables[i].table.rows);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(unknown_names_and_bad_settings_are_errors) {
+  try {
+    run_search_experiment("search-nothing", tiny(1));
+    BOOST_FAIL("an unknown experiment must throw");
+  } catch (const Error& e) {
+    BOOST_TEST(std::string(e.what()).find("search-trace") != std::string::npos);
+  }
+  ExperimentSettings bad = tiny(0);
+  BOOST_CHECK_THROW(run_search_experiment("search-trace", bad), Error);
+}
+
+BOOST_AUTO_TEST_CASE(pendulum_mcts_with_a_fitted_value_swings_up_and_holds) {
+  PendulumValueFitOptions fo;
+  fo.angles = 12;
+  fo.speeds = 7;
+  fo.horizon = 80;
+  fo.threads = 2;
+  ValueFitReport report;
+  const PeriodicValueFunction v = fit_pendulum_value(fo, &report);
+  BOOST_TEST(v.dynamics_tag() == pendulum_dynamics_tag());
+  PendulumSearchOptions po;
+  po.simulations = 100;
+  po.torques = 5;
+  const PendulumSearchEpisode e = run_pendulum_search(v, Vec{{3.141592653589793, 0.0}}, 200, po);
+  BOOST_TEST_MESSAGE("pUCT Pendulum-v1 from (pi, 0), 200 steps: total reward "
+                     << e.total_reward << ", max |theta| over the last 50 steps "
+                     << e.final_max_abs_angle << " (fit: " << report.samples << " samples, RMSE "
+                     << report.train_rmse << ")");
+  BOOST_TEST(e.steps == 200);
+  BOOST_TEST(e.final_max_abs_angle < 0.3);
+  // Better than iLQR MPC with T = 10 (-412.3), not better than the optimum (-295.30).
+  BOOST_TEST(e.total_reward > -412.3);
+  BOOST_TEST(e.total_reward < -295.30);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
