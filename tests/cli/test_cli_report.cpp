@@ -3,7 +3,6 @@
 // the numbers they record, results independent of --jobs, bad input, and an
 // interrupted run that leaves the earlier report intact.
 #include <filesystem>
-#include <regex>
 #include <set>
 
 #include <boost/test/unit_test.hpp>
@@ -47,11 +46,18 @@ BOOST_AUTO_TEST_CASE(tiny_report_has_every_file_and_consistent_numbers) {
   BOOST_TEST((fs::exists(dir / "report.pdf") || contains(r.out, "install pdflatex")), r.out);
   BOOST_TEST(contains(read_text_file((dir / "report.tex").string()), "\\begin{document}"));
   const std::string md = read_text_file((dir / "index.md").string());
-  // Every image and data link of the Markdown exists.
-  const std::regex link(R"(\]\(((figures|data)/[^)]+)\))");
+  // Every image and data link of the Markdown exists. (A plain scan: GCC 12
+  // warns falsely inside <regex> in the sanitizer build.)
   int links = 0;
-  for (std::sregex_iterator it(md.begin(), md.end(), link), end; it != end; ++it, ++links)
-    BOOST_TEST(fs::exists(dir / (*it)[1].str()), (*it)[1].str());
+  for (const std::string prefix : {"](figures/", "](data/"}) {
+    for (std::size_t at = md.find(prefix); at != std::string::npos; at = md.find(prefix, at + 1)) {
+      const std::size_t start = at + 2, end = md.find(')', start);
+      BOOST_REQUIRE(end != std::string::npos);
+      const std::string rel = md.substr(start, end - start);
+      BOOST_TEST(fs::exists(dir / rel), rel);
+      ++links;
+    }
+  }
   BOOST_TEST(links > 10);
   const std::string html = read_text_file((dir / "index.html").string());
   BOOST_TEST(contains(html, "data:image/png;base64,iVBOR"));  // figures embedded

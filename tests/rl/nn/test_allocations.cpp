@@ -11,29 +11,7 @@
 
 #include "nn_test_support.hpp"
 
-#if defined(__SANITIZE_ADDRESS__)
-#define LOOKAHEAD_COUNT_MALLOC 0
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define LOOKAHEAD_COUNT_MALLOC 0
-#endif
-#endif
-#ifndef LOOKAHEAD_COUNT_MALLOC
-#define LOOKAHEAD_COUNT_MALLOC 1
-#endif
-
-#if LOOKAHEAD_COUNT_MALLOC
-namespace {
-std::size_t g_mallocs = 0;
-}
-extern "C" void* __libc_malloc(std::size_t size);
-// Interposes glibc's malloc for the whole test program; forwarding to
-// __libc_malloc keeps free/realloc consistent.
-extern "C" void* malloc(std::size_t size) {
-  ++g_mallocs;
-  return __libc_malloc(size);
-}
-#endif
+#include "../../malloc_counter.hpp"
 
 using namespace lookahead;
 using namespace lookahead::nn;
