@@ -53,7 +53,8 @@ BOOST_AUTO_TEST_CASE(errors_name_the_file_and_the_key) {
   BOOST_TEST(contains(error_of([&] { read_int("[train]\nsteps = 5\nstesp = 4\n"); }),
                       "unknown key 'train.stesp' (line 3) (valid in [train]: steps)"));
   BOOST_TEST(contains(error_of([&] { read_int("[trian]\nsteps = 5\n"); }), "unknown key 'trian'"));
-  BOOST_TEST(contains(error_of([&] { read_int("train = 3\n"); }), "train (line 1) must be a table"));
+  BOOST_TEST(
+      contains(error_of([&] { read_int("train = 3\n"); }), "train (line 1) must be a table"));
   BOOST_TEST(contains(error_of([&] { read_int("[train\nsteps = 5\n"); }), "bad.toml line 1"));
   BOOST_TEST(contains(error_of([] {
                         ConfigFile f = ConfigFile::parse("mode = \"fast\"\n", "m.toml");
