@@ -11,28 +11,17 @@
 #include <lookahead/rl/muzero/replay_buffer.hpp>
 #include <lookahead/rl/nn/layers.hpp>
 
+#include "../nn/nn_test_support.hpp"
+
 namespace lookahead::muzero::test {
 
-/// ||a - b|| / max(||a||, ||b||).
-inline double relative_error(const Eigen::Ref<const Vec>& a, const Eigen::Ref<const Vec>& b) {
-  const double scale = std::max(a.norm(), b.norm());
-  return scale == 0.0 ? 0.0 : (a - b).norm() / scale;
-}
+using nn::test::relative_error;
 
-/// Central differences of `f` over x[0..n) (perturbed in place, restored).
+/// Central differences of `f` over x[0..n) (perturbed in place, restored),
+/// with the step the muzero losses' tolerances were set for.
 inline Vec numeric_gradient(const std::function<double()>& f, double* x, Eigen::Index n,
                             double h = 1e-6) {
-  Vec g(n);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const double saved = x[i];
-    x[i] = saved + h;
-    const double fp = f();
-    x[i] = saved - h;
-    const double fm = f();
-    x[i] = saved;
-    g(i) = (fp - fm) / (2.0 * h);
-  }
-  return g;
+  return nn::test::numeric_gradient(f, x, n, h);
 }
 
 inline Vec random_vector(Eigen::Index n, Rng& rng) {
