@@ -5,13 +5,13 @@
 #include <lookahead/dynamics/csv.hpp>
 
 #include <lookahead/mpc/experiments.hpp>
-#ifdef LOOKAHEAD_REPORT_DYNA
+#ifdef LOOKAHEAD_HAVE_RL_TABULAR
 #include <lookahead/rl/tabular/dyna_runner.hpp>
 #endif
-#ifdef LOOKAHEAD_REPORT_SEARCH
+#ifdef LOOKAHEAD_HAVE_RL_SEARCH
 #include <lookahead/rl/search/experiments.hpp>
 #endif
-#ifdef LOOKAHEAD_REPORT_MUZERO
+#ifdef LOOKAHEAD_HAVE_RL_MUZERO
 #include <lookahead/rl/muzero/experiments.hpp>
 #endif
 
@@ -24,13 +24,13 @@ std::vector<ExperimentFamily> experiment_families() {
   f.push_back({"mpc", mpc_experiment_names(), run_mpc_experiment, mpc_experiment_params});
   // Families without overridable settings accept no parameters.
   const auto none = [](const std::string&) { return std::vector<ExperimentParam>{}; };
-#ifdef LOOKAHEAD_REPORT_DYNA
+#ifdef LOOKAHEAD_HAVE_RL_TABULAR
   f.push_back({"dyna", rl::dyna_experiment_names(), rl::run_dyna_experiment, none});
 #endif
-#ifdef LOOKAHEAD_REPORT_SEARCH
+#ifdef LOOKAHEAD_HAVE_RL_SEARCH
   f.push_back({"search", search::search_experiment_names(), search::run_search_experiment, none});
 #endif
-#ifdef LOOKAHEAD_REPORT_MUZERO
+#ifdef LOOKAHEAD_HAVE_RL_MUZERO
   f.push_back({"muzero", muzero::muzero_experiment_names(), muzero::run_muzero_experiment, none});
 #endif
   (void)none;
@@ -39,13 +39,13 @@ std::vector<ExperimentFamily> experiment_families() {
 
 std::optional<Figure> experiment_figure(const std::string& name, const std::string& suffix) {
   if (auto f = mpc_figure(name, suffix)) return f;
-#ifdef LOOKAHEAD_REPORT_DYNA
+#ifdef LOOKAHEAD_HAVE_RL_TABULAR
   if (auto f = dyna_figure(name, suffix)) return f;
 #endif
-#ifdef LOOKAHEAD_REPORT_SEARCH
+#ifdef LOOKAHEAD_HAVE_RL_SEARCH
   if (auto f = search_figure(name, suffix)) return f;
 #endif
-#ifdef LOOKAHEAD_REPORT_MUZERO
+#ifdef LOOKAHEAD_HAVE_RL_MUZERO
   if (auto f = muzero_figure(name, suffix)) return f;
 #endif
   return std::nullopt;

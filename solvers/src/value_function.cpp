@@ -46,14 +46,22 @@ void ValueBasis::validate() const {
 
 namespace {
 
-// The four uniform cubic B-spline pieces at t in [0, 1) and their first two
-// derivatives in t.
-void cubic_pieces(double t, Vec& b, Vec& db, Vec& ddb) {
+// The four uniform cubic B-spline pieces at t in [0, 1).
+void cubic_values(double t, double b[4]) {
   const double t2 = t * t, t3 = t2 * t, u = 1.0 - t;
+  b[0] = u * u * u / 6;
+  b[1] = (3 * t3 - 6 * t2 + 4) / 6;
+  b[2] = (-3 * t3 + 3 * t2 + 3 * t + 1) / 6;
+  b[3] = t3 / 6;
+}
+
+// The same pieces and their first two derivatives in t.
+void cubic_pieces(double t, Vec& b, Vec& db, Vec& ddb) {
+  const double t2 = t * t, u = 1.0 - t;
   b.resize(4);
   db.resize(4);
   ddb.resize(4);
-  b << u * u * u / 6, (3 * t3 - 6 * t2 + 4) / 6, (-3 * t3 + 3 * t2 + 3 * t + 1) / 6, t3 / 6;
+  cubic_values(t, b.data());
   db << -u * u / 2, 1.5 * t2 - 2 * t, -1.5 * t2 + t + 0.5, t2 / 2;
   ddb << u, 3 * t - 2, -3 * t + 1, t;
 }
@@ -173,16 +181,9 @@ double PeriodicValueFunction::value(const Vec& x) const {
     const int i = std::min(static_cast<int>(std::floor(a)), nt - 1);
     const double sa = (std::clamp(x(1) / basis_.speed_scale, -1.0, 1.0) + 1.0) / 2.0 * ns;
     const int j = std::min(static_cast<int>(std::floor(sa)), ns - 1);
-    const auto pieces = [](double t, double b[4]) {
-      const double t2 = t * t, t3 = t2 * t, u = 1.0 - t;
-      b[0] = u * u * u / 6;
-      b[1] = (3 * t3 - 6 * t2 + 4) / 6;
-      b[2] = (-3 * t3 + 3 * t2 + 3 * t + 1) / 6;
-      b[3] = t3 / 6;
-    };
     double f[4], p[4];
-    pieces(a - i, f);
-    pieces(sa - j, p);
+    cubic_values(a - i, f);
+    cubic_values(sa - j, p);
     double v = 0.0;
     for (int q = 0; q < 4; ++q) {
       const int row = ((i - 1 + q) % nt + nt) % nt;
