@@ -24,6 +24,8 @@
 #include <stdio.h>
 #include <sys/utsname.h>
 #include <unistd.h>
+#include <cerrno>
+#include <csignal>
 
 #include <nlohmann/json.hpp>
 
@@ -604,6 +606,39 @@ void install_report(const fs::path& tmp, const fs::path& dir) {
   fs::remove_all(old);
 }
 
+// The temporary directory of this process for the report at `dir`.
+fs::path temporary_for(const fs::path& dir) {
+  return dir.parent_path() / ("." + dir.filename().string() + ".tmp-" + std::to_string(::getpid()));
+}
+
+// Removes what a killed earlier run for `dir` left behind: sibling
+// directories ".<name>.tmp-<pid>" (and their ".old") whose process is gone.
+// Returns how many it removed. Directories of a live process are left alone.
+int remove_stale_temporaries(const fs::path& dir) {
+  const fs::path parent = dir.parent_path();
+  if (!fs::is_directory(parent)) return 0;
+  const std::string prefix = "." + dir.filename().string() + ".tmp-";
+  int removed = 0;
+  for (const auto& entry : fs::directory_iterator(parent)) {
+    const std::string name = entry.path().filename().string();
+    if (!entry.is_directory() || name.rfind(prefix, 0) != 0) continue;
+    std::string pid_text = name.substr(prefix.size());
+    if (pid_text.size() > 4 && pid_text.compare(pid_text.size() - 4, 4, ".old") == 0)
+      pid_text.resize(pid_text.size() - 4);
+    if (pid_text.empty() || pid_text.size() > 9 ||
+        !std::all_of(pid_text.begin(), pid_text.end(), [](char c) { return c >= '0' && c <= '9'; }))
+      continue;
+    const auto pid = static_cast<pid_t>(std::stol(pid_text));
+    if (pid == ::getpid()) continue;  // removed by the caller before it writes
+    if (pid > 0 && ::kill(pid, 0) != 0 && errno == ESRCH) {
+      std::error_code ec;
+      fs::remove_all(entry.path(), ec);
+      if (!ec) ++removed;
+    }
+  }
+  return removed;
+}
+
 bool have_program(const std::string& name) {
   return std::system(("command -v " + name + " >/dev/null 2>&1").c_str()) == 0;
 }
@@ -613,6 +648,9 @@ int run_report(const ReportArgs& a, const std::string& command_line) {
   ReportConfig rc = load_report_config(a, families);
   const fs::path out = fs::absolute(a.out);
   check_replaceable(out);
+  if (const int stale = remove_stale_temporaries(out); stale > 0 && !a.quiet)
+    std::cerr << "report: removed " << stale << " temporary director" << (stale == 1 ? "y" : "ies")
+              << " left by an interrupted run\n";
   if (!gnuplot_available())
     throw Error("report: gnuplot is not installed (run scripts/setup; Debian package gnuplot-nox)");
   const std::string started = utc_now();
@@ -629,8 +667,7 @@ int run_report(const ReportArgs& a, const std::string& command_line) {
                      join(failed, "; "), ")");
 
   fs::create_directories(out.parent_path());
-  const fs::path tmp =
-      out.parent_path() / ("." + out.filename().string() + ".tmp-" + std::to_string(::getpid()));
+  const fs::path tmp = temporary_for(out);
   fs::remove_all(tmp);
   fs::create_directories(tmp / "figures");
   fs::create_directories(tmp / "data");

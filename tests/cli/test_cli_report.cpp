@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <set>
 
+#include <unistd.h>
+
 #include <boost/test/unit_test.hpp>
 #include <nlohmann/json.hpp>
 
@@ -170,6 +172,27 @@ BOOST_AUTO_TEST_CASE(an_interrupted_run_leaves_the_earlier_report_intact) {
   BOOST_TEST(status != 0);  // it was killed, not finished
   BOOST_TEST(listing(dir) == files, "no file added to or removed from the earlier report");
   BOOST_TEST(read_text_file((dir / "summary.json").string()) == summary);
+}
+
+BOOST_AUTO_TEST_CASE(a_run_removes_what_a_killed_run_left_and_nothing_else) {
+  const fs::path dir = cli_tmp_dir("report") / "stale";
+  fs::remove_all(dir);
+  // A process id above Linux's largest (pid_max <= 2^22) is never alive; this
+  // test process is.
+  const fs::path dead = dir.parent_path() / ".stale.tmp-99999999";
+  const fs::path dead_old = dir.parent_path() / ".stale.tmp-99999998.old";
+  const fs::path alive = dir.parent_path() / (".stale.tmp-" + std::to_string(::getpid()));
+  const fs::path other = dir.parent_path() / ".other.tmp-99999999";
+  for (const auto& p : {dead, dead_old, alive, other}) fs::create_directories(p / "figures");
+  const auto r = run_cli("report --profile tiny --only mpc-init --out '" + dir.string() + "'",
+                         "stale", "report");
+  BOOST_TEST(r.code == 0, r.err);
+  BOOST_TEST(contains(r.err, "removed 2 temporary directories"), r.err);
+  BOOST_TEST(!fs::exists(dead));
+  BOOST_TEST(!fs::exists(dead_old));
+  BOOST_TEST(fs::exists(alive), "a live process's directory is kept");
+  BOOST_TEST(fs::exists(other), "another report's directory is kept");
+  for (const auto& p : {alive, other}) fs::remove_all(p);
 }
 
 BOOST_AUTO_TEST_SUITE_END()
