@@ -86,4 +86,45 @@ std::unique_ptr<Environment> TimeLimit::clone() const {
   return copy;
 }
 
+OneHotObservation::OneHotObservation(std::unique_ptr<Environment> inner, int num_values)
+    : inner_(std::move(inner)), num_values_(num_values) {
+  if (!inner_) throw Error("OneHotObservation: the wrapped environment is null");
+  if (inner_->observation_dim() != 1)
+    throw make_error("OneHotObservation: ", inner_->name(), " observations have ",
+                     inner_->observation_dim(), " elements; one index is needed");
+  if (num_values_ < 1)
+    throw make_error("OneHotObservation: num_values = ", num_values_, " must be >= 1");
+}
+
+Vec OneHotObservation::encode(const Vec& inner_observation) const {
+  if (inner_observation.size() != 1)
+    throw make_error("OneHotObservation: observation of size ", inner_observation.size(),
+                     ", expected 1");
+  const double x = inner_observation(0);
+  if (!(x >= 0.0 && x < num_values_) || x != std::floor(x))
+    throw make_error("OneHotObservation: observation ", x, " is not an index in [0, ", num_values_,
+                     ")");
+  Vec one_hot = Vec::Zero(num_values_);
+  one_hot(static_cast<Eigen::Index>(x)) = 1.0;
+  return one_hot;
+}
+
+Vec OneHotObservation::reset(std::uint64_t seed) {
+  return encode(inner_->reset(seed));
+}
+
+Step OneHotObservation::step(const Vec& action) {
+  Step s = inner_->step(action);
+  s.observation = encode(s.observation);
+  return s;
+}
+
+Vec OneHotObservation::observation() const {
+  return encode(inner_->observation());
+}
+
+std::unique_ptr<Environment> OneHotObservation::clone() const {
+  return std::make_unique<OneHotObservation>(inner_->clone(), num_values_);
+}
+
 }  // namespace lookahead

@@ -58,8 +58,8 @@ int registered_time_limit(const std::string& env_name) {
 std::unique_ptr<Environment> make_environment(const EnvSpec& spec) {
   require_known(spec.name);
   check_parameter_names(spec.name, spec.params, parameter_names(spec.name));
-  if (!is_frozenlake(spec.name) && (!spec.map.empty() || spec.slippery))
-    throw make_error(spec.name, ": map and slippery apply to frozenlake only");
+  if (!is_frozenlake(spec.name) && (!spec.map.empty() || spec.slippery || spec.one_hot))
+    throw make_error(spec.name, ": map, slippery and one_hot apply to frozenlake only");
   auto get = [&spec](const char* key, double fallback) {
     const auto it = spec.params.find(key);
     return it == spec.params.end() ? fallback : it->second;
@@ -97,8 +97,10 @@ std::unique_ptr<Environment> make_environment(const EnvSpec& spec) {
     std::string map = spec.map.empty() ? (spec.name == "frozenlake" ? "4x4" : "8x8") : spec.map;
     FrozenLakeMap m =
         (map == "4x4" || map == "8x8") ? FrozenLakeMap::named(map) : FrozenLakeMap::from_file(map);
+    const int states = m.num_states();
     env = std::make_unique<FrozenLakeEnv>(
         std::move(m), o, spec.name == "frozenlake" ? "FrozenLake-v1" : "FrozenLake8x8-v1");
+    if (spec.one_hot) env = std::make_unique<OneHotObservation>(std::move(env), states);
   }
 
   const int limit = spec.time_limit ? *spec.time_limit : registered_time_limit(spec.name);

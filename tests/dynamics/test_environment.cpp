@@ -85,6 +85,38 @@ BOOST_AUTO_TEST_CASE(registry_builds_worlds_with_registered_limits) {
   BOOST_TEST(p->action_space().high(0) == 3.0);
 }
 
+BOOST_AUTO_TEST_CASE(one_hot_frozenlake_observations_follow_the_index) {
+  EnvSpec spec;
+  spec.name = "frozenlake8x8";
+  spec.one_hot = true;
+  auto env = make_environment(spec);
+  BOOST_TEST(env->observation_dim() == 64);
+  BOOST_TEST(dynamic_cast<TimeLimit*>(env.get()) != nullptr);  // the limit stays outermost
+  const Vec o0 = env->reset(3);
+  BOOST_TEST(o0.sum() == 1.0);
+  BOOST_TEST(o0(0) == 1.0);  // the start is state 0
+  // Non-slippery: right moves to state 1, down from there to state 9.
+  Step s = env->step(Vec::Constant(1, 2.0));
+  BOOST_TEST(s.observation(1) == 1.0);
+  BOOST_TEST(s.observation.sum() == 1.0);
+  s = env->step(Vec::Constant(1, 1.0));
+  BOOST_TEST(s.observation(9) == 1.0);
+  BOOST_TEST(env->state()(0) == 9.0);  // the state is still the index
+  auto copy = env->clone();
+  BOOST_TEST(copy->observation() == env->observation());
+  env->set_state(Vec::Constant(1, 20.0));
+  BOOST_TEST(env->observation()(20) == 1.0);
+
+  OneHotObservation wrap(std::make_unique<FrozenLakeEnv>(FrozenLakeMap::named("4x4")), 16);
+  BOOST_CHECK_THROW(wrap.encode(Vec::Constant(1, 16.0)), Error);
+  BOOST_CHECK_THROW(wrap.encode(Vec::Constant(1, 2.5)), Error);
+  BOOST_CHECK_THROW(OneHotObservation(std::make_unique<CartPoleEnv>(), 4), Error);
+  EnvSpec cart;
+  cart.name = "cartpole";
+  cart.one_hot = true;
+  BOOST_CHECK_THROW(make_environment(cart), Error);
+}
+
 BOOST_AUTO_TEST_CASE(registry_errors_name_the_problem) {
   EnvSpec spec;
   spec.name = "acrobot";

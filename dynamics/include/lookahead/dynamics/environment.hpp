@@ -99,4 +99,34 @@ class TimeLimit final : public Environment {
   int elapsed_ = 0;
 };
 
+/// Turns a discrete observation (one element holding an index in
+/// [0, num_values), as FrozenLake gives) into a one-hot vector of num_values,
+/// the input a network wants. Everything else, state() included, passes through.
+class OneHotObservation final : public Environment {
+ public:
+  /// Error if `inner` is null, its observation has more than one element, or
+  /// num_values < 1.
+  OneHotObservation(std::unique_ptr<Environment> inner, int num_values);
+
+  Vec reset(std::uint64_t seed) override;
+  Step step(const Vec& action) override;
+  ActionSpace action_space() const override { return inner_->action_space(); }
+  int observation_dim() const override { return num_values_; }
+  Vec observation() const override;
+  Vec state() const override { return inner_->state(); }
+  void set_state(const Vec& state) override { inner_->set_state(state); }
+  std::unique_ptr<Environment> clone() const override;
+  std::string name() const override { return inner_->name(); }
+  int elapsed_steps() const override { return inner_->elapsed_steps(); }
+
+  int num_values() const { return num_values_; }
+  /// The one-hot vector of an inner observation; Error naming the value when
+  /// it is not a whole number in [0, num_values).
+  Vec encode(const Vec& inner_observation) const;
+
+ private:
+  std::unique_ptr<Environment> inner_;
+  int num_values_;
+};
+
 }  // namespace lookahead

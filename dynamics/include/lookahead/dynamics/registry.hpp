@@ -21,6 +21,9 @@ struct EnvSpec {
   /// default (4x4 for frozenlake, 8x8 for frozenlake8x8).
   std::string map;
   bool slippery = false;  ///< FrozenLake only
+  /// FrozenLake only: observations as one-hot vectors of the map's size (a
+  /// network's input) instead of one element holding the state index.
+  bool one_hot = false;
   /// Physical parameters by name (see parameter_names(name)); unknown names are errors.
   std::map<std::string, double> params;
   /// nullopt: the limit Gymnasium registers; 0: no limit; n > 0: n steps.
