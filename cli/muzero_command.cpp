@@ -63,6 +63,13 @@ muzero::TrainerOptions load_config(const std::string& path, const std::string& e
   long long capacity = o.replay.capacity_steps;
   rep.read("capacity_steps", capacity, 1, 1'000'000'000);
   o.replay.capacity_steps = capacity;
+  long long capacity_trajectories = o.replay.capacity_trajectories;
+  rep.read("capacity_trajectories", capacity_trajectories, 0, 1'000'000'000);
+  o.replay.capacity_trajectories = capacity_trajectories;
+  rep.read("priority_alpha", o.replay.priority_alpha, 0.0, 1.0);
+  rep.read("priority_beta", o.replay.priority_beta, 0.0, 1.0);
+  rep.read("priority_epsilon", o.replay.priority_epsilon, 1e-300, 1e6);
+  rep.read("reanalyse_fraction", o.reanalyse_fraction, 0.0, 1.0);
 
   ConfigSection tr = root.section("train");
   tr.read("batch_size", o.batch_size, 1, 65536);
@@ -197,6 +204,7 @@ nlohmann::json summary_json(const std::string& env, std::uint64_t seed,
   j["episodes"] = s.episodes;
   j["training_steps"] = s.training_steps;
   j["evaluations"] = s.evaluations;
+  j["reanalysed_targets"] = s.reanalysed_targets;
   j["wall_seconds"] = s.wall_seconds;
   j["eval_mean_return"] = number_json(s.eval_mean_return);
   j["best_eval_mean_return"] = number_json(s.best_eval_mean_return);

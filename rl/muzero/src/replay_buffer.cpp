@@ -45,8 +45,26 @@ void Trajectory::validate(int observation_size, int num_actions) const {
     throw make_error("Trajectory: final_value = ", final_value, " is not finite");
 }
 
+std::optional<std::size_t> bootstrap_index(const Trajectory& trajectory, std::size_t t,
+                                           int td_steps) {
+  const std::size_t end = trajectory.steps();
+  if (t >= end) return std::nullopt;
+  const std::size_t n = static_cast<std::size_t>(td_steps);
+  if (t + n < end) return t + n;
+  if (!trajectory.terminated) return end;
+  return std::nullopt;
+}
+
 double n_step_value_target(const Trajectory& trajectory, std::size_t t, int td_steps,
                            double discount) {
+  const auto at = bootstrap_index(trajectory, t, td_steps);
+  double v = 0.0;
+  if (at) v = *at < trajectory.steps() ? trajectory.root_values[*at] : trajectory.final_value;
+  return n_step_value_target(trajectory, t, td_steps, discount, v);
+}
+
+double n_step_value_target(const Trajectory& trajectory, std::size_t t, int td_steps,
+                           double discount, double bootstrap_value) {
   const std::size_t end = trajectory.steps();
   if (t >= end) return 0.0;
   const std::size_t n = static_cast<std::size_t>(td_steps);
@@ -58,10 +76,7 @@ double n_step_value_target(const Trajectory& trajectory, std::size_t t, int td_s
     g *= discount;
   }
   // g is now gamma^(stop - t).
-  if (t + n < end)
-    z += g * trajectory.root_values[t + n];
-  else if (!trajectory.terminated)
-    z += g * trajectory.final_value;
+  if (bootstrap_index(trajectory, t, td_steps)) z += g * bootstrap_value;
   return z;
 }
 
@@ -91,6 +106,16 @@ void ReplayOptions::validate() const {
     throw make_error("ReplayOptions: stack_frames = ", stack_frames, " must be >= 1");
   if (capacity_steps < 1)
     throw make_error("ReplayOptions: capacity_steps = ", capacity_steps, " must be >= 1");
+  if (capacity_trajectories < 0)
+    throw make_error("ReplayOptions: capacity_trajectories = ", capacity_trajectories,
+                     " must be >= 0 (0: no limit)");
+  if (!(priority_alpha >= 0.0 && priority_alpha <= 1.0))
+    throw make_error("ReplayOptions: priority_alpha = ", priority_alpha, " must be in [0, 1]");
+  if (!(priority_beta >= 0.0 && priority_beta <= 1.0))
+    throw make_error("ReplayOptions: priority_beta = ", priority_beta, " must be in [0, 1]");
+  if (!(priority_epsilon > 0.0) || !std::isfinite(priority_epsilon))
+    throw make_error("ReplayOptions: priority_epsilon = ", priority_epsilon,
+                     " must be finite and > 0");
 }
 
 ReplayBuffer::ReplayBuffer(int observation_size, int num_actions, ReplayOptions options,
@@ -104,21 +129,140 @@ ReplayBuffer::ReplayBuffer(int observation_size, int num_actions, ReplayOptions 
     throw make_error("ReplayBuffer: observation_size = ", observation_size_, " must be > 0");
   if (num_actions_ < 1)
     throw make_error("ReplayBuffer: num_actions = ", num_actions_, " must be >= 1");
+  rebuild_index();
 }
 
 void ReplayBuffer::add(Trajectory trajectory) {
   trajectory.validate(observation_size_, num_actions_);
   num_steps_ += static_cast<std::int64_t>(trajectory.steps());
+  priorities_.emplace_back(trajectory.steps(), max_priority_);
   trajectories_.push_back(std::move(trajectory));
-  while (trajectories_.size() > 1 && num_steps_ > options_.capacity_steps) {
+  const auto over = [this] {
+    return num_steps_ > options_.capacity_steps ||
+           (options_.capacity_trajectories > 0 &&
+            static_cast<std::int64_t>(trajectories_.size()) > options_.capacity_trajectories);
+  };
+  while (trajectories_.size() > 1 && over()) {
     num_steps_ -= static_cast<std::int64_t>(trajectories_.front().steps());
     trajectories_.pop_front();
+    priorities_.pop_front();
   }
+  rebuild_index();
+}
+
+void ReplayBuffer::rebuild_index() {
+  starts_.assign(1, 0);
+  for (const Trajectory& tr : trajectories_) starts_.push_back(starts_.back() + tr.steps());
+  tree_.clear();
+  leaves_ = 0;
+  if (!prioritised()) return;
+  leaves_ = 1;
+  while (leaves_ < starts_.back()) leaves_ *= 2;
+  tree_.assign(2 * leaves_, 0.0);
+  std::size_t flat = leaves_;
+  for (const std::vector<double>& ps : priorities_)
+    for (double p : ps) tree_[flat++] = std::pow(p, options_.priority_alpha);
+  for (std::size_t j = leaves_; j-- > 1;) tree_[j] = tree_[2 * j] + tree_[2 * j + 1];
+}
+
+void ReplayBuffer::set_leaf(std::size_t flat, double priority) {
+  if (!prioritised()) return;
+  std::size_t j = leaves_ + flat;
+  tree_[j] = std::pow(priority, options_.priority_alpha);
+  // Each inner node recomputed from its children: the tree is a function of the leaves.
+  for (j /= 2; j >= 1; j /= 2) tree_[j] = tree_[2 * j] + tree_[2 * j + 1];
+}
+
+std::size_t ReplayBuffer::flat_index(const SamplePosition& p, const char* who) const {
+  if (p.trajectory >= trajectories_.size())
+    throw make_error(who, ": trajectory ", p.trajectory, " of ", trajectories_.size());
+  if (p.step >= trajectories_[p.trajectory].steps())
+    throw make_error(who, ": step ", p.step, " of a ", trajectories_[p.trajectory].steps(),
+                     "-step trajectory");
+  return starts_[p.trajectory] + p.step;
+}
+
+void ReplayBuffer::update_priorities(const std::vector<SamplePosition>& positions,
+                                     const Vec& errors) {
+  if (static_cast<Eigen::Index>(positions.size()) != errors.size())
+    throw make_error("ReplayBuffer::update_priorities: ", positions.size(), " positions and ",
+                     errors.size(), " errors");
+  for (std::size_t i = 0; i < positions.size(); ++i) {
+    const double e = errors(static_cast<Eigen::Index>(i));
+    if (!std::isfinite(e))
+      throw make_error("ReplayBuffer::update_priorities: error ", i, " = ", e, " is not finite");
+    flat_index(positions[i], "ReplayBuffer::update_priorities");
+  }
+  for (std::size_t i = 0; i < positions.size(); ++i) {
+    const double p = std::fabs(errors(static_cast<Eigen::Index>(i))) + options_.priority_epsilon;
+    priorities_[positions[i].trajectory][positions[i].step] = p;
+    max_priority_ = std::max(max_priority_, p);
+    set_leaf(flat_index(positions[i], "ReplayBuffer::update_priorities"), p);
+  }
+}
+
+void ReplayBuffer::set_priorities(std::size_t i, const std::vector<double>& priorities) {
+  if (i >= trajectories_.size())
+    throw make_error("ReplayBuffer::set_priorities: trajectory ", i, " of ", trajectories_.size());
+  if (priorities.size() != trajectories_[i].steps())
+    throw make_error("ReplayBuffer::set_priorities: ", priorities.size(),
+                     " priorities for a trajectory of ", trajectories_[i].steps(), " steps");
+  for (std::size_t t = 0; t < priorities.size(); ++t)
+    if (!(priorities[t] > 0.0) || !std::isfinite(priorities[t]))
+      throw make_error("ReplayBuffer::set_priorities: priority ", t, " = ", priorities[t],
+                       " must be finite and > 0");
+  priorities_[i] = priorities;
+  for (std::size_t t = 0; t < priorities.size(); ++t) set_leaf(starts_[i] + t, priorities[t]);
+}
+
+void ReplayBuffer::set_max_priority(double value) {
+  if (!(value > 0.0) || !std::isfinite(value))
+    throw make_error("ReplayBuffer::set_max_priority: ", value, " must be finite and > 0");
+  max_priority_ = value;
+}
+
+double ReplayBuffer::probability(const SamplePosition& position) const {
+  const std::size_t flat = flat_index(position, "ReplayBuffer::probability");
+  if (!prioritised()) return 1.0 / static_cast<double>(num_steps_);
+  return tree_[leaves_ + flat] / tree_[1];
+}
+
+SamplePosition ReplayBuffer::draw_prioritised() {
+  double u = rng_.uniform() * tree_[1];
+  std::size_t j = 1;
+  while (j < leaves_) {
+    const double left = tree_[2 * j];
+    // Rounding can leave u just above a subtree's sum: never step into an empty one.
+    if ((u < left && left > 0.0) || !(tree_[2 * j + 1] > 0.0)) {
+      j = 2 * j;
+    } else {
+      u -= left;
+      j = 2 * j + 1;
+    }
+  }
+  const std::size_t flat = j - leaves_;
+  const auto it = std::upper_bound(starts_.begin(), starts_.end(), flat);
+  SamplePosition p;
+  p.trajectory = static_cast<std::size_t>(it - starts_.begin()) - 1;
+  p.step = flat - starts_[p.trajectory];
+  return p;
 }
 
 Batch ReplayBuffer::sample(int batch_size) {
   if (batch_size < 1) throw make_error("ReplayBuffer::sample: batch_size = ", batch_size);
   if (num_steps_ == 0) throw make_error("ReplayBuffer::sample: the buffer is empty");
+  if (prioritised()) {
+    std::vector<SamplePosition> positions(static_cast<std::size_t>(batch_size));
+    for (SamplePosition& p : positions) p = draw_prioritised();
+    Batch batch = make_batch(positions, rng_);
+    // w = (N P)^-beta over the batch's largest: at most 1, only ever scaling updates down.
+    const double n = static_cast<double>(num_steps_);
+    for (int b = 0; b < batch_size; ++b)
+      batch.weights(0, b) = std::pow(n * probability(positions[static_cast<std::size_t>(b)]),
+                                     -options_.priority_beta);
+    batch.weights /= batch.weights.maxCoeff();
+    return batch;
+  }
   // Cumulative step counts: a uniform step index maps to its trajectory by
   // binary search, so every stored position is equally likely.
   std::vector<std::int64_t> ends(trajectories_.size());
@@ -149,6 +293,8 @@ Batch ReplayBuffer::make_batch(const std::vector<SamplePosition>& positions,
   batch.target_values.resize(k_steps + 1, b_size);
   batch.target_rewards.resize(k_steps + 1, b_size);
   batch.target_policies.assign(static_cast<std::size_t>(k_steps + 1), Mat(num_actions_, b_size));
+  batch.weights = Mat::Ones(1, b_size);
+  batch.positions = positions;
   const double uniform = 1.0 / static_cast<double>(num_actions_);
   for (Eigen::Index b = 0; b < b_size; ++b) {
     const SamplePosition& p = positions[static_cast<std::size_t>(b)];

@@ -18,7 +18,8 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr char kMagic[8] = {'L', 'K', 'H', 'D', 'M', 'Z', 'C', 'K'};
-constexpr std::uint32_t kCheckpointVersion = 1;
+// 2: replay priorities, their running maximum and the reanalyse counter.
+constexpr std::uint32_t kCheckpointVersion = 2;
 constexpr const char* kCheckpointFile = "checkpoint.bin";
 
 using Clock = std::chrono::steady_clock;
@@ -100,7 +101,7 @@ class Reader {
   std::size_t pos_ = 0;
 };
 
-void write_adam(Writer& w, const AdamState& a) {
+void write_adam(Writer& w, const nn::AdamState& a) {
   w.vec(a.m);
   w.vec(a.v);
   w.i64(a.t);
@@ -108,8 +109,8 @@ void write_adam(Writer& w, const AdamState& a) {
   w.f64(a.beta2_power);
 }
 
-AdamState read_adam(Reader& r) {
-  AdamState a;
+nn::AdamState read_adam(Reader& r) {
+  nn::AdamState a;
   a.m = r.vec();
   a.v = r.vec();
   a.t = r.i64();
@@ -236,6 +237,9 @@ void TrainerOptions::validate() const {
                      " must be finite and > 0");
   if (warmup_steps < 0)
     throw make_error("TrainerOptions: warmup_steps = ", warmup_steps, " must be >= 0");
+  if (!(reanalyse_fraction >= 0.0 && reanalyse_fraction <= 1.0))
+    throw make_error("TrainerOptions: reanalyse_fraction = ", reanalyse_fraction,
+                     " must be in [0, 1]");
   if (max_env_steps < 0)
     throw make_error("TrainerOptions: max_env_steps = ", max_env_steps, " must be >= 0");
   if (max_episodes < 0)
@@ -367,6 +371,10 @@ std::vector<std::pair<std::string, std::string>> Trainer::fingerprint() const {
       {"replay.discount", num(o.replay.discount)},
       {"replay.stack_frames", std::to_string(o.replay.stack_frames)},
       {"replay.capacity_steps", std::to_string(o.replay.capacity_steps)},
+      {"replay.capacity_trajectories", std::to_string(o.replay.capacity_trajectories)},
+      {"replay.priority_alpha", num(o.replay.priority_alpha)},
+      {"replay.priority_beta", num(o.replay.priority_beta)},
+      {"replay.priority_epsilon", num(o.replay.priority_epsilon)},
       {"train.policy_loss_weight", num(t.policy_loss_weight)},
       {"train.value_loss_weight", num(t.value_loss_weight)},
       {"train.reward_loss_weight", num(t.reward_loss_weight)},
@@ -387,6 +395,7 @@ std::vector<std::pair<std::string, std::string>> Trainer::fingerprint() const {
       {"train.batch_size", std::to_string(o.batch_size)},
       {"train.training_ratio", num(o.training_ratio)},
       {"train.warmup_steps", std::to_string(o.warmup_steps)},
+      {"replay.reanalyse_fraction", num(o.reanalyse_fraction)},
       {"agent.search", acting_mode_name(a.mode)},
       {"agent.simulations", std::to_string(a.puct.simulations)},
       {"agent.discount", num(a.puct.discount)},
@@ -460,8 +469,14 @@ void Trainer::train_until_ratio(LogRow& row) {
       std::floor(options_.training_ratio * static_cast<double>(summary_.env_steps)));
   double total = 0, policy = 0, value = 0, reward = 0;
   std::int64_t n = 0;
+  // Reanalyse the first samples: the batch's draws are independent, so any
+  // fixed subset is a random one, and no generator is spent on choosing it.
+  const auto reanalysed = static_cast<int>(
+      std::lround(options_.reanalyse_fraction * static_cast<double>(options_.batch_size)));
   while (learner_.steps() < target) {
-    const Batch batch = replay_.sample(options_.batch_size);
+    Batch batch = replay_.sample(options_.batch_size);
+    if (reanalysed > 0)
+      summary_.reanalysed_targets += reanalyse_value_targets(batch, replay_, networks_, reanalysed);
     const LossParts parts = learner_.train_step(batch);
     if (!parts.applied) {
       summary_.status = TrainerStatus::NonFiniteLoss;
@@ -472,6 +487,8 @@ void Trainer::train_until_ratio(LogRow& row) {
               .what();
       break;
     }
+    if (options_.replay.priority_alpha > 0.0)
+      replay_.update_priorities(batch.positions, parts.value_errors);
     total += parts.total;
     policy += parts.policy;
     value += parts.value;
@@ -589,7 +606,7 @@ void Trainer::save_checkpoint(const std::string& dir) const {
   w.str(nn::serialize_mlp(networks_.representation()));
   w.str(nn::serialize_mlp(networks_.dynamics_net()));
   w.str(nn::serialize_mlp(networks_.prediction()));
-  const LearnerState& ls = learner_.state();
+  const LearnerState ls = learner_.state();
   w.i64(ls.steps);
   write_adam(w, ls.representation);
   write_adam(w, ls.dynamics);
@@ -609,13 +626,16 @@ void Trainer::save_checkpoint(const std::string& dir) const {
     }
     w.u32(tr.terminated ? 1 : 0);
     w.f64(tr.final_value);
+    for (double p : replay_.priorities(i)) w.f64(p);
   }
+  w.f64(replay_.max_priority());
   const TrainerSummary& s = summary_;
   w.i64(static_cast<std::int64_t>(s.status));
   w.i64(s.env_steps);
   w.i64(s.episodes);
   w.i64(s.training_steps);
   w.i64(s.evaluations);
+  w.i64(s.reanalysed_targets);
   w.f64(s.wall_seconds);
   w.f64(s.eval_mean_return);
   w.f64(s.best_eval_mean_return);
@@ -666,7 +686,7 @@ void Trainer::load_checkpoint(const std::string& dir) {
   const std::uint32_t version = r.u32();
   if (version != kCheckpointVersion)
     throw make_error(path, ": unsupported checkpoint version ", version, " (this build reads ",
-                     kCheckpointVersion, ")");
+                     kCheckpointVersion, "; written by another lookahead version)");
   const std::uint64_t total = r.u64();
   if (total != bytes.size())
     throw make_error(path, ": truncated or extended (", bytes.size(), " bytes, header says ", total,
@@ -732,8 +752,15 @@ void Trainer::load_checkpoint(const std::string& dir) {
     }
     tr.terminated = body.u32() != 0;
     tr.final_value = body.f64();
+    std::vector<double> priorities(steps);
+    for (double& p : priorities) p = body.f64();
     replay.add(std::move(tr));  // validates
+    if (replay.num_trajectories() != i + 1)
+      throw make_error(path,
+                       ": stored trajectories exceed the replay capacity (damaged checkpoint)");
+    replay.set_priorities(i, priorities);
   }
+  replay.set_max_priority(body.f64());
   Rng rng;
   rng.set_state(rs);
   replay.set_rng(rng);
@@ -746,6 +773,7 @@ void Trainer::load_checkpoint(const std::string& dir) {
   s.episodes = body.i64();
   s.training_steps = body.i64();
   s.evaluations = body.i64();
+  s.reanalysed_targets = body.i64();
   s.wall_seconds = body.f64();
   s.eval_mean_return = body.f64();
   s.best_eval_mean_return = body.f64();

@@ -33,14 +33,53 @@ void check_batch(const MuZeroNetworks& net, const Batch& batch) {
     if (pi.rows() != net.num_actions() || pi.cols() != b)
       throw make_error("unrolled_loss: a policy target is ", pi.rows(), " x ", pi.cols(),
                        ", expected ", net.num_actions(), " x ", b);
+  if (batch.weights.size() != 0) {
+    if (batch.weights.rows() != 1 || batch.weights.cols() != b)
+      throw make_error("unrolled_loss: weights are ", batch.weights.rows(), " x ",
+                       batch.weights.cols(), ", expected 1 x ", b, " (or empty)");
+    if (!batch.weights.allFinite() || (batch.weights.array() < 0.0).any())
+      throw make_error("unrolled_loss: weights must be finite and >= 0");
+  }
 }
 
-// Loss of one scalar-or-categorical head against scalar targets; `grad` gets dloss/doutput.
+using RowVec = Eigen::RowVectorXd;
+
+// The mean over the batch of w_b * per_sample_b; `grad` (dmean/doutput of the
+// unweighted loss) gets each column scaled by w_b to match.
+double weighted_mean(const RowVec& per_sample, const RowVec& weights, Mat& grad) {
+  grad.array().rowwise() *= weights.array();
+  return (per_sample.array() * weights.array()).sum() / static_cast<double>(per_sample.size());
+}
+
+// Cross-entropy of each column: the per-sample terms of nn::softmax_cross_entropy.
+RowVec cross_entropy_per_sample(const Mat& logits, const Mat& targets) {
+  return -(targets.array() * nn::log_softmax(logits).array()).colwise().sum();
+}
+
+// Policy cross-entropy; `weights` null: the plain mean (no extra arithmetic).
+double policy_loss(const Mat& logits, const Mat& targets, Mat& grad, const RowVec* weights) {
+  const double l = nn::softmax_cross_entropy(logits, targets, &grad);
+  if (!weights) return l;
+  return weighted_mean(cross_entropy_per_sample(logits, targets), *weights, grad);
+}
+
+// Loss of one scalar-or-categorical head against scalar targets; `grad` gets
+// dloss/doutput; `weights` as in policy_loss.
 double head_loss(const Mat& output, const Eigen::Ref<const Vec>& targets, int support,
-                 double epsilon, Mat& grad) {
-  if (support == 0) return nn::mse(output, targets.transpose(), &grad);
+                 double epsilon, Mat& grad, const RowVec* weights) {
+  if (support == 0) {
+    const double l = nn::mse(output, targets.transpose(), &grad);
+    if (!weights) return l;
+    const RowVec per_sample =
+        (output.rowwise() - targets.transpose()).array().square().matrix().colwise().sum() /
+        static_cast<double>(output.rows());
+    return weighted_mean(per_sample, *weights, grad);
+  }
   const nn::CategoricalSupport s{.support_size = support, .epsilon = epsilon};
-  return nn::softmax_cross_entropy(output, s.encode(targets), &grad);
+  const Mat encoded = s.encode(targets);
+  const double l = nn::softmax_cross_entropy(output, encoded, &grad);
+  if (!weights) return l;
+  return weighted_mean(cross_entropy_per_sample(output, encoded), *weights, grad);
 }
 
 }  // namespace
@@ -84,6 +123,11 @@ LossParts unrolled_loss(MuZeroNetworks& net, const Batch& batch, const TrainingO
     scaled[k] = min_max_scale(raw[k]);
   }
 
+  // Importance weights all 1 (or none): the plain means, bit for bit.
+  const bool weighted = batch.weights.size() != 0 && (batch.weights.array() != 1.0).any();
+  const RowVec weights = weighted ? RowVec(batch.weights.row(0)) : RowVec();
+  const RowVec* w_ptr = weighted ? &weights : nullptr;
+
   LossParts parts;
   std::vector<Mat> d_pred(steps), d_reward(steps);
   Mat grad_policy, grad_value, grad_reward;
@@ -91,11 +135,15 @@ LossParts unrolled_loss(MuZeroNetworks& net, const Batch& batch, const TrainingO
     const double w = k == 0 ? 1.0 : 1.0 / static_cast<double>(k_steps);
     pred_out[k] = net.prediction().forward(scaled[k]);
     const auto ki = static_cast<Eigen::Index>(k);
-    const double lp = nn::softmax_cross_entropy(pred_out[k].topRows(actions),
-                                                batch.target_policies[k], &grad_policy);
+    const double lp =
+        policy_loss(pred_out[k].topRows(actions), batch.target_policies[k], grad_policy, w_ptr);
     const double lv =
         head_loss(pred_out[k].bottomRows(value_rows), batch.target_values.row(ki).transpose(),
-                  no.value_support, no.support_epsilon, grad_value);
+                  no.value_support, no.support_epsilon, grad_value, w_ptr);
+    if (k == 0)
+      parts.value_errors = (net.decode_value(pred_out[0].bottomRows(value_rows)) -
+                            batch.target_values.row(0).transpose())
+                               .cwiseAbs();
     parts.policy += w * lp;
     parts.value += w * lv;
     d_pred[k].resize(actions + value_rows, b);
@@ -103,7 +151,7 @@ LossParts unrolled_loss(MuZeroNetworks& net, const Batch& batch, const TrainingO
     d_pred[k].bottomRows(value_rows) = (w * options.value_loss_weight) * grad_value;
     if (k > 0) {
       const double lr = head_loss(reward_out[k], batch.target_rewards.row(ki).transpose(),
-                                  no.reward_support, no.support_epsilon, grad_reward);
+                                  no.reward_support, no.support_epsilon, grad_reward, w_ptr);
       parts.reward += w * lr;
       d_reward[k] = (w * options.reward_loss_weight) * grad_reward;
     }
@@ -138,51 +186,92 @@ LossParts unrolled_loss(MuZeroNetworks& net, const Batch& batch, const TrainingO
   return parts;
 }
 
-namespace {
-
-AdamState zero_adam(Eigen::Index n) {
-  AdamState a;
-  a.m = Vec::Zero(n);
-  a.v = Vec::Zero(n);
-  return a;
+int reanalyse_value_targets(Batch& batch, const ReplayBuffer& replay, MuZeroNetworks& networks,
+                            int count) {
+  const int b_size = batch.batch_size();
+  if (count < 0 || count > b_size)
+    throw make_error("reanalyse_value_targets: count = ", count, " outside [0, ", b_size, "]");
+  if (batch.positions.size() != static_cast<std::size_t>(b_size))
+    throw make_error("reanalyse_value_targets: ", batch.positions.size(), " positions for ", b_size,
+                     " samples");
+  const ReplayOptions& o = replay.options();
+  const int k_steps = batch.unroll_steps();
+  if (batch.target_values.rows() != k_steps + 1 || batch.target_values.cols() != b_size)
+    throw make_error("reanalyse_value_targets: target_values are ", batch.target_values.rows(),
+                     " x ", batch.target_values.cols(), ", expected ", k_steps + 1, " x ", b_size);
+  struct Slot {
+    Eigen::Index k, b;
+    const Trajectory* trajectory;
+    std::size_t t, at;
+  };
+  std::vector<Slot> slots;
+  for (int b = 0; b < count; ++b) {
+    const SamplePosition& p = batch.positions[static_cast<std::size_t>(b)];
+    if (p.trajectory >= replay.num_trajectories())
+      throw make_error("reanalyse_value_targets: trajectory ", p.trajectory, " of ",
+                       replay.num_trajectories());
+    const Trajectory& tr = replay.trajectory(p.trajectory);
+    if (p.step >= tr.steps())
+      throw make_error("reanalyse_value_targets: step ", p.step, " of a ", tr.steps(),
+                       "-step trajectory");
+    for (int k = 0; k <= k_steps; ++k) {
+      const std::size_t t = p.step + static_cast<std::size_t>(k);
+      if (const auto at = bootstrap_index(tr, t, o.td_steps)) slots.push_back({k, b, &tr, t, *at});
+    }
+  }
+  if (slots.empty()) return 0;
+  // One batched forward pass over every bootstrap position.
+  Mat inputs(networks.observation_size(), static_cast<Eigen::Index>(slots.size()));
+  for (std::size_t i = 0; i < slots.size(); ++i) {
+    const Vec x = stack_observations(*slots[i].trajectory, slots[i].at, o.stack_frames);
+    if (x.size() != inputs.rows())
+      throw make_error("reanalyse_value_targets: a stacked observation has ", x.size(),
+                       " entries, the representation takes ", inputs.rows());
+    inputs.col(static_cast<Eigen::Index>(i)) = x;
+  }
+  const Vec values = networks.decode_value(networks.predict(networks.represent(inputs)).value);
+  for (std::size_t i = 0; i < slots.size(); ++i) {
+    const Slot& s = slots[i];
+    batch.target_values(s.k, s.b) = n_step_value_target(*s.trajectory, s.t, o.td_steps, o.discount,
+                                                        values(static_cast<Eigen::Index>(i)));
+  }
+  return static_cast<int>(slots.size());
 }
-
-// nn::Adam::step, on state the checkpoint can see.
-void adam_step(AdamState& a, const nn::AdamOptions& o, double lr, Eigen::Ref<Vec> parameters,
-               const Eigen::Ref<const Vec>& gradients) {
-  ++a.t;
-  a.beta1_power *= o.beta1;
-  a.beta2_power *= o.beta2;
-  a.m = o.beta1 * a.m + (1.0 - o.beta1) * gradients;
-  a.v = o.beta2 * a.v + (1.0 - o.beta2) * gradients.cwiseAbs2();
-  const double c1 = 1.0 - a.beta1_power;
-  const double c2 = 1.0 - a.beta2_power;
-  if (o.weight_decay > 0.0) parameters *= 1.0 - lr * o.weight_decay;
-  parameters.array() -= lr * (a.m.array() / c1) / ((a.v.array() / c2).sqrt() + o.epsilon);
-}
-
-void check_adam(const char* which, const AdamState& a, Eigen::Index n) {
-  if (a.m.size() != n || a.v.size() != n)
-    throw make_error("Learner::set_state: ", which, " moments have ", a.m.size(), " and ",
-                     a.v.size(), " entries, the network has ", n, " parameters");
-  if (a.t < 0) throw make_error("Learner::set_state: ", which, " step count ", a.t, " < 0");
-}
-
-}  // namespace
 
 Learner::Learner(MuZeroNetworks& networks, TrainingOptions options)
-    : networks_(networks), options_((options.validate(), std::move(options))) {
-  state_.representation = zero_adam(networks.representation().num_parameters());
-  state_.dynamics = zero_adam(networks.dynamics_net().num_parameters());
-  state_.prediction = zero_adam(networks.prediction().num_parameters());
+    : networks_(networks),
+      options_((options.validate(), std::move(options))),
+      representation_adam_(networks.representation().num_parameters(), options_.adam),
+      dynamics_adam_(networks.dynamics_net().num_parameters(), options_.adam),
+      prediction_adam_(networks.prediction().num_parameters(), options_.adam) {}
+
+LearnerState Learner::state() const {
+  return {.steps = steps_,
+          .representation = representation_adam_.state(),
+          .dynamics = dynamics_adam_.state(),
+          .prediction = prediction_adam_.state()};
 }
 
 void Learner::set_state(const LearnerState& state) {
   if (state.steps < 0) throw make_error("Learner::set_state: steps = ", state.steps, " < 0");
-  check_adam("representation", state.representation, networks_.representation().num_parameters());
-  check_adam("dynamics", state.dynamics, networks_.dynamics_net().num_parameters());
-  check_adam("prediction", state.prediction, networks_.prediction().num_parameters());
-  state_ = state;
+  // Restore into copies first, so a bad state leaves this learner unchanged.
+  nn::Adam h = representation_adam_;
+  nn::Adam g = dynamics_adam_;
+  nn::Adam f = prediction_adam_;
+  const auto restore = [](const char* which, nn::Adam& adam, const nn::AdamState& s) {
+    try {
+      adam.set_state(s);
+    } catch (const Error& e) {
+      throw make_error("Learner::set_state: ", which, " network: ", e.what());
+    }
+  };
+  restore("representation", h, state.representation);
+  restore("dynamics", g, state.dynamics);
+  restore("prediction", f, state.prediction);
+  representation_adam_ = std::move(h);
+  dynamics_adam_ = std::move(g);
+  prediction_adam_ = std::move(f);
+  steps_ = state.steps;
 }
 
 LossParts Learner::train_step(const Batch& batch) {
@@ -193,15 +282,16 @@ LossParts Learner::train_step(const Batch& batch) {
                            ? options_.max_gradient_norm / parts.gradient_norm
                            : 1.0;
   const double rate =
-      options_.schedule ? options_.schedule->rate(state_.steps) : options_.adam.learning_rate;
-  const auto update = [&](nn::Mlp& mlp, AdamState& adam) {
+      options_.schedule ? options_.schedule->rate(steps_) : options_.adam.learning_rate;
+  const auto update = [&](nn::Mlp& mlp, nn::Adam& adam) {
     mlp.gradients() *= scale;
-    adam_step(adam, options_.adam, rate, mlp.parameters(), mlp.gradients());
+    adam.set_learning_rate(rate);
+    adam.step(mlp.parameters(), mlp.gradients());
   };
-  update(networks_.representation(), state_.representation);
-  update(networks_.dynamics_net(), state_.dynamics);
-  update(networks_.prediction(), state_.prediction);
-  ++state_.steps;
+  update(networks_.representation(), representation_adam_);
+  update(networks_.dynamics_net(), dynamics_adam_);
+  update(networks_.prediction(), prediction_adam_);
+  ++steps_;
   parts.applied = true;
   return parts;
 }

@@ -37,8 +37,8 @@ void AdamOptions::validate() const {
 Adam::Adam(Eigen::Index num_parameters, const AdamOptions& options) : options_(options) {
   options_.validate();
   if (num_parameters < 0) throw make_error("Adam: num_parameters = ", num_parameters);
-  m_ = Vec::Zero(num_parameters);
-  v_ = Vec::Zero(num_parameters);
+  state_.m = Vec::Zero(num_parameters);
+  state_.v = Vec::Zero(num_parameters);
 }
 
 void Adam::set_learning_rate(double learning_rate) {
@@ -46,21 +46,41 @@ void Adam::set_learning_rate(double learning_rate) {
   options_.learning_rate = learning_rate;
 }
 
+void Adam::set_state(const AdamState& state) {
+  const Eigen::Index n = num_parameters();
+  if (state.m.size() != n)
+    throw make_error("Adam::set_state: m has ", state.m.size(), " entries, the optimiser has ", n,
+                     " parameters");
+  if (state.v.size() != n)
+    throw make_error("Adam::set_state: v has ", state.v.size(), " entries, the optimiser has ", n,
+                     " parameters");
+  if (!state.m.allFinite()) throw make_error("Adam::set_state: m is not finite");
+  if (!state.v.allFinite() || (state.v.array() < 0.0).any())
+    throw make_error("Adam::set_state: v is not finite and >= 0");
+  if (state.t < 0) throw make_error("Adam::set_state: t = ", state.t, " must be >= 0");
+  if (!(state.beta1_power >= 0.0 && state.beta1_power <= 1.0))
+    throw make_error("Adam::set_state: beta1_power = ", state.beta1_power, " must be in [0, 1]");
+  if (!(state.beta2_power >= 0.0 && state.beta2_power <= 1.0))
+    throw make_error("Adam::set_state: beta2_power = ", state.beta2_power, " must be in [0, 1]");
+  state_ = state;
+}
+
 void Adam::step(Eigen::Ref<Vec> parameters, const Eigen::Ref<const Vec>& gradients) {
-  check_sizes("Adam", m_.size(), parameters.size(), gradients.size());
-  ++t_;
-  beta1_power_ *= options_.beta1;
-  beta2_power_ *= options_.beta2;
+  AdamState& a = state_;
+  check_sizes("Adam", a.m.size(), parameters.size(), gradients.size());
+  ++a.t;
+  a.beta1_power *= options_.beta1;
+  a.beta2_power *= options_.beta2;
   const double b1 = options_.beta1;
   const double b2 = options_.beta2;
-  m_ = b1 * m_ + (1.0 - b1) * gradients;
-  v_ = b2 * v_ + (1.0 - b2) * gradients.cwiseAbs2();
+  a.m = b1 * a.m + (1.0 - b1) * gradients;
+  a.v = b2 * a.v + (1.0 - b2) * gradients.cwiseAbs2();
   // Bias correction folded into the step size and epsilon, as in Kingma & Ba sec. 2.
-  const double c1 = 1.0 - beta1_power_;
-  const double c2 = 1.0 - beta2_power_;
+  const double c1 = 1.0 - a.beta1_power;
+  const double c2 = 1.0 - a.beta2_power;
   const double lr = options_.learning_rate;
   if (options_.weight_decay > 0.0) parameters *= 1.0 - lr * options_.weight_decay;
-  parameters.array() -= lr * (m_.array() / c1) / ((v_.array() / c2).sqrt() + options_.epsilon);
+  parameters.array() -= lr * (a.m.array() / c1) / ((a.v.array() / c2).sqrt() + options_.epsilon);
 }
 
 void SgdOptions::validate() const {

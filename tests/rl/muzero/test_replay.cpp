@@ -1,6 +1,8 @@
 // The replay buffer: n-step targets worked by hand (termination, truncation,
-// padding), batches at given positions, frame stacking, capacity, seeded
-// sampling and malformed trajectories.
+// padding), batches at given positions, frame stacking, capacity in steps and
+// in trajectories, seeded sampling (uniform exactly as before priorities
+// existed), prioritised sampling against p^alpha, importance weights by hand,
+// priority updates, and malformed trajectories or options.
 #include <boost/test/unit_test.hpp>
 
 #include <cmath>
@@ -197,6 +199,185 @@ BOOST_AUTO_TEST_CASE(malformed_trajectories_are_errors) {
   BOOST_CHECK_EXCEPTION(ReplayBuffer(1, 2, {.td_steps = 0}, 0), Error,
                         [](const Error& e) { return has(e, "td_steps"); });
   BOOST_TEST(buffer.num_trajectories() == 0u);
+}
+
+BOOST_AUTO_TEST_CASE(capacity_in_trajectories_drops_the_oldest) {
+  ReplayBuffer buffer(1, 2, {.capacity_trajectories = 2}, 0);
+  for (int i = 0; i < 3; ++i) {
+    Trajectory tr = hand_trajectory(true);
+    tr.rewards[0] = 100.0 + i;  // marks the trajectory
+    buffer.add(tr);
+    if (i == 1) buffer.update_priorities({{1, 2}}, Vec::Constant(1, 7.0));
+  }
+  BOOST_TEST(buffer.num_trajectories() == 2u);
+  BOOST_TEST(buffer.num_steps() == 8);
+  BOOST_TEST(buffer.trajectory(0).rewards[0] == 101.0);  // the first one went
+  BOOST_TEST(buffer.trajectory(1).rewards[0] == 102.0);
+  // The priority set on (1, 2) moved with its trajectory to (0, 2); the newest
+  // trajectory was added at the running maximum.
+  BOOST_TEST(buffer.priorities(0)[2] == 7.0 + 1e-6);
+  BOOST_TEST(buffer.priorities(0)[1] == 1.0);
+  BOOST_TEST(buffer.priorities(1)[0] == 7.0 + 1e-6);
+  BOOST_TEST(buffer.max_priority() == 7.0 + 1e-6);
+  // Both limits: whichever is exceeded drops; the newest always stays.
+  ReplayBuffer both(1, 2, {.capacity_steps = 10, .capacity_trajectories = 5}, 0);
+  for (int i = 0; i < 4; ++i) both.add(hand_trajectory(true));
+  BOOST_TEST(both.num_trajectories() == 2u);
+  ReplayBuffer one(1, 2, {.capacity_trajectories = 1}, 0);
+  for (int i = 0; i < 3; ++i) one.add(hand_trajectory(true));
+  BOOST_TEST(one.num_trajectories() == 1u);
+  BOOST_TEST(one.num_steps() == 4);
+}
+
+BOOST_AUTO_TEST_CASE(uniform_sampling_is_the_old_draw) {
+  // alpha = 0 must spend the generator exactly as the buffer did before
+  // priorities: every position by below(N) over the steps in storage order,
+  // then the padding actions from the same generator. beta changes nothing.
+  for (const double beta : {1.0, 0.3}) {
+    ReplayBuffer buffer(
+        5, 2, {.unroll_steps = 3, .td_steps = 4, .discount = 0.9, .priority_beta = beta}, 42);
+    Rng world(11);
+    for (int i = 0; i < 6; ++i) buffer.add(chain_trajectory(5, 12, 0.9, world));
+    Rng ref(42);
+    for (int round = 0; round < 3; ++round) {
+      std::vector<SamplePosition> positions(16);
+      for (SamplePosition& p : positions) {
+        std::uint64_t u = ref.below(static_cast<std::uint64_t>(buffer.num_steps()));
+        std::size_t i = 0;
+        while (u >= buffer.trajectory(i).steps()) u -= buffer.trajectory(i++).steps();
+        p = {i, static_cast<std::size_t>(u)};
+      }
+      const Batch expected = buffer.make_batch(positions, ref);
+      const Batch got = buffer.sample(16);
+      BOOST_TEST((got.observations == expected.observations));
+      BOOST_TEST((got.actions == expected.actions));
+      BOOST_TEST((got.target_values == expected.target_values));
+      BOOST_TEST((got.target_rewards == expected.target_rewards));
+      for (std::size_t k = 0; k < got.target_policies.size(); ++k)
+        BOOST_TEST((got.target_policies[k] == expected.target_policies[k]));
+      BOOST_TEST((got.weights.array() == 1.0).all());
+      for (std::size_t b = 0; b < 16; ++b) {
+        BOOST_TEST(got.positions[b].trajectory == positions[b].trajectory);
+        BOOST_TEST(got.positions[b].step == positions[b].step);
+      }
+    }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(prioritised_frequencies_follow_p_to_the_alpha) {
+  const double alpha = 0.7;
+  ReplayBuffer buffer(1, 2, {.unroll_steps = 1, .priority_alpha = alpha}, 9);
+  buffer.add(hand_trajectory(true));
+  buffer.add(hand_trajectory(false));
+  const std::vector<double> p0 = {1.0, 2.0, 0.5, 4.0};
+  const std::vector<double> p1 = {3.0, 0.25, 1.0, 8.0};
+  buffer.set_priorities(0, p0);
+  buffer.set_priorities(1, p1);
+  double total = 0.0;
+  for (double p : p0) total += std::pow(p, alpha);
+  for (double p : p1) total += std::pow(p, alpha);
+  std::vector<double> counts(8, 0.0);
+  const int batches = 400, size = 100;
+  for (int i = 0; i < batches; ++i) {
+    const Batch b = buffer.sample(size);
+    for (const SamplePosition& q : b.positions) counts[q.trajectory * 4 + q.step] += 1.0;
+  }
+  // Pearson's chi-square with 7 degrees of freedom: 24.3 is its 0.999 quantile.
+  const double draws = batches * size;
+  double chi2 = 0.0;
+  for (std::size_t i = 0; i < 8; ++i) {
+    const double p = i < 4 ? p0[i] : p1[i - 4];
+    const double expected = draws * std::pow(p, alpha) / total;
+    BOOST_TEST(std::fabs(buffer.probability({i / 4, i % 4}) - std::pow(p, alpha) / total) < 1e-15);
+    chi2 += (counts[i] - expected) * (counts[i] - expected) / expected;
+  }
+  BOOST_TEST_MESSAGE("prioritised sampling chi-square (7 dof): " << chi2);
+  BOOST_TEST(chi2 < 24.3);
+  // The rarest position (p = 0.25) is still drawn.
+  BOOST_TEST(counts[5] > 0.0);
+}
+
+BOOST_AUTO_TEST_CASE(importance_weights_by_hand) {
+  // alpha = 1, priorities 1, 2, 3, 4: P = p / 10, N = 4, beta = 1/2:
+  // w = (4 p / 10)^(-1/2), divided by the batch's largest w (its smallest p).
+  ReplayBuffer buffer(1, 2, {.unroll_steps = 1, .priority_alpha = 1.0, .priority_beta = 0.5}, 3);
+  buffer.add(hand_trajectory(true));
+  buffer.set_priorities(0, {1.0, 2.0, 3.0, 4.0});
+  BOOST_TEST(std::fabs(buffer.probability({0, 2}) - 0.3) < 1e-15);
+  const Batch b = buffer.sample(64);
+  std::size_t min_step = 3;
+  for (const SamplePosition& q : b.positions) min_step = std::min(min_step, q.step);
+  BOOST_REQUIRE(min_step == 0u);  // p = 1 drawn (probability 1 - 0.9^64 per batch)
+  // Hand values: (0.4)^-1/2 = 1.5811388300841898 is the batch maximum.
+  // (0.8, 1.2, 1.6)^-1/2 = 1.118033988749895, 0.9128709291752769, 0.7905694150420949.
+  const double w[4] = {1.0, 1.118033988749895 / 1.5811388300841898,
+                       0.9128709291752769 / 1.5811388300841898,
+                       0.7905694150420949 / 1.5811388300841898};
+  for (int j = 0; j < 64; ++j) {
+    const double expected = w[b.positions[std::size_t(j)].step];
+    BOOST_TEST(std::fabs(b.weights(0, j) - expected) < 1e-12);
+  }
+  BOOST_TEST(std::fabs(w[1] - std::sqrt(0.5)) < 1e-15);  // (1 / 2)^(1/2)
+  BOOST_TEST(std::fabs(w[3] - 0.5) < 1e-15);             // (1 / 4)^(1/2)
+  BOOST_TEST(b.weights.maxCoeff() == 1.0);
+  // beta = 0: no correction.
+  ReplayBuffer flat(1, 2, {.unroll_steps = 1, .priority_alpha = 1.0, .priority_beta = 0.0}, 3);
+  flat.add(hand_trajectory(true));
+  flat.set_priorities(0, {1.0, 2.0, 3.0, 4.0});
+  BOOST_TEST((flat.sample(16).weights.array() == 1.0).all());
+}
+
+BOOST_AUTO_TEST_CASE(priority_updates_change_sampling) {
+  ReplayBuffer buffer(1, 2, {.unroll_steps = 1, .priority_alpha = 1.0}, 21);
+  buffer.add(hand_trajectory(true));
+  buffer.add(hand_trajectory(true));
+  const auto share_of = [&](std::size_t trajectory, std::size_t step) {
+    int hits = 0;
+    for (int i = 0; i < 100; ++i)
+      for (const SamplePosition& q : buffer.sample(100).positions)
+        hits += q.trajectory == trajectory && q.step == step;
+    return hits / 10000.0;
+  };
+  // All at the initial maximum 1: uniform, 1/8 each.
+  BOOST_TEST(std::fabs(share_of(1, 3) - 0.125) < 0.015);
+  // Error 13 on (1, 3): p = 13 + 1e-6 against 7 ones, P = 13 / 20.
+  buffer.update_priorities({{1, 3}}, Vec::Constant(1, -13.0));
+  BOOST_TEST(buffer.priorities(1)[3] == 13.0 + 1e-6);
+  BOOST_TEST(std::fabs(buffer.probability({1, 3}) - (13.0 + 1e-6) / (20.0 + 1e-6)) < 1e-14);
+  BOOST_TEST(std::fabs(share_of(1, 3) - 0.65) < 0.02);
+  // New steps come in at the running maximum.
+  buffer.add(hand_trajectory(true));
+  BOOST_TEST(buffer.priorities(2)[0] == 13.0 + 1e-6);
+  // A position listed twice keeps the last error; bad updates change nothing.
+  buffer.update_priorities({{0, 0}, {0, 0}}, Vec{{5.0, 2.0}});
+  BOOST_TEST(buffer.priorities(0)[0] == 2.0 + 1e-6);
+  BOOST_CHECK_EXCEPTION(buffer.update_priorities({{0, 1}, {3, 0}}, Vec{{1.0, 1.0}}), Error,
+                        [](const Error& e) { return has(e, "trajectory 3"); });
+  BOOST_CHECK_EXCEPTION(buffer.update_priorities({{0, 1}}, Vec::Constant(1, std::nan(""))), Error,
+                        [](const Error& e) { return has(e, "not finite"); });
+  BOOST_CHECK_THROW(buffer.update_priorities({{0, 1}}, Vec{{1.0, 2.0}}), Error);
+  BOOST_TEST(buffer.priorities(0)[1] == 1.0);
+  BOOST_CHECK_EXCEPTION(buffer.set_priorities(0, {1.0, 0.0, 1.0, 1.0}), Error,
+                        [](const Error& e) { return has(e, "priority 1"); });
+  BOOST_CHECK_THROW(buffer.set_priorities(0, {1.0}), Error);
+}
+
+BOOST_AUTO_TEST_CASE(bad_replay_options_name_the_field) {
+  const auto message = [](const ReplayOptions& o) {
+    try {
+      ReplayBuffer b(1, 2, o, 0);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  BOOST_TEST(message({.capacity_trajectories = -1}).find("capacity_trajectories = -1") !=
+             std::string::npos);
+  BOOST_TEST(message({.priority_alpha = 1.5}).find("priority_alpha = 1.5") != std::string::npos);
+  BOOST_TEST(message({.priority_alpha = std::nan("")}).find("priority_alpha") != std::string::npos);
+  BOOST_TEST(message({.priority_beta = -0.25}).find("priority_beta = -0.25") != std::string::npos);
+  BOOST_TEST(message({.priority_epsilon = 0.0}).find("priority_epsilon = 0") != std::string::npos);
+  BOOST_TEST(message({.priority_alpha = 1.0, .priority_beta = 0.0}).empty());
 }
 
 BOOST_AUTO_TEST_SUITE_END()

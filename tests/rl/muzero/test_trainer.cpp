@@ -1,11 +1,13 @@
 // The MuZero trainer on tiny budgets: it runs and logs consistently, a run
 // stopped at a checkpoint and resumed equals the uninterrupted run bit for
-// bit, damaged or mismatched checkpoints are clear errors, a non-finite loss
+// bit (also with prioritised replay, reanalyse and a trajectory capacity),
+// damaged, mismatched or other-version checkpoints are clear errors, a non-finite loss
 // stops training with a status and leaves the last good checkpoint, and bad
 // options name their field.
 #include <boost/test/unit_test.hpp>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -184,6 +186,81 @@ BOOST_AUTO_TEST_CASE(resume_equals_uninterrupted_run_bit_for_bit) {
   fs::remove_all(dir);
 }
 
+BOOST_AUTO_TEST_CASE(resume_with_priorities_and_reanalyse_is_exact) {
+  const auto env = cartpole();
+  const fs::path dir = temp_dir("resume_per");
+  TrainerOptions o = tiny_options();
+  o.max_env_steps = 600;
+  o.replay.priority_alpha = 0.8;
+  o.replay.priority_beta = 0.6;
+  o.replay.capacity_trajectories = 12;  // drops trajectories (and their priorities) on the way
+  o.reanalyse_fraction = 0.5;
+  Trainer whole(*env, o);
+  whole.run();
+  // The new paths ran: priorities moved off the initial 1, targets were reanalysed, old
+  // trajectories were dropped.
+  BOOST_TEST(whole.replay().max_priority() > 1.0);
+  BOOST_TEST(whole.summary().reanalysed_targets > 0);
+  BOOST_TEST(whole.replay().num_trajectories() == 12u);
+  BOOST_TEST(whole.summary().episodes > 12);
+
+  TrainerOptions first = o;
+  first.max_env_steps = 250;
+  first.checkpoint_dir = dir.string();
+  {
+    Trainer part(*env, first);
+    part.run();
+    BOOST_TEST(part.summary().env_steps < whole.summary().env_steps);
+  }
+  Trainer resumed(*env, first);
+  resumed.load_checkpoint(dir.string());
+  resumed.set_budget(600, 0, 0.0);
+  resumed.run();
+
+  BOOST_TEST(resumed.summary().env_steps == whole.summary().env_steps);
+  BOOST_TEST(resumed.summary().training_steps == whole.summary().training_steps);
+  BOOST_TEST(resumed.summary().reanalysed_targets == whole.summary().reanalysed_targets);
+  BOOST_REQUIRE_EQUAL(resumed.log().size(), whole.log().size());
+  for (std::size_t i = 0; i < whole.log().size(); ++i)
+    BOOST_TEST(same_row(resumed.log()[i], whole.log()[i]), "log row " << i);
+  const Vec a = resumed.networks().all_parameters();
+  const Vec b = whole.networks().all_parameters();
+  BOOST_TEST((a - b).cwiseAbs().maxCoeff() == 0.0);
+  BOOST_TEST(resumed.replay().max_priority() == whole.replay().max_priority());
+  BOOST_REQUIRE_EQUAL(resumed.replay().num_trajectories(), whole.replay().num_trajectories());
+  for (std::size_t i = 0; i < whole.replay().num_trajectories(); ++i)
+    BOOST_TEST(resumed.replay().priorities(i) == whole.replay().priorities(i),
+               boost::test_tools::per_element());
+
+  // The options are part of the configuration: another alpha is named.
+  TrainerOptions other = first;
+  other.replay.priority_alpha = 0.5;
+  Trainer t(*env, other);
+  const std::string mismatch = error_of([&] { t.load_checkpoint(dir.string()); });
+  BOOST_TEST(mismatch.find("replay.priority_alpha") != std::string::npos, mismatch);
+  fs::remove_all(dir);
+}
+
+BOOST_AUTO_TEST_CASE(prioritised_replay_changes_the_run) {
+  // alpha > 0 must actually change what is trained on (and alpha = 0 is the default run).
+  const auto env = cartpole();
+  TrainerOptions o = tiny_options();
+  o.max_env_steps = 150;
+  Trainer plain(*env, o);
+  plain.run();
+  o.replay.priority_alpha = 1.0;
+  Trainer prioritised(*env, o);
+  prioritised.run();
+  o.replay.priority_alpha = 0.0;
+  o.reanalyse_fraction = 1.0;
+  Trainer reanalysed(*env, o);
+  reanalysed.run();
+  const Vec p = plain.networks().all_parameters();
+  BOOST_TEST((prioritised.networks().all_parameters() - p).norm() > 0.0);
+  BOOST_TEST((reanalysed.networks().all_parameters() - p).norm() > 0.0);
+  BOOST_TEST(plain.summary().reanalysed_targets == 0);
+}
+
 BOOST_AUTO_TEST_CASE(damaged_and_mismatched_checkpoints_are_errors) {
   const auto env = cartpole();
   const fs::path dir = temp_dir("damaged");
@@ -210,6 +287,14 @@ BOOST_AUTO_TEST_CASE(damaged_and_mismatched_checkpoints_are_errors) {
   write_file_atomic(file.string(), good.substr(0, good.size() - 100));
   BOOST_TEST(error_of([&] { t1.load_checkpoint(dir.string()); }).find("truncated") !=
              std::string::npos);
+  // Another format version (checked before the checksum).
+  std::string old_version = good;
+  const std::uint32_t one = 1;
+  std::memcpy(old_version.data() + 8, &one, sizeof one);
+  write_file_atomic(file.string(), old_version);
+  const std::string version_error = error_of([&] { t1.load_checkpoint(dir.string()); });
+  BOOST_TEST(version_error.find("unsupported checkpoint version 1") != std::string::npos,
+             version_error);
   // Not a checkpoint.
   write_file_atomic(file.string(), std::string(200, 'x'));
   BOOST_TEST(error_of([&] { t1.load_checkpoint(dir.string()); }).find("magic") !=
@@ -280,6 +365,17 @@ BOOST_AUTO_TEST_CASE(invalid_options_name_the_field) {
   o.replay.unroll_steps = 0;
   BOOST_TEST(error_of([&] { Trainer t(*env, o); }).find("unroll_steps") != std::string::npos);
   o = tiny_options();
+  o.reanalyse_fraction = 1.5;
+  BOOST_TEST(error_of([&] { Trainer t(*env, o); }).find("reanalyse_fraction = 1.5") !=
+             std::string::npos);
+  o = tiny_options();
+  o.replay.priority_beta = 2.0;
+  BOOST_TEST(error_of([&] { Trainer t(*env, o); }).find("priority_beta = 2") != std::string::npos);
+  o = tiny_options();
+  o.replay.capacity_trajectories = -3;
+  BOOST_TEST(error_of([&] { Trainer t(*env, o); }).find("capacity_trajectories = -3") !=
+             std::string::npos);
+  o = tiny_options();
   o.agent.puct.simulations = 0;
   BOOST_TEST(error_of([&] { Trainer t(*env, o); }).find("simulations") != std::string::npos);
   EnvSpec pendulum;
@@ -326,7 +422,25 @@ BOOST_AUTO_TEST_CASE(learner_state_round_trips_and_checks_sizes) {
   LearnerState s = learner.state();
   BOOST_TEST(s.steps == 0);
   s.dynamics.m.resize(3);
-  BOOST_TEST(error_of([&] { learner.set_state(s); }).find("dynamics") != std::string::npos);
+  const std::string e = error_of([&] { learner.set_state(s); });
+  BOOST_TEST(e.find("dynamics") != std::string::npos, e);
+  BOOST_TEST(e.find("m has 3 entries") != std::string::npos, e);
+  // A good state round-trips through nn::Adam.
+  const auto batch_env = cartpole();
+  TrainerOptions o = tiny_options();
+  o.max_env_steps = 60;
+  Trainer trained(*batch_env, o);
+  trained.run();
+  MuZeroNetworks net2 = trained.networks();
+  Learner other(net2, TrainingOptions{});
+  LearnerState good = other.state();
+  good.steps = 5;
+  good.prediction.t = 5;
+  good.prediction.m.setConstant(0.25);
+  other.set_state(good);
+  BOOST_TEST(other.steps() == 5);
+  BOOST_TEST(other.state().prediction.t == 5);
+  BOOST_TEST(other.state().prediction.m(0) == 0.25);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -2,7 +2,10 @@
 // min-max scaling and representation, K steps, both head kinds, with and
 // without the 1/2 dynamics gradient scale) against central differences of an
 // independently written forward loss; a few hundred Adam steps on a fixed
-// synthetic replay reduce the loss; non-finite losses skip the update.
+// synthetic replay reduce the loss; non-finite losses skip the update;
+// importance weights scale each sample's loss and gradient (all-ones weights
+// change nothing, bit for bit); per-sample value errors; reanalyse replaces
+// exactly the bootstrap values by the network's, checked by hand.
 #include <boost/test/unit_test.hpp>
 
 #include <cmath>
@@ -36,7 +39,11 @@ MuZeroNetworksOptions tiny_options(int support) {
           .seed = 17};
 }
 
-Batch random_batch(int k_steps, int batch, int obs, int actions, std::uint64_t seed) {
+// No interprocedural optimisation: specialised for constant sizes, GCC 12
+// sees Eigen's vectorised copies of tiny columns as overreads
+// (-Wstringop-overread, a false positive).
+[[gnu::noipa]] Batch random_batch(int k_steps, int batch, int obs, int actions,
+                                  std::uint64_t seed) {
   Rng rng(seed);
   Batch b;
   b.observations.resize(obs, batch);
@@ -142,9 +149,141 @@ CheckResult check_gradient(int support, int k_steps, double sigma) {
   return r;
 }
 
+// Sample j of `b` alone.
+Batch column(const Batch& b, Eigen::Index j) {
+  Batch c;
+  c.observations = b.observations.col(j);
+  c.actions = b.actions.col(j);
+  c.target_values = b.target_values.col(j);
+  c.target_rewards = b.target_rewards.col(j);
+  for (const Mat& pi : b.target_policies) c.target_policies.push_back(pi.col(j));
+  return c;
+}
+
+Vec all_gradients(MuZeroNetworks& net) {
+  Vec g(net.num_parameters());
+  g << net.representation().gradients(), net.dynamics_net().gradients(),
+      net.prediction().gradients();
+  return g;
+}
+
+// Four steps, rewards 1..4, root values 10..40, 1-d observations 0..4.
+Trajectory hand_trajectory(bool terminated) {
+  Trajectory tr;
+  for (int t = 0; t <= 4; ++t) tr.observations.push_back(Vec::Constant(1, t));
+  tr.actions = {0, 1, 1, 0};
+  tr.rewards = {1.0, 2.0, 3.0, 4.0};
+  tr.root_values = {10.0, 20.0, 30.0, 40.0};
+  for (int t = 0; t < 4; ++t) tr.policies.push_back(Vec::Constant(2, 0.5));
+  tr.terminated = terminated;
+  tr.final_value = 100.0;
+  return tr;
+}
+
 }  // namespace
 
 BOOST_AUTO_TEST_SUITE(rl_muzero_training)
+
+BOOST_AUTO_TEST_CASE(importance_weights_scale_each_sample) {
+  for (const int support : {0, 3}) {
+    BOOST_TEST_CONTEXT("support " << support) {
+      MuZeroNetworks net(tiny_options(support));
+      const TrainingOptions o;
+      Batch batch = random_batch(3, 4, 3, 2, 41);
+      const LossParts plain = unrolled_loss(net, batch, o, true);
+      const Vec plain_grad = all_gradients(net);
+      // All-ones weights take the unweighted path: identical numbers.
+      batch.weights = Mat::Ones(1, 4);
+      const LossParts ones = unrolled_loss(net, batch, o, true);
+      BOOST_TEST(ones.total == plain.total);
+      BOOST_TEST((all_gradients(net) - plain_grad).cwiseAbs().maxCoeff() == 0.0);
+      // Weighted: the mean of w_b times each sample's own loss and gradient.
+      batch.weights = Mat{{0.5, 1.0, 0.25, 2.0}};
+      const LossParts weighted = unrolled_loss(net, batch, o, true);
+      const Vec weighted_grad = all_gradients(net);
+      double total = 0.0, policy = 0.0, value = 0.0, reward = 0.0;
+      Vec grad = Vec::Zero(net.num_parameters());
+      for (Eigen::Index j = 0; j < 4; ++j) {
+        const double w = batch.weights(0, j);
+        const LossParts one = unrolled_loss(net, column(batch, j), o, true);
+        total += w * one.total / 4.0;
+        policy += w * one.policy / 4.0;
+        value += w * one.value / 4.0;
+        reward += w * one.reward / 4.0;
+        grad += w * all_gradients(net) / 4.0;
+      }
+      BOOST_TEST(std::fabs(weighted.total - total) < 1e-12);
+      BOOST_TEST(std::fabs(weighted.policy - policy) < 1e-12);
+      BOOST_TEST(std::fabs(weighted.value - value) < 1e-12);
+      BOOST_TEST(std::fabs(weighted.reward - reward) < 1e-12);
+      BOOST_TEST(relative_error(weighted_grad, grad) < 1e-12);
+      BOOST_TEST(std::fabs(weighted.total - plain.total) > 1e-6);
+      // Per-sample value errors at k = 0.
+      const Vec v = net.decode_value(net.predict(net.represent(batch.observations)).value);
+      BOOST_REQUIRE_EQUAL(weighted.value_errors.size(), 4);
+      for (Eigen::Index j = 0; j < 4; ++j)
+        BOOST_TEST(std::fabs(weighted.value_errors(j) -
+                             std::fabs(v(j) - batch.target_values(0, j))) < 1e-12);
+      // Malformed weights.
+      batch.weights = Mat::Ones(1, 3);
+      BOOST_CHECK_THROW(unrolled_loss(net, batch, o, false), Error);
+      batch.weights = Mat{{1.0, -1.0, 1.0, 1.0}};
+      BOOST_CHECK_THROW(unrolled_loss(net, batch, o, false), Error);
+    }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(reanalyse_rebootstraps_from_the_network) {
+  MuZeroNetworks net({.observation_size = 1,
+                      .num_actions = 2,
+                      .latent_size = 4,
+                      .representation_hidden = {6},
+                      .dynamics_hidden = {6},
+                      .prediction_hidden = {6},
+                      .value_support = 3,
+                      .reward_support = 3,
+                      .seed = 5});
+  const auto value_at = [&net](double x) {
+    return net.decode_value(net.predict(net.represent(Mat::Constant(1, 1, x))).value)(0);
+  };
+  const double g = 0.5;
+  for (const bool terminated : {false, true}) {
+    BOOST_TEST_CONTEXT("terminated " << terminated) {
+      ReplayBuffer buffer(1, 2, {.unroll_steps = 2, .td_steps = 2, .discount = g}, 1);
+      buffer.add(hand_trajectory(terminated));
+      Rng rng(0);
+      Batch batch = buffer.make_batch({{0, 1}, {0, 0}}, rng);
+      const Batch stored = batch;
+      const int replaced = reanalyse_value_targets(batch, buffer, net, 1);
+      // Sample 0 starts at t = 1 (T = 4, n = 2):
+      //   z_1 = r_1 + g r_2 + g^2 v(o_3), always a bootstrap inside the episode;
+      //   z_2 = r_2 + g r_3 + g^2 v(o_4) and z_3 = r_3 + g v(o_4) after a
+      //   truncation (stored: final_value 100), nothing added after a termination.
+      BOOST_TEST(std::fabs(batch.target_values(0, 0) - (2.0 + g * 3.0 + g * g * value_at(3.0))) <
+                 1e-12);
+      BOOST_TEST(std::fabs(stored.target_values(0, 0) - (2.0 + g * 3.0 + g * g * 40.0)) < 1e-12);
+      if (terminated) {
+        BOOST_TEST(replaced == 1);
+        BOOST_TEST(batch.target_values(1, 0) == 3.0 + g * 4.0);
+        BOOST_TEST(batch.target_values(2, 0) == 4.0);
+      } else {
+        BOOST_TEST(replaced == 3);
+        BOOST_TEST(std::fabs(batch.target_values(1, 0) - (3.0 + g * 4.0 + g * g * value_at(4.0))) <
+                   1e-12);
+        BOOST_TEST(std::fabs(batch.target_values(2, 0) - (4.0 + g * value_at(4.0))) < 1e-12);
+      }
+      // Only the first `count` samples, only the values.
+      BOOST_TEST((batch.target_values.col(1) == stored.target_values.col(1)));
+      BOOST_TEST((batch.target_rewards == stored.target_rewards));
+      BOOST_TEST((batch.target_policies[0] == stored.target_policies[0]));
+      BOOST_TEST(reanalyse_value_targets(batch, buffer, net, 0) == 0);
+      BOOST_CHECK_THROW(reanalyse_value_targets(batch, buffer, net, 3), Error);
+      Batch unplaced = stored;
+      unplaced.positions.pop_back();
+      BOOST_CHECK_THROW(reanalyse_value_targets(unplaced, buffer, net, 1), Error);
+    }
+  }
+}
 
 BOOST_AUTO_TEST_CASE(unrolled_gradient_matches_central_differences) {
   for (const int support : {0, 3})

@@ -4,7 +4,9 @@
 
 #include <cmath>
 #include <numbers>
+#include <string>
 
+#include <lookahead/dynamics/error.hpp>
 #include <lookahead/rl/nn/losses.hpp>
 #include <lookahead/rl/nn/mlp.hpp>
 #include <lookahead/rl/nn/optimizers.hpp>
@@ -67,6 +69,66 @@ BOOST_AUTO_TEST_CASE(adam_minimises_quadratic) {
   BOOST_TEST_MESSAGE("Adam quadratic: f = " << q.value(p) << ", |p - c| = " << (p - q.c).norm());
   BOOST_TEST(q.value(p) < 1e-8);
   BOOST_TEST((p - q.c).norm() < 1e-4);
+}
+
+BOOST_AUTO_TEST_CASE(adam_state_round_trips) {
+  // A second optimiser restored from the first's state takes the same steps, bit for bit.
+  const Quadratic q;
+  const AdamOptions o{.learning_rate = 0.05, .weight_decay = 0.01};
+  Adam a(5, o);
+  Vec p = Vec::Zero(5);
+  for (int t = 0; t < 7; ++t) a.step(p, q.gradient(p));
+  const AdamState s = a.state();
+  BOOST_TEST(s.t == 7);
+  BOOST_TEST(std::fabs(s.beta1_power - std::pow(0.9, 7)) < 1e-15);
+  BOOST_TEST(std::fabs(s.beta2_power - std::pow(0.999, 7)) < 1e-15);
+  Adam b(5, o);
+  b.set_state(s);
+  BOOST_TEST(b.steps() == 7);
+  Vec pa = p;
+  Vec pb = p;
+  for (int t = 0; t < 5; ++t) {
+    a.step(pa, q.gradient(pa));
+    b.step(pb, q.gradient(pb));
+  }
+  BOOST_TEST((pa - pb).cwiseAbs().maxCoeff() == 0.0);
+  BOOST_TEST((a.state().m - b.state().m).cwiseAbs().maxCoeff() == 0.0);
+  BOOST_TEST((a.state().v - b.state().v).cwiseAbs().maxCoeff() == 0.0);
+  // A fresh optimiser differs (the state matters).
+  Adam fresh(5, o);
+  Vec pf = p;
+  fresh.step(pf, q.gradient(pf));
+  Vec pc = p;
+  Adam c(5, o);
+  c.set_state(s);
+  c.step(pc, q.gradient(pc));
+  BOOST_TEST((pf - pc).norm() > 1e-6);
+
+  // Bad states are named and leave the optimiser unchanged.
+  const auto message = [&](AdamState bad) {
+    try {
+      b.set_state(bad);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  AdamState bad = s;
+  bad.m.resize(2);
+  BOOST_TEST(message(bad).find("m has 2 entries, the optimiser has 5") != std::string::npos);
+  bad = s;
+  bad.v.resize(6);
+  BOOST_TEST(message(bad).find("v has 6 entries") != std::string::npos);
+  bad = s;
+  bad.t = -1;
+  BOOST_TEST(message(bad).find("t = -1") != std::string::npos);
+  bad = s;
+  bad.beta2_power = 1.5;
+  BOOST_TEST(message(bad).find("beta2_power = 1.5") != std::string::npos);
+  bad = s;
+  bad.v(0) = std::nan("");
+  BOOST_TEST(message(bad).find("v is not finite") != std::string::npos);
+  BOOST_TEST(b.steps() == 12);
 }
 
 BOOST_AUTO_TEST_CASE(sgd_steps_and_quadratic) {

@@ -6,9 +6,14 @@
 /// periodic greedy evaluation, a CSV log, progress callbacks and atomic
 /// checkpoints from which a run resumes exactly.
 ///
+/// After each training step with prioritised replay (replay.priority_alpha >
+/// 0) the sampled positions' priorities become |v_0 - z_0| (+ epsilon) from
+/// the learner's per-sample value errors.
+///
 /// Determinism: episode i is reset with a seed derived from (seed, i) and the
-/// agent is reseeded per episode, the replay buffer's generator is part of the
-/// checkpoint, and training happens only between episodes. So a run that is
+/// agent is reseeded per episode, the replay buffer's generator and
+/// priorities are part of the checkpoint, reanalyse takes the first samples of
+/// each batch (no generator), and training happens only between episodes. So a run that is
 /// stopped (at an episode boundary) and resumed from its checkpoint produces
 /// the same numbers as an uninterrupted run with the same seed; only wall
 /// times differ.
@@ -51,6 +56,11 @@ struct TrainerOptions {
   double training_ratio = 2.0;
   /// Environment steps stored before the first training step (>= 0).
   std::int64_t warmup_steps = 0;
+  /// Reanalyse, in [0, 1] (0: off): in every training step the value targets
+  /// of this fraction of the batch (round(fraction * batch_size) samples) are
+  /// rebootstrapped from the current network's prediction instead of the
+  /// stored search values (reanalyse_value_targets in training.hpp).
+  double reanalyse_fraction = 0.0;
 
   /// Budget: the run stops at the first episode boundary where one is reached
   /// (0 turns a limit off; at least one of steps and episodes must be on).
@@ -135,6 +145,8 @@ struct TrainerSummary {
   std::int64_t episodes = 0;
   std::int64_t training_steps = 0;
   std::int64_t evaluations = 0;
+  /// Value targets recomputed by reanalyse so far.
+  std::int64_t reanalysed_targets = 0;
   /// Wall time of the training so far, across resumed sessions.
   double wall_seconds = 0.0;
   /// The last evaluation's mean return (NaN before the first).

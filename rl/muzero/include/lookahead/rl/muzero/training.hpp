@@ -8,10 +8,12 @@
 ///   L = sum_k w_k (c_p CE(p_k, pi_k) + c_v l_v(v_k, z_k) + c_r l_r(r_k, u_k)),
 /// w_0 = 1 and w_k = 1/K for the unrolled steps, l MSE for a scalar head and
 /// cross-entropy against two-hot(h(target)) for a categorical one; each term
-/// is a mean over the batch. The gradient entering the dynamics network
-/// through its latent input is scaled by `dynamics_gradient_scale` (1/2 in
-/// MuZero) so the total gradient reaching the dynamics stays constant as K
-/// grows; with scale 1 the gradients are exactly dL/dparameters.
+/// is a mean over the batch, of each sample's loss times its importance weight
+/// (Batch::weights; all 1 for uniform sampling, and then the weighting is
+/// skipped, so the numbers are exactly the unweighted ones). The gradient entering the dynamics
+/// network through its latent input is scaled by `dynamics_gradient_scale` (1/2 in MuZero) so the
+/// total gradient reaching the dynamics stays constant as K grows; with scale 1 the gradients are
+/// exactly dL/dparameters.
 
 #include <cstdint>
 #include <optional>
@@ -49,6 +51,9 @@ struct LossParts {
   double gradient_norm = 0.0;
   /// Whether train_step updated the parameters (false on a non-finite loss or gradient).
   bool applied = false;
+  /// Per sample b: |decoded predicted value at k = 0 - z_0| (B entries), the
+  /// error prioritised replay sets the sampled positions' priorities from.
+  Vec value_errors;
 };
 
 /// The unrolled loss of `batch`. With `compute_gradients` the networks'
@@ -57,28 +62,31 @@ struct LossParts {
 LossParts unrolled_loss(MuZeroNetworks& networks, const Batch& batch,
                         const TrainingOptions& options, bool compute_gradients);
 
-/// Adam's moments for one network: what a checkpoint must keep so that a
-/// resumed run takes exactly the steps an uninterrupted one would. The update
-/// is nn::Adam's (bias correction, decoupled weight decay), kept here because
-/// nn::Adam does not expose its moments.
-struct AdamState {
-  Vec m;
-  Vec v;
-  std::int64_t t = 0;
-  double beta1_power = 1.0;  ///< beta1^t
-  double beta2_power = 1.0;  ///< beta2^t
-};
+/// Reanalyse (MuZero Reanalyze, value targets only): for the first `count`
+/// samples of `batch` (its samples are independent draws, so these are a
+/// random subset), every value target z_{t+k} that bootstraps from a stored
+/// value — the search root value v_{t+k+n}, or final_value past a truncation
+/// — is recomputed with the current network's value at that position instead:
+/// f(h(stacked observation at min(t+k+n, T))) decoded to a scalar. This is the
+/// prediction alone, not a fresh search (cheaper; the search's root value is
+/// what was stored). Rewards and policy targets are left as stored; targets
+/// with no bootstrap (the sum ran into a termination, or padding) are
+/// unchanged. `batch.positions` must come from `replay` as it is now. Error if
+/// count is outside [0, batch size] or a position is not in the buffer.
+/// Returns the number of value targets replaced.
+int reanalyse_value_targets(Batch& batch, const ReplayBuffer& replay, MuZeroNetworks& networks,
+                            int count);
 
 /// Everything a Learner changes besides the parameters.
 struct LearnerState {
   std::int64_t steps = 0;
-  AdamState representation;
-  AdamState dynamics;
-  AdamState prediction;
+  nn::AdamState representation;
+  nn::AdamState dynamics;
+  nn::AdamState prediction;
 };
 
-/// Adam over the three networks with global gradient clipping. Keeps a
-/// reference to `networks`, which must outlive it.
+/// nn::Adam over each of the three networks with one global gradient clip.
+/// Keeps a reference to `networks`, which must outlive it.
 class Learner {
  public:
   /// Error if the options are invalid.
@@ -87,17 +95,21 @@ class Learner {
   /// parameters untouched and is reported with applied = false.
   LossParts train_step(const Batch& batch);
   /// Updates applied so far.
-  std::int64_t steps() const { return state_.steps; }
+  std::int64_t steps() const { return steps_; }
   const TrainingOptions& options() const { return options_; }
   /// The optimiser state, for checkpoints.
-  const LearnerState& state() const { return state_; }
-  /// Restores a state; Error if its moment sizes do not fit the networks.
+  LearnerState state() const;
+  /// Restores a state; Error naming the network if its Adam state does not
+  /// fit (nn::Adam::set_state); the learner is unchanged then.
   void set_state(const LearnerState& state);
 
  private:
   MuZeroNetworks& networks_;
   TrainingOptions options_;
-  LearnerState state_;
+  std::int64_t steps_ = 0;
+  nn::Adam representation_adam_;
+  nn::Adam dynamics_adam_;
+  nn::Adam prediction_adam_;
 };
 
 }  // namespace lookahead::muzero

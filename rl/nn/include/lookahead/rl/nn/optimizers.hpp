@@ -23,6 +23,16 @@ struct AdamOptions {
   void validate() const;
 };
 
+/// Everything Adam changes besides the parameters: what a checkpoint must keep
+/// so that a resumed run takes exactly the steps an uninterrupted one would.
+struct AdamState {
+  Vec m;                     ///< first-moment estimate (num_parameters)
+  Vec v;                     ///< second-moment estimate (num_parameters)
+  std::int64_t t = 0;        ///< steps taken
+  double beta1_power = 1.0;  ///< beta1^t
+  double beta2_power = 1.0;  ///< beta2^t
+};
+
 class Adam {
  public:
   /// State for `num_parameters` parameters; Error if the options are invalid.
@@ -33,16 +43,20 @@ class Adam {
   /// For schedules: the rate used by the next step(); Error if < 0 or not finite.
   void set_learning_rate(double learning_rate);
   double learning_rate() const { return options_.learning_rate; }
-  std::int64_t steps() const { return t_; }
+  std::int64_t steps() const { return state_.t; }
+  Eigen::Index num_parameters() const { return state_.m.size(); }
   const AdamOptions& options() const { return options_; }
+  /// The moments, step count and beta powers (for checkpoints).
+  const AdamState& state() const { return state_; }
+  /// Restores a state taken by state(). Error naming the field if m or v does
+  /// not have num_parameters() entries or is not finite, t < 0, or a beta
+  /// power is outside [0, 1]; the optimiser is unchanged then.
+  void set_state(const AdamState& state);
 
  private:
   AdamOptions options_;
-  Vec m_;
-  Vec v_;
-  std::int64_t t_ = 0;
-  double beta1_power_ = 1.0;  // beta1^t, kept as a product so it is not recomputed
-  double beta2_power_ = 1.0;
+  // The beta powers are kept as products so they are not recomputed per step.
+  AdamState state_;
 };
 
 /// SGD with (optionally Nesterov) momentum: v = mu v + g (+ wd p), p -= lr v.
