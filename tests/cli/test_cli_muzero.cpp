@@ -137,6 +137,17 @@ BOOST_AUTO_TEST_CASE(unknown_or_out_of_range_config_keys_are_named) {
       "range", "muzero");
   BOOST_TEST(r2.code == 2);
   BOOST_TEST(r2.err.find("replay.unroll_steps") != std::string::npos, r2.err);
+  // The prioritised-replay and reanalyse keys are range-checked the same way.
+  for (const std::string key : {"priority_alpha = 1.5", "priority_beta = -0.1",
+                                "reanalyse_fraction = 2", "capacity_trajectories = -1"}) {
+    const std::string name = key.substr(0, key.find(' '));
+    const std::string file = write_config(name + ".toml", "[replay]\n" + key + "\n");
+    const test::CliRun r3 = test::run_cli(
+        "muzero train --config " + test::quote(file) + " --out " + test::quote(out.string()), name,
+        "muzero");
+    BOOST_TEST(r3.code == 2, key);
+    BOOST_TEST(r3.err.find("replay." + name) != std::string::npos, r3.err);
+  }
   BOOST_TEST(!fs::exists(out / "checkpoint.bin"));
 }
 
