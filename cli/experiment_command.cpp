@@ -1,17 +1,23 @@
 // `lookahead experiment <name>`: runs one experiment of any family (MPC,
 // Dyna-Q, search, MuZero) through the same code as `lookahead report`,
 // prints its tables and findings, and writes DIR/<name>[-<table>].csv and,
-// with gnuplot, the matching PNG figures.
+// with gnuplot, the matching PNG figures. `--set key=v1,v2` overrides one
+// of the experiment's own settings (the keys of [experiment.<name>] in a
+// report config); `--list-params` lists them.
 #include <algorithm>
+#include <cstdio>
 #include <functional>
 #include <iostream>
+#include <map>
 #include <memory>
+#include <sstream>
 
 #include <unistd.h>
 
 #include <lookahead/dynamics/error.hpp>
 #include <lookahead/dynamics/experiment.hpp>
 
+#include "cli_util.hpp"
 #include "commands.hpp"
 #include "experiment_output.hpp"
 
@@ -27,7 +33,55 @@ struct ExperimentArgs {
   int threads = 2;
   bool no_plot = false;
   bool quiet = false;
+  std::vector<std::string> sets;  // --set KEY=V1,V2,...
+  bool list_params = false;
 };
+
+std::string short_number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  return buf;
+}
+
+// The experiment's settings, one line each: key, what values it takes, description.
+std::string describe_params(const std::string& name, const std::vector<ExperimentParam>& spec) {
+  std::ostringstream os;
+  if (spec.empty()) {
+    os << name << ": no settings to override\n";
+    return os.str();
+  }
+  os << name << ": settings for --set KEY=V1,V2,... (or [experiment." << name
+     << "] in a report config); unset, the profile chooses\n";
+  std::size_t width = 0;
+  for (const auto& p : spec) width = std::max(width, p.key.size());
+  for (const auto& p : spec) {
+    std::string kind = p.list ? (p.integer ? "whole numbers" : "numbers")
+                              : (p.integer ? "a whole number" : "a number");
+    kind += " in [" + short_number(p.lo) + ", " + short_number(p.hi) + "]";
+    os << "  " << p.key << std::string(width - p.key.size() + 2, ' ') << kind << ": "
+       << p.description << "\n";
+  }
+  return os.str();
+}
+
+// --set KEY=V1,V2,... into params; Error naming the flag and the key.
+std::map<std::string, std::vector<double>> parse_sets(const std::string& name,
+                                                      const std::vector<std::string>& sets) {
+  std::map<std::string, std::vector<double>> params;
+  for (const std::string& item : sets) {
+    const auto eq = item.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == item.size())
+      throw make_error("--set: '", item, "' is not KEY=V1,V2,...");
+    const std::string key = item.substr(0, eq);
+    const std::string what = "--set " + name + "." + key;
+    if (params.count(key)) throw make_error(what, ": given twice");
+    std::vector<double> values;
+    for (const std::string& v : split(item.substr(eq + 1), ','))
+      values.push_back(parse_number(v, what));
+    params[key] = values;
+  }
+  return params;
+}
 
 std::function<void(int, int)> progress_line(const ExperimentArgs& a) {
   if (a.quiet) return {};
@@ -42,11 +96,22 @@ int run_experiment(const ExperimentArgs& a) {
   for (const ExperimentFamily& f : experiment_families()) {
     if (std::find(f.experiments.begin(), f.experiments.end(), a.name) == f.experiments.end())
       continue;
+    const std::vector<ExperimentParam> spec = f.params(a.name);
+    if (a.list_params) {
+      std::cout << describe_params(a.name, spec);
+      return 0;
+    }
     ExperimentSettings s;
     s.profile = parse_experiment_profile(a.profile, "--profile");
     s.threads = a.threads;
     s.progress = progress_line(a);
     if (a.threads < 1) throw make_error("--threads: ", a.threads, " must be at least 1");
+    s.params = parse_sets(a.name, a.sets);
+    try {
+      validate_params(a.name, s.params, spec);
+    } catch (const Error& e) {
+      throw make_error("--set ", e.what());
+    }
     const ExperimentResult e = f.run(a.name, s);
     const auto files = write_experiment_files(e, a.out, a.no_plot ? "" : a.out);
     if (!a.quiet) std::cout << describe_experiment(e, files);
@@ -78,6 +143,14 @@ Runner add_experiment_command(CLI::App& app) {
                   "Threads an experiment may use (across seeds, batches or solves; default 2)");
   cmd->add_flag("--no-plot", args->no_plot, "Write the CSV only");
   cmd->add_flag("--quiet", args->quiet, "No progress or summary");
+  cmd->add_option("--set", args->sets,
+                  "KEY=V1,V2,...: override one of the experiment's settings (repeatable; "
+                  "--list-params shows the keys)")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  cmd->add_flag("--list-params", args->list_params,
+                "List the experiment's settings (keys for --set, with range and meaning) and "
+                "exit");
   return [args] {
     if (args->quick) args->profile = "quick";
     return run_experiment(*args);

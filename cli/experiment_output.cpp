@@ -22,18 +22,18 @@ namespace lookahead::cli {
 std::vector<ExperimentFamily> experiment_families() {
   std::vector<ExperimentFamily> f;
   f.push_back({"mpc", mpc_experiment_names(), run_mpc_experiment, mpc_experiment_params});
-  // Families without overridable settings accept no parameters.
-  const auto none = [](const std::string&) { return std::vector<ExperimentParam>{}; };
 #ifdef LOOKAHEAD_HAVE_RL_TABULAR
-  f.push_back({"dyna", rl::dyna_experiment_names(), rl::run_dyna_experiment, none});
+  f.push_back(
+      {"dyna", rl::dyna_experiment_names(), rl::run_dyna_experiment, rl::dyna_experiment_params});
 #endif
 #ifdef LOOKAHEAD_HAVE_RL_SEARCH
-  f.push_back({"search", search::search_experiment_names(), search::run_search_experiment, none});
+  f.push_back({"search", search::search_experiment_names(), search::run_search_experiment,
+               search::search_experiment_params});
 #endif
 #ifdef LOOKAHEAD_HAVE_RL_MUZERO
-  f.push_back({"muzero", muzero::muzero_experiment_names(), muzero::run_muzero_experiment, none});
+  f.push_back({"muzero", muzero::muzero_experiment_names(), muzero::run_muzero_experiment,
+               muzero::muzero_experiment_params});
 #endif
-  (void)none;
   return f;
 }
 

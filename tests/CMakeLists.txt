@@ -124,6 +124,12 @@ lookahead_add_test(test_cli_report SOURCES cli/test_cli_report.cpp
   LIBS lookahead::dynamics nlohmann_json::nlohmann_json LABELS integration)
 set_tests_properties(test_cli_report PROPERTIES TIMEOUT 900
   ENVIRONMENT "LOOKAHEAD_CLI=$<TARGET_FILE:lookahead>;LOOKAHEAD_TMP=${CMAKE_CURRENT_BINARY_DIR}/cli_tmp;LOOKAHEAD_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+# `lookahead experiment` with --set and --list-params, and every key of the
+# shipped report config.
+lookahead_add_test(test_cli_experiment SOURCES cli/test_cli_experiment.cpp
+  LIBS lookahead::dynamics LABELS integration)
+set_tests_properties(test_cli_experiment PROPERTIES TIMEOUT 600
+  ENVIRONMENT "LOOKAHEAD_CLI=$<TARGET_FILE:lookahead>;LOOKAHEAD_TMP=${CMAKE_CURRENT_BINARY_DIR}/cli_tmp;LOOKAHEAD_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
 
 # The MuZero example trains on a small budget and prints its greedy returns.
 if(LOOKAHEAD_BUILD_EXAMPLES AND TARGET cartpole_muzero)

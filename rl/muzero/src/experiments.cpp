@@ -3,10 +3,13 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <limits>
 #include <mutex>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include <lookahead/dynamics/error.hpp>
 #include <lookahead/dynamics/parallel.hpp>
@@ -30,6 +33,24 @@ struct Budget {
   int simulations = 50;  // the default agent's; ablated values scale with it
 };
 
+// A value as labels and findings print it ("0.25", "50").
+std::string label_of(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+// The sweep `key`: the config's values (sorted, without repeats) or `fallback`.
+std::vector<double> sweep(const ExperimentSettings& s, const std::string& key,
+                          std::vector<double> fallback) {
+  std::vector<double> v = s.list(key, std::move(fallback));
+  std::sort(v.begin(), v.end());
+  v.erase(std::unique(v.begin(), v.end()), v.end());
+  return v;
+}
+
+// The profile's budget with the config's overrides; Error naming
+// "<experiment>.eval_interval" when no evaluation would fall in the run.
 Budget budget_for(const ExperimentSettings& s, bool ablation) {
   Budget b;
   switch (s.profile) {
@@ -44,6 +65,15 @@ Budget budget_for(const ExperimentSettings& s, bool ablation) {
       break;
   }
   if (s.seeds > 0) b.seeds = s.seeds;
+  b.env_steps = static_cast<std::int64_t>(s.number("env_steps", static_cast<double>(b.env_steps)));
+  b.eval_interval =
+      static_cast<std::int64_t>(s.number("eval_interval", static_cast<double>(b.eval_interval)));
+  b.eval_episodes = static_cast<int>(s.number("eval_episodes", b.eval_episodes));
+  b.simulations = static_cast<int>(s.number("simulations", b.simulations));
+  if (b.eval_interval > b.env_steps)
+    throw make_error(
+        ablation ? "muzero-ablation" : "muzero-agents", ".eval_interval = ", b.eval_interval,
+        " is more than env_steps = ", b.env_steps, ": the run would never be evaluated");
   return b;
 }
 
@@ -278,24 +308,78 @@ struct Variant {
   std::function<void(TrainerOptions&)> apply;
 };
 
+// One knob's points as a finding quotes them: the default and each ablated
+// value, in the order given.
+struct Point {
+  double value;
+  const SettingStats* stats;
+  bool is_default;
+};
+
+// "a, b and c" of each point's text.
+template <class Text>
+void each_point(FindingBuilder& f, const std::vector<Point>& points, Text text) {
+  for (std::size_t j = 0; j < points.size(); ++j) {
+    f << (j == 0 ? "" : j + 1 == points.size() ? " and " : ", ");
+    text(j, points[j]);
+  }
+}
+
+// A point's short name in the finding's numbers: "default", "low" (the
+// smallest other value), "high" (the largest) or the value.
+std::string role(const std::vector<Point>& sorted, std::size_t j) {
+  if (sorted[j].is_default) return "default";
+  std::size_t first = sorted.size(), last = sorted.size();
+  for (std::size_t i = 0; i < sorted.size(); ++i)
+    if (!sorted[i].is_default) {
+      if (first == sorted.size()) first = i;
+      last = i;
+    }
+  if (j == first) return "low";
+  if (j == last) return "high";
+  return label_of(sorted[j].value);
+}
+
 ExperimentResult ablation_experiment(const ExperimentSettings& s) {
   const Budget b = budget_for(s, true);
   const bool tiny = s.profile == ExperimentProfile::Tiny;
+  const TrainerOptions defaults = base_options(b);
+  const double default_k = defaults.replay.unroll_steps, default_n = defaults.replay.td_steps,
+               default_c1 = defaults.agent.puct.c1, default_tau = defaults.temperature.initial;
+  // Each knob's ablated values; the default's own value is the default row.
+  const auto ablated = [](std::vector<double> v, double def) {
+    v.erase(std::remove(v.begin(), v.end(), def), v.end());
+    return v;
+  };
+  const std::vector<double> sims = ablated(
+      sweep(s, "ablation_simulations",
+            tiny ? std::vector<double>{2, 16} : std::vector<double>{5, b.simulations * 2.0}),
+      b.simulations);
+  const std::vector<double> ks = ablated(sweep(s, "unroll_steps", {1, 10}), default_k);
+  const std::vector<double> ns = ablated(sweep(s, "td_steps", {1, 10}), default_n);
+  std::vector<double> taus = ablated(sweep(s, "temperature", {0, 0.25}), default_tau);
+  std::reverse(taus.begin(), taus.end());  // from the default's 1 down to greedy
+  const std::vector<double> c1s = ablated(sweep(s, "c1", {0.25, 5}), default_c1);
+
   std::vector<Variant> variants;
   variants.push_back({"default", "default", 0.0, [](TrainerOptions&) {}});
-  const std::vector<int> sims =
-      tiny ? std::vector<int>{2, 16} : std::vector<int>{5, b.simulations * 2};
-  for (int n : sims)
+  for (const double v : sims) {
+    const int n = static_cast<int>(v);
     variants.push_back({"simulations", "sims=" + std::to_string(n), double(n),
                         [n](TrainerOptions& o) { o.agent.puct.simulations = n; }});
-  for (int k : {1, 10})
+  }
+  for (const double v : ks) {
+    const int k = static_cast<int>(v);
     variants.push_back({"unroll_steps", "K=" + std::to_string(k), double(k),
                         [k](TrainerOptions& o) { o.replay.unroll_steps = k; }});
-  for (int n : {1, 10})
+  }
+  for (const double v : ns) {
+    const int n = static_cast<int>(v);
     variants.push_back({"td_steps", "n=" + std::to_string(n), double(n),
                         [n](TrainerOptions& o) { o.replay.td_steps = n; }});
-  for (const auto& [t, name] : {std::pair<double, const char*>{0.25, "0.25"}, {0.0, "0"}})
-    variants.push_back({"temperature", std::string("tau=") + name, t, [t = t](TrainerOptions& o) {
+  }
+  for (const double t : taus)
+    variants.push_back({"temperature", "tau=" + label_of(t), t, [t](TrainerOptions& o) {
                           o.temperature = TemperatureSchedule::constant(t);
                         }});
   variants.push_back({"temperature", "tau=1>0.25", -1.0, [b](TrainerOptions& o) {
@@ -306,9 +390,9 @@ ExperimentResult ablation_experiment(const ExperimentSettings& s) {
                             o.training_ratio * static_cast<double>(b.env_steps));
                         o.temperature.steps = {{total / 2, 0.5}, {total * 3 / 4, 0.25}};
                       }});
-  for (const auto& [c1, name] : {std::pair<double, const char*>{0.25, "0.25"}, {5.0, "5"}})
-    variants.push_back({"c1", std::string("c1=") + name, c1,
-                        [c1 = c1](TrainerOptions& o) { o.agent.puct.c1 = c1; }});
+  for (const double c1 : c1s)
+    variants.push_back(
+        {"c1", "c1=" + label_of(c1), c1, [c1](TrainerOptions& o) { o.agent.puct.c1 = c1; }});
 
   std::vector<TrainerOptions> settings;
   for (const Variant& v : variants) {
@@ -344,73 +428,112 @@ ExperimentResult ablation_experiment(const ExperimentSettings& s) {
   }
   r.tables = {main};
 
-  const auto index = [&](const std::string& label) {
-    for (std::size_t i = 0; i < variants.size(); ++i)
-      if (variants[i].label == label) return i;
-    throw make_error("muzero-ablation: no variant ", label);
-  };
   const SettingStats& def = st[0];
-  const int default_sims = b.simulations;
+  // The default and a knob's variants (the schedule aside), sorted by value.
+  const auto points = [&](const std::string& group, double default_value) {
+    std::vector<Point> p{{default_value, &def, true}};
+    for (std::size_t i = 0; i < variants.size(); ++i)
+      if (variants[i].group == group && variants[i].value >= 0.0)
+        p.push_back({variants[i].value, &st[i], false});
+    std::sort(p.begin(), p.end(), [](const Point& a, const Point& c) { return a.value < c.value; });
+    return p;
+  };
   {
-    const SettingStats& lo = st[index("sims=" + std::to_string(sims[0]))];
-    const SettingStats& hi = st[index("sims=" + std::to_string(sims[1]))];
+    const std::vector<Point> p = points("simulations", b.simulations);
     FindingBuilder f;
-    f << "Mean evaluation return over the run (area under the curve) is "
-      << f.num("auc_sims_low", lo.auc_median) << " with " << f.num("sims_low", sims[0])
-      << " simulations, " << f.num("auc_sims_default", def.auc_median) << " with "
-      << f.num("sims_default", default_sims) << " and " << f.num("auc_sims_high", hi.auc_median)
-      << " with " << f.num("sims_high", sims[1]) << ".";
-    const bool up = hi.auc_median >= def.auc_median && def.auc_median >= lo.auc_median;
-    const bool down = hi.auc_median < lo.auc_median;
-    r.findings.push_back(f.done(up ? "confirms" : (down ? "refutes" : "partly"),
-                                "more simulations give more reliable estimates and better play "
-                                "(Q3)"));
+    f << "Mean evaluation return over the run (area under the curve) is ";
+    each_point(f, p, [&](std::size_t j, const Point& x) {
+      const std::string name = role(p, j);
+      f << f.num("auc_sims_" + name, x.stats->auc_median) << " with "
+        << f.num("sims_" + name, x.value) << (j == 0 ? " simulations" : "");
+    });
+    f << ".";
+    if (p.size() < 2) {
+      r.findings.push_back(f.done());
+    } else {
+      bool up = true;
+      for (std::size_t j = 1; j < p.size(); ++j)
+        up = up && p[j].stats->auc_median >= p[j - 1].stats->auc_median;
+      const bool down = p.back().stats->auc_median < p.front().stats->auc_median;
+      r.findings.push_back(f.done(up ? "confirms" : (down ? "refutes" : "partly"),
+                                  "more simulations give more reliable estimates and better play "
+                                  "(Q3)"));
+    }
   }
   {
-    const SettingStats& k1 = st[index("K=1")];
-    const SettingStats& k10 = st[index("K=10")];
-    const SettingStats& n1 = st[index("n=1")];
-    const SettingStats& n10 = st[index("n=10")];
+    const std::vector<Point> k = points("unroll_steps", default_k);
+    const std::vector<Point> n = points("td_steps", default_n);
     FindingBuilder f;
-    f << "Unrolling K = 1 gives an area under the curve of " << f.num("auc_k1", k1.auc_median)
-      << ", K = 5 (default) " << f.num("auc_k5", def.auc_median) << " and K = 10 "
-      << f.num("auc_k10", k10.auc_median) << "; value targets with n = 1 give "
-      << f.num("auc_n1", n1.auc_median) << ", n = 10 " << f.num("auc_n10", n10.auc_median)
-      << " and n = 50 (default) " << f.num("auc_n50", def.auc_median) << ".";
+    f << "Unrolling ";
+    each_point(f, k, [&](std::size_t j, const Point& x) {
+      f << "K = " << label_of(x.value) << (x.is_default ? " (default)" : "")
+        << (j == 0 ? " gives an area under the curve of " : " ")
+        << f.num("auc_k" + label_of(x.value), x.stats->auc_median);
+    });
+    f << "; value targets with ";
+    each_point(f, n, [&](std::size_t j, const Point& x) {
+      f << "n = " << label_of(x.value) << (x.is_default ? " (default)" : "")
+        << (j == 0 ? " give " : " ") << f.num("auc_n" + label_of(x.value), x.stats->auc_median);
+    });
+    f << ".";
     r.findings.push_back(f.done());
   }
   {
-    const SettingStats& t025 = st[index("tau=0.25")];
-    const SettingStats& t0 = st[index("tau=0")];
-    const SettingStats& sched = st[index("tau=1>0.25")];
+    // Constant temperatures from the default down, then the schedule.
+    std::vector<Point> t{{default_tau, &def, true}};
+    const SettingStats* sched = nullptr;
+    for (std::size_t i = 0; i < variants.size(); ++i)
+      if (variants[i].group == "temperature") {
+        if (variants[i].value < 0.0)
+          sched = &st[i];
+        else
+          t.push_back({variants[i].value, &st[i], false});
+      }
+    // "0.25" -> "025": the name of a number has no dot.
+    const auto tag = [](double v) {
+      std::string x = label_of(v);
+      x.erase(std::remove(x.begin(), x.end(), '.'), x.end());
+      return x;
+    };
     FindingBuilder f;
-    f << "Self-play at temperature 1 throughout (default) gives an area under the curve of "
-      << f.num("auc_t1", def.auc_median) << ", 0.25 throughout "
-      << f.num("auc_t025", t025.auc_median) << ", greedy moves " << f.num("auc_t0", t0.auc_median)
-      << ", and lowering 1 to 0.25 over "
-      << "training " << f.num("auc_sched", sched.auc_median) << ".";
-    const double best_const = std::max({def.auc_median, t025.auc_median, t0.auc_median});
-    const double worst_const = std::min({def.auc_median, t025.auc_median, t0.auc_median});
-    const char* verdict = sched.auc_median >= best_const
+    f << "Self-play at temperature " << label_of(default_tau)
+      << " throughout (default) gives an area under the curve of "
+      << f.num("auc_t" + tag(default_tau), def.auc_median);
+    double best_const = def.auc_median, worst_const = def.auc_median;
+    for (std::size_t j = 1; j < t.size(); ++j) {
+      f << ", " << (t[j].value == 0.0 ? "greedy moves" : label_of(t[j].value) + " throughout")
+        << " " << f.num("auc_t" + tag(t[j].value), t[j].stats->auc_median);
+      best_const = std::max(best_const, t[j].stats->auc_median);
+      worst_const = std::min(worst_const, t[j].stats->auc_median);
+    }
+    f << ", and lowering 1 to 0.25 over "
+      << "training " << f.num("auc_sched", sched->auc_median) << ".";
+    const char* verdict = sched->auc_median >= best_const
                               ? "confirms"
-                              : (sched.auc_median > worst_const ? "partly" : "refutes");
+                              : (sched->auc_median > worst_const ? "partly" : "refutes");
     r.findings.push_back(f.done(verdict,
                                 "temperature should start high to explore and be lowered over "
                                 "training (Q8)"));
   }
   {
-    const SettingStats& lo = st[index("c1=0.25")];
-    const SettingStats& hi = st[index("c1=5")];
+    const std::vector<Point> p = points("c1", default_c1);
     FindingBuilder f;
-    f << "With c1 = 0.25 the area under the curve is " << f.num("auc_c1_low", lo.auc_median)
-      << ", with 1.25 (default) " << f.num("auc_c1_default", def.auc_median) << " and with 5 "
-      << f.num("auc_c1_high", hi.auc_median) << ".";
-    const double best = std::max({lo.auc_median, def.auc_median, hi.auc_median});
-    const double worst = std::min({lo.auc_median, def.auc_median, hi.auc_median});
+    double best = p[0].stats->auc_median, worst = best;
+    each_point(f, p, [&](std::size_t j, const Point& x) {
+      f << (j == 0 ? "With c1 = " : "with ") << label_of(x.value)
+        << (x.is_default ? " (default)" : "") << (j == 0 ? " the area under the curve is " : " ")
+        << f.num("auc_c1_" + role(p, j), x.stats->auc_median);
+      best = std::max(best, x.stats->auc_median);
+      worst = std::min(worst, x.stats->auc_median);
+    });
+    f << ".";
     const bool matters = best > 0.0 && (best - worst) > 0.2 * best;
-    r.findings.push_back(f.done(matters ? "confirms" : "refutes",
-                                "the exploration constant c_puct changes the result and must be "
-                                "tuned (Q7)"));
+    if (p.size() < 2)
+      r.findings.push_back(f.done());
+    else
+      r.findings.push_back(f.done(matters ? "confirms" : "refutes",
+                                  "the exploration constant c_puct changes the result and must be "
+                                  "tuned (Q7)"));
   }
   return r;
 }
@@ -421,8 +544,33 @@ std::vector<std::string> muzero_experiment_names() {
   return {"muzero-agents", "muzero-ablation"};
 }
 
+std::vector<ExperimentParam> muzero_experiment_params(const std::string& name) {
+  if (name != "muzero-agents" && name != "muzero-ablation")
+    throw make_error("unknown MuZero experiment '", name,
+                     "' (valid: ", join(muzero_experiment_names()), ")");
+  std::vector<ExperimentParam> p{
+      {"env_steps", "environment steps of each training run", 1, 1e7, true, false},
+      {"eval_interval", "environment steps between greedy evaluations (at most env_steps)", 1, 1e7,
+       true, false},
+      {"eval_episodes", "episodes per greedy evaluation", 1, 1000, true, false},
+      {"simulations", "pUCT simulations per move of the default agent", 1, 10000, true, false}};
+  if (name == "muzero-ablation") {
+    p.push_back(
+        {"ablation_simulations", "simulations per move, one run each", 1, 10000, true, true});
+    p.push_back({"unroll_steps", "unroll lengths K, one run each (default 5)", 1, 50, true, true});
+    p.push_back({"td_steps", "n of the n-step value targets, one run each (default 50)", 1, 1000,
+                 true, true});
+    p.push_back({"temperature", "constant self-play temperatures, one run each (default 1)", 0, 10,
+                 false, true});
+    p.push_back({"c1", "pUCT c1 values, one run each (default 1.25)", 1e-3, 1000, false, true});
+  }
+  return p;
+}
+
 ExperimentResult run_muzero_experiment(const std::string& name, const ExperimentSettings& s) {
   s.validate();
+  if (name == "muzero-agents" || name == "muzero-ablation")
+    validate_params(name, s.params, muzero_experiment_params(name));
   if (name == "muzero-agents") return agents_experiment(s);
   if (name == "muzero-ablation") return ablation_experiment(s);
   throw make_error("unknown MuZero experiment '", name,

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <map>
 #include <memory>
@@ -44,6 +45,48 @@ int seed_count(const ExperimentSettings& s, int tiny, int quick, int full) {
 // Run i's seed: distinct for every (base seed, i).
 std::uint64_t run_seed(const ExperimentSettings& s, int i) {
   return s.seed * 1'000'003ULL + static_cast<std::uint64_t>(i) * 7919ULL + 1;
+}
+
+// A sweep value as labels and findings print it ("0.25", "50").
+std::string label_of(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+// The sweep `key` of `experiment`: the config's values (sorted, without
+// repeats) or the profile's. Error naming "<experiment>.<key>" when it has
+// fewer than `min_size` different values (a finding compares its ends).
+std::vector<double> sweep(const ExperimentSettings& s, const std::string& experiment,
+                          const std::string& key, std::vector<double> fallback,
+                          std::size_t min_size) {
+  std::vector<double> v = s.list(key, std::move(fallback));
+  std::sort(v.begin(), v.end());
+  v.erase(std::unique(v.begin(), v.end()), v.end());
+  if (v.size() < min_size)
+    throw make_error(experiment, ".", key, ": needs at least ", min_size, " different values (got ",
+                     v.size(), ")");
+  return v;
+}
+
+std::vector<int> int_sweep(const ExperimentSettings& s, const std::string& experiment,
+                           const std::string& key, const std::vector<int>& fallback,
+                           std::size_t min_size) {
+  std::vector<int> out;
+  for (const double v : sweep(s, experiment, key, {fallback.begin(), fallback.end()}, min_size))
+    out.push_back(static_cast<int>(std::lround(v)));
+  return out;
+}
+
+int int_number(const ExperimentSettings& s, const std::string& key, int fallback) {
+  return static_cast<int>(std::lround(s.number(key, fallback)));
+}
+
+// The index of `value` in `v` (within `tol`), or v.size().
+std::size_t find_value(const std::vector<double>& v, double value, double tol = 1e-9) {
+  for (std::size_t i = 0; i < v.size(); ++i)
+    if (std::fabs(v[i] - value) <= tol) return i;
+  return v.size();
 }
 
 void report(const ExperimentSettings& s, int done, int total) {
@@ -161,7 +204,7 @@ ExperimentResult search_trace(const ExperimentSettings& s) {
       "Q1, Q6: the four phases of MCTS at work, and how backpropagation aggregates returns";
   const double gamma = 0.9;
   const double q0 = gamma * 0.9, q1 = 0.2 + gamma * 0.5;
-  const int traced = by_profile(s, 10, 12, 16);
+  const int traced = int_number(s, "traced", by_profile(s, 10, 12, 16));
   auto trace = make_table(
       "", "UCT (c = 0.5, γ = 0.9) on the two-armed toy MDP, one row per simulation",
       {"simulation", "selection_depth", "expanded_node", "expanded_depth", "expanded_action",
@@ -234,9 +277,11 @@ ExperimentResult search_trace(const ExperimentSettings& s) {
                         {"simulations", "root_value", "root_value_error", "q_arm0", "q_arm1",
                          "exact_q_arm0", "exact_q_arm1", "best_arm_chosen_fraction",
                          "undiscounted_root_value", "undiscounted_exact"});
-  const std::vector<int> counts =
+  const std::vector<int> counts = int_sweep(
+      s, "search-trace", "simulations",
       by_profile(s, std::vector<int>{10, 100, 1000}, std::vector<int>{10, 100, 1000, 10000},
-                 std::vector<int>{10, 100, 1000, 10000, 100000});
+                 std::vector<int>{10, 100, 1000, 10000, 100000}),
+      2);
   const int seeds = seed_count(s, 4, 10, 20);
   for (std::size_t k = 0; k < counts.size(); ++k) {
     const int n = counts[k];
@@ -348,10 +393,12 @@ ExperimentResult search_ucb_c(const ExperimentSettings& s) {
       "search and the return";
   const int seeds = seed_count(s, 2, 5, 10);
   CartPoleSearch cp;
-  cp.simulations = by_profile(s, 30, 100, 200);
+  cp.simulations = int_number(s, "simulations", by_profile(s, 30, 100, 200));
   cp.max_steps = by_profile(s, 60, 500, 500);
-  const int lake_sims = by_profile(s, 30, 100, 200);
-  const std::vector<double> cs{0.0, 0.5, kSqrt2, 5.0, 20.0, 50.0};
+  const int lake_sims = cp.simulations;
+  const std::vector<double> cs =
+      sweep(s, "search-ucb-c", "c", {0.0, 0.5, kSqrt2, 5.0, 20.0, 50.0}, 2);
+  const std::vector<double> c1s = sweep(s, "search-ucb-c", "c1", {0.1, 0.5, 1.25, 2.5, 5.0}, 2);
   auto uct = make_table(
       "",
       "UCT on CartPole-v1 (returns are step counts) and FrozenLake "
@@ -359,7 +406,7 @@ ExperimentResult search_ucb_c(const ExperimentSettings& s) {
       {"c", "cartpole_return", "cartpole_return_std", "cartpole_max_depth", "cartpole_best_share",
        "lake_success", "lake_steps", "lake_max_depth", "lake_best_share"});
   int done = 0;
-  const int total = static_cast<int>(cs.size()) + 5;
+  const int total = static_cast<int>(cs.size() + c1s.size());
   for (const double c : cs) {
     CartPoleSearch x = cp;
     x.c = c;
@@ -389,7 +436,7 @@ ExperimentResult search_ucb_c(const ExperimentSettings& s) {
   auto puct =
       make_table("puct", "pUCT on CartPole-v1 against c1 (c2 = 19652, no noise)",
                  {"c1", "cartpole_return", "cartpole_return_std", "max_depth", "best_share"});
-  for (const double c1 : {0.1, 0.5, 1.25, 2.5, 5.0}) {
+  for (const double c1 : c1s) {
     const EpisodeStats e = episodes(
         s, seeds, [&](std::uint64_t seed) { return puct_cartpole(cp, c1, 0.0, seed); }, 2000);
     auto env = make_env("cartpole");
@@ -416,34 +463,43 @@ ExperimentResult search_ucb_c(const ExperimentSettings& s) {
     return b;
   };
   const std::size_t bc = best_row(1);
-  const std::size_t sqrt2 = 2;
+  // √2 is what the claim is about; a sweep without it (1.414 counts) tests nothing.
+  const std::size_t sqrt2 = find_value(cs, kSqrt2, 5e-4);
+  const bool has_sqrt2 = sqrt2 < cs.size();
+  const std::string c_lo = label_of(cs.front()), c_hi = label_of(cs.back());
   {
     FindingBuilder f;
-    f << "On CartPole the mean return was " << f.num("cp_return_c0", rows[0][1]) << " with c = 0, "
-      << f.num("cp_return_sqrt2", rows[sqrt2][1]) << " with c = √2 and "
-      << f.num("cp_return_best", rows[bc][1])
+    f << "On CartPole the mean return was " << f.num("cp_return_c" + c_lo, rows[0][1])
+      << " with c = " << c_lo << (has_sqrt2 ? ", " : " and ");
+    if (has_sqrt2) f << f.num("cp_return_sqrt2", rows[sqrt2][1]) << " with c = √2 and ";
+    f << f.num("cp_return_best", rows[bc][1])
       << " with the best c = " << f.num("cp_best_c", rows[bc][0])
-      << ". UCB1's √2 is the constant of rewards in [0, 1]; CartPole's returns are step counts "
+      << (has_sqrt2 ? "." : " (c = √2 was not in this sweep).")
+      << " UCB1's √2 is the constant of rewards in [0, 1]; CartPole's returns are step counts "
          "in the tens, so c must scale with the return range.";
     out.findings.push_back(
-        f.done(verdict_best(rows, 1, sqrt2), "c = √2 is the theoretical optimum"));
+        has_sqrt2 ? f.done(verdict_best(rows, 1, sqrt2), "c = √2 is the theoretical optimum")
+                  : f.done());
   }
   {
     const std::size_t bl = best_row(5);
     FindingBuilder f;
-    f << "On the 4x4 FrozenLake (rewards in [0, 1]) the success rate was "
-      << f.num("lake_success_sqrt2", rows[sqrt2][5]) << " with c = √2 and "
-      << f.num("lake_success_best", rows[bl][5])
-      << " at the best c = " << f.num("lake_best_c", rows[bl][0]) << ".";
+    f << "On the 4x4 FrozenLake (rewards in [0, 1]) the success rate was ";
+    if (has_sqrt2) f << f.num("lake_success_sqrt2", rows[sqrt2][5]) << " with c = √2 and ";
+    f << f.num("lake_success_best", rows[bl][5])
+      << " at the best c = " << f.num("lake_best_c", rows[bl][0])
+      << (has_sqrt2 ? "." : " (c = √2 was not in this sweep).");
     out.findings.push_back(
-        f.done(verdict_best(rows, 5, sqrt2), "c = √2 is the theoretical optimum"));
+        has_sqrt2 ? f.done(verdict_best(rows, 5, sqrt2), "c = √2 is the theoretical optimum")
+                  : f.done());
   }
   {
     FindingBuilder f;
     f << "Small c exploits: on CartPole the most visited root action took "
-      << f.num("share_c0", rows[0][4]) << " of the visits at c = 0 and "
-      << f.num("share_c50", rows.back()[4]) << " at c = 50, and the tree reached depth "
-      << f.num("depth_c0", rows[0][3]) << " against " << f.num("depth_c50", rows.back()[3])
+      << f.num("share_c" + c_lo, rows[0][4]) << " of the visits at c = " << c_lo << " and "
+      << f.num("share_c" + c_hi, rows.back()[4]) << " at c = " << c_hi
+      << ", and the tree reached depth " << f.num("depth_c" + c_lo, rows[0][3]) << " against "
+      << f.num("depth_c" + c_hi, rows.back()[3])
       << ": larger c spreads the visits and keeps the tree shallow.";
     const bool holds = rows[0][4] >= rows.back()[4] && rows[0][3] >= rows.back()[3];
     out.findings.push_back(
@@ -454,12 +510,15 @@ ExperimentResult search_ucb_c(const ExperimentSettings& s) {
     std::size_t b = 0;
     for (std::size_t i = 1; i < pr.size(); ++i)
       if (pr[i][1] > pr[b][1]) b = i;
+    const std::size_t def = find_value(c1s, 1.25);
     FindingBuilder f;
     f << "pUCT's c1 works on min-max normalised values, so its scale does not depend on the "
          "reward: the return was "
-      << f.num("puct_low", pr.front()[1]) << " at c1 = " << f.num("c1_low", pr.front()[0]) << ", "
-      << f.num("puct_default", pr[2][1]) << " at the default c1 = 1.25 and "
-      << f.num("puct_high", pr.back()[1]) << " at c1 = " << f.num("c1_high", pr.back()[0])
+      << f.num("puct_low", pr.front()[1]) << " at c1 = " << f.num("c1_low", pr.front()[0])
+      << (def < c1s.size() ? ", " : " and ");
+    if (def < c1s.size())
+      f << f.num("puct_default", pr[def][1]) << " at the default c1 = 1.25 and ";
+    f << f.num("puct_high", pr.back()[1]) << " at c1 = " << f.num("c1_high", pr.back()[0])
       << " (best " << f.num("puct_best", pr[b][1]) << " at c1 = " << f.num("c1_best", pr[b][0])
       << "). Tune c (or c1) on the return, from a grid spanning the return range.";
     out.findings.push_back(f.done());
@@ -473,9 +532,11 @@ ExperimentResult search_simulations(const ExperimentSettings& s) {
   out.name = "search-simulations";
   out.question = "Q3: why many simulations from a node rather than one";
   const int seeds = seed_count(s, 8, 20, 40);
-  const std::vector<int> counts =
+  const std::vector<int> counts = int_sweep(
+      s, "search-simulations", "simulations",
       by_profile(s, std::vector<int>{1, 4, 16, 64}, std::vector<int>{1, 4, 16, 64, 256, 1024},
-                 std::vector<int>{1, 4, 16, 64, 256, 1024, 4096});
+                 std::vector<int>{1, 4, 16, 64, 256, 1024, 4096}),
+      2);
   auto spread = make_table("",
                            "UCT (c = 20, rollouts of 50) from one CartPole-v1 state: the root "
                            "value and the chosen action over seeds",
@@ -500,9 +561,11 @@ ExperimentResult search_simulations(const ExperimentSettings& s) {
 
   auto ret = make_table("return", "UCT on CartPole-v1 episodes against simulations per move",
                         {"simulations", "mean_return", "return_std", "mean_max_depth"});
-  const std::vector<int> per_move =
+  const std::vector<int> per_move = int_sweep(
+      s, "search-simulations", "episode_simulations",
       by_profile(s, std::vector<int>{2, 10, 40}, std::vector<int>{2, 5, 10, 25, 50, 100, 200},
-                 std::vector<int>{2, 5, 10, 25, 50, 100, 200, 400});
+                 std::vector<int>{2, 5, 10, 25, 50, 100, 200, 400}),
+      2);
   const int ep_seeds = seed_count(s, 2, 5, 10);
   CartPoleSearch cp;
   cp.max_steps = by_profile(s, 60, 500, 500);
@@ -527,12 +590,13 @@ ExperimentResult search_simulations(const ExperimentSettings& s) {
   FindingBuilder f;
   f << "Over " << f.num("seeds", seeds) << " seeds the root value's standard deviation was "
     << f.num("std_first", r.front()[2]) << " with " << f.num("sims_first", r.front()[0])
-    << " simulation and " << f.num("std_last", r.back()[2]) << " with "
-    << f.num("sims_last", r.back()[0]) << "; the seeds agreed on the action "
-    << f.num("agree_first", r.front()[4]) << " and " << f.num("agree_last", r.back()[4])
-    << " of the time; the smallest spread was " << f.num("std_lowest", r[lowest][2]) << " at "
-    << f.num("sims_lowest", r[lowest][0]) << ". The mean moves too ("
-    << f.num("mean_first", r.front()[1]) << " to " << f.num("mean_last", r.back()[1])
+    << (r.front()[0] == 1 ? " simulation and " : " simulations and ")
+    << f.num("std_last", r.back()[2]) << " with " << f.num("sims_last", r.back()[0])
+    << "; the seeds agreed on the action " << f.num("agree_first", r.front()[4]) << " and "
+    << f.num("agree_last", r.back()[4]) << " of the time; the smallest spread was "
+    << f.num("std_lowest", r[lowest][2]) << " at " << f.num("sims_lowest", r[lowest][0])
+    << ". The mean moves too (" << f.num("mean_first", r.front()[1]) << " to "
+    << f.num("mean_last", r.back()[1])
     << "): more simulations also grow the tree deeper, so the estimate changes what it "
        "estimates, not only its noise.";
   out.findings.push_back(
@@ -611,7 +675,7 @@ ExperimentResult search_rollouts(const ExperimentSettings& s) {
   const int depth = 30;
   const std::string map = "4x4";
   const LakeTruth truth = lake_truth(map, gamma, depth);
-  const int rollouts = by_profile(s, 200, 2000, 10000);
+  const int rollouts = int_number(s, "rollouts", by_profile(s, 200, 2000, 10000));
   auto per_state =
       make_table("",
                  "Single random rollouts (depth 30, γ = 0.95) from each "
@@ -650,8 +714,10 @@ ExperimentResult search_rollouts(const ExperimentSettings& s) {
   // The root value of UCT from the start with random rollouts, with the exact
   // V* at the leaves (a perfect value network) and with V* plus noise.
   const std::vector<int> counts =
-      by_profile(s, std::vector<int>{4, 16, 64}, std::vector<int>{4, 16, 64, 256},
-                 std::vector<int>{4, 16, 64, 256, 1024});
+      int_sweep(s, "search-rollouts", "simulations",
+                by_profile(s, std::vector<int>{4, 16, 64}, std::vector<int>{4, 16, 64, 256},
+                           std::vector<int>{4, 16, 64, 256, 1024}),
+                1);
   const int seeds = seed_count(s, 6, 20, 40);
   const double v_start = truth.optimal[static_cast<std::size_t>(lake_map.start_state())];
   auto root = make_table(
@@ -793,8 +859,10 @@ ExperimentResult search_priors(const ExperimentSettings& s) {
   };
   const std::array<std::string, 3> kinds{"uniform", "good", "misleading"};
   const std::vector<int> counts =
-      by_profile(s, std::vector<int>{16, 64}, std::vector<int>{16, 64, 256, 1024},
-                 std::vector<int>{16, 64, 256, 1024, 4096});
+      int_sweep(s, "search-priors", "simulations",
+                by_profile(s, std::vector<int>{16, 64}, std::vector<int>{16, 64, 256, 1024},
+                           std::vector<int>{16, 64, 256, 1024, 4096}),
+                2);
   const int seeds = seed_count(s, 3, 10, 20);
   const int max_steps = by_profile(s, 30, 100, 100);
   const int start = FrozenLakeMap::named(map).start_state();
@@ -875,10 +943,11 @@ ExperimentResult search_temperature(const ExperimentSettings& s) {
   ExperimentResult out;
   out.name = "search-temperature";
   out.question = "Q8: how temperature shapes the final move selection";
-  const std::vector<double> taus{0.0, 0.25, 0.5, 1.0, 2.0};
+  const std::vector<double> taus =
+      sweep(s, "search-temperature", "temperature", {0.0, 0.25, 0.5, 1.0, 2.0}, 2);
   const int seeds = seed_count(s, 2, 5, 10);
   CartPoleSearch cp;
-  cp.simulations = by_profile(s, 30, 50, 100);
+  cp.simulations = int_number(s, "simulations", by_profile(s, 30, 50, 100));
   cp.max_steps = by_profile(s, 60, 500, 500);
   // One search from a fixed state gives the visit counts; each τ turns them
   // into a move distribution.
@@ -905,17 +974,29 @@ ExperimentResult search_temperature(const ExperimentSettings& s) {
   }
   out.tables.push_back(t);
   const auto& rows = t.table.rows;
+  // The lowest and highest τ of the sweep, and τ = 1 between them when it was run.
+  std::vector<std::size_t> shown{0};
+  const std::size_t one = find_value(taus, 1.0);
+  if (one > 0 && one + 1 < taus.size()) shown.push_back(one);
+  shown.push_back(taus.size() - 1);
+  const auto tau = [&](std::size_t i) { return label_of(taus[i]); };
+  const auto at_each = [&](FindingBuilder& b, const std::string& name, std::size_t col) {
+    for (std::size_t j = 0; j < shown.size(); ++j)
+      b << (j == 0                  ? ""
+            : j + 1 == shown.size() ? " and "
+                                    : ", ")
+        << b.num(name + tau(shown[j]), rows[shown[j]][col]) << " at τ = " << tau(shown[j]);
+  };
   FindingBuilder f;
   f << "From visit counts " << f.num("visits_0", r.visit_counts[0]) << " / "
-    << f.num("visits_1", r.visit_counts[1]) << " the most visited move is played with probability "
-    << f.num("p_tau0", rows[0][1]) << " at τ = 0, " << f.num("p_tau1", rows[3][1])
-    << " at τ = 1 and " << f.num("p_tau2", rows[4][1]) << " at τ = 2 (entropy "
-    << f.num("h_tau0", rows[0][2]) << " to " << f.num("h_tau2", rows[4][2]) << "). The return was "
-    << f.num("return_tau0", rows[0][3]) << " at τ = 0, " << f.num("return_tau1", rows[3][3])
-    << " at τ = 1 and " << f.num("return_tau2", rows[4][3])
-    << " at τ = 2: sampling spends moves on exploration, which data collection early in "
+    << f.num("visits_1", r.visit_counts[1]) << " the most visited move is played with probability ";
+  at_each(f, "p_tau", 1);
+  f << " (entropy " << f.num("h_tau" + tau(0), rows[0][2]) << " to "
+    << f.num("h_tau" + tau(taus.size() - 1), rows.back()[2]) << "). The return was ";
+  at_each(f, "return_tau", 3);
+  f << ": sampling spends moves on exploration, which data collection early in "
        "training wants and evaluation (or late training) does not — hence lowering τ.";
-  const bool holds = rows[0][3] >= rows[4][3] && rows[0][2] <= rows[4][2];
+  const bool holds = rows[0][3] >= rows.back()[3] && rows[0][2] <= rows.back()[2];
   out.findings.push_back(f.done(holds ? "confirms" : "partly",
                                 "τ → 0 is greedy, larger τ explores; lower it over training"));
   return out;
@@ -928,8 +1009,11 @@ ExperimentResult search_vs_exhaustive(const ExperimentSettings& s) {
   out.question = "Q9: MCTS against a full-width depth search at equal model calls";
   const int seeds = seed_count(s, 2, 5, 8);
   const int max_steps = by_profile(s, 60, 500, 500);
-  const std::vector<int> depths = by_profile(
-      s, std::vector<int>{2, 4}, std::vector<int>{2, 4, 6, 8}, std::vector<int>{2, 4, 6, 8, 10});
+  const std::vector<int> depths =
+      int_sweep(s, "search-vs-exhaustive", "depth",
+                by_profile(s, std::vector<int>{2, 4}, std::vector<int>{2, 4, 6, 8},
+                           std::vector<int>{2, 4, 6, 8, 10}),
+                1);
   auto t =
       make_table("",
                  "CartPole-v1: depth search to d (2^(d+1) − 2 model calls) with rollout "
@@ -980,8 +1064,11 @@ ExperimentResult search_vs_exhaustive(const ExperimentSettings& s) {
                          "full-width search cost b^d and success, against UCT with "
                          "random rollouts at the same number of model calls",
                          {"depth", "model_calls", "depth_success", "uct_success", "uct_max_depth"});
-  const std::vector<int> lake_depths = by_profile(
-      s, std::vector<int>{2, 3}, std::vector<int>{2, 3, 4, 5}, std::vector<int>{2, 3, 4, 5, 6});
+  const std::vector<int> lake_depths =
+      int_sweep(s, "search-vs-exhaustive", "lake_depth",
+                by_profile(s, std::vector<int>{2, 3}, std::vector<int>{2, 3, 4, 5},
+                           std::vector<int>{2, 3, 4, 5, 6}),
+                2);
   const int lake_seeds = seed_count(s, 2, 5, 8);
   for (const int d : lake_depths) {
     long long calls = 0, level = 1;
@@ -1045,9 +1132,9 @@ ExperimentResult search_pendulum(const ExperimentSettings& s) {
       "Pendulum-v1 swing-up by MCTS (pUCT over the true simulator, discretised "
       "torques) with a fitted cost-to-go at the leaves, against MPC";
   PendulumValueFitOptions fo;
-  fo.angles = by_profile(s, 12, 16, 16);
-  fo.speeds = by_profile(s, 7, 9, 9);
-  fo.horizon = by_profile(s, 80, 100, 100);
+  fo.angles = int_number(s, "fit_angles", by_profile(s, 12, 16, 16));
+  fo.speeds = int_number(s, "fit_speeds", by_profile(s, 7, 9, 9));
+  fo.horizon = int_number(s, "fit_horizon", by_profile(s, 80, 100, 100));
   fo.threads = s.threads;
   ValueFitReport fit;
   const PeriodicValueFunction value = fit_pendulum_value(fo, &fit);
@@ -1179,10 +1266,51 @@ std::vector<std::string> search_experiment_names() {
   return names;
 }
 
+std::vector<ExperimentParam> search_experiment_params(const std::string& name) {
+  if (name == "search-trace")
+    return {{"traced", "simulations traced one by one on the toy MDP", 1, 10000, true, false},
+            {"simulations", "simulations per search of the aggregation sweep", 1, 1e6, true, true}};
+  if (name == "search-ucb-c")
+    return {
+        {"c", "UCB1 exploration constants c of UCT (√2 ≈ 1.414 is the claim's)", 0, 1000, false,
+         true},
+        {"c1", "pUCT exploration constants c1 (1.25 is the default)", 1e-3, 1000, false, true},
+        {"simulations", "simulations per move (CartPole and FrozenLake)", 1, 100000, true, false}};
+  if (name == "search-simulations")
+    return {
+        {"simulations", "simulations per search of the root-value spread", 1, 100000, true, true},
+        {"episode_simulations", "simulations per move of the closed-loop episodes", 1, 100000, true,
+         true}};
+  if (name == "search-rollouts")
+    return {{"rollouts", "random rollouts from each state", 1, 1e6, true, false},
+            {"simulations", "simulations per UCT search from the start", 1, 1e6, true, true}};
+  if (name == "search-priors")
+    return {{"simulations", "simulations per pUCT search", 1, 100000, true, true}};
+  if (name == "search-temperature")
+    return {{"temperature", "move-selection temperatures τ (0: the most visited move)", 0, 100,
+             false, true},
+            {"simulations", "simulations per move of the closed-loop episodes", 1, 100000, true,
+             false}};
+  if (name == "search-vs-exhaustive")
+    return {
+        {"depth", "CartPole depth-search depths d (2^(d+1) - 2 model calls)", 1, 14, true, true},
+        {"lake_depth", "FrozenLake full-width depths d (4 + ... + 4^d model calls)", 1, 8, true,
+         true}};
+  if (name == "search-pendulum")
+    return {{"fit_angles", "start angles of the value fit's grid", 4, 64, true, false},
+            {"fit_speeds", "start speeds of the value fit's grid", 3, 33, true, false},
+            {"fit_horizon", "steps of each iLQR solve behind the value fit", 10, 400, true, false}};
+  throw make_error("search experiment '", name,
+                   "' is unknown (valid: ", join(search_experiment_names()), ")");
+}
+
 ExperimentResult run_search_experiment(const std::string& name, const ExperimentSettings& s) {
   s.validate();
   for (const auto& [n, f] : registry())
-    if (n == name) return f(s);
+    if (n == name) {
+      validate_params(name, s.params, search_experiment_params(name));
+      return f(s);
+    }
   throw make_error("search experiment '", name,
                    "' is unknown (valid: ", join(search_experiment_names()), ")");
 }

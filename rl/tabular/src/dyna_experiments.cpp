@@ -3,7 +3,9 @@
 // each with findings generated from its numbers.
 #include "dyna_experiments.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <limits>
 #include <map>
@@ -11,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include <lookahead/dynamics/error.hpp>
 #include <lookahead/dynamics/frozen_lake.hpp>
 #include <lookahead/rl/tabular/dyna_q.hpp>
 #include <lookahead/rl/tabular/tabular_mdp.hpp>
@@ -30,6 +33,36 @@ std::optional<double> optional_of(double v) {
   return v;
 }
 
+// A sweep value as labels and findings print it ("0.25", "50").
+std::string label_of(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+// The whole-number sweep `key` of `experiment`: the config's values (sorted,
+// without repeats) or the profile's. Error naming "<experiment>.<key>" when
+// it has fewer than `min_size` different values.
+std::vector<int> int_sweep(const ExperimentSettings& s, const std::string& experiment,
+                           const std::string& key, std::vector<int> fallback,
+                           std::size_t min_size) {
+  std::vector<int> v = s.int_list(key, std::move(fallback));
+  std::sort(v.begin(), v.end());
+  v.erase(std::unique(v.begin(), v.end()), v.end());
+  if (v.size() < min_size)
+    throw make_error(experiment, ".", key, ": needs at least ", min_size, " different values (got ",
+                     v.size(), ")");
+  return v;
+}
+
+// "a, b and c".
+std::string and_list(const std::vector<std::string>& items) {
+  std::string out;
+  for (std::size_t i = 0; i < items.size(); ++i)
+    out += (i == 0 ? "" : i + 1 == items.size() ? " and " : ", ") + items[i];
+  return out;
+}
+
 // First episode (1-based) whose value is >= level, or nullopt.
 std::optional<double> first_at_least(const std::vector<double>& v, double level) {
   for (std::size_t i = 0; i < v.size(); ++i)
@@ -40,13 +73,24 @@ std::optional<double> first_at_least(const std::vector<double>& v, double level)
 }  // namespace
 
 ExperimentResult dyna_planning_experiment(const ExperimentSettings& s) {
-  const std::vector<int> budgets{0, 5, 10, 50};
-  const std::vector<double> book{800, 300, 150, 80};  // the seed's "episodes to 80% success"
+  validate_params("dyna-planning", s.params, dyna_experiment_params("dyna-planning"));
+  const std::vector<int> budgets = int_sweep(s, "dyna-planning", "planning", {0, 5, 10, 50}, 2);
+  // The seed's "episodes to 80% success", for the n it names (NaN elsewhere).
+  const std::map<int, double> book_of{{0, 800}, {5, 300}, {10, 150}, {50, 80}};
+  std::vector<double> book;
+  std::vector<std::size_t> in_book;  // the budgets the claim names
+  std::vector<std::string> labels;   // every n as printed
+  for (std::size_t k = 0; k < budgets.size(); ++k) {
+    const auto it = book_of.find(budgets[k]);
+    book.push_back(it == book_of.end() ? std::numeric_limits<double>::quiet_NaN() : it->second);
+    if (it != book_of.end()) in_book.push_back(k);
+    labels.push_back(label_of(budgets[k]));
+  }
   DynaRunConfig base;
   base.map = "8x8";
   base.slippery = false;
   base.explore = "epsilon";
-  base.episodes = by_profile(s, 1000, 1200, 1500);
+  base.episodes = static_cast<int>(s.number("episodes", by_profile(s, 1000, 1200, 1500)));
   base.seeds = seeds_for(s, 5, 10, 20);
   base.seed = s.seed;
   base.threads = s.threads;
@@ -55,8 +99,9 @@ ExperimentResult dyna_planning_experiment(const ExperimentSettings& s) {
   ExperimentResult e;
   e.name = "dyna-planning";
   e.question =
-      "How does the number of planning steps n (0, 5, 10, 50) change learning on the "
-      "non-slippery 8x8 (epsilon 0.1, Q0 = 0, alpha 0.1, gamma 0.95): N1 (episodes to the first "
+      "How does the number of planning steps n (" + join(labels) +
+      ") change learning on the non-slippery 8x8 (epsilon 0.1, Q0 = 0, alpha 0.1, gamma 0.95): N1 "
+      "(episodes to the first "
       "goal), N2 (from the first to the second), the first episode whose greedy policy is the "
       "14-step path, and the cost per episode? Medians over " +
       std::to_string(base.seeds) + " seeds x " + std::to_string(base.episodes) + " episodes.";
@@ -156,6 +201,8 @@ ExperimentResult dyna_planning_experiment(const ExperimentSettings& s) {
   const auto us = col("us_per_real_step"), ms = col("ms_per_episode");
   const auto fin = col("final_success_median"), seeds_opt = col("optimal_seeds");
   const auto last = budgets.size() - 1;
+  const std::string& lo_n = labels.front();
+  const std::string& hi_n = labels.back();
 
   {  // Sample efficiency ~ (n + 1).
     FindingBuilder f;
@@ -164,27 +211,39 @@ ExperimentResult dyna_planning_experiment(const ExperimentSettings& s) {
     };
     f << "Over " << f.num("episodes", base.episodes)
       << " episodes, the first episode whose greedy policy is the 14-step path falls from "
-      << num_or_never(f, "first_optimal_n0", optional_of(first[0])) << " (n = 0) to "
-      << num_or_never(f, "first_optimal_n5", optional_of(first[1])) << " (n = 5) and "
-      << num_or_never(f, "first_optimal_n50", optional_of(first[last])) << " (n = 50, medians)";
+      << num_or_never(f, "first_optimal_n" + lo_n, optional_of(first[0])) << " (n = " << lo_n
+      << ") to ";
+    if (budgets.size() > 2)
+      f << num_or_never(f, "first_optimal_n" + labels[1], optional_of(first[1]))
+        << " (n = " << labels[1] << ") and ";
+    f << num_or_never(f, "first_optimal_n" + hi_n, optional_of(first[last])) << " (n = " << hi_n
+      << ", medians)";
     bool total_like = !std::isnan(first[0]);
     bool after_like = !std::isnan(after(0));
+    // The gain (n + 1) predicts, relative to the smallest n of the sweep.
+    const double base_np1 = budgets[0] + 1.0;
     for (std::size_t k = 1; k < budgets.size(); ++k) {
-      const double np1 = budgets[k] + 1.0;
+      const double np1 = (budgets[k] + 1.0) / base_np1;
       const double tr = first[0] / first[k];
       const double ar = after(0) / std::max(after(k), 1.0);
       total_like = total_like && !std::isnan(tr) && tr >= 0.5 * np1 && tr <= 2.0 * np1;
       after_like = after_like && !std::isnan(ar) && ar >= 0.5 * np1;
     }
     if (!std::isnan(first[0]) && !std::isnan(first[last])) {
-      f << ", a factor " << f.num("total_ratio_n50", first[0] / first[last]) << " where n + 1 = 51";
+      f << ", a factor " << f.num("total_ratio_n" + hi_n, first[0] / first[last]);
+      if (budgets[0] == 0)
+        f << " where n + 1 = " << label_of(budgets[last] + 1.0);
+      else
+        f << " where n + 1 grows by a factor "
+          << f.num("n_plus_1_ratio", (budgets[last] + 1.0) / base_np1);
     }
     f << ".";
     if (!std::isnan(after(0)) && !std::isnan(after(last))) {
-      f << " Counted from the first goal (" << f.num("after_goal_n0", after(0)) << " against "
-        << f.num("after_goal_n50", after(last)) << " episodes) the gain is "
-        << (after_like ? "at least" : "below") << " n + 1: before the first goal Q is all 0 and "
-        << "planning has nothing to spread.";
+      f << " Counted from the first goal (" << f.num("after_goal_n" + lo_n, after(0)) << " against "
+        << f.num("after_goal_n" + hi_n, after(last)) << " episodes) the gain is "
+        << (after_like ? "at least" : "below")
+        << (budgets[0] == 0 ? " n + 1" : " the ratio of n + 1")
+        << ": before the first goal Q is all 0 and planning has nothing to spread.";
     }
     const std::string verdict = total_like ? "confirms" : after_like ? "partly" : "refutes";
     e.findings.push_back(f.done(verdict, "sample efficiency improves roughly by (n+1)"));
@@ -208,23 +267,35 @@ ExperimentResult dyna_planning_experiment(const ExperimentSettings& s) {
         worst = std::max(worst, std::abs(us[k] - (icpt + slope * budgets[k])) / us[k]);
       return std::make_pair(slope, worst);
     };
-    const auto [slope, worst] = fit(0);
-    const auto [slope_model, worst_model] = fit(1);
+    // A line through two points says nothing: fit only three or more, and
+    // the model-keeping runs (n > 0) apart when n = 0 is among them.
+    const bool fits = budgets.size() >= 3;
+    const bool model_fit = fits && budgets[0] == 0 && budgets.size() >= 4;
+    const auto [slope, worst] = fits ? fit(0) : std::make_pair(0.0, 0.0);
+    const auto [slope_model, worst_model] = model_fit ? fit(1) : std::make_pair(0.0, 0.0);
     FindingBuilder f;
-    f << "A real step costs " << f.num("us_per_step_n0", us[0]) << " us at n = 0 and "
-      << f.num("us_per_step_n50", us[last]) << " us at n = 50; a line a + b n fits every n "
-      << "within " << f.num("linear_fit_worst_percent", 100.0 * worst)
-      << "% (b = " << f.num("us_per_planning_step", slope)
-      << " us per planning step), and the n > 0 runs, "
-      << "which also keep a model, within "
-      << f.num("linear_fit_model_percent", 100.0 * worst_model)
-      << "% (b = " << f.num("us_per_planning_step_model", slope_model) << " us). Per episode it is "
-      << f.num("ms_per_episode_n0", ms[0]) << " against " << f.num("ms_per_episode_n50", ms[last])
+    f << "A real step costs " << f.num("us_per_step_n" + lo_n, us[0]) << " us at n = " << lo_n
+      << " and " << f.num("us_per_step_n" + hi_n, us[last]) << " us at n = " << hi_n;
+    if (fits) {
+      f << "; a line a + b n fits every n "
+        << "within " << f.num("linear_fit_worst_percent", 100.0 * worst)
+        << "% (b = " << f.num("us_per_planning_step", slope) << " us per planning step)";
+      if (model_fit)
+        f << ", and the n > 0 runs, "
+          << "which also keep a model, within "
+          << f.num("linear_fit_model_percent", 100.0 * worst_model)
+          << "% (b = " << f.num("us_per_planning_step_model", slope_model) << " us)";
+    }
+    f << ". Per episode it is " << f.num("ms_per_episode_n" + lo_n, ms[0]) << " against "
+      << f.num("ms_per_episode_n" + hi_n, ms[last])
       << " ms: episode lengths change with n as well.";
-    e.findings.push_back(f.done(worst < 0.25         ? "confirms"
-                                : worst_model < 0.25 ? "partly"
-                                                     : "refutes",
-                                "time per episode grows linearly in n"));
+    if (!fits)
+      e.findings.push_back(f.done());  // two budgets: no test of linearity
+    else
+      e.findings.push_back(f.done(worst < 0.25                      ? "confirms"
+                                  : model_fit && worst_model < 0.25 ? "partly"
+                                                                    : "refutes",
+                                  "time per episode grows linearly in n"));
   }
   {  // Final performance.
     const double lo = *std::min_element(fin.begin(), fin.end());
@@ -244,35 +315,50 @@ ExperimentResult dyna_planning_experiment(const ExperimentSettings& s) {
   {  // The textbook's episodes to 80 % success.
     FindingBuilder f;
     f << "Over " << f.num("episodes", base.episodes)
-      << " episodes the greedy policy succeeds in 80% of the seeds from episode "
-      << num_or_never(f, "episode80_n0", optional_of(e80[0])) << ", "
-      << num_or_never(f, "episode80_n5", optional_of(e80[1])) << ", "
-      << num_or_never(f, "episode80_n10", optional_of(e80[2])) << " and "
-      << num_or_never(f, "episode80_n50", optional_of(e80[3]))
-      << " for n = 0, 5, 10, 50 (the claim: 800, 300, 150, 80); ";
+      << " episodes the greedy policy succeeds in 80% of the seeds from episode ";
+    std::vector<std::string> firsts;
+    for (std::size_t k = 0; k < budgets.size(); ++k)
+      firsts.push_back(num_or_never(f, "episode80_n" + labels[k], optional_of(e80[k])));
+    f << and_list(firsts) << " for n = " << join(labels);
+    // The claim, for the n it names that were run.
+    std::vector<std::string> claimed_n, claimed;
+    for (const std::size_t k : in_book) {
+      claimed_n.push_back(labels[k]);
+      claimed.push_back(label_of(book[k]));
+    }
+    if (in_book.size() == budgets.size())
+      f << " (the claim: " << join(claimed) << ")";
+    else if (!in_book.empty())
+      f << " (the claim for n = " << join(claimed_n) << ": " << join(claimed) << ")";
+    f << "; ";
     if (std::isnan(rate80[0]) && std::isnan(rate80[last])) {
       f << "the epsilon-greedy behaviour itself never reaches 80% (at most "
-        << f.num("max_rate_n50", t.column_values("max_success_rate")[last])
-        << " over 20 episodes), since epsilon 0.1 keeps stepping into holes. ";
+        << f.num("max_rate_n" + hi_n, t.column_values("max_success_rate")[last])
+        << " over 20 episodes), since epsilon 0.1 keeps stepping into holes.";
     } else {
       f << "the epsilon-greedy behaviour reaches 80% at episode "
-        << num_or_never(f, "rate80_n50", optional_of(rate80[last])) << " for n = 50. ";
+        << num_or_never(f, "rate80_n" + hi_n, optional_of(rate80[last])) << " for n = " << hi_n
+        << ".";
     }
     double fastest = std::numeric_limits<double>::infinity();
     for (const double v : e80) fastest = std::isnan(v) ? fastest : std::min(fastest, v);
     if (!std::isnan(n1[last]) && std::isfinite(fastest) && fastest >= n1[last])
-      f << "No n gets below N1 = " << f.num("n1_n50", n1[last])
+      f << " No n gets below N1 = " << f.num("n1_n" + hi_n, n1[last])
         << ": exploration, not planning, bounds the first success.";
     bool close = true;
     bool decreasing = true;
-    for (std::size_t k = 0; k < budgets.size(); ++k) {
+    for (const std::size_t k : in_book)
       close = close && !std::isnan(e80[k]) && e80[k] <= 2 * book[k] && e80[k] >= 0.5 * book[k];
-      if (k > 0) decreasing = decreasing && !std::isnan(e80[k]) && e80[k] <= e80[k - 1];
-    }
-    e.findings.push_back(f.done(close        ? "confirms"
-                                : decreasing ? "partly"
-                                             : "refutes",
-                                "n=0: 800 episodes to 80% success, n=5: 300, n=10: 150, n=50: 80"));
+    for (std::size_t k = 1; k < budgets.size(); ++k)
+      decreasing = decreasing && !std::isnan(e80[k]) && e80[k] <= e80[k - 1];
+    if (in_book.empty())  // none of the claim's n was run: no verdict on it
+      e.findings.push_back(f.done());
+    else
+      e.findings.push_back(
+          f.done(close        ? "confirms"
+                 : decreasing ? "partly"
+                              : "refutes",
+                 "n=0: 800 episodes to 80% success, n=5: 300, n=10: 150, n=50: 80"));
   }
   {  // N1 and N2.
     double n1_lo = std::numeric_limits<double>::infinity(), n1_hi = -n1_lo;
@@ -289,9 +375,9 @@ ExperimentResult dyna_planning_experiment(const ExperimentSettings& s) {
               ? " episodes whatever n is (Q stays 0 until the first goal: the reward is sparse)"
               : " episodes, depending on n")
       << ", while N2 "
-      << "falls from " << num_or_never(f, "n2_n0", optional_of(n2[0])) << " (n = 0) to "
-      << num_or_never(f, "n2_n50", optional_of(n2[last]))
-      << " (n = 50): planning helps only once there is a reward to propagate: the model carries "
+      << "falls from " << num_or_never(f, "n2_n" + lo_n, optional_of(n2[0])) << " (n = " << lo_n
+      << ") to " << num_or_never(f, "n2_n" + hi_n, optional_of(n2[last])) << " (n = " << hi_n
+      << "): planning helps only once there is a reward to propagate: the model carries "
          "the one success back along the path.";
     const bool n1_flat = std::isfinite(n1_hi) && n1_hi <= 1.1 * n1_lo;
     const bool n2_cut = !std::isnan(n2[0]) && !std::isnan(n2[last]) && n2[last] * 5 <= n2[0];
@@ -309,13 +395,15 @@ ExperimentResult dyna_planning_experiment(const ExperimentSettings& s) {
 }
 
 ExperimentResult dyna_slippery_experiment(const ExperimentSettings& s) {
+  validate_params("dyna-slippery", s.params, dyna_experiment_params("dyna-slippery"));
   DynaRunConfig base;
   base.map = "8x8";
   base.slippery = true;
   base.gamma = 0.99;
-  base.planning = 10;
+  base.planning = static_cast<int>(s.number("planning", 10));
+  const std::string n_text = label_of(base.planning);
   base.explore = "epsilon";
-  base.episodes = by_profile(s, 300, 2000, 2000);
+  base.episodes = static_cast<int>(s.number("episodes", by_profile(s, 300, 2000, 2000)));
   base.seeds = seeds_for(s, 2, 5, 10);
   base.seed = s.seed;
   base.threads = s.threads;
@@ -324,7 +412,7 @@ ExperimentResult dyna_slippery_experiment(const ExperimentSettings& s) {
     std::function<void(DynaRunConfig&)> change;
   };
   ConfidencePlanning confidence;
-  confidence.max_steps = 10;
+  confidence.max_steps = base.planning;
   const std::vector<Variant> variants{
       {"dyna", [](DynaRunConfig& c) { c.agent = "dyna"; }},
       {"dyna-stoch", [](DynaRunConfig& c) { c.agent = "dyna-stoch"; }},
@@ -351,8 +439,9 @@ ExperimentResult dyna_slippery_experiment(const ExperimentSettings& s) {
       "Slippery FrozenLake8x8 (200-step limit): what happens to Dyna-Q with the deterministic "
       "model (last seen outcome), and do a stochastic model (sample or expected updates), "
       "stochastic prioritized sweeping or a planning budget by model confidence fix it? gamma "
-      "0.99, n = 10, epsilon 0.1, " +
-      std::to_string(base.seeds) + " seeds x " + std::to_string(base.episodes) +
+      "0.99, n = " +
+      n_text + ", epsilon 0.1, " + std::to_string(base.seeds) + " seeds x " +
+      std::to_string(base.episodes) +
       " episodes; exact success probability of the greedy policy within 200 steps (best "
       "possible 0.9132, best stationary about 0.894). 'tuned': expected updates with gamma "
       "0.995, Q0 = 0.5, n = 50.";
@@ -432,10 +521,11 @@ ExperimentResult dyna_slippery_experiment(const ExperimentSettings& s) {
   }
   {
     FindingBuilder f;
-    f << "Scheduling n by model confidence (0 to 10) keeps the deterministic model's planning "
+    f << "Scheduling n by model confidence (0 to " << n_text
+      << ") keeps the deterministic model's planning "
          "small while its outcomes keep changing: success "
       << f.num("confidence_success", med[4]) << " against " << f.num("det_success", med[0])
-      << " with n fixed at 10, using "
+      << " with n fixed at " << n_text << ", using "
       << f.num("confidence_update_share_percent", 100.0 * double(runs[4].summary.total_updates) /
                                                       double(runs[0].summary.total_updates))
       << "% of its value updates: "
@@ -482,10 +572,12 @@ ExperimentResult dyna_improvements_experiment(const ExperimentSettings& s) {
   DynaRunConfig base;
   base.map = "8x8";
   base.slippery = false;
+  validate_params("dyna-improvements", s.params, dyna_experiment_params("dyna-improvements"));
   base.agent = "dyna";
-  base.planning = 10;
+  base.planning = static_cast<int>(s.number("planning", 10));
+  const std::string n_text = label_of(base.planning);
   base.explore = "epsilon";
-  base.episodes = by_profile(s, 800, 1000, 1000);
+  base.episodes = static_cast<int>(s.number("episodes", by_profile(s, 800, 1000, 1000)));
   base.seeds = seeds_for(s, 5, 20, 20);
   base.seed = s.seed;
   base.threads = s.threads;
@@ -534,7 +626,8 @@ ExperimentResult dyna_improvements_experiment(const ExperimentSettings& s) {
   ExperimentResult e;
   e.name = "dyna-improvements";
   e.question =
-      "How does each improvement compare with plain Dyna-Q (n = 10, epsilon 0.1, Q0 = 0) on the "
+      "How does each improvement compare with plain Dyna-Q (n = " + n_text +
+      ", epsilon 0.1, Q0 = 0) on the "
       "non-slippery 8x8: a Q baseline, epsilon schedules, Boltzmann, a count bonus, optimism, n "
       "over time (by episode or by model confidence), reward shaping, prioritized sweeping? "
       "Medians over " +
@@ -631,7 +724,7 @@ ExperimentResult dyna_improvements_experiment(const ExperimentSettings& s) {
     const DynaSummary& c = by.at("n by model confidence 0 to 10");
     FindingBuilder f;
     f << "Median updates to the optimal policy over " << f.num("seeds", base.seeds)
-      << " seeds: plain n = 10 "
+      << " seeds: plain n = " << n_text << " "
       << num_or_never(f, "updates_plain", plain.updates_to_optimal_median) << ", n growing 0 to 50 "
       << num_or_never(f, "updates_grow", g.updates_to_optimal_median) << ", shrinking 50 to 5 "
       << num_or_never(f, "updates_shrink", sh.updates_to_optimal_median)
@@ -702,3 +795,28 @@ ExperimentResult dyna_improvements_experiment(const ExperimentSettings& s) {
 }
 
 }  // namespace lookahead::rl::detail
+
+namespace lookahead::rl {
+
+std::vector<ExperimentParam> dyna_experiment_params(const std::string& name) {
+  if (name == "dyna-planning")
+    return {{"planning", "planning steps n per real step, one run per n (0: Q-learning)", 0, 1000,
+             true, true},
+            {"episodes", "episodes per seed", 1, 100000, true, false}};
+  if (name == "dyna-slippery")
+    return {{"planning",
+             "planning steps n of the Dyna-Q agents and prioritized sweeping (the top of the "
+             "confidence schedule; 'tuned' keeps 50)",
+             1, 1000, true, false},
+            {"episodes", "episodes per seed", 1, 100000, true, false}};
+  if (name == "dyna-improvements")
+    return {{"planning", "planning steps n of plain Dyna-Q and the variants that keep it", 1, 1000,
+             true, false},
+            {"episodes", "episodes per seed", 1, 100000, true, false}};
+  const auto names = dyna_experiment_names();
+  if (std::find(names.begin(), names.end(), name) == names.end())
+    throw make_error("unknown dyna experiment '", name, "' (valid: ", join(names), ")");
+  return {};
+}
+
+}  // namespace lookahead::rl

@@ -4,7 +4,9 @@
 #include <boost/test/unit_test.hpp>
 
 #include <cmath>
+#include <map>
 #include <string>
+#include <vector>
 
 #include <lookahead/dynamics/error.hpp>
 #include <lookahead/rl/muzero/experiments.hpp>
@@ -57,6 +59,68 @@ BOOST_AUTO_TEST_CASE(tiny_profiles_run_and_are_thread_independent) {
     }
   }
   BOOST_CHECK_THROW(muzero::run_muzero_experiment("muzero-nothing", ExperimentSettings{}), Error);
+}
+
+BOOST_AUTO_TEST_CASE(an_ablation_without_the_default_sweeps_adapts_the_findings) {
+  // None of the profile's ablated values (sims 2 and 16, K 1 and 10, n 1 and
+  // 10, τ 0.25 and 0, c1 0.25 and 5); a K equal to the default's 5 is the
+  // default row.
+  ExperimentSettings s;
+  s.profile = ExperimentProfile::Tiny;
+  s.threads = 2;
+  s.params["ablation_simulations"] = {4};
+  s.params["unroll_steps"] = {3, 5};
+  s.params["td_steps"] = {20};
+  s.params["temperature"] = {0.5};
+  s.params["c1"] = {2, 0.5};
+  const ExperimentResult r = muzero::run_muzero_experiment("muzero-ablation", s);
+  BOOST_REQUIRE_EQUAL(r.tables.size(), 1u);
+  const std::vector<std::string> labels{"default", "sims=4",     "K=3",    "n=20",
+                                        "tau=0.5", "tau=1>0.25", "c1=0.5", "c1=2"};
+  BOOST_TEST(r.tables[0].table.labels == labels, boost::test_tools::per_element());
+  BOOST_REQUIRE_EQUAL(r.findings.size(), 4u);
+  for (const Finding& f : r.findings) {
+    BOOST_TEST_CONTEXT(f.text) {
+      BOOST_TEST(!f.numbers.empty());
+      for (const auto& [key, value] : f.numbers) {
+        BOOST_TEST(std::isfinite(value), key);
+        BOOST_TEST(f.text.find(format_quoted(value)) != std::string::npos, key);
+      }
+      for (const char* absent : {"K = 1 ", "K = 10", "n = 1 ", "n = 10 ", "0.25 throughout",
+                                 "greedy moves", "c1 = 0.25", "with 5 "})
+        BOOST_TEST(f.text.find(absent) == std::string::npos, absent);
+    }
+  }
+  BOOST_TEST(r.findings[1].text.find("K = 3 gives") != std::string::npos);
+  BOOST_TEST(r.findings[1].text.find("K = 5 (default)") != std::string::npos);
+  BOOST_TEST(r.findings[3].text.find("With c1 = 0.5 the area") != std::string::npos);
+}
+
+BOOST_AUTO_TEST_CASE(bad_settings_are_errors_naming_the_key) {
+  const auto message = [](const std::string& name,
+                          const std::map<std::string, std::vector<double>>& params) {
+    ExperimentSettings s;
+    s.profile = ExperimentProfile::Tiny;
+    s.params = params;
+    try {
+      muzero::run_muzero_experiment(name, s);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  BOOST_TEST(message("muzero-agents", {{"c1", {1}}}).find("muzero-agents.c1") !=
+             std::string::npos);  // the ablation's key only
+  BOOST_TEST(
+      message("muzero-ablation", {{"unroll_steps", {0}}}).find("muzero-ablation.unroll_steps") !=
+      std::string::npos);
+  BOOST_TEST(
+      message("muzero-ablation", {{"env_steps", {100, 200}}}).find("muzero-ablation.env_steps") !=
+      std::string::npos);
+  // No evaluation inside the run: the interval is named.
+  BOOST_TEST(message("muzero-agents", {{"env_steps", {50}}, {"eval_interval", {100}}})
+                 .find("muzero-agents.eval_interval") != std::string::npos);
+  BOOST_CHECK_THROW(muzero::muzero_experiment_params("muzero-nothing"), Error);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

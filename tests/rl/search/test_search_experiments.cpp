@@ -7,6 +7,8 @@
 #include <cmath>
 #include <filesystem>
 #include <string>
+#include <tuple>
+#include <vector>
 
 #include <lookahead/dynamics/error.hpp>
 #include <lookahead/dynamics/pendulum.hpp>
@@ -86,6 +88,82 @@ BOOST_AUTO_TEST_CASE(unknown_names_and_bad_settings_are_errors) {
   }
   ExperimentSettings bad = tiny(0);
   BOOST_CHECK_THROW(run_search_experiment("search-trace", bad), Error);
+}
+
+// Every number a finding quotes is finite and printed in its text.
+void check_numbers(const ExperimentResult& r) {
+  for (const Finding& f : r.findings) {
+    BOOST_TEST_CONTEXT(f.text) {
+      BOOST_TEST(!f.numbers.empty());
+      for (const auto& [key, value] : f.numbers) {
+        BOOST_TEST(std::isfinite(value), key);
+        BOOST_TEST(f.text.find(format_quoted(value)) != std::string::npos, key);
+      }
+      BOOST_TEST(f.text.find("nan") == std::string::npos);
+    }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(sweeps_without_the_special_values_adapt_the_findings) {
+  {  // No c = √2 (the claim's) and no c = 0; no c1 = 1.25 (the default).
+    ExperimentSettings s = tiny(2);
+    s.params["c"] = {30, 0.3, 3};
+    s.params["c1"] = {2, 0.5};
+    const ExperimentResult r = run_search_experiment("search-ucb-c", s);
+    BOOST_TEST(r.tables.at(0).table.column_values("c") == (std::vector<double>{0.3, 3, 30}),
+               boost::test_tools::per_element());
+    BOOST_TEST(r.tables.at(1).table.column_values("c1") == (std::vector<double>{0.5, 2}),
+               boost::test_tools::per_element());
+    check_numbers(r);
+    for (const Finding& f : r.findings) {
+      BOOST_TEST(f.claim.find("√2") == std::string::npos, f.text);
+      BOOST_TEST(f.text.find("c = 0 ") == std::string::npos, f.text);
+      BOOST_TEST(f.text.find("1.25") == std::string::npos, f.text);
+      BOOST_TEST(f.text.find("c = √2 and") == std::string::npos, f.text);
+    }
+    BOOST_TEST(r.findings.at(0).text.find("c = √2 was not in this sweep") != std::string::npos);
+  }
+  {  // No τ = 0 and no τ = 1.
+    ExperimentSettings s = tiny(2);
+    s.params["temperature"] = {3, 0.1};
+    const ExperimentResult r = run_search_experiment("search-temperature", s);
+    BOOST_TEST(r.tables.at(0).table.column_values("temperature") == (std::vector<double>{0.1, 3}),
+               boost::test_tools::per_element());
+    check_numbers(r);
+    for (const Finding& f : r.findings) {
+      BOOST_TEST(f.text.find("τ = 1 ") == std::string::npos, f.text);
+      BOOST_TEST(f.text.find("τ = 0,") == std::string::npos, f.text);
+    }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(bad_settings_are_errors_naming_the_key) {
+  const auto message = [](const std::string& name, const std::string& key,
+                          const std::vector<double>& values) {
+    ExperimentSettings s = tiny(1);
+    s.params[key] = values;
+    try {
+      run_search_experiment(name, s);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  for (const auto& [name, key, values] :
+       std::vector<std::tuple<std::string, std::string, std::vector<double>>>{
+           {"search-trace", "nothing", {1}},
+           {"search-ucb-c", "c", {-1, 2}},
+           {"search-ucb-c", "c1", {0, 2}},
+           {"search-ucb-c", "simulations", {10, 20}},
+           {"search-temperature", "temperature", {0.5}},
+           {"search-vs-exhaustive", "depth", {20}},
+           {"search-pendulum", "fit_angles", {12.5}}}) {
+    const std::string m = message(name, key, values);
+    BOOST_TEST(m.find(name + "." + key) != std::string::npos, m);
+  }
+  BOOST_CHECK_THROW(search_experiment_params("search-nothing"), Error);
+  for (const std::string& name : search_experiment_names())
+    BOOST_TEST(!search_experiment_params(name).empty(), name);
 }
 
 BOOST_AUTO_TEST_CASE(pendulum_mcts_with_a_fitted_value_swings_up_and_holds) {

@@ -128,4 +128,59 @@ BOOST_AUTO_TEST_CASE(the_discount_sets_the_slippery_ceiling) {
   BOOST_TEST(at(0.999) < at(0.995));
 }
 
+BOOST_AUTO_TEST_CASE(a_planning_sweep_without_the_claims_n_adapts_the_findings) {
+  // None of n = 0, 5, 10, 50 that the findings and the claim name; unsorted.
+  ExperimentSettings s = tiny();
+  s.params["planning"] = {20, 2, 7};
+  s.params["episodes"] = {300};
+  const ExperimentResult e = run_dyna_experiment("dyna-planning", s);
+  check_findings(e);
+  BOOST_TEST(table(e, "n").column_values("n") == (std::vector<double>{2, 7, 20}),
+             boost::test_tools::per_element());
+  BOOST_TEST(table(e, "").rows.size() == 300u);
+  BOOST_TEST(e.question.find("(2, 7, 20)") != std::string::npos);
+  for (const auto& f : e.findings) {
+    BOOST_TEST_CONTEXT(f.text) {
+      for (const auto& [name, value] : f.numbers) BOOST_TEST(std::isfinite(value), name);
+      BOOST_TEST(f.text.find("nan") == std::string::npos);
+      BOOST_TEST(f.text.find("n = 0") == std::string::npos);
+      BOOST_TEST(f.text.find("n = 50") == std::string::npos);
+      BOOST_TEST(f.text.find("the claim") == std::string::npos);
+      // The claim about n = 0, 5, 10, 50 gets no verdict: none of them ran.
+      BOOST_TEST(f.claim.find("n=0") == std::string::npos);
+    }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(bad_settings_are_errors_naming_the_key) {
+  const auto message = [](const std::string& name, const std::string& key,
+                          const std::vector<double>& values) {
+    ExperimentSettings s = tiny();
+    s.params[key] = values;
+    try {
+      run_dyna_experiment(name, s);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const auto names = [&](const std::string& name, const std::string& key,
+                         const std::vector<double>& values) {
+    const std::string m = message(name, key, values);
+    BOOST_TEST(m.find(name + "." + key) != std::string::npos, m);
+  };
+  names("dyna-planning", "planing", {5});          // unknown key
+  names("dyna-planning", "planning", {-1, 5});     // out of range
+  names("dyna-planning", "planning", {5, 5});      // one value: nothing to compare
+  names("dyna-planning", "episodes", {100, 200});  // a list where one number is expected
+  names("dyna-slippery", "planning", {1.5});       // not whole
+  names("dyna-improvements", "episodes", {0});
+  BOOST_TEST(message("dyna-planning", "planing", {5}).find("valid: planning, episodes") !=
+             std::string::npos);
+  BOOST_CHECK_THROW(dyna_experiment_params("dyna-nothing"), Error);
+  BOOST_TEST(dyna_experiment_params("dyna-maze").empty());
+  for (const auto& name : dyna_experiment_names())
+    BOOST_CHECK_NO_THROW(dyna_experiment_params(name));
+}
+
 BOOST_AUTO_TEST_SUITE_END()

@@ -24,8 +24,15 @@ namespace lookahead::muzero {
 /// "muzero-agents", "muzero-ablation".
 std::vector<std::string> muzero_experiment_names();
 
+/// The settings each experiment lets a config override (ExperimentSettings::params):
+/// both take env_steps, eval_interval, eval_episodes and simulations (the
+/// default agent's); muzero-ablation also the swept values
+/// ablation_simulations, unroll_steps, td_steps, temperature and c1 (a value
+/// equal to the default's is the default row). Error for an unknown name.
+std::vector<ExperimentParam> muzero_experiment_params(const std::string& name);
+
 /// Runs one experiment. Error for an unknown name (listing the valid ones)
-/// or invalid settings.
+/// or invalid settings ("<experiment>.<key>" for a bad parameter).
 ExperimentResult run_muzero_experiment(const std::string& name, const ExperimentSettings& s);
 
 }  // namespace lookahead::muzero

@@ -27,8 +27,14 @@ namespace lookahead::search {
 /// The names run_search_experiment accepts, in the order above.
 std::vector<std::string> search_experiment_names();
 
+/// The settings each experiment lets a config override (ExperimentSettings::params;
+/// sweeps are sorted and repeats dropped). Error for an unknown name, listing
+/// the valid ones.
+std::vector<ExperimentParam> search_experiment_params(const std::string& name);
+
 /// Runs one experiment. Throws Error naming an unknown experiment (and
-/// listing the valid ones) or invalid settings.
+/// listing the valid ones) or invalid settings ("<experiment>.<key>" for a
+/// bad parameter).
 ExperimentResult run_search_experiment(const std::string& name, const ExperimentSettings& s);
 
 }  // namespace lookahead::search

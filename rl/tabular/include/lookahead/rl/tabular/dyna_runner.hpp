@@ -105,16 +105,24 @@ std::optional<double> quantile_or_never(std::vector<std::optional<double>> value
 /// "dyna-planning", "dyna-maze", "dyna-ps-maze", "dyna-slippery",
 /// "dyna-improvements", "dyna-changing-maze".
 std::vector<std::string> dyna_experiment_names();
+/// The settings each experiment lets a config override (ExperimentSettings::params):
+/// dyna-planning: planning (the n sweep, 0..1000), episodes; dyna-slippery and
+/// dyna-improvements: planning (one n, 1..1000), episodes. The maze
+/// experiments have none. Error for an unknown name, listing the valid ones.
+std::vector<ExperimentParam> dyna_experiment_params(const std::string& name);
+
 /// Runs one experiment by name (Error listing the valid ones otherwise; Error
-/// for invalid settings). Sizes below are full / quick / tiny; settings.seeds
-/// > 0 replaces the seed count, run i uses seed settings.seed + i. Each result
-/// has captioned tables and 2 to 5 findings generated from the measured
-/// numbers, with verdicts on the homework's claims (Task 2).
+/// for invalid settings, naming "<experiment>.<key>" for a bad parameter). Sizes below are full /
+/// quick / tiny; settings.seeds > 0 replaces the seed count, run i uses seed settings.seed + i.
+/// Each result has captioned tables and 2 to 5 findings generated from the measured numbers, with
+/// verdicts on the homework's claims (Task 2).
 ///
-/// dyna-planning: Dyna-Q with n in {0, 5, 10, 50} on the non-slippery 8x8
-/// (epsilon 0.1, Q0 = 0: the homework's setting), seeds x episodes 20 x 1500 /
-/// 10 x 1200 / 5 x 1000. Main table: per episode, the fraction of seeds that
-/// reached the goal (moving average over 20 episodes) and the mean greedy
+/// dyna-planning: Dyna-Q with n in {0, 5, 10, 50} (key planning) on the
+/// non-slippery 8x8 (epsilon 0.1, Q0 = 0: the homework's setting), seeds x
+/// episodes (key episodes) 20 x 1500 / 10 x 1200 / 5 x 1000. A sweep without
+/// some of 0, 5, 10, 50 quotes its own smallest, second and largest n, and
+/// the textbook's 80% claim only for the n it names that were run. Main table: per episode, the
+/// fraction of seeds that reached the goal (moving average over 20 episodes) and the mean greedy
 /// success for each n; table "n": N1, N2, first optimal episode, updates to
 /// optimal (median and quartiles), episodes to 80% success, cost per step.
 ///
@@ -134,8 +142,8 @@ std::vector<std::string> dyna_experiment_names();
 /// until then, the Dyna-Q / prioritized sweeping ratio of the medians, and
 /// the share of its budget prioritized sweeping used.
 ///
-/// dyna-slippery: the slippery 8x8 (200-step limit, gamma 0.99, n = 10,
-/// epsilon 0.1) with the deterministic model (dyna), the count model with
+/// dyna-slippery: the slippery 8x8 (200-step limit, gamma 0.99, n = 10
+/// (key planning), epsilon 0.1) with the deterministic model (dyna), the count model with
 /// sample (dyna-stoch) and expected updates (dyna-stoch-expected),
 /// stochastic prioritized sweeping (ps-stoch), n by model confidence
 /// (dyna-confidence) and the tuned agent (expected updates, gamma 0.995, Q0
@@ -144,8 +152,8 @@ std::vector<std::string> dyna_experiment_names();
 /// the final success (median, quartiles), updates and wall time; table
 /// "gamma": the exact optimal policy's success per discount.
 ///
-/// dyna-improvements: each improvement against plain Dyna-Q (n = 10, epsilon
-/// 0.1, Q0 = 0) on the non-slippery 8x8, 1000 episodes x 20 / 1000 x 20 / 800
+/// dyna-improvements: each improvement against plain Dyna-Q (n = 10 (key
+/// planning), epsilon 0.1, Q0 = 0) on the non-slippery 8x8, 1000 episodes x 20 / 1000 x 20 / 800
 /// x 5: a Q baseline, epsilon schedules, Boltzmann, the count bonus, optimism,
 /// n over time (by episode and by model confidence), shaping and prioritized
 /// sweeping. One labelled row per variant: N1, N2, first optimal episode,
