@@ -73,7 +73,6 @@ std::optional<double> first_at_least(const std::vector<double>& v, double level)
 }  // namespace
 
 ExperimentResult dyna_planning_experiment(const ExperimentSettings& s) {
-  validate_params("dyna-planning", s.params, dyna_experiment_params("dyna-planning"));
   const std::vector<int> budgets = int_sweep(s, "dyna-planning", "planning", {0, 5, 10, 50}, 2);
   // The seed's "episodes to 80% success", for the n it names (NaN elsewhere).
   const std::map<int, double> book_of{{0, 800}, {5, 300}, {10, 150}, {50, 80}};
@@ -395,7 +394,6 @@ ExperimentResult dyna_planning_experiment(const ExperimentSettings& s) {
 }
 
 ExperimentResult dyna_slippery_experiment(const ExperimentSettings& s) {
-  validate_params("dyna-slippery", s.params, dyna_experiment_params("dyna-slippery"));
   DynaRunConfig base;
   base.map = "8x8";
   base.slippery = true;
@@ -572,7 +570,6 @@ ExperimentResult dyna_improvements_experiment(const ExperimentSettings& s) {
   DynaRunConfig base;
   base.map = "8x8";
   base.slippery = false;
-  validate_params("dyna-improvements", s.params, dyna_experiment_params("dyna-improvements"));
   base.agent = "dyna";
   base.planning = static_cast<int>(s.number("planning", 10));
   const std::string n_text = label_of(base.planning);
@@ -813,6 +810,14 @@ std::vector<ExperimentParam> dyna_experiment_params(const std::string& name) {
     return {{"planning", "planning steps n of plain Dyna-Q and the variants that keep it", 1, 1000,
              true, false},
             {"episodes", "episodes per seed", 1, 100000, true, false}};
+  if (name == "dyna-maze")
+    return {{"episodes", "episodes per run (Figure 8.2 shows 50)", 12, 100000, true, false}};
+  if (name == "dyna-ps-maze")
+    return {{"max_k", "largest maze scale k (the maze with each cell replaced by k x k cells)", 1,
+             8, true, false}};
+  if (name == "dyna-changing-maze")
+    return {{"blocking_planning", "planning steps n on the blocking maze", 0, 1000, true, false},
+            {"shortcut_planning", "planning steps n on the shortcut maze", 0, 1000, true, false}};
   const auto names = dyna_experiment_names();
   if (std::find(names.begin(), names.end(), name) == names.end())
     throw make_error("unknown dyna experiment '", name, "' (valid: ", join(names), ")");

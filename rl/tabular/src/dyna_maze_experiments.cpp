@@ -89,7 +89,7 @@ ExperimentResult dyna_maze_experiment(const ExperimentSettings& s) {
   const std::vector<int> budgets{0, 5, 50};
   const std::vector<double> book{25, 5, 3};  // read off Figure 8.2
   const int runs = seeds_for(s, 5, 30, 30);
-  const int episodes = 50;
+  const int episodes = static_cast<int>(s.number("episodes", 50));
   const Maze maze = load_maze("dyna-maze");
   // "Near-optimal" as a number: mean steps within 25% of the shortest path
   // (epsilon 0.1 keeps even the optimal policy's mean near 16, not 14).
@@ -205,7 +205,7 @@ ExperimentResult dyna_maze_experiment(const ExperimentSettings& s) {
 }
 
 ExperimentResult dyna_ps_maze_experiment(const ExperimentSettings& s) {
-  const int max_k = by_profile(s, 2, 3, 5);
+  const int max_k = static_cast<int>(s.number("max_k", by_profile(s, 2, 3, 5)));
   const int seeds = seeds_for(s, 2, 5, 10);
   const int n = 5;
   // alpha 0.1 is the chapter's, 0.5 a well-known reimplementation's, 1 is
@@ -394,15 +394,21 @@ ExperimentResult dyna_changing_maze_experiment(const ExperimentSettings& s) {
     int n;
   };
   // Figures 8.4 and 8.5's horizons; n as in a well-known reimplementation.
-  const std::vector<Setup> setups{{"blocking-maze", 3000, 10}, {"shortcut-maze", 6000, 50}};
+  const std::vector<Setup> setups{
+      {"blocking-maze", 3000, static_cast<int>(s.number("blocking_planning", 10))},
+      {"shortcut-maze", 6000, static_cast<int>(s.number("shortcut_planning", 50))}};
   const double kappa = 1e-3;
   const int stride = 20;  // rows of the curves table
   ExperimentResult e;
   e.name = "dyna-changing-maze";
   e.question =
       "Sutton & Barto Figures 8.4 and 8.5: cumulative reward of Dyna-Q and Dyna-Q+ (kappa 1e-3) "
-      "on the blocking maze (the short path closes after 1000 steps; n = 10, 3000 steps) and the "
-      "shortcut maze (a shorter path opens after 3000 steps; n = 50, 6000 steps), alpha 1, "
+      "on the blocking maze (the short path closes after 1000 steps; n = " +
+      std::to_string(setups[0].n) +
+      ", 3000 steps) and the "
+      "shortcut maze (a shorter path opens after 3000 steps; n = " +
+      std::to_string(setups[1].n) +
+      ", 6000 steps), alpha 1, "
       "gamma 0.95, epsilon 0.1, mean over " +
       std::to_string(runs) + " runs. Does Dyna-Q+ find the shortcut, and by how much does it lead?";
   CsvTable summary;

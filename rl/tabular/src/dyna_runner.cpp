@@ -255,6 +255,7 @@ ExperimentResult run_dyna_experiment(const std::string& name, const ExperimentSe
     throw make_error("unknown dyna experiment '", name, "' (valid: ", joined(names), ")");
   }
   s.validate();
+  validate_params(name, s.params, dyna_experiment_params(name));
   if (name == "dyna-maze") return detail::dyna_maze_experiment(s);
   if (name == "dyna-ps-maze") return detail::dyna_ps_maze_experiment(s);
   if (name == "dyna-slippery") return detail::dyna_slippery_experiment(s);

@@ -178,9 +178,28 @@ BOOST_AUTO_TEST_CASE(bad_settings_are_errors_naming_the_key) {
   BOOST_TEST(message("dyna-planning", "planing", {5}).find("valid: planning, episodes") !=
              std::string::npos);
   BOOST_CHECK_THROW(dyna_experiment_params("dyna-nothing"), Error);
-  BOOST_TEST(dyna_experiment_params("dyna-maze").empty());
+  names("dyna-maze", "episodes", {5});  // too short for the last-10 mean
+  names("dyna-ps-maze", "max_k", {9});
+  names("dyna-changing-maze", "planning", {5});  // unknown: the mazes have their own n
   for (const auto& name : dyna_experiment_names())
     BOOST_CHECK_NO_THROW(dyna_experiment_params(name));
+}
+
+// The maze experiments follow their keys: 20 episodes of Figure 8.2, and
+// the changing mazes with n = 0 (Q-learning and its exploration bonus) say so.
+BOOST_AUTO_TEST_CASE(maze_experiments_follow_their_keys) {
+  ExperimentSettings s = tiny();
+  s.params["episodes"] = {20};
+  const ExperimentResult maze = run_dyna_experiment("dyna-maze", s);
+  BOOST_TEST(maze.tables.at(0).table.rows.size() == 20u);
+  ExperimentSettings c = tiny();
+  c.params["blocking_planning"] = {0};
+  c.params["shortcut_planning"] = {5};
+  const ExperimentResult changing = run_dyna_experiment("dyna-changing-maze", c);
+  BOOST_TEST(changing.question.find("n = 0, 3000 steps") != std::string::npos, changing.question);
+  BOOST_TEST(changing.question.find("n = 5, 6000 steps") != std::string::npos, changing.question);
+  for (const auto& f : changing.findings)
+    for (const auto& [name, value] : f.numbers) BOOST_TEST(std::isfinite(value), name);
 }
 
 BOOST_AUTO_TEST_SUITE_END()
