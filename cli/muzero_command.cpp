@@ -179,6 +179,8 @@ muzero::TrainerOptions load_config(const std::string& path, const std::string& e
 std::unique_ptr<Environment> build_env(const std::string& name) {
   EnvSpec spec;
   spec.name = name;
+  // FrozenLake's observation is the state index; the networks get it one-hot.
+  spec.one_hot = name == "frozenlake" || name == "frozenlake8x8";
   return make_environment(spec);
 }
 
