@@ -58,7 +58,7 @@ Budget budget_for(const ExperimentSettings& s, bool ablation) {
       b = {1, 200, 100, 2, 16, 8};
       break;
     case ExperimentProfile::Quick:
-      b = ablation ? Budget{1, 1500, 500, 5, 64, 25} : Budget{2, 2000, 500, 5, 128, 50};
+      b = ablation ? Budget{2, 1500, 500, 5, 64, 25} : Budget{2, 2000, 500, 5, 128, 50};
       break;
     case ExperimentProfile::Full:
       b = ablation ? Budget{3, 10000, 1000, 10, 128, 50} : Budget{5, 10000, 500, 20, 128, 50};

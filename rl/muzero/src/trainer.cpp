@@ -201,6 +201,7 @@ TrainerOptions homework_trainer_options() {
   o.replay.discount = 0.99;
   o.agent.puct.discount = o.agent.gumbel.discount = o.agent.depth.discount = 0.99;
   o.temperature = TemperatureSchedule::homework();
+  o.reanalyse_fraction = 1.0;
   o.max_env_steps = 0;
   o.max_episodes = 100;
   o.solve_threshold = 200.0;
