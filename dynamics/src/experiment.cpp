@@ -52,6 +52,28 @@ double ExperimentSettings::number(const std::string& key, double fallback) const
   return it == params.end() || it->second.empty() ? fallback : it->second.front();
 }
 
+std::vector<double> ExperimentSettings::sweep(const std::string& experiment, const std::string& key,
+                                              std::vector<double> fallback,
+                                              std::size_t min_size) const {
+  std::vector<double> v = list(key, std::move(fallback));
+  std::sort(v.begin(), v.end());
+  v.erase(std::unique(v.begin(), v.end()), v.end());
+  if (v.size() < min_size)
+    throw make_error(experiment, ".", key, ": needs at least ", min_size, " different values (got ",
+                     v.size(), ")");
+  return v;
+}
+
+std::vector<int> ExperimentSettings::int_sweep(const std::string& experiment,
+                                               const std::string& key,
+                                               const std::vector<int>& fallback,
+                                               std::size_t min_size) const {
+  std::vector<int> out;
+  for (const double v : sweep(experiment, key, {fallback.begin(), fallback.end()}, min_size))
+    out.push_back(static_cast<int>(std::lround(v)));
+  return out;
+}
+
 void validate_params(const std::string& experiment,
                      const std::map<std::string, std::vector<double>>& params,
                      const std::vector<ExperimentParam>& spec) {

@@ -40,15 +40,6 @@ std::string label_of(double v) {
   return buf;
 }
 
-// The sweep `key`: the config's values (sorted, without repeats) or `fallback`.
-std::vector<double> sweep(const ExperimentSettings& s, const std::string& key,
-                          std::vector<double> fallback) {
-  std::vector<double> v = s.list(key, std::move(fallback));
-  std::sort(v.begin(), v.end());
-  v.erase(std::unique(v.begin(), v.end()), v.end());
-  return v;
-}
-
 // The profile's budget with the config's overrides; Error naming
 // "<experiment>.eval_interval" when no evaluation would fall in the run.
 Budget budget_for(const ExperimentSettings& s, bool ablation) {
@@ -352,14 +343,17 @@ ExperimentResult ablation_experiment(const ExperimentSettings& s) {
     return v;
   };
   const std::vector<double> sims = ablated(
-      sweep(s, "ablation_simulations",
-            tiny ? std::vector<double>{2, 16} : std::vector<double>{5, b.simulations * 2.0}),
+      s.sweep("muzero-ablation", "ablation_simulations",
+              tiny ? std::vector<double>{2, 16} : std::vector<double>{5, b.simulations * 2.0}),
       b.simulations);
-  const std::vector<double> ks = ablated(sweep(s, "unroll_steps", {1, 10}), default_k);
-  const std::vector<double> ns = ablated(sweep(s, "td_steps", {1, 10}), default_n);
-  std::vector<double> taus = ablated(sweep(s, "temperature", {0, 0.25}), default_tau);
+  const std::vector<double> ks =
+      ablated(s.sweep("muzero-ablation", "unroll_steps", {1, 10}), default_k);
+  const std::vector<double> ns =
+      ablated(s.sweep("muzero-ablation", "td_steps", {1, 10}), default_n);
+  std::vector<double> taus =
+      ablated(s.sweep("muzero-ablation", "temperature", {0, 0.25}), default_tau);
   std::reverse(taus.begin(), taus.end());  // from the default's 1 down to greedy
-  const std::vector<double> c1s = ablated(sweep(s, "c1", {0.25, 5}), default_c1);
+  const std::vector<double> c1s = ablated(s.sweep("muzero-ablation", "c1", {0.25, 5}), default_c1);
 
   std::vector<Variant> variants;
   variants.push_back({"default", "default", 0.0, [](TrainerOptions&) {}});

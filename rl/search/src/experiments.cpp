@@ -54,30 +54,6 @@ std::string label_of(double v) {
   return buf;
 }
 
-// The sweep `key` of `experiment`: the config's values (sorted, without
-// repeats) or the profile's. Error naming "<experiment>.<key>" when it has
-// fewer than `min_size` different values (a finding compares its ends).
-std::vector<double> sweep(const ExperimentSettings& s, const std::string& experiment,
-                          const std::string& key, std::vector<double> fallback,
-                          std::size_t min_size) {
-  std::vector<double> v = s.list(key, std::move(fallback));
-  std::sort(v.begin(), v.end());
-  v.erase(std::unique(v.begin(), v.end()), v.end());
-  if (v.size() < min_size)
-    throw make_error(experiment, ".", key, ": needs at least ", min_size, " different values (got ",
-                     v.size(), ")");
-  return v;
-}
-
-std::vector<int> int_sweep(const ExperimentSettings& s, const std::string& experiment,
-                           const std::string& key, const std::vector<int>& fallback,
-                           std::size_t min_size) {
-  std::vector<int> out;
-  for (const double v : sweep(s, experiment, key, {fallback.begin(), fallback.end()}, min_size))
-    out.push_back(static_cast<int>(std::lround(v)));
-  return out;
-}
-
 int int_number(const ExperimentSettings& s, const std::string& key, int fallback) {
   return static_cast<int>(std::lround(s.number(key, fallback)));
 }
@@ -277,8 +253,8 @@ ExperimentResult search_trace(const ExperimentSettings& s) {
                         {"simulations", "root_value", "root_value_error", "q_arm0", "q_arm1",
                          "exact_q_arm0", "exact_q_arm1", "best_arm_chosen_fraction",
                          "undiscounted_root_value", "undiscounted_exact"});
-  const std::vector<int> counts = int_sweep(
-      s, "search-trace", "simulations",
+  const std::vector<int> counts = s.int_sweep(
+      "search-trace", "simulations",
       by_profile(s, std::vector<int>{10, 100, 1000}, std::vector<int>{10, 100, 1000, 10000},
                  std::vector<int>{10, 100, 1000, 10000, 100000}),
       2);
@@ -397,8 +373,8 @@ ExperimentResult search_ucb_c(const ExperimentSettings& s) {
   cp.max_steps = by_profile(s, 60, 500, 500);
   const int lake_sims = cp.simulations;
   const std::vector<double> cs =
-      sweep(s, "search-ucb-c", "c", {0.0, 0.5, kSqrt2, 5.0, 20.0, 50.0}, 2);
-  const std::vector<double> c1s = sweep(s, "search-ucb-c", "c1", {0.1, 0.5, 1.25, 2.5, 5.0}, 2);
+      s.sweep("search-ucb-c", "c", {0.0, 0.5, kSqrt2, 5.0, 20.0, 50.0}, 2);
+  const std::vector<double> c1s = s.sweep("search-ucb-c", "c1", {0.1, 0.5, 1.25, 2.5, 5.0}, 2);
   auto uct = make_table(
       "",
       "UCT on CartPole-v1 (returns are step counts) and FrozenLake "
@@ -532,8 +508,8 @@ ExperimentResult search_simulations(const ExperimentSettings& s) {
   out.name = "search-simulations";
   out.question = "Q3: why many simulations from a node rather than one";
   const int seeds = seed_count(s, 8, 20, 40);
-  const std::vector<int> counts = int_sweep(
-      s, "search-simulations", "simulations",
+  const std::vector<int> counts = s.int_sweep(
+      "search-simulations", "simulations",
       by_profile(s, std::vector<int>{1, 4, 16, 64}, std::vector<int>{1, 4, 16, 64, 256, 1024},
                  std::vector<int>{1, 4, 16, 64, 256, 1024, 4096}),
       2);
@@ -561,8 +537,8 @@ ExperimentResult search_simulations(const ExperimentSettings& s) {
 
   auto ret = make_table("return", "UCT on CartPole-v1 episodes against simulations per move",
                         {"simulations", "mean_return", "return_std", "mean_max_depth"});
-  const std::vector<int> per_move = int_sweep(
-      s, "search-simulations", "episode_simulations",
+  const std::vector<int> per_move = s.int_sweep(
+      "search-simulations", "episode_simulations",
       by_profile(s, std::vector<int>{2, 10, 40}, std::vector<int>{2, 5, 10, 25, 50, 100, 200},
                  std::vector<int>{2, 5, 10, 25, 50, 100, 200, 400}),
       2);
@@ -714,10 +690,10 @@ ExperimentResult search_rollouts(const ExperimentSettings& s) {
   // The root value of UCT from the start with random rollouts, with the exact
   // V* at the leaves (a perfect value network) and with V* plus noise.
   const std::vector<int> counts =
-      int_sweep(s, "search-rollouts", "simulations",
-                by_profile(s, std::vector<int>{4, 16, 64}, std::vector<int>{4, 16, 64, 256},
-                           std::vector<int>{4, 16, 64, 256, 1024}),
-                1);
+      s.int_sweep("search-rollouts", "simulations",
+                  by_profile(s, std::vector<int>{4, 16, 64}, std::vector<int>{4, 16, 64, 256},
+                             std::vector<int>{4, 16, 64, 256, 1024}),
+                  1);
   const int seeds = seed_count(s, 6, 20, 40);
   const double v_start = truth.optimal[static_cast<std::size_t>(lake_map.start_state())];
   auto root = make_table(
@@ -859,10 +835,10 @@ ExperimentResult search_priors(const ExperimentSettings& s) {
   };
   const std::array<std::string, 3> kinds{"uniform", "good", "misleading"};
   const std::vector<int> counts =
-      int_sweep(s, "search-priors", "simulations",
-                by_profile(s, std::vector<int>{16, 64}, std::vector<int>{16, 64, 256, 1024},
-                           std::vector<int>{16, 64, 256, 1024, 4096}),
-                2);
+      s.int_sweep("search-priors", "simulations",
+                  by_profile(s, std::vector<int>{16, 64}, std::vector<int>{16, 64, 256, 1024},
+                             std::vector<int>{16, 64, 256, 1024, 4096}),
+                  2);
   const int seeds = seed_count(s, 3, 10, 20);
   const int max_steps = by_profile(s, 30, 100, 100);
   const int start = FrozenLakeMap::named(map).start_state();
@@ -944,7 +920,7 @@ ExperimentResult search_temperature(const ExperimentSettings& s) {
   out.name = "search-temperature";
   out.question = "Q8: how temperature shapes the final move selection";
   const std::vector<double> taus =
-      sweep(s, "search-temperature", "temperature", {0.0, 0.25, 0.5, 1.0, 2.0}, 2);
+      s.sweep("search-temperature", "temperature", {0.0, 0.25, 0.5, 1.0, 2.0}, 2);
   const int seeds = seed_count(s, 2, 5, 10);
   CartPoleSearch cp;
   cp.simulations = int_number(s, "simulations", by_profile(s, 30, 50, 100));
@@ -1010,10 +986,10 @@ ExperimentResult search_vs_exhaustive(const ExperimentSettings& s) {
   const int seeds = seed_count(s, 2, 5, 8);
   const int max_steps = by_profile(s, 60, 500, 500);
   const std::vector<int> depths =
-      int_sweep(s, "search-vs-exhaustive", "depth",
-                by_profile(s, std::vector<int>{2, 4}, std::vector<int>{2, 4, 6, 8},
-                           std::vector<int>{2, 4, 6, 8, 10}),
-                1);
+      s.int_sweep("search-vs-exhaustive", "depth",
+                  by_profile(s, std::vector<int>{2, 4}, std::vector<int>{2, 4, 6, 8},
+                             std::vector<int>{2, 4, 6, 8, 10}),
+                  1);
   auto t =
       make_table("",
                  "CartPole-v1: depth search to d (2^(d+1) − 2 model calls) with rollout "
@@ -1065,10 +1041,10 @@ ExperimentResult search_vs_exhaustive(const ExperimentSettings& s) {
                          "random rollouts at the same number of model calls",
                          {"depth", "model_calls", "depth_success", "uct_success", "uct_max_depth"});
   const std::vector<int> lake_depths =
-      int_sweep(s, "search-vs-exhaustive", "lake_depth",
-                by_profile(s, std::vector<int>{2, 3}, std::vector<int>{2, 3, 4, 5},
-                           std::vector<int>{2, 3, 4, 5, 6}),
-                2);
+      s.int_sweep("search-vs-exhaustive", "lake_depth",
+                  by_profile(s, std::vector<int>{2, 3}, std::vector<int>{2, 3, 4, 5},
+                             std::vector<int>{2, 3, 4, 5, 6}),
+                  2);
   const int lake_seeds = seed_count(s, 2, 5, 8);
   for (const int d : lake_depths) {
     long long calls = 0, level = 1;

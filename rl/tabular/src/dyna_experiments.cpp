@@ -40,21 +40,6 @@ std::string label_of(double v) {
   return buf;
 }
 
-// The whole-number sweep `key` of `experiment`: the config's values (sorted,
-// without repeats) or the profile's. Error naming "<experiment>.<key>" when
-// it has fewer than `min_size` different values.
-std::vector<int> int_sweep(const ExperimentSettings& s, const std::string& experiment,
-                           const std::string& key, std::vector<int> fallback,
-                           std::size_t min_size) {
-  std::vector<int> v = s.int_list(key, std::move(fallback));
-  std::sort(v.begin(), v.end());
-  v.erase(std::unique(v.begin(), v.end()), v.end());
-  if (v.size() < min_size)
-    throw make_error(experiment, ".", key, ": needs at least ", min_size, " different values (got ",
-                     v.size(), ")");
-  return v;
-}
-
 // "a, b and c".
 std::string and_list(const std::vector<std::string>& items) {
   std::string out;
@@ -73,7 +58,7 @@ std::optional<double> first_at_least(const std::vector<double>& v, double level)
 }  // namespace
 
 ExperimentResult dyna_planning_experiment(const ExperimentSettings& s) {
-  const std::vector<int> budgets = int_sweep(s, "dyna-planning", "planning", {0, 5, 10, 50}, 2);
+  const std::vector<int> budgets = s.int_sweep("dyna-planning", "planning", {0, 5, 10, 50}, 2);
   // The seed's "episodes to 80% success", for the n it names (NaN elsewhere).
   const std::map<int, double> book_of{{0, 800}, {5, 300}, {10, 150}, {50, 80}};
   std::vector<double> book;

@@ -56,6 +56,14 @@ struct ExperimentSettings {
   std::vector<double> list(const std::string& key, std::vector<double> fallback) const;
   std::vector<int> int_list(const std::string& key, std::vector<int> fallback) const;
   double number(const std::string& key, double fallback) const;
+  /// The sweep `key` of `experiment`: list(key, fallback) sorted, without
+  /// repeats. Error naming "<experiment>.<key>" when fewer than `min_size`
+  /// different values remain (a finding that compares the ends needs 2).
+  std::vector<double> sweep(const std::string& experiment, const std::string& key,
+                            std::vector<double> fallback, std::size_t min_size = 1) const;
+  /// sweep() of whole numbers.
+  std::vector<int> int_sweep(const std::string& experiment, const std::string& key,
+                             const std::vector<int>& fallback, std::size_t min_size = 1) const;
   /// The seed count: `seeds` if set, else the profile's `fallback`.
   int seeds_or(int fallback) const { return seeds > 0 ? seeds : fallback; }
 };
