@@ -60,7 +60,9 @@ BOOST_AUTO_TEST_CASE(sweeps_are_sorted_without_repeats_and_long_enough) {
   BOOST_TEST(s.sweep("x", "c", {1.0}) == (std::vector<double>{0.5, 20.0}));
   BOOST_TEST(s.int_sweep("x", "c", {1}) == (std::vector<int>{1, 20}));  // 0.5 rounds to 1
   s.params["n"] = {5.0, 5.0};
-  BOOST_TEST(contains(error_of([&] { s.int_sweep("dyna-planning", "n", {0, 5}, 2); }),
+  BOOST_TEST(contains(error_of([&] {
+                        s.int_sweep("dyna-planning", "n", {0, 5}, 2);
+                      }),
                       "dyna-planning.n: needs at least 2 different values (got 1)"));
 }
 
