@@ -332,10 +332,13 @@ ExperimentResult init(const ExperimentSettings& s) {
   t.header = with_metrics({"theta0", "thetadot0", "reward_per_step"});
   const std::vector<std::pair<double, double>> starts = {
       {kPi, 0.0}, {kPi, 1.0}, {kPi / 2, 0.0}, {0.3, 0.0}, {0.0, 0.0}};
+  const int horizon = static_cast<int>(s.number("horizon", 10));
+  const int iterations = static_cast<int>(s.number("lqr_iter", 10));
   for (std::size_t i = 0; i < starts.size(); ++i) {
     PendulumMpcConfig c = base_config();
     c.init = Vec{{starts[i].first, starts[i].second}};
-    c.solver.iterations = 10;
+    c.horizon = horizon;
+    c.solver.iterations = iterations;
     const EpisodeMetrics m = run_pendulum_mpc(c).metrics;
     std::vector<double> row{starts[i].first, starts[i].second, m.total_reward / m.steps};
     const auto cols = metric_columns(m);
@@ -344,7 +347,10 @@ ExperimentResult init(const ExperimentSettings& s) {
     report(s, static_cast<int>(i + 1), static_cast<int>(starts.size()));
   }
   ExperimentResult e = make_result("mpc-init", "Why start the pendulum in the downward position?",
-                                   "Closed-loop episode (T = 10, 200 steps) per start state", t);
+                                   "Closed-loop episode (T = " + std::to_string(horizon) + ", " +
+                                       std::to_string(iterations) +
+                                       " iterations per tick, 200 steps) per start state",
+                                   t);
   const std::size_t R = t.column("total_reward"), S = t.column("swing_up_step");
   FindingBuilder f;
   f << "From hanging down the controller needed " << f.num("swing_up_step_down", t.rows[0][S])
@@ -364,16 +370,20 @@ ExperimentResult episode(const ExperimentSettings& s) {
   CsvTable t;
   t.header = {"step", "theta", "angle", "thetadot", "action", "reward"};
   PendulumMpcConfig c = base_config();
-  c.solver.iterations = 5;
+  c.horizon = static_cast<int>(s.number("horizon", 10));
+  c.solver.iterations = static_cast<int>(s.number("lqr_iter", 5));
   c.solver.eps = 1e-2;
   const ClosedLoopResult r = run_pendulum_mpc(c).episodes.front();
   for (int k = 0; k < r.steps; ++k)
     t.rows.push_back({double(k), r.states[k](0), angle_normalize(r.states[k](0)), r.states[k](1),
                       r.actions[k](0), r.rewards[k]});
   report(s, 1, 1);
-  ExperimentResult e = make_result(
-      "mpc-episode", "As time goes on, what happens to the actions and the rewards?",
-      "One closed-loop episode (T = 10, 5 iterations per tick) from hanging down, per step", t);
+  ExperimentResult e =
+      make_result("mpc-episode", "As time goes on, what happens to the actions and the rewards?",
+                  "One closed-loop episode (T = " + std::to_string(c.horizon) + ", " +
+                      std::to_string(*c.solver.iterations) +
+                      " iterations per tick) from hanging down, per step",
+                  t);
   // Early = the first 50 steps, late = the last 50; the swing = the steps
   // before the angle first comes within 0.5 rad of upright.
   const int n = static_cast<int>(t.rows.size()), w = std::min(50, n / 2);
@@ -435,9 +445,10 @@ ExperimentResult no_model(const ExperimentSettings& s) {
   if (s.profile == P::Tiny) entries = {entries[0], entries[3]};
   if (s.profile == P::Quick)
     entries = {entries[0], entries[1], entries[2], entries[3], entries[4], entries[5]};
+  const int horizon = static_cast<int>(s.number("horizon", 20));
   for (std::size_t i = 0; i < entries.size(); ++i) {
     PendulumMpcConfig c = base_config();
-    c.horizon = 20;
+    c.horizon = horizon;
     c.solver.name = entries[i].solver;
     c.model = entries[i].model;
     if (entries[i].iterations > 0) c.solver.iterations = entries[i].iterations;
@@ -454,8 +465,8 @@ ExperimentResult no_model(const ExperimentSettings& s) {
   }
   ExperimentResult e = make_result(
       "mpc-no-model", "Without access to the model dynamics, can MPC still be used?",
-      "Closed-loop episode (T = 20) per solver; needs_derivatives = 1 when the solver uses the "
-      "model's Jacobians",
+      "Closed-loop episode (T = " + std::to_string(horizon) +
+          ") per solver; needs_derivatives = 1 when the solver uses the model's Jacobians",
       t);
   const std::size_t D = t.column("needs_derivatives"), G = t.column("gap_to_optimum"),
                     H = t.column("held_upright"), U = t.column("step_us_median");
@@ -654,6 +665,11 @@ std::vector<ExperimentParam> mpc_experiment_params(const std::string& name) {
             {"switch_restarts", "bang-bang restarts per tick of the second sweep", 1, 100, true,
              false}};
   if (name == "mpc-batch") return {{"batch", "batch sizes [episodes]", 1, 4096, true, true}};
+  if (name == "mpc-init" || name == "mpc-episode")
+    return {{"horizon", "planning horizon T [steps]", 1, 500, true, false},
+            {"lqr_iter", "iLQR iterations per tick", 1, 1000, true, false}};
+  if (name == "mpc-no-model")
+    return {{"horizon", "planning horizon T of every planner [steps]", 1, 500, true, false}};
   if (name == "mpc-terminal-value")
     return {{"horizon", "planning horizons T [steps]", 1, 500, true, true},
             {"lqr_iter", "iLQR iterations per tick", 1, 1000, true, false}};

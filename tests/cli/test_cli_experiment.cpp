@@ -37,7 +37,7 @@ BOOST_AUTO_TEST_CASE(list_params_names_every_key_with_its_range) {
   r = run_cli("experiment muzero-ablation --list-params", "list_muzero", "experiment");
   for (const char* key : {"env_steps", "unroll_steps", "td_steps", "temperature", "c1"})
     BOOST_TEST(contains(r.out, key), key);
-  r = run_cli("experiment mpc-init --list-params", "list_none", "experiment");
+  r = run_cli("experiment mpc-learned --list-params", "list_none", "experiment");
   BOOST_TEST(r.code == 0, r.err);
   BOOST_TEST(contains(r.out, "no settings"), r.out);
 }
@@ -63,6 +63,13 @@ BOOST_AUTO_TEST_CASE(set_overrides_a_sweep) {
   const CsvTable s = read_csv((dir / "search-temperature.csv").string());
   BOOST_TEST(s.column_values("temperature") == (std::vector<double>{0.1, 3}),
              boost::test_tools::per_element());
+  // A single setting: the no-model planners at T = 15 instead of 20.
+  r = run_cli("experiment mpc-no-model --profile tiny --quiet --no-plot --set horizon=15 --out '" +
+                  dir.string() + "'",
+              "set_no_model", "experiment");
+  BOOST_REQUIRE_MESSAGE(r.code == 0, r.err);
+  const CsvTable m = read_csv((dir / "mpc-no-model.csv").string());
+  for (const double h : m.column_values("horizon")) BOOST_TEST(h == 15.0);
 }
 
 BOOST_AUTO_TEST_CASE(bad_settings_name_the_key) {
