@@ -511,7 +511,8 @@ ExperimentResult learned(const ExperimentSettings& s) {
   for (const auto& model : models)
     for (const Data& d : data) {
       PendulumMpcConfig c = base_config();
-      c.solver.iterations = 10;
+      c.horizon = static_cast<int>(s.number("horizon", 10));
+      c.solver.iterations = static_cast<int>(s.number("lqr_iter", 10));
       c.model = model;
       c.learn_episodes = d.episodes;
       c.learn_steps = d.steps;
@@ -533,7 +534,8 @@ ExperimentResult learned(const ExperimentSettings& s) {
     }
   ExperimentResult e = make_result(
       "mpc-learned", "Without the model: fit one from the plant's data, then plan with it",
-      "MPC (T = 10) on models fitted to random-torque data, per model, data size and state noise",
+      "MPC (T = " + std::to_string(static_cast<int>(s.number("horizon", 10))) +
+          ") on models fitted to random-torque data, per model, data size and state noise",
       t);
   const std::size_t R = t.column("total_reward"), H = t.column("held_upright"),
                     N = t.column("samples");
@@ -665,7 +667,7 @@ std::vector<ExperimentParam> mpc_experiment_params(const std::string& name) {
             {"switch_restarts", "bang-bang restarts per tick of the second sweep", 1, 100, true,
              false}};
   if (name == "mpc-batch") return {{"batch", "batch sizes [episodes]", 1, 4096, true, true}};
-  if (name == "mpc-init" || name == "mpc-episode")
+  if (name == "mpc-init" || name == "mpc-episode" || name == "mpc-learned")
     return {{"horizon", "planning horizon T [steps]", 1, 500, true, false},
             {"lqr_iter", "iLQR iterations per tick", 1, 1000, true, false}};
   if (name == "mpc-no-model")

@@ -37,9 +37,12 @@ BOOST_AUTO_TEST_CASE(list_params_names_every_key_with_its_range) {
   r = run_cli("experiment muzero-ablation --list-params", "list_muzero", "experiment");
   for (const char* key : {"env_steps", "unroll_steps", "td_steps", "temperature", "c1"})
     BOOST_TEST(contains(r.out, key), key);
-  r = run_cli("experiment mpc-learned --list-params", "list_none", "experiment");
-  BOOST_TEST(r.code == 0, r.err);
-  BOOST_TEST(contains(r.out, "no settings"), r.out);
+  // Every experiment has settings to list.
+  for (const char* name : {"mpc-init", "mpc-learned", "dyna-maze", "search-trace"}) {
+    r = run_cli(std::string("experiment ") + name + " --list-params", name, "experiment");
+    BOOST_TEST(r.code == 0, r.err);
+    BOOST_TEST(!contains(r.out, "no settings"), r.out);
+  }
 }
 
 BOOST_AUTO_TEST_CASE(set_overrides_a_sweep) {
