@@ -10,6 +10,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -150,23 +151,24 @@ BOOST_AUTO_TEST_CASE(tiny_run_trains_evaluates_and_logs) {
   BOOST_TEST(table.has_column("eval_mean"));
 }
 
-BOOST_AUTO_TEST_CASE(resume_equals_uninterrupted_run_bit_for_bit) {
-  const auto env = cartpole();
-  const fs::path dir = temp_dir("resume");
-  TrainerOptions o = tiny_options();
+// Runs `o` to 600 env steps in one go, and again as 250 steps checkpointed
+// to `dir` and resumed to 600; checks that both agree exactly (counters, log,
+// parameters, replay) and hands both trainers to `more` for further checks.
+void check_exact_resume(Environment& env, TrainerOptions o, const fs::path& dir,
+                        const std::function<void(const Trainer&, const Trainer&)>& more) {
   o.max_env_steps = 600;
-  Trainer whole(*env, o);
+  Trainer whole(env, o);
   whole.run();
 
   TrainerOptions first = o;
   first.max_env_steps = 250;
   first.checkpoint_dir = dir.string();
   {
-    Trainer part(*env, first);
+    Trainer part(env, first);
     part.run();
     BOOST_TEST(part.summary().env_steps < whole.summary().env_steps);
   }
-  Trainer resumed(*env, first);
+  Trainer resumed(env, first);
   resumed.load_checkpoint(dir.string());
   resumed.set_budget(600, 0, 0.0);
   resumed.run();
@@ -175,6 +177,7 @@ BOOST_AUTO_TEST_CASE(resume_equals_uninterrupted_run_bit_for_bit) {
   BOOST_TEST(resumed.summary().episodes == whole.summary().episodes);
   BOOST_TEST(resumed.summary().training_steps == whole.summary().training_steps);
   BOOST_TEST(resumed.summary().evaluations == whole.summary().evaluations);
+  BOOST_TEST(resumed.summary().reanalysed_targets == whole.summary().reanalysed_targets);
   BOOST_REQUIRE_EQUAL(resumed.log().size(), whole.log().size());
   for (std::size_t i = 0; i < whole.log().size(); ++i)
     BOOST_TEST(same_row(resumed.log()[i], whole.log()[i]), "log row " << i);
@@ -182,6 +185,13 @@ BOOST_AUTO_TEST_CASE(resume_equals_uninterrupted_run_bit_for_bit) {
   const Vec b = whole.networks().all_parameters();
   BOOST_TEST((a - b).cwiseAbs().maxCoeff() == 0.0);
   BOOST_TEST(resumed.replay().num_steps() == whole.replay().num_steps());
+  more(whole, resumed);
+}
+
+BOOST_AUTO_TEST_CASE(resume_equals_uninterrupted_run_bit_for_bit) {
+  const auto env = cartpole();
+  const fs::path dir = temp_dir("resume");
+  check_exact_resume(*env, tiny_options(), dir, [](const Trainer&, const Trainer&) {});
   BOOST_TEST(fs::exists(dir / "log.csv"));
   fs::remove_all(dir);
 }
@@ -190,50 +200,27 @@ BOOST_AUTO_TEST_CASE(resume_with_priorities_and_reanalyse_is_exact) {
   const auto env = cartpole();
   const fs::path dir = temp_dir("resume_per");
   TrainerOptions o = tiny_options();
-  o.max_env_steps = 600;
   o.replay.priority_alpha = 0.8;
   o.replay.priority_beta = 0.6;
   o.replay.capacity_trajectories = 12;  // drops trajectories (and their priorities) on the way
   o.reanalyse_fraction = 0.5;
-  Trainer whole(*env, o);
-  whole.run();
-  // The new paths ran: priorities moved off the initial 1, targets were reanalysed, old
-  // trajectories were dropped.
-  BOOST_TEST(whole.replay().max_priority() > 1.0);
-  BOOST_TEST(whole.summary().reanalysed_targets > 0);
-  BOOST_TEST(whole.replay().num_trajectories() == 12u);
-  BOOST_TEST(whole.summary().episodes > 12);
-
-  TrainerOptions first = o;
-  first.max_env_steps = 250;
-  first.checkpoint_dir = dir.string();
-  {
-    Trainer part(*env, first);
-    part.run();
-    BOOST_TEST(part.summary().env_steps < whole.summary().env_steps);
-  }
-  Trainer resumed(*env, first);
-  resumed.load_checkpoint(dir.string());
-  resumed.set_budget(600, 0, 0.0);
-  resumed.run();
-
-  BOOST_TEST(resumed.summary().env_steps == whole.summary().env_steps);
-  BOOST_TEST(resumed.summary().training_steps == whole.summary().training_steps);
-  BOOST_TEST(resumed.summary().reanalysed_targets == whole.summary().reanalysed_targets);
-  BOOST_REQUIRE_EQUAL(resumed.log().size(), whole.log().size());
-  for (std::size_t i = 0; i < whole.log().size(); ++i)
-    BOOST_TEST(same_row(resumed.log()[i], whole.log()[i]), "log row " << i);
-  const Vec a = resumed.networks().all_parameters();
-  const Vec b = whole.networks().all_parameters();
-  BOOST_TEST((a - b).cwiseAbs().maxCoeff() == 0.0);
-  BOOST_TEST(resumed.replay().max_priority() == whole.replay().max_priority());
-  BOOST_REQUIRE_EQUAL(resumed.replay().num_trajectories(), whole.replay().num_trajectories());
-  for (std::size_t i = 0; i < whole.replay().num_trajectories(); ++i)
-    BOOST_TEST(resumed.replay().priorities(i) == whole.replay().priorities(i),
-               boost::test_tools::per_element());
+  check_exact_resume(*env, o, dir, [](const Trainer& whole, const Trainer& resumed) {
+    // The new paths ran: priorities moved off the initial 1, targets were
+    // reanalysed, old trajectories were dropped.
+    BOOST_TEST(whole.replay().max_priority() > 1.0);
+    BOOST_TEST(whole.summary().reanalysed_targets > 0);
+    BOOST_TEST(whole.replay().num_trajectories() == 12u);
+    BOOST_TEST(whole.summary().episodes > 12);
+    BOOST_TEST(resumed.replay().max_priority() == whole.replay().max_priority());
+    BOOST_REQUIRE_EQUAL(resumed.replay().num_trajectories(), whole.replay().num_trajectories());
+    for (std::size_t i = 0; i < whole.replay().num_trajectories(); ++i)
+      BOOST_TEST(resumed.replay().priorities(i) == whole.replay().priorities(i),
+                 boost::test_tools::per_element());
+  });
 
   // The options are part of the configuration: another alpha is named.
-  TrainerOptions other = first;
+  TrainerOptions other = o;
+  other.checkpoint_dir = dir.string();
   other.replay.priority_alpha = 0.5;
   Trainer t(*env, other);
   const std::string mismatch = error_of([&] { t.load_checkpoint(dir.string()); });
