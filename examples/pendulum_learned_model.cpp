@@ -9,50 +9,37 @@
 // (FeatureDynamics). Prints each fit, its prediction error on a held-out
 // episode, and the closed-loop total reward next to MPC on the true model;
 // exits 1 when the learned-feature MPC does not hold the pendulum up.
-#include <charconv>
 #include <iostream>
 #include <memory>
-#include <numbers>
-#include <string_view>
+#include <optional>
 
 #include <lookahead/dynamics/error.hpp>
 #include <lookahead/dynamics/pendulum.hpp>
 #include <lookahead/mpc/learned_model.hpp>
-#include <lookahead/mpc/mpc_controller.hpp>
-#include <lookahead/mpc/pendulum_mpc.hpp>
 #include <lookahead/solvers/box_ilqr.hpp>
-#include <lookahead/solvers/cost.hpp>
+
+#include "swingup.hpp"
 
 namespace {
 
 using namespace lookahead;
 
-// MPC with `model` inside, on a fresh Pendulum-v1 plant from hanging down.
+// iLQR MPC (T = 10, 10 iterations per step) with `model` inside, on a fresh
+// Pendulum-v1 plant from hanging down.
 EpisodeMetrics swing_up(std::shared_ptr<const DiscreteDynamics> model) {
-  const ShootingProblem problem(std::move(model),
-                                std::make_shared<QuadraticCost>(pendulum_swingup_cost()), nullptr,
-                                10, Vec::Constant(1, -2.0), Vec::Constant(1, 2.0));
   BoxIlqrOptions options;
   options.lqr_iter = 10;  // iterations per control step
-  MpcController controller(problem, std::make_unique<BoxIlqr>(options));
-  TimeLimit plant(std::make_unique<PendulumEnv>(), 200);
-  plant.reset(0);
-  plant.set_state(Vec{{std::numbers::pi, 0.0}});
-  return episode_metrics(run_closed_loop(plant, controller, 200));
+  return example::swing_up(example::swingup_problem(std::move(model), 10),
+                           std::make_unique<BoxIlqr>(options));
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  int episodes = 10;
-  if (argc > 1) {
-    const std::string_view arg = argv[1];
-    const auto [end, ec] = std::from_chars(arg.data(), arg.data() + arg.size(), episodes);
-    if (ec != std::errc() || end != arg.data() + arg.size() || episodes < 2) {
-      std::cerr << "pendulum_learned_model: episodes '" << arg << "' is not an integer >= 2\n";
-      return 2;
-    }
-  }
+  const std::optional<int> arg =
+      example::int_argument(argc, argv, "pendulum_learned_model", "episodes", 10, 2);
+  if (!arg) return 2;
+  const int episodes = *arg;
   try {
     // Data: uniform random torques on the plant; the last episode is held out.
     TimeLimit plant(std::make_unique<PendulumEnv>(), 200);
