@@ -150,57 +150,49 @@ Decision Agent::act(MuZeroNetworks& networks, const Vec& observation, double tem
   const bool greedy = temperature == 0.0;
   // Each move's search gets its own seed: no search state outlives a move.
   const std::uint64_t search_seed = mix_seed(episode_seed_, ++move_);
-  Decision d;
+  search::SearchResult r;
   switch (options_.mode) {
     case ActingMode::Mcts: {
       search::PuctOptions o = options_.puct;
       o.temperature = 0.0;
       o.seed = search_seed;
       if (greedy) o.dirichlet_fraction = 0.0;
-      search::Puct puct(o);
-      const search::SearchResult r = puct.search_from_observation(networks, observation);
-      std::vector<double> visits(r.visit_counts.begin(), r.visit_counts.end());
-      d.action = sample_with_temperature(visits, temperature, rng_);
-      d.root_value = r.root_value;
-      d.policy = to_vec(r.policy);
+      r = search::Puct(o).search_from_observation(networks, observation);
       break;
     }
     case ActingMode::Gumbel: {
       search::GumbelOptions o = options_.gumbel;
       o.seed = search_seed;
       if (greedy) o.gumbel_scale = 0.0;
-      search::GumbelSearch gumbel(o);
-      const search::SearchResult r = gumbel.search_from_observation(networks, observation);
-      // The Gumbel draw is the exploration: the search's own action, at any
-      // positive temperature; 0 makes it deterministic.
-      d.action = r.action;
-      d.root_value = r.root_value;
-      d.policy = to_vec(r.policy);
+      r = search::GumbelSearch(o).search_from_observation(networks, observation);
       break;
     }
     case ActingMode::Naive: {
       search::DepthSearchOptions o = options_.depth;
       o.seed = search_seed;
       if (greedy) o.epsilon = 0.0;
-      search::DepthSearch depth(o);
-      const search::SearchResult r = depth.search_from_observation(networks, observation);
-      // Explores by the search's own ε (the homework's naive agent), not by
-      // temperature: backed-up values are returns, whose scale a temperature
-      // would have to know.
-      d.action = r.action;
-      d.root_value = r.root_value;
-      d.policy = to_vec(r.policy);
+      r = search::DepthSearch(o).search_from_observation(networks, observation);
       break;
     }
-    case ActingMode::Policy: {
-      search::PriorPolicy prior(
-          search::PriorPolicyOptions{.temperature = 0.0, .seed = search_seed});
-      const search::SearchResult r = prior.search_from_observation(networks, observation);
-      d.action = sample_with_temperature(r.policy, temperature, rng_);
-      d.root_value = r.root_value;
-      d.policy = to_vec(r.policy);
+    case ActingMode::Policy:
+      r = search::PriorPolicy(search::PriorPolicyOptions{.temperature = 0.0, .seed = search_seed})
+              .search_from_observation(networks, observation);
       break;
-    }
+  }
+  Decision d;
+  d.root_value = r.root_value;
+  d.policy = to_vec(r.policy);
+  if (options_.mode == ActingMode::Mcts) {
+    // Visit counts at the temperature (the root noise made the search explore).
+    const std::vector<double> visits(r.visit_counts.begin(), r.visit_counts.end());
+    d.action = sample_with_temperature(visits, temperature, rng_);
+  } else if (options_.mode == ActingMode::Policy) {
+    d.action = sample_with_temperature(r.policy, temperature, rng_);
+  } else {
+    // Gumbel explores by its Gumbel draw and the naive search by its own ε
+    // (the homework's naive agent), not by temperature: their backed-up
+    // values are returns, whose scale a temperature would have to know.
+    d.action = r.action;
   }
   return d;
 }
