@@ -1144,6 +1144,18 @@ ExperimentResult search_pendulum(const ExperimentSettings& s) {
                                      {5, 400, true},
                                      {9, 400, true},
                                      {5, 100, false}});
+  if (s.params.count("torques") || s.params.count("simulations")) {
+    // A grid instead of the hand-picked set: every (torques, simulations)
+    // pair with the fitted value, then the main pair without it.
+    const std::vector<int> ts = s.int_sweep("search-pendulum", "torques", {5});
+    const std::vector<int> ns = s.int_sweep("search-pendulum", "simulations", {100});
+    configs.clear();
+    for (int tq : ts)
+      for (int n : ns) configs.push_back({tq, n, true});
+    const bool has5 = std::find(ts.begin(), ts.end(), 5) != ts.end();
+    const bool has100 = std::find(ns.begin(), ns.end(), 100) != ns.end();
+    configs.push_back({has5 ? 5 : ts.front(), has100 ? 100 : ns.front(), false});
+  }
   const PeriodicValueFunction zero(value.basis(), Vec::Zero(value.weights().size()),
                                    value.dynamics_tag());
   auto t = make_table(
@@ -1178,13 +1190,18 @@ ExperimentResult search_pendulum(const ExperimentSettings& s) {
                              (c.value ? "" : " no-V"));
   }
   out.tables.push_back(t);
-  // The trajectory of the 5-torque, 100-simulation run from (π, 0).
+  // The main run: the torques and simulations of the last (no-value) entry,
+  // 5 and 100 unless a grid lacked them, with the fitted value.
+  const Config& key = configs.back();
   std::size_t main = 0;
   for (std::size_t k = 0; k < configs.size(); ++k)
-    if (configs[k].torques == 5 && configs[k].simulations == 100 && configs[k].value) main = k;
-  auto traj =
-      make_table("trajectory", "pUCT (5 torques, 100 simulations, fitted value) from (π, 0)",
-                 {"step", "theta", "thetadot", "torque"});
+    if (configs[k].torques == key.torques && configs[k].simulations == key.simulations &&
+        configs[k].value)
+      main = k;
+  const std::string main_name =
+      std::to_string(key.torques) + " torques, " + std::to_string(key.simulations) + " simulations";
+  auto traj = make_table("trajectory", "pUCT (" + main_name + ", fitted value) from (π, 0)",
+                         {"step", "theta", "thetadot", "torque"});
   const PendulumSearchEpisode& e = runs[main * starts.size()];
   for (std::size_t k = 0; k < e.theta.size(); ++k)
     traj.table.rows.push_back({double(k + 1), e.theta[k], e.thetadot[k], e.torque[k]});
@@ -1195,13 +1212,15 @@ ExperimentResult search_pendulum(const ExperimentSettings& s) {
   const auto& r1 = t.table.rows[main * starts.size() + 1];
   const auto& nv = t.table.rows[(configs.size() - 1) * starts.size()];
   FindingBuilder f;
-  f << "With 5 torques and 100 simulations per move the search swung up and held (largest |θ| "
-       "over the last 50 steps "
-    << f.num("angle0", r0[6]) << " rad): total reward " << f.num("reward0", r0[5])
-    << " over 200 steps from (π, 0), against " << f.num("mpc0", r0[9])
-    << " for iLQR MPC with T = 10 and the optimum's −" << f.num("opt0", r0[10]) << "; "
-    << f.num("reward1", r1[5]) << " over 500 steps from (π, 1), against " << f.num("mpc1", r1[9])
-    << " and −" << f.num("opt1", r1[10]) << ". Without the fitted value (leaf value 0) it got "
+  f << "With " << f.num("torques", key.torques) << " torques and "
+    << f.num("simulations", key.simulations) << " simulations per move the search "
+    << (r0[7] > 0 && r1[7] > 0 ? "swung up and held" : "did not swing up and hold on both starts")
+    << " (largest |θ| over the last 50 steps from (π, 0) " << f.num("angle0", r0[6])
+    << " rad): total reward " << f.num("reward0", r0[5]) << " over 200 steps from (π, 0), against "
+    << f.num("mpc0", r0[9]) << " for iLQR MPC with T = 10 and the optimum's −"
+    << f.num("opt0", r0[10]) << "; " << f.num("reward1", r1[5])
+    << " over 500 steps from (π, 1), against " << f.num("mpc1", r1[9]) << " and −"
+    << f.num("opt1", r1[10]) << ". Without the fitted value (leaf value 0) it got "
     << f.num("reward_novalue", nv[5])
     << ": the tree is a few steps deep, the swing-up takes "
        "dozens, and only the cost-to-go sees past the tree.";
@@ -1275,7 +1294,12 @@ std::vector<ExperimentParam> search_experiment_params(const std::string& name) {
   if (name == "search-pendulum")
     return {{"fit_angles", "start angles of the value fit's grid", 4, 64, true, false},
             {"fit_speeds", "start speeds of the value fit's grid", 3, 33, true, false},
-            {"fit_horizon", "steps of each iLQR solve behind the value fit", 10, 400, true, false}};
+            {"fit_horizon", "steps of each iLQR solve behind the value fit", 10, 400, true, false},
+            {"torques",
+             "torque-set sizes; with simulations, a grid of runs in place of the "
+             "profile's hand-picked set",
+             2, 64, true, true},
+            {"simulations", "simulations per move; with torques, the grid", 1, 100000, true, true}};
   throw make_error("search experiment '", name,
                    "' is unknown (valid: ", join(search_experiment_names()), ")");
 }

@@ -135,6 +135,22 @@ BOOST_AUTO_TEST_CASE(sweeps_without_the_special_values_adapt_the_findings) {
       BOOST_TEST(f.text.find("τ = 0,") == std::string::npos, f.text);
     }
   }
+  {  // A torque/simulation grid without the 5 torques and 100 simulations.
+    ExperimentSettings s = tiny(2);
+    s.params["torques"] = {3};
+    s.params["simulations"] = {20, 10};
+    const ExperimentResult r = run_search_experiment("search-pendulum", s);
+    const CsvTable& t = r.tables.at(0).table;
+    // (3, 10), (3, 20) with the value, then (3, 10) without; two starts each.
+    BOOST_TEST(t.column_values("simulations") == (std::vector<double>{10, 10, 20, 20, 10, 10}),
+               boost::test_tools::per_element());
+    BOOST_TEST(t.column_values("fitted_value") == (std::vector<double>{1, 1, 1, 1, 0, 0}),
+               boost::test_tools::per_element());
+    check_numbers(r);
+    const std::string& text = r.findings.at(0).text;
+    BOOST_TEST(text.find("With 3 torques and 10 simulations") != std::string::npos, text);
+    BOOST_TEST(r.tables.at(1).caption.find("3 torques, 10 simulations") != std::string::npos);
+  }
 }
 
 BOOST_AUTO_TEST_CASE(bad_settings_are_errors_naming_the_key) {
