@@ -446,6 +446,9 @@ ExperimentResult no_model(const ExperimentSettings& s) {
   if (s.profile == P::Quick)
     entries = {entries[0], entries[1], entries[2], entries[3], entries[4], entries[5]};
   const int horizon = static_cast<int>(s.number("horizon", 20));
+  const int bobyqa = static_cast<int>(s.number("bobyqa_evaluations", 400));
+  for (Entry& e : entries)
+    if (e.solver == "nlopt:LN_BOBYQA") e.iterations = bobyqa;
   for (std::size_t i = 0; i < entries.size(); ++i) {
     PendulumMpcConfig c = base_config();
     c.horizon = horizon;
@@ -453,6 +456,9 @@ ExperimentResult no_model(const ExperimentSettings& s) {
     c.model = entries[i].model;
     if (entries[i].iterations > 0) c.solver.iterations = entries[i].iterations;
     if (s.profile != P::Full && c.solver.name == "cem") c.solver.samples = 200;
+    if (s.params.count("samples") &&
+        (c.solver.name == "cem" || c.solver.name == "mppi" || c.solver.name == "random"))
+      c.solver.samples = static_cast<int>(s.number("samples", 0));
     const EpisodeMetrics m = run_pendulum_mpc(c).metrics;
     t.labels.push_back(entries[i].model == "cvode" ? entries[i].solver + "+cvode-model"
                                                    : entries[i].solver);
@@ -505,6 +511,18 @@ ExperimentResult learned(const ExperimentSettings& s) {
       {2, 20, 0.0}, {10, 200, 0.0}, {10, 200, 0.01}, {10, 200, 0.05}, {2, 20, 0.05}};
   if (s.profile == P::Tiny) data = {{2, 20, 0.0}};
   if (s.profile == P::Quick) data = {{2, 20, 0.0}, {10, 200, 0.05}};
+  if (s.params.count("episodes") || s.params.count("noise")) {
+    // A grid in place of the hand-picked data sets: every (episodes, noise)
+    // pair at steps_per_episode steps.
+    const std::vector<int> eps = s.int_sweep("mpc-learned", "episodes", {10});
+    const std::vector<double> noise = s.sweep("mpc-learned", "noise", {0.0});
+    const int steps = static_cast<int>(s.number("steps_per_episode", 200));
+    data.clear();
+    for (int n : eps)
+      for (double sd : noise) data.push_back({n, steps, sd});
+  } else if (s.params.count("steps_per_episode")) {
+    for (Data& d : data) d.steps = static_cast<int>(s.number("steps_per_episode", 200));
+  }
   const std::vector<std::string> models = {"true", "learned-params", "learned-features"};
   const int total = static_cast<int>(1 + (models.size() - 1) * data.size());
   int done = 0;
@@ -667,11 +685,26 @@ std::vector<ExperimentParam> mpc_experiment_params(const std::string& name) {
             {"switch_restarts", "bang-bang restarts per tick of the second sweep", 1, 100, true,
              false}};
   if (name == "mpc-batch") return {{"batch", "batch sizes [episodes]", 1, 4096, true, true}};
-  if (name == "mpc-init" || name == "mpc-episode" || name == "mpc-learned")
+  if (name == "mpc-init" || name == "mpc-episode")
     return {{"horizon", "planning horizon T [steps]", 1, 500, true, false},
             {"lqr_iter", "iLQR iterations per tick", 1, 1000, true, false}};
+  if (name == "mpc-learned")
+    return {{"horizon", "planning horizon T [steps]", 1, 500, true, false},
+            {"lqr_iter", "iLQR iterations per tick", 1, 1000, true, false},
+            {"episodes",
+             "random-torque episodes of each data set; with noise, a grid in place "
+             "of the profile's hand-picked sets",
+             2, 10000, true, true},
+            {"noise", "std of the state noise of each data set [rad, rad/s]", 0, 1, false, true},
+            {"steps_per_episode", "steps of each random-torque episode", 20, 10000, true, false}};
   if (name == "mpc-no-model")
-    return {{"horizon", "planning horizon T of every planner [steps]", 1, 500, true, false}};
+    return {{"horizon", "planning horizon T of every planner [steps]", 1, 500, true, false},
+            {"samples",
+             "control sequences per iteration of CEM, MPPI and random shooting "
+             "(default: each planner's, CEM 200 below the full profile)",
+             1, 1e6, true, false},
+            {"bobyqa_evaluations", "cost evaluations per tick of NLopt LN_BOBYQA", 1, 1e6, true,
+             false}};
   if (name == "mpc-terminal-value")
     return {{"horizon", "planning horizons T [steps]", 1, 500, true, true},
             {"lqr_iter", "iLQR iterations per tick", 1, 1000, true, false}};

@@ -249,6 +249,32 @@ BOOST_AUTO_TEST_CASE(experiments_produce_their_tables) {
                       "mpc-horizon.horizon = 0 is out of range"));
 }
 
+BOOST_AUTO_TEST_CASE(no_model_and_learned_take_their_budgets_and_data_sets) {
+  ExperimentSettings tiny;
+  tiny.profile = ExperimentProfile::Tiny;
+  // mpc-no-model (tiny: iLQR and MPPI): MPPI's samples are the key's.
+  tiny.params = {{"samples", {20}}, {"horizon", {10}}};
+  const CsvTable few = run_mpc_experiment("mpc-no-model", tiny).tables.at(0).table;
+  tiny.params = {{"horizon", {10}}};
+  const CsvTable many = run_mpc_experiment("mpc-no-model", tiny).tables.at(0).table;
+  BOOST_REQUIRE_EQUAL(few.rows.size(), 2u);
+  BOOST_TEST(few.labels.at(1) == "mppi");
+  const std::size_t R = few.column("total_reward");
+  BOOST_TEST(few.rows[0][R] == many.rows[0][R]);  // iLQR does not sample
+  BOOST_TEST(few.rows[1][R] != many.rows[1][R]);  // 20 samples in place of 500
+  // mpc-learned: the data sets are the grid episodes x noise at the steps.
+  tiny.params = {{"episodes", {3, 2}}, {"noise", {0.01}}, {"steps_per_episode", {30}}};
+  const CsvTable grid = run_mpc_experiment("mpc-learned", tiny).tables.at(0).table;
+  // The true model, then (2, 0.01) and (3, 0.01) for each of the two fits.
+  BOOST_TEST(grid.column_values("episodes") == (std::vector<double>{0, 2, 3, 2, 3}),
+             boost::test_tools::per_element());
+  BOOST_TEST(grid.column_values("steps_per_episode") == (std::vector<double>{0, 30, 30, 30, 30}),
+             boost::test_tools::per_element());
+  tiny.params = {{"steps_per_episode", {10}}};
+  BOOST_TEST(contains(error_of([&] { run_mpc_experiment("mpc-learned", tiny); }),
+                      "mpc-learned.steps_per_episode = 10 is out of range"));
+}
+
 BOOST_AUTO_TEST_CASE(pendulum_mpc_config_is_validated) {
   PendulumMpcConfig c;
   c.horizon = 0;
