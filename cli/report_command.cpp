@@ -87,9 +87,32 @@ struct ReportConfig {
 };
 
 // Default threads per experiment: one (jobs run experiments side by side),
-// except where parallel hardware is the question or a fit needs many solves.
+// except where parallel hardware is the question, a fit needs many solves, or
+// many independent training runs would otherwise leave a core idle at the end.
 int default_threads(const std::string& name) {
-  return name == "mpc-batch" || name == "mpc-terminal-value" ? 2 : 1;
+  return name == "mpc-batch" || name == "mpc-terminal-value" || name == "muzero-agents" ||
+                 name == "muzero-ablation"
+             ? 2
+             : 1;
+}
+
+// The order in which experiments start: the longest first (their CPU minutes
+// at the full profile on this project's 2-core machine, docs/report.md), so
+// that the last one to finish is a short one. Results do not depend on it.
+std::vector<std::size_t> start_order(const std::vector<Planned>& plan) {
+  static const std::vector<std::string> longest = {"muzero-ablation",    "muzero-agents",
+                                                   "mpc-terminal-value", "dyna-slippery",
+                                                   "dyna-ps-maze",       "search-ucb-c"};
+  const auto rank = [](const std::string& name) {
+    return static_cast<std::size_t>(std::find(longest.begin(), longest.end(), name) -
+                                    longest.begin());
+  };
+  std::vector<std::size_t> order(plan.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return rank(plan[a].name) < rank(plan[b].name);
+  });
+  return order;
 }
 
 ReportConfig load_report_config(const ReportArgs& a, const std::vector<ExperimentFamily>& fams) {
@@ -219,6 +242,7 @@ std::vector<Outcome> run_plan(std::vector<Planned>& plan, int jobs, bool quiet) 
       if (total > 0) fraction[i] = std::clamp(double(done) / total, 0.0, 1.0);
     };
   }
+  const std::vector<std::size_t> order = start_order(plan);
   std::atomic<std::size_t> next{0};
   std::mutex m;
   std::condition_variable cv;
@@ -226,8 +250,9 @@ std::vector<Outcome> run_plan(std::vector<Planned>& plan, int jobs, bool quiet) 
   const auto start = Clock::now();
   auto worker = [&] {
     for (;;) {
-      const std::size_t i = next++;
-      if (i >= n) return;
+      const std::size_t k = next++;
+      if (k >= n) return;
+      const std::size_t i = order[k];
       state[i] = 1;
       const auto t0 = Clock::now();
       try {
