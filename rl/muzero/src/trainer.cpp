@@ -202,6 +202,7 @@ TrainerOptions homework_trainer_options() {
   o.agent.puct.discount = o.agent.gumbel.discount = o.agent.depth.discount = 0.99;
   o.temperature = TemperatureSchedule::homework();
   o.reanalyse_fraction = 1.0;
+  o.replay.priority_alpha = 0.0;  // uniform replay, as measured (docs/rl.md)
   o.max_env_steps = 0;
   o.max_episodes = 100;
   o.solve_threshold = 200.0;

@@ -44,7 +44,10 @@ struct TrainerOptions {
                                  .prediction_hidden = {64},
                                  .value_support = 20,
                                  .reward_support = 5};
-  ReplayOptions replay{.unroll_steps = 5, .td_steps = 50, .discount = 0.997};
+  /// Prioritised replay at alpha = 0.5 (muzero-general's value): on CartPole-v1
+  /// seeds 1-15 it solved 13 within 10,000 env steps against 12 uniformly
+  /// (docs/rl.md).
+  ReplayOptions replay{.unroll_steps = 5, .td_steps = 50, .discount = 0.997, .priority_alpha = 0.5};
   TrainingOptions training;
   AgentOptions agent;
   /// Temperature of the self-play moves (evaluation is greedy).
