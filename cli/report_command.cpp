@@ -96,21 +96,52 @@ int default_threads(const std::string& name) {
              : 1;
 }
 
-// The order in which experiments start: the longest first (their CPU minutes
-// at the full profile on this project's 2-core machine, docs/report.md), so
-// that the last one to finish is a short one. Results do not depend on it.
-std::vector<std::size_t> start_order(const std::vector<Planned>& plan) {
-  static const std::vector<std::string> longest = {"muzero-ablation",    "muzero-agents",
-                                                   "mpc-terminal-value", "dyna-slippery",
-                                                   "dyna-ps-maze",       "search-ucb-c"};
-  const auto rank = [](const std::string& name) {
-    return static_cast<std::size_t>(std::find(longest.begin(), longest.end(), name) -
-                                    longest.begin());
+// Wall seconds of each experiment in a report on this project's 2-core
+// machine with --jobs 2 (quick: the session-3 report, idle; full: the
+// session-3 report, MuZero estimated), rounded up to at least 1. They weigh the start order and
+// the ETA only; tiny uses the quick numbers, an unknown name 10 s.
+double expected_seconds(const std::string& name, ExperimentProfile profile) {
+  struct Cost {
+    const char* name;
+    double quick, full;
   };
+  static const Cost costs[] = {{"mpc-lqr-iter", 1, 1},
+                               {"mpc-horizon", 1, 5},
+                               {"mpc-batch", 1, 2},
+                               {"mpc-init", 1, 1},
+                               {"mpc-episode", 1, 1},
+                               {"mpc-no-model", 3, 29},
+                               {"mpc-learned", 1, 1},
+                               {"mpc-terminal-value", 48, 653},
+                               {"dyna-planning", 1, 12},
+                               {"dyna-maze", 1, 1},
+                               {"dyna-ps-maze", 1, 133},
+                               {"dyna-slippery", 18, 323},
+                               {"dyna-improvements", 4, 49},
+                               {"dyna-changing-maze", 1, 2},
+                               {"search-trace", 1, 1},
+                               {"search-ucb-c", 4, 98},
+                               {"search-simulations", 2, 23},
+                               {"search-rollouts", 1, 1},
+                               {"search-priors", 2, 25},
+                               {"search-temperature", 1, 2},
+                               {"search-vs-exhaustive", 4, 24},
+                               {"search-pendulum", 3, 3},
+                               {"muzero-agents", 131, 2400},
+                               {"muzero-ablation", 205, 5000}};
+  for (const Cost& c : costs)
+    if (name == c.name) return profile == ExperimentProfile::Full ? c.full : c.quick;
+  return 10.0;
+}
+
+// The order in which experiments start: the longest first, so that the last
+// one to finish is a short one. The results do not depend on it.
+std::vector<std::size_t> start_order(const std::vector<Planned>& plan) {
   std::vector<std::size_t> order(plan.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    return rank(plan[a].name) < rank(plan[b].name);
+    return expected_seconds(plan[a].name, plan[a].settings.profile) >
+           expected_seconds(plan[b].name, plan[b].settings.profile);
   });
   return order;
 }
@@ -243,6 +274,11 @@ std::vector<Outcome> run_plan(std::vector<Planned>& plan, int jobs, bool quiet) 
     };
   }
   const std::vector<std::size_t> order = start_order(plan);
+  // The ETA weighs each experiment's progress by its expected time.
+  std::vector<double> weight(n);
+  double total_weight = 0.0;
+  for (std::size_t i = 0; i < n; ++i)
+    total_weight += weight[i] = expected_seconds(plan[i].name, plan[i].settings.profile);
   std::atomic<std::size_t> next{0};
   std::mutex m;
   std::condition_variable cv;
@@ -274,14 +310,14 @@ std::vector<Outcome> run_plan(std::vector<Planned>& plan, int jobs, bool quiet) 
     double done = 0;
     std::string running;
     for (std::size_t i = 0; i < n; ++i) {
-      done += fraction[i];
+      done += weight[i] * fraction[i];
       if (state[i] == 1)
         running += (running.empty() ? "" : ", ") + plan[i].name + " " +
                    std::to_string(static_cast<int>(100 * fraction[i])) + "%";
     }
     const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
-    const double frac = done / n;
-    const double eta = frac > 0.02 ? elapsed * (1 - frac) / frac : NAN;
+    const double frac = done / total_weight;
+    const double eta = frac > 0.01 ? elapsed * (1 - frac) / frac : NAN;
     std::ostringstream os;
     os << "report: " << finished.load() << "/" << n << " experiments"
        << (running.empty() ? "" : " | " + running) << " | elapsed " << clock_text(elapsed)
