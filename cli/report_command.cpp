@@ -98,37 +98,22 @@ int default_threads(const std::string& name) {
 
 // Wall seconds of each experiment in a report on this project's 2-core
 // machine with --jobs 2 (quick: the session-3 report, idle; full: the
-// session-3 report, MuZero estimated), rounded up to at least 1. They weigh the start order and
+// session-4 report, 1 h 05 min), at least 1. They weigh the start order and
 // the ETA only; tiny uses the quick numbers, an unknown name 10 s.
 double expected_seconds(const std::string& name, ExperimentProfile profile) {
   struct Cost {
     const char* name;
     double quick, full;
   };
-  static const Cost costs[] = {{"mpc-lqr-iter", 1, 1},
-                               {"mpc-horizon", 1, 5},
-                               {"mpc-batch", 1, 2},
-                               {"mpc-init", 1, 1},
-                               {"mpc-episode", 1, 1},
-                               {"mpc-no-model", 3, 29},
-                               {"mpc-learned", 1, 1},
-                               {"mpc-terminal-value", 48, 653},
-                               {"dyna-planning", 1, 12},
-                               {"dyna-maze", 1, 1},
-                               {"dyna-ps-maze", 1, 133},
-                               {"dyna-slippery", 18, 323},
-                               {"dyna-improvements", 4, 49},
-                               {"dyna-changing-maze", 1, 2},
-                               {"search-trace", 1, 1},
-                               {"search-ucb-c", 4, 98},
-                               {"search-simulations", 2, 23},
-                               {"search-rollouts", 1, 1},
-                               {"search-priors", 2, 25},
-                               {"search-temperature", 1, 2},
-                               {"search-vs-exhaustive", 4, 24},
-                               {"search-pendulum", 3, 3},
-                               {"muzero-agents", 131, 2400},
-                               {"muzero-ablation", 205, 5000}};
+  static const Cost costs[] = {
+      {"mpc-lqr-iter", 1, 1},      {"mpc-horizon", 1, 1},           {"mpc-batch", 1, 1},
+      {"mpc-init", 1, 1},          {"mpc-episode", 1, 1},           {"mpc-no-model", 3, 5},
+      {"mpc-learned", 1, 1},       {"mpc-terminal-value", 48, 142}, {"dyna-planning", 1, 2},
+      {"dyna-maze", 1, 1},         {"dyna-ps-maze", 1, 20},         {"dyna-slippery", 18, 62},
+      {"dyna-improvements", 4, 8}, {"dyna-changing-maze", 1, 1},    {"search-trace", 1, 1},
+      {"search-ucb-c", 4, 31},     {"search-simulations", 2, 11},   {"search-rollouts", 1, 1},
+      {"search-priors", 2, 28},    {"search-temperature", 1, 4},    {"search-vs-exhaustive", 4, 45},
+      {"search-pendulum", 3, 6},   {"muzero-agents", 131, 2345},    {"muzero-ablation", 205, 3930}};
   for (const Cost& c : costs)
     if (name == c.name) return profile == ExperimentProfile::Full ? c.full : c.quick;
   return 10.0;
