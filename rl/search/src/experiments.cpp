@@ -454,7 +454,8 @@ ExperimentResult search_ucb_c(const ExperimentSettings& s) {
       << " UCB1's √2 is the constant of rewards in [0, 1]; CartPole's returns are step counts "
          "in the tens, so c must scale with the return range.";
     out.findings.push_back(
-        has_sqrt2 ? f.done(verdict_best(rows, 1, sqrt2), "c = √2 is the theoretical optimum")
+        has_sqrt2 ? f.done(verdict_best(rows, 1, sqrt2),
+                           "c = √2 is the theoretical optimum (CartPole, returns above 1)")
                   : f.done());
   }
   {
@@ -466,7 +467,8 @@ ExperimentResult search_ucb_c(const ExperimentSettings& s) {
       << " at the best c = " << f.num("lake_best_c", rows[bl][0])
       << (has_sqrt2 ? "." : " (c = √2 was not in this sweep).");
     out.findings.push_back(
-        has_sqrt2 ? f.done(verdict_best(rows, 5, sqrt2), "c = √2 is the theoretical optimum")
+        has_sqrt2 ? f.done(verdict_best(rows, 5, sqrt2),
+                           "c = √2 is the theoretical optimum (FrozenLake, rewards in [0, 1])")
                   : f.done());
   }
   {
