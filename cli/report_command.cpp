@@ -369,7 +369,8 @@ nlohmann::json machine_json() {
   return j;
 }
 
-// A table as report rows: numbers by format_quoted, the label column first.
+// A table as report rows: numbers by format_quoted, "—" for a NaN (no value:
+// never reached, or not defined for the row), the label column first.
 void table_cells(const CsvTable& t, std::size_t max_rows, std::vector<std::string>& header,
                  std::vector<std::vector<std::string>>& rows) {
   if (!t.labels.empty()) header.push_back("label");
@@ -377,7 +378,7 @@ void table_cells(const CsvTable& t, std::size_t max_rows, std::vector<std::strin
   for (std::size_t r = 0; r < std::min(max_rows, t.rows.size()); ++r) {
     std::vector<std::string> row;
     if (!t.labels.empty()) row.push_back(t.labels[r]);
-    for (double v : t.rows[r]) row.push_back(format_quoted(v));
+    for (double v : t.rows[r]) row.push_back(std::isnan(v) ? "—" : format_quoted(v));
     rows.push_back(std::move(row));
   }
 }
