@@ -119,15 +119,14 @@ double expected_seconds(const std::string& name, ExperimentProfile profile) {
   return 10.0;
 }
 
-// The order in which experiments start: the longest first, so that the last
-// one to finish is a short one. The results do not depend on it.
-std::vector<std::size_t> start_order(const std::vector<Planned>& plan) {
-  std::vector<std::size_t> order(plan.size());
+// The order in which experiments start: by `weight` (expected seconds),
+// the longest first, so that the last one to finish is a short one. The
+// results do not depend on it.
+std::vector<std::size_t> start_order(const std::vector<double>& weight) {
+  std::vector<std::size_t> order(weight.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    return expected_seconds(plan[a].name, plan[a].settings.profile) >
-           expected_seconds(plan[b].name, plan[b].settings.profile);
-  });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return weight[a] > weight[b]; });
   return order;
 }
 
@@ -258,12 +257,12 @@ std::vector<Outcome> run_plan(std::vector<Planned>& plan, int jobs, bool quiet) 
       if (total > 0) fraction[i] = std::clamp(double(done) / total, 0.0, 1.0);
     };
   }
-  const std::vector<std::size_t> order = start_order(plan);
-  // The ETA weighs each experiment's progress by its expected time.
+  // Expected times order the start and weigh each experiment's progress in the ETA.
   std::vector<double> weight(n);
   double total_weight = 0.0;
   for (std::size_t i = 0; i < n; ++i)
     total_weight += weight[i] = expected_seconds(plan[i].name, plan[i].settings.profile);
+  const std::vector<std::size_t> order = start_order(weight);
   std::atomic<std::size_t> next{0};
   std::mutex m;
   std::condition_variable cv;

@@ -447,6 +447,7 @@ ExperimentResult no_model(const ExperimentSettings& s) {
     entries = {entries[0], entries[1], entries[2], entries[3], entries[4], entries[5]};
   const int horizon = static_cast<int>(s.number("horizon", 20));
   const int bobyqa = static_cast<int>(s.number("bobyqa_evaluations", 400));
+  const int samples = static_cast<int>(s.number("samples", 0));  // 0: each planner's own
   for (Entry& e : entries)
     if (e.solver == "nlopt:LN_BOBYQA") e.iterations = bobyqa;
   for (std::size_t i = 0; i < entries.size(); ++i) {
@@ -456,9 +457,9 @@ ExperimentResult no_model(const ExperimentSettings& s) {
     c.model = entries[i].model;
     if (entries[i].iterations > 0) c.solver.iterations = entries[i].iterations;
     if (s.profile != P::Full && c.solver.name == "cem") c.solver.samples = 200;
-    if (s.params.count("samples") &&
+    if (samples > 0 &&
         (c.solver.name == "cem" || c.solver.name == "mppi" || c.solver.name == "random"))
-      c.solver.samples = static_cast<int>(s.number("samples", 0));
+      c.solver.samples = samples;
     const EpisodeMetrics m = run_pendulum_mpc(c).metrics;
     t.labels.push_back(entries[i].model == "cvode" ? entries[i].solver + "+cvode-model"
                                                    : entries[i].solver);
@@ -516,13 +517,12 @@ ExperimentResult learned(const ExperimentSettings& s) {
     // pair at steps_per_episode steps.
     const std::vector<int> eps = s.int_sweep("mpc-learned", "episodes", {10});
     const std::vector<double> noise = s.sweep("mpc-learned", "noise", {0.0});
-    const int steps = static_cast<int>(s.number("steps_per_episode", 200));
     data.clear();
     for (int n : eps)
-      for (double sd : noise) data.push_back({n, steps, sd});
-  } else if (s.params.count("steps_per_episode")) {
-    for (Data& d : data) d.steps = static_cast<int>(s.number("steps_per_episode", 200));
+      for (double sd : noise) data.push_back({n, 200, sd});
   }
+  if (s.params.count("steps_per_episode"))
+    for (Data& d : data) d.steps = static_cast<int>(s.number("steps_per_episode", 200));
   const std::vector<std::string> models = {"true", "learned-params", "learned-features"};
   const int total = static_cast<int>(1 + (models.size() - 1) * data.size());
   int done = 0;

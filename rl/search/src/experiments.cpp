@@ -1213,10 +1213,11 @@ ExperimentResult search_pendulum(const ExperimentSettings& s) {
   const auto& r0 = t.table.rows[main * starts.size()];
   const auto& r1 = t.table.rows[main * starts.size() + 1];
   const auto& nv = t.table.rows[(configs.size() - 1) * starts.size()];
+  const bool held = r0[7] > 0 && r1[7] > 0;
   FindingBuilder f;
   f << "With " << f.num("torques", key.torques) << " torques and "
     << f.num("simulations", key.simulations) << " simulations per move the search "
-    << (r0[7] > 0 && r1[7] > 0 ? "swung up and held" : "did not swing up and hold on both starts")
+    << (held ? "swung up and held" : "did not swing up and hold on both starts")
     << " (largest |θ| over the last 50 steps from (π, 0) " << f.num("angle0", r0[6])
     << " rad): total reward " << f.num("reward0", r0[5]) << " over 200 steps from (π, 0), against "
     << f.num("mpc0", r0[9]) << " for iLQR MPC with T = 10 and the optimum's −"
@@ -1226,8 +1227,8 @@ ExperimentResult search_pendulum(const ExperimentSettings& s) {
     << f.num("reward_novalue", nv[5])
     << ": the tree is a few steps deep, the swing-up takes "
        "dozens, and only the cost-to-go sees past the tree.";
-  out.findings.push_back(f.done(r0[7] > 0 && r1[7] > 0 ? "confirms" : "refutes",
-                                "MCTS with fitted values swings up and holds"));
+  out.findings.push_back(
+      f.done(held ? "confirms" : "refutes", "MCTS with fitted values swings up and holds"));
   FindingBuilder g;
   g << "The value was fitted to " << g.num("samples", fit.samples)
     << " cost-to-go samples of BoxIlqr solves (train RMSE " << g.num("rmse", fit.train_rmse)

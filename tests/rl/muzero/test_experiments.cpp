@@ -11,6 +11,8 @@
 #include <lookahead/dynamics/error.hpp>
 #include <lookahead/rl/muzero/experiments.hpp>
 
+#include "../../test_support.hpp"
+
 using namespace lookahead;
 
 namespace {
@@ -81,11 +83,7 @@ BOOST_AUTO_TEST_CASE(an_ablation_without_the_default_sweeps_adapts_the_findings)
   BOOST_REQUIRE_EQUAL(r.findings.size(), 4u);
   for (const Finding& f : r.findings) {
     BOOST_TEST_CONTEXT(f.text) {
-      BOOST_TEST(!f.numbers.empty());
-      for (const auto& [key, value] : f.numbers) {
-        BOOST_TEST(std::isfinite(value), key);
-        BOOST_TEST(f.text.find(format_quoted(value)) != std::string::npos, key);
-      }
+      test::check_quoted_numbers(f);
       for (const char* absent : {"K = 1 ", "K = 10", "n = 1 ", "n = 10 ", "0.25 throughout",
                                  "greedy moves", "c1 = 0.25", "with 5 "})
         BOOST_TEST(f.text.find(absent) == std::string::npos, absent);

@@ -15,6 +15,8 @@
 #include <lookahead/rl/search/experiments.hpp>
 #include <lookahead/rl/search/pendulum_search.hpp>
 
+#include "../../test_support.hpp"
+
 using namespace lookahead;
 using namespace lookahead::search;
 
@@ -94,11 +96,7 @@ BOOST_AUTO_TEST_CASE(unknown_names_and_bad_settings_are_errors) {
 void check_numbers(const ExperimentResult& r) {
   for (const Finding& f : r.findings) {
     BOOST_TEST_CONTEXT(f.text) {
-      BOOST_TEST(!f.numbers.empty());
-      for (const auto& [key, value] : f.numbers) {
-        BOOST_TEST(std::isfinite(value), key);
-        BOOST_TEST(f.text.find(format_quoted(value)) != std::string::npos, key);
-      }
+      test::check_quoted_numbers(f);
       BOOST_TEST(f.text.find("nan") == std::string::npos);
     }
   }
