@@ -45,6 +45,7 @@ add_subdirectory(mpc)
 if(LOOKAHEAD_BUILD_RL)
   add_subdirectory(rl)
 endif()
+add_subdirectory(lab)
 add_subdirectory(cli)
 
 if(LOOKAHEAD_BUILD_EXAMPLES)

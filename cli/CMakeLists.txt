@@ -10,7 +10,7 @@ lookahead_project_options(lookahead_cli_support)
 add_executable(lookahead main.cpp cli_util.cpp plot.cpp rollout_command.cpp mpc_command.cpp
   experiment_command.cpp value_command.cpp mpc_figures.cpp
   experiment_output.cpp report_command.cpp report_questions.cpp)
-target_link_libraries(lookahead PRIVATE lookahead_cli_support lookahead::mpc CLI11::CLI11
+target_link_libraries(lookahead PRIVATE lookahead_cli_support lookahead::lab_all lookahead::mpc CLI11::CLI11
   nlohmann_json::nlohmann_json)
 # `dyna` and the Dyna-Q experiments need rl/tabular (LOOKAHEAD_BUILD_RL).
 if(TARGET lookahead::rl_tabular)

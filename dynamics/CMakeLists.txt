@@ -12,7 +12,6 @@ lookahead_add_module(dynamics
   src/cvode_dynamics.cpp
   src/registry.cpp
   src/csv.cpp
-  src/experiment.cpp
   src/rollout.cpp
   PUBLIC Eigen3::Eigen
   PRIVATE SUNDIALS::cvodes SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense

@@ -4,7 +4,6 @@ lookahead_add_module(mpc
   src/mpc_controller.cpp
   src/batch.cpp
   src/pendulum_mpc.cpp
-  src/experiments.cpp
   src/learned_model.cpp
   src/terminal_value.cpp
   PUBLIC lookahead::solvers Threads::Threads

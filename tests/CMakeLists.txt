@@ -26,7 +26,6 @@ lookahead_add_test(test_dynamics
     dynamics/test_cartpole.cpp
     dynamics/test_environment.cpp
     dynamics/test_csv.cpp
-    dynamics/test_experiment.cpp
     dynamics/test_maze.cpp
   LIBS lookahead::dynamics)
 lookahead_add_test(test_frozen_lake SOURCES dynamics/test_frozen_lake.cpp LIBS lookahead::dynamics)
@@ -44,6 +43,7 @@ lookahead_add_test(test_ceres_shooting SOURCES solvers/test_ceres_shooting.cpp L
 if(LOOKAHEAD_BUILD_RL)
   add_subdirectory(rl)
 endif()
+add_subdirectory(lab)
 
 # The CLI reproduces every reference trajectory from the command line.
 lookahead_add_test(test_cli_rollout SOURCES cli/test_cli_rollout.cpp LIBS lookahead::dynamics

@@ -1,17 +1,14 @@
 #pragma once
 // Helpers shared by the test suites: paths of the vendored reference data,
-// the message of an expected lookahead::Error, and the check that a finding
-// quotes its numbers.
+// and the message of an expected lookahead::Error.
 
 #include <boost/test/unit_test.hpp>
 
-#include <cmath>
 #include <functional>
 #include <string>
 
 #include <lookahead/dynamics/csv.hpp>
 #include <lookahead/dynamics/error.hpp>
-#include <lookahead/dynamics/experiment.hpp>
 
 namespace lookahead::test {
 
@@ -21,15 +18,6 @@ inline std::string reference_path(const std::string& file) {
 
 inline CsvTable reference_table(const std::string& file) {
   return read_csv(reference_path(file));
-}
-
-/// A finding records numbers, and each is finite and printed in its text.
-inline void check_quoted_numbers(const Finding& f) {
-  BOOST_TEST(!f.numbers.empty());
-  for (const auto& [key, value] : f.numbers) {
-    BOOST_TEST(std::isfinite(value), key);
-    BOOST_TEST(f.text.find(format_quoted(value)) != std::string::npos, key);
-  }
 }
 
 /// what() of the lookahead::Error that f throws, or "no error".

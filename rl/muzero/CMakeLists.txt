@@ -6,6 +6,5 @@ lookahead_add_module(rl_muzero
   src/training.cpp
   src/agent.cpp
   src/trainer.cpp
-  src/experiments.cpp
   PUBLIC lookahead::rl_nn lookahead::rl_search
 )

@@ -15,6 +15,5 @@ lookahead_add_module(rl_search
   src/search_factory.cpp
   src/search_statistics.cpp
   src/pendulum_search.cpp
-  src/experiments.cpp
   PUBLIC lookahead::dynamics lookahead::solvers
 )

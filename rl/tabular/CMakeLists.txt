@@ -11,7 +11,5 @@ lookahead_add_module(rl_tabular
   src/exploration.cpp
   src/shaping.cpp
   src/dyna_runner.cpp
-  src/dyna_experiments.cpp
-  src/dyna_maze_experiments.cpp
   PUBLIC lookahead::dynamics
 )

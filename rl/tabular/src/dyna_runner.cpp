@@ -13,13 +13,15 @@
 #include <lookahead/rl/tabular/dyna_q.hpp>
 #include <lookahead/rl/tabular/prioritized_sweeping.hpp>
 
-#include "dyna_experiments.hpp"
-
 namespace lookahead::rl {
 
 namespace {
 
-using detail::as_double;
+template <typename T>
+std::optional<double> as_double(const std::optional<T>& v) {
+  if (!v) return std::nullopt;
+  return static_cast<double>(*v);
+}
 
 std::string joined(const std::vector<std::string>& names) {
   std::string out;
@@ -242,26 +244,6 @@ CsvTable episodes_table(const DynaRun& run) {
     }
   }
   return t;
-}
-
-std::vector<std::string> dyna_experiment_names() {
-  return {"dyna-planning", "dyna-maze",         "dyna-ps-maze",
-          "dyna-slippery", "dyna-improvements", "dyna-changing-maze"};
-}
-
-ExperimentResult run_dyna_experiment(const std::string& name, const ExperimentSettings& s) {
-  const auto names = dyna_experiment_names();
-  if (std::find(names.begin(), names.end(), name) == names.end()) {
-    throw make_error("unknown dyna experiment '", name, "' (valid: ", joined(names), ")");
-  }
-  s.validate();
-  validate_params(name, s.params, dyna_experiment_params(name));
-  if (name == "dyna-maze") return detail::dyna_maze_experiment(s);
-  if (name == "dyna-ps-maze") return detail::dyna_ps_maze_experiment(s);
-  if (name == "dyna-slippery") return detail::dyna_slippery_experiment(s);
-  if (name == "dyna-improvements") return detail::dyna_improvements_experiment(s);
-  if (name == "dyna-changing-maze") return detail::dyna_changing_maze_experiment(s);
-  return detail::dyna_planning_experiment(s);
 }
 
 }  // namespace lookahead::rl

@@ -7,13 +7,6 @@ lookahead_add_test(test_rl_muzero
     test_trainer.cpp
   LIBS lookahead::rl_muzero)
 
-# Both experiments at the Tiny profile, twice (1 and 2 threads): ~15 s in
-# Release, far longer under the sanitizers, so not in the unit label.
-lookahead_add_test(test_rl_muzero_experiments
-  SOURCES test_experiments.cpp
-  LIBS lookahead::rl_muzero
-  LABELS integration)
-
 # Learns CartPole for real (tens of seconds in Release): not for the sanitizer run.
 lookahead_add_test(test_rl_muzero_learning
   SOURCES test_learning.cpp

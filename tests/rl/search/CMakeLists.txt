@@ -10,10 +10,9 @@ lookahead_add_test(test_rl_search
     test_prior_tree.cpp
     test_pendulum_inputs.cpp
   LIBS lookahead::rl_search)
-# UCT holding CartPole for 500 steps on five seeds takes about 20 s; the
-# tiny run of every experiment and the Pendulum fit + swing-up a few seconds
-# in a release build, minutes under the sanitizers.
+# UCT holding CartPole for 500 steps on five seeds takes about 20 s in a
+# release build, minutes under the sanitizers.
 lookahead_add_test(test_rl_search_slow
-  SOURCES test_uct_cartpole_slow.cpp test_search_experiments.cpp
+  SOURCES test_uct_cartpole_slow.cpp
   LIBS lookahead::rl_search
   LABELS slow)

@@ -7,9 +7,3 @@ lookahead_add_test(test_rl_tabular
     test_maze_learning.cpp
     test_confidence_planning.cpp
   LIBS lookahead::rl_tabular)
-# Every Dyna experiment on the tiny profile: seconds in Release, minutes under
-# the sanitizers.
-lookahead_add_test(test_rl_tabular_experiments
-  SOURCES test_dyna_experiments.cpp
-  LIBS lookahead::rl_tabular
-  LABELS slow)

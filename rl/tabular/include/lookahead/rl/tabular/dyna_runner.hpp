@@ -1,9 +1,8 @@
 #pragma once
 /// \file
-/// Runs of the Dyna-Q task as `lookahead dyna` and the experiments make them:
-/// an agent chosen by name, trained on a FrozenLake over several seeds (in
-/// parallel, with results independent of the thread count), summarised as
-/// medians, plus the experiments built from such runs.
+/// Runs of the Dyna-Q task as `lookahead dyna` makes them: an agent chosen
+/// by name, trained on a FrozenLake over several seeds (in parallel, with
+/// results independent of the thread count), summarised as medians.
 
 #include <cstdint>
 #include <functional>
@@ -12,7 +11,6 @@
 #include <vector>
 
 #include <lookahead/dynamics/csv.hpp>
-#include <lookahead/dynamics/experiment.hpp>
 #include <lookahead/rl/tabular/dyna_q.hpp>
 #include <lookahead/rl/tabular/exploration.hpp>
 #include <lookahead/rl/tabular/training.hpp>
@@ -102,69 +100,5 @@ std::optional<double> median_or_never(std::vector<std::optional<double>> values)
 /// +infinity; nullopt when it falls on or next to an infinite value.
 std::optional<double> quantile_or_never(std::vector<std::optional<double>> values, double q);
 
-/// "dyna-planning", "dyna-maze", "dyna-ps-maze", "dyna-slippery",
-/// "dyna-improvements", "dyna-changing-maze".
-std::vector<std::string> dyna_experiment_names();
-/// The settings each experiment lets a config override (ExperimentSettings::params):
-/// dyna-planning: planning (the n sweep, 0..1000), episodes; dyna-slippery and
-/// dyna-improvements: planning (one n, 1..1000), episodes. The maze
-/// experiments have none. Error for an unknown name, listing the valid ones.
-std::vector<ExperimentParam> dyna_experiment_params(const std::string& name);
-
-/// Runs one experiment by name (Error listing the valid ones otherwise; Error
-/// for invalid settings, naming "<experiment>.<key>" for a bad parameter). Sizes below are full /
-/// quick / tiny; settings.seeds > 0 replaces the seed count, run i uses seed settings.seed + i.
-/// Each result has captioned tables and 2 to 5 findings generated from the measured numbers, with
-/// verdicts on the homework's claims (Task 2).
-///
-/// dyna-planning: Dyna-Q with n in {0, 5, 10, 50} (key planning) on the
-/// non-slippery 8x8 (epsilon 0.1, Q0 = 0: the homework's setting), seeds x
-/// episodes (key episodes) 20 x 1500 / 10 x 1200 / 5 x 1000. A sweep without
-/// some of 0, 5, 10, 50 quotes its own smallest, second and largest n, and
-/// the textbook's 80% claim only for the n it names that were run. Main table: per episode, the
-/// fraction of seeds that reached the goal (moving average over 20 episodes) and the mean greedy
-/// success for each n; table "n": N1, N2, first optimal episode, updates to
-/// optimal (median and quartiles), episodes to 80% success, cost per step.
-///
-/// dyna-maze: Sutton & Barto Figure 8.2. Dyna-Q with n in {0, 5, 50} on the
-/// 6x9 Dyna maze (alpha 0.1, gamma 0.95, epsilon 0.1, Q0 = 0, random ties),
-/// 50 episodes, 30 / 30 / 5 runs. Main table: steps per episode (mean over
-/// runs) and the fraction of runs whose greedy policy is the 14-step path;
-/// table "n": per n, the first episode whose mean steps are within 25% of the
-/// shortest path, the median first episode with a 14-step greedy policy, and
-/// the mean steps of episodes 1, 2 and of the last 10 episodes.
-///
-/// dyna-ps-maze: Example 8.4. Dyna-Q and prioritized sweeping (both n = 5,
-/// alpha 0.1, 0.5 and 1, gamma 0.95, epsilon 0.1, theta 1e-4) on the Dyna maze
-/// scaled by k = 1..5 / 1..3 / 1..2, 10 / 5 / 2 seeds, each run (at most 1000
-/// episodes) until its greedy policy reaches the goal within 20% of the
-/// shortest path; main table per (alpha, k): value updates and real steps
-/// until then, the Dyna-Q / prioritized sweeping ratio of the medians, and
-/// the share of its budget prioritized sweeping used.
-///
-/// dyna-slippery: the slippery 8x8 (200-step limit, gamma 0.99, n = 10
-/// (key planning), epsilon 0.1) with the deterministic model (dyna), the count model with
-/// sample (dyna-stoch) and expected updates (dyna-stoch-expected),
-/// stochastic prioritized sweeping (ps-stoch), n by model confidence
-/// (dyna-confidence) and the tuned agent (expected updates, gamma 0.995, Q0
-/// 0.5, n 50), episodes x seeds 2000 x 10 / 2000 x 5 / 300 x 2. Main table:
-/// the median exact greedy success per episode; table "summary": per agent
-/// the final success (median, quartiles), updates and wall time; table
-/// "gamma": the exact optimal policy's success per discount.
-///
-/// dyna-improvements: each improvement against plain Dyna-Q (n = 10 (key
-/// planning), epsilon 0.1, Q0 = 0) on the non-slippery 8x8, 1000 episodes x 20 / 1000 x 20 / 800
-/// x 5: a Q baseline, epsilon schedules, Boltzmann, the count bonus, optimism,
-/// n over time (by episode and by model confidence), shaping and prioritized
-/// sweeping. One labelled row per variant: N1, N2, first optimal episode,
-/// updates to optimal, optimal seeds.
-///
-/// dyna-changing-maze: Sutton & Barto Figures 8.4 and 8.5. Dyna-Q against
-/// Dyna-Q+ (kappa 1e-3, alpha 1) on the blocking maze (3000 steps, n = 10)
-/// and the shortcut maze (6000 steps, n = 50), 20 / 10 / 3 runs. Tables ""
-/// (blocking) and "shortcut": mean cumulative reward every 20 steps; table
-/// "summary": rewards before and after the change and the runs that took the
-/// new shortest path.
-ExperimentResult run_dyna_experiment(const std::string& name, const ExperimentSettings& s);
 
 }  // namespace lookahead::rl

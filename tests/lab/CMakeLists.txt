@@ -1,0 +1,24 @@
+# The lab: the framework and the question list (unit), and each family's
+# experiments at the tiny profile against their specs (tests/lab/<family>/).
+lookahead_add_test(test_lab SOURCES test_experiment.cpp test_questions.cpp
+  LIBS lookahead::lab)
+
+# lab_family_test(<family> <labels>): every .cpp of tests/lab/<family>/ in one
+# suite test_lab_<family>, linked with the family's experiments whole (their
+# specs register at start-up).
+function(lab_family_test family labels)
+  file(GLOB sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${family}/*.cpp")
+  if(NOT sources OR NOT TARGET lookahead_lab_${family})
+    return()
+  endif()
+  lookahead_add_test(test_lab_${family} SOURCES ${sources}
+    LIBS "$<LINK_LIBRARY:WHOLE_ARCHIVE,lookahead_lab_${family}>" LABELS ${labels})
+  target_include_directories(test_lab_${family} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+endfunction()
+
+# Tiny runs take seconds in Release and minutes under the sanitizers: the
+# rl families are not in the unit label.
+lab_family_test(mpc unit)
+lab_family_test(dyna slow)
+lab_family_test(search slow)
+lab_family_test(muzero integration)
