@@ -8,23 +8,24 @@ target_include_directories(lookahead_cli_support PUBLIC ${CMAKE_CURRENT_SOURCE_D
 target_link_libraries(lookahead_cli_support PUBLIC lookahead::dynamics PRIVATE PkgConfig::TOMLPP)
 lookahead_project_options(lookahead_cli_support)
 add_executable(lookahead main.cpp cli_util.cpp plot.cpp rollout_command.cpp mpc_command.cpp
-  experiment_command.cpp value_command.cpp mpc_figures.cpp
-  experiment_output.cpp report_command.cpp report_questions.cpp)
+  experiment_command.cpp value_command.cpp experiment_output.cpp
+  report_command.cpp report_plan.cpp report_run.cpp report_build.cpp report_summary.cpp
+  report_install.cpp)
 target_link_libraries(lookahead PRIVATE lookahead_cli_support lookahead::lab_all lookahead::mpc CLI11::CLI11
   nlohmann_json::nlohmann_json)
 # `dyna` and the Dyna-Q experiments need rl/tabular (LOOKAHEAD_BUILD_RL).
 if(TARGET lookahead::rl_tabular)
-  target_sources(lookahead PRIVATE dyna_command.cpp dyna_figures.cpp)
+  target_sources(lookahead PRIVATE dyna_command.cpp)
   target_link_libraries(lookahead PRIVATE lookahead::rl_tabular)
   target_compile_definitions(lookahead PRIVATE LOOKAHEAD_HAVE_RL_TABULAR)
 endif()
 if(TARGET lookahead::rl_search)
-  target_sources(lookahead PRIVATE search_command.cpp search_figures.cpp)
+  target_sources(lookahead PRIVATE search_command.cpp)
   target_link_libraries(lookahead PRIVATE lookahead::rl_search)
   target_compile_definitions(lookahead PRIVATE LOOKAHEAD_HAVE_RL_SEARCH)
 endif()
 if(TARGET lookahead::rl_muzero)
-  target_sources(lookahead PRIVATE muzero_command.cpp muzero_figures.cpp)
+  target_sources(lookahead PRIVATE muzero_command.cpp)
   target_link_libraries(lookahead PRIVATE lookahead::rl_muzero)
   target_compile_definitions(lookahead PRIVATE LOOKAHEAD_HAVE_RL_MUZERO)
 endif()

@@ -15,7 +15,7 @@
 #include <unistd.h>
 
 #include <lookahead/dynamics/error.hpp>
-#include <lookahead/dynamics/experiment.hpp>
+#include <lookahead/lab/experiment.hpp>
 
 #include "cli_util.hpp"
 #include "commands.hpp"
@@ -44,7 +44,8 @@ std::string short_number(double v) {
 }
 
 // The experiment's settings, one line each: key, what values it takes, description.
-std::string describe_params(const std::string& name, const std::vector<ExperimentParam>& spec) {
+std::string describe_params(const std::string& name,
+                            const std::vector<lab::ExperimentParam>& spec) {
   std::ostringstream os;
   if (spec.empty()) {
     os << name << ": no settings to override\n";
@@ -93,31 +94,26 @@ std::function<void(int, int)> progress_line(const ExperimentArgs& a) {
 }
 
 int run_experiment(const ExperimentArgs& a) {
-  for (const ExperimentFamily& f : experiment_families()) {
-    if (std::find(f.experiments.begin(), f.experiments.end(), a.name) == f.experiments.end())
-      continue;
-    const std::vector<ExperimentParam> spec = f.params(a.name);
-    if (a.list_params) {
-      std::cout << describe_params(a.name, spec);
-      return 0;
-    }
-    ExperimentSettings s;
-    s.profile = parse_experiment_profile(a.profile, "--profile");
-    s.threads = a.threads;
-    s.progress = progress_line(a);
-    if (a.threads < 1) throw make_error("--threads: ", a.threads, " must be at least 1");
-    s.params = parse_sets(a.name, a.sets);
-    try {
-      validate_params(a.name, s.params, spec);
-    } catch (const Error& e) {
-      throw make_error("--set ", e.what());
-    }
-    const ExperimentResult e = f.run(a.name, s);
-    const auto files = write_experiment_files(e, a.out, a.no_plot ? "" : a.out);
-    if (!a.quiet) std::cout << describe_experiment(e, files);
+  const lab::ExperimentSpec& spec = lab::find_experiment(a.name);
+  if (a.list_params) {
+    std::cout << describe_params(a.name, spec.params);
     return 0;
   }
-  throw make_error("unknown experiment '", a.name, "'");  // CLI11 checked the name already
+  lab::ExperimentSettings s;
+  s.profile = lab::parse_experiment_profile(a.profile, "--profile");
+  s.threads = a.threads;
+  s.progress = progress_line(a);
+  if (a.threads < 1) throw make_error("--threads: ", a.threads, " must be at least 1");
+  s.params = parse_sets(a.name, a.sets);
+  try {
+    lab::validate_params(a.name, s.params, spec.params);
+  } catch (const Error& e) {
+    throw make_error("--set ", e.what());
+  }
+  const lab::ExperimentResult e = lab::run_experiment(spec, s);
+  const auto files = write_experiment_files(spec, e, a.out, a.no_plot ? "" : a.out);
+  if (!a.quiet) std::cout << describe_experiment(spec, e, files);
+  return 0;
 }
 
 }  // namespace
@@ -129,9 +125,7 @@ Runner add_experiment_command(CLI::App& app) {
       "Run one experiment of the MPC, Dyna-Q, search or MuZero task (through the same code as "
       "their own subcommands and the report), print its findings and write DIR/<name>.csv and "
       "DIR/<name>.png");
-  std::vector<std::string> names;
-  for (const ExperimentFamily& f : experiment_families())
-    names.insert(names.end(), f.experiments.begin(), f.experiments.end());
+  const std::vector<std::string> names = lab::experiment_names();
   cmd->add_option("name", args->name, "Experiment")->required()->check(CLI::IsMember(names));
   cmd->add_option("--out", args->out, "Output directory (default results/experiments)");
   cmd->add_option("--profile", args->profile,

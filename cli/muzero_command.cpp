@@ -16,8 +16,8 @@
 
 #include <lookahead/dynamics/csv.hpp>
 #include <lookahead/dynamics/error.hpp>
-#include <lookahead/dynamics/experiment.hpp>
 #include <lookahead/dynamics/registry.hpp>
+#include <lookahead/lab/experiment.hpp>
 #include <lookahead/rl/muzero/trainer.hpp>
 
 #include "cli_util.hpp"
@@ -266,9 +266,10 @@ int run_train(const TrainArgs& a, const std::string& command_line) {
       os << (tty ? "\r" : "") << "episode " << p.row.episode << "  env steps " << p.row.env_steps
          << "  training steps " << p.row.training_steps << "  return " << p.row.episode_return
          << "  eval "
-         << (std::isnan(p.summary.eval_mean_return) ? std::string("-")
-                                                    : format_quoted(p.summary.eval_mean_return))
-         << "  " << format_quoted(p.row.wall_seconds) << " s" << (tty ? "   " : "\n");
+         << (std::isnan(p.summary.eval_mean_return)
+                 ? std::string("-")
+                 : lab::format_quoted(p.summary.eval_mean_return))
+         << "  " << lab::format_quoted(p.row.wall_seconds) << " s" << (tty ? "   " : "\n");
       std::cerr << os.str() << std::flush;
     });
   const muzero::TrainerSummary s = trainer.run();
@@ -280,8 +281,8 @@ int run_train(const TrainArgs& a, const std::string& command_line) {
     os << "muzero train on " << env->name() << " (seed " << o.seed
        << "): " << muzero::trainer_status_name(s.status) << " after " << s.env_steps
        << " env steps, " << s.episodes << " episodes, " << s.training_steps << " training steps, "
-       << format_quoted(s.wall_seconds) << " s\n  last eval " << format_quoted(s.eval_mean_return)
-       << ", solved (>= " << s.solve_threshold << ") "
+       << lab::format_quoted(s.wall_seconds) << " s\n  last eval "
+       << lab::format_quoted(s.eval_mean_return) << ", solved (>= " << s.solve_threshold << ") "
        << (s.env_steps_to_solve ? "at " + std::to_string(*s.env_steps_to_solve) + " env steps"
                                 : std::string("never"))
        << "\n  checkpoint " << a.out << "/checkpoint.bin, log " << a.out << "/log.csv\n";
@@ -345,8 +346,8 @@ int run_eval(const EvalArgs& a, const std::string& command_line) {
     std::ostringstream os;
     os << "muzero eval of " << a.checkpoint << " (" << env->name() << ", " << s.env_steps
        << " env steps trained) by " << muzero::acting_mode_name(agent.mode) << ": mean return "
-       << format_quoted(e.mean_return) << " (std " << format_quoted(e.std_return) << ") over "
-       << a.episodes << " episodes\n  returns";
+       << lab::format_quoted(e.mean_return) << " (std " << lab::format_quoted(e.std_return)
+       << ") over " << a.episodes << " episodes\n  returns";
     for (double r : e.returns) os << " " << r;
     os << "\n";
     std::cout << os.str();

@@ -34,13 +34,82 @@ std::string gp_string(const std::string& s) {
   return out + "'";
 }
 
+// A column of the data file by name, as a gnuplot expression.
+std::string col(const std::string& name) {
+  return "column(\"" + name + "\")";
+}
+
+std::string style_of(lab::Series::Style style) {
+  using S = lab::Series::Style;
+  switch (style) {
+    case S::LinesPoints:
+      return "with linespoints lw 2 pt 7";
+    case S::Lines:
+      return "with lines lw 2";
+    case S::DashedLines:
+      return "with lines lw 2 dt 2";
+    case S::Points:
+      return "with points pt 7 ps 1.5";
+    case S::Steps:
+      return "with steps lw 2";
+    case S::ErrorBars:
+      return "with yerrorlines lw 2 pt 7";
+  }
+  return "with linespoints lw 2 pt 7";
+}
+
+// The series' values of column `name`, or 1/0 (not plotted) on the rows its
+// filter leaves out.
+std::string filtered(const lab::Series& s, const std::string& name) {
+  if (s.where.empty()) return "(" + col(name) + ")";
+  std::ostringstream v;
+  v.precision(17);
+  v << s.value;
+  const char* op = s.compare == lab::Series::Compare::Equal ? " == " : " > ";
+  return "(" + col(s.where) + op + v.str() + " ? " + col(name) + " : 1/0)";
+}
+
+std::string tick_label(const std::vector<std::string>& columns) {
+  std::string e;
+  for (const auto& c : columns) {
+    if (!e.empty()) e += ".', '.";
+    e += c == "label" ? "strcol(\"label\")" : "sprintf('%g', " + col(c) + ")";
+  }
+  return e;
+}
+
 }  // namespace
+
+std::vector<std::string> plot_clauses(const lab::Panel& panel, const CsvTable& table,
+                                      const std::string& where) {
+  std::vector<std::string> out;
+  for (const lab::Series& s : panel.series) {
+    const std::vector<std::string> ys = lab::series_columns(s, table, where);
+    const bool pattern = !s.y.empty() && s.y.back() == '*';
+    for (const std::string& y : ys) {
+      std::string title = s.title;
+      if (pattern) {
+        const std::string rest = y.substr(s.y.size() - 1);
+        const auto at = title.find("{}");
+        title = at == std::string::npos ? title + " " + rest : title.replace(at, 2, rest);
+      }
+      std::string u = "DATA using " + (s.x.empty() ? std::string("0") : "(" + col(s.x) + ")") +
+                      ":" + filtered(s, y);
+      if (s.style == lab::Series::Style::ErrorBars)
+        u += ":(" + col(s.y_low) + "):(" + col(s.y_high) + ")";
+      if (s.x.empty() && !s.xtics.empty()) u += ":xtic(" + tick_label(s.xtics) + ")";
+      out.push_back(u + " " + style_of(s.style) + " title " + gp_string(title));
+    }
+  }
+  return out;
+}
 
 bool gnuplot_available() {
   return std::system("command -v gnuplot >/dev/null 2>&1") == 0;
 }
 
-void plot_png(const Figure& f, const std::string& csv_path, const std::string& png_path) {
+void plot_png(const lab::Figure& f, const CsvTable& table, const std::string& csv_path,
+              const std::string& png_path) {
   namespace fs = std::filesystem;
   if (!gnuplot_available())
     throw Error("gnuplot is not installed: run scripts/setup (Debian package gnuplot-nox)");
@@ -52,6 +121,8 @@ void plot_png(const Figure& f, const std::string& csv_path, const std::string& p
   const fs::path script = dir / ("." + stem + tag + ".gp");
   const fs::path log = dir / ("." + stem + tag + ".log");
   const int n = static_cast<int>(f.panels.size());
+  std::vector<std::vector<std::string>> clauses;
+  for (const lab::Panel& p : f.panels) clauses.push_back(plot_clauses(p, table, png_path));
   std::ostringstream gp;
   gp << "set terminal pngcairo size 900," << 280 * n + 40 << " font 'Sans,10'\n"
      << "set output " << gp_string(tmp_png.string()) << "\n"
@@ -61,11 +132,13 @@ void plot_png(const Figure& f, const std::string& csv_path, const std::string& p
      << "set offsets graph 0.03, graph 0.03, graph 0.05, graph 0.05\n"
      << "DATA = " << gp_string(csv_path) << "\n"
      << "set multiplot layout " << n << ",1 title " << gp_string(f.title) << "\n";
-  for (const Panel& p : f.panels) {
+  for (std::size_t k = 0; k < f.panels.size(); ++k) {
+    const lab::Panel& p = f.panels[k];
+    const std::vector<std::string>& plots = clauses[k];
     gp << "set xlabel " << gp_string(p.xlabel) << "\nset ylabel " << gp_string(p.ylabel) << "\n"
        << (p.logx ? "set logscale x\n" : "unset logscale x\n")
        << (p.logy ? "set logscale y\n" : "unset logscale y\n") << "plot ";
-    for (std::size_t i = 0; i < p.plots.size(); ++i) gp << (i ? ", \\\n     " : "") << p.plots[i];
+    for (std::size_t i = 0; i < plots.size(); ++i) gp << (i ? ", \\\n     " : "") << plots[i];
     gp << "\n";
   }
   gp << "unset multiplot\n";

@@ -245,10 +245,11 @@ const std::vector<const ExperimentSpec*>& experiments() {
   if (r.dirty) {
     r.sorted.clear();
     for (const auto& s : r.specs) r.sorted.push_back(s.get());
-    std::sort(r.sorted.begin(), r.sorted.end(), [](const ExperimentSpec* a, const ExperimentSpec* b) {
-      const auto fa = family_rank(a->family), fb = family_rank(b->family);
-      return fa != fb ? fa < fb : a->name < b->name;
-    });
+    std::sort(r.sorted.begin(), r.sorted.end(),
+              [](const ExperimentSpec* a, const ExperimentSpec* b) {
+                const auto fa = family_rank(a->family), fb = family_rank(b->family);
+                return fa != fb ? fa < fb : a->name < b->name;
+              });
     r.dirty = false;
   }
   return r.sorted;
@@ -274,7 +275,8 @@ void check_result(const ExperimentSpec& spec, const ExperimentResult& e) {
   const std::string& n = spec.name;
   std::set<std::string> suffixes;
   for (const auto& t : e.tables)
-    if (!suffixes.insert(t.suffix).second) throw make_error(n, ": two tables named '", t.suffix, "'");
+    if (!suffixes.insert(t.suffix).second)
+      throw make_error(n, ": two tables named '", t.suffix, "'");
   std::set<std::string> plotted;
   for (const Figure& f : spec.figures) {
     const std::string where = n + " figure '" + f.title + "'";
@@ -297,8 +299,8 @@ void check_result(const ExperimentSpec& spec, const ExperimentResult& e) {
                spec.questions.end();
       });
       if (!ours)
-        throw make_error(where, ": claim '", f.claim,
-                         "' belongs to no question of the spec (", join(spec.questions), ")");
+        throw make_error(where, ": claim '", f.claim, "' belongs to no question of the spec (",
+                         join(spec.questions), ")");
       if (f.verdict.empty()) throw make_error(where, ": claim '", f.claim, "' without a verdict");
     } else {
       if (!f.verdict.empty()) throw make_error(where, ": a verdict without a claim");

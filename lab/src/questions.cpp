@@ -25,7 +25,8 @@ const std::vector<Claim>& claims() {
       {"ucb-sqrt2-cartpole", "c = √2 is the theoretical optimum (CartPole, returns above 1)"},
       {"ucb-sqrt2-lake", "c = √2 is the theoretical optimum (FrozenLake, rewards in [0, 1])"},
       {"ucb-c-explores", "smaller c exploits, larger c explores"},
-      {"sims-variance-falls", "estimates become more reliable (variance falls) as simulations grow"},
+      {"sims-variance-falls",
+       "estimates become more reliable (variance falls) as simulations grow"},
       {"sims-better-decisions", "more simulations give better decisions"},
       {"rollouts-unbiased",
        "rollouts give an unbiased, heuristic-free estimate (unbiased only for the rollout "
@@ -220,8 +221,7 @@ const Claim& find_claim(const std::string& id) {
 std::vector<const Question*> questions_of_claim(const std::string& claim_id) {
   std::vector<const Question*> out;
   for (const auto& q : questions())
-    if (std::find(q.claims.begin(), q.claims.end(), claim_id) != q.claims.end())
-      out.push_back(&q);
+    if (std::find(q.claims.begin(), q.claims.end(), claim_id) != q.claims.end()) out.push_back(&q);
   return out;
 }
 

@@ -9,7 +9,7 @@
 namespace lookahead {
 
 std::vector<std::string> solver_names() {
-  return {"ilqr", "cem", "mppi", "random", "nlopt"};
+  return {"ilqr", "ceres", "ceres-ms", "cem", "mppi", "random", "nlopt", "nlopt:<ALGORITHM>"};
 }
 
 std::unique_ptr<TrajectorySolver> make_solver(const SolverSpec& spec) {

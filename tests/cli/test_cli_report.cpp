@@ -11,7 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include <lookahead/dynamics/csv.hpp>
-#include <lookahead/dynamics/experiment.hpp>
+#include <lookahead/lab/experiment.hpp>
 
 #include "../test_support.hpp"
 #include "cli_test_support.hpp"
@@ -88,11 +88,25 @@ BOOST_AUTO_TEST_CASE(tiny_report_has_every_file_and_consistent_numbers) {
         const std::string quoted = n.at("quoted");
         BOOST_TEST(contains(text, quoted), quoted << " in " << text);
         if (n.at("value").is_number())
-          BOOST_TEST(format_quoted(n.at("value").get<double>()) == quoted);
+          BOOST_TEST(lab::format_quoted(n.at("value").get<double>()) == quoted);
       }
     }
   }
   BOOST_TEST(findings >= 8);
+  // Every question is answered by an experiment that ran, and each finding
+  // sits under a question by id: the claim it tests, or the question it names.
+  std::set<std::string> question_ids;
+  for (const auto& q : j.at("questions")) {
+    question_ids.insert(q.at("id").get<std::string>());
+    BOOST_TEST(!q.at("experiments").empty(), q.at("id").get<std::string>());
+  }
+  for (const auto& e : j.at("experiments"))
+    for (const auto& f : e.at("findings")) {
+      const std::string claim = f.at("claim"), question = f.at("question");
+      BOOST_TEST(claim.empty() != question.empty(), f.at("text").get<std::string>());
+      if (!question.empty()) BOOST_TEST(question_ids.count(question) == 1u, question);
+      if (!claim.empty()) BOOST_TEST(!f.at("claim_text").get<std::string>().empty());
+    }
 }
 
 BOOST_AUTO_TEST_CASE(results_do_not_depend_on_jobs) {

@@ -1,5 +1,6 @@
 // ShootingProblem and costs: rollouts, the adjoint gradient against finite
-// differences, the quadratic cost's derivatives and angle wrapping.
+// differences, the quadratic cost's derivatives and angle wrapping; the
+// solver registry.
 #include <boost/test/unit_test.hpp>
 
 #include <cmath>
@@ -13,6 +14,7 @@
 #include <lookahead/dynamics/pendulum.hpp>
 #include <lookahead/solvers/cost.hpp>
 #include <lookahead/solvers/shooting_problem.hpp>
+#include <lookahead/solvers/solver_registry.hpp>
 
 #include "../test_support.hpp"
 
@@ -135,6 +137,21 @@ BOOST_AUTO_TEST_CASE(bad_input_is_a_clear_error) {
   BOOST_TEST(error_of([&] {
                QuadraticCost(Vec::Zero(2), Mat::Identity(2, 2), Mat::Identity(1, 1), {2});
              }).find("angle dimension 2") != std::string::npos);
+}
+
+BOOST_AUTO_TEST_CASE(solver_names_lists_every_solver_make_solver_takes) {
+  for (std::string name : solver_names()) {
+    if (name == "nlopt:<ALGORITHM>") name = "nlopt:LN_BOBYQA";
+    SolverSpec spec;
+    spec.name = name;
+    BOOST_TEST(make_solver(spec) != nullptr, name);
+  }
+  SolverSpec bad;
+  bad.name = "newton";
+  const std::string e = error_of([&] { make_solver(bad); });
+  BOOST_TEST(contains(e, "unknown solver 'newton'"), e);
+  for (const char* name : {"ceres", "ceres-ms", "nlopt:<ALGORITHM>"})
+    BOOST_TEST(contains(e, name), e);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -200,9 +200,10 @@ struct Figure {
   std::vector<Panel> panels;
 };
 
-/// The columns a series reads (x, y, bar ends, filter, tick labels) in
-/// `table`, after expanding a pattern in `y`; Error naming the experiment,
-/// figure and column when one is missing or a pattern matches nothing.
+/// The y columns of a series in `table` (a pattern in `y` expanded, in table
+/// order), after checking that every column it reads (x, y, bar ends,
+/// filter, tick labels) exists; Error naming `where` (experiment and
+/// figure) and the column when one is missing or a pattern matches nothing.
 std::vector<std::string> series_columns(const Series& s, const CsvTable& table,
                                         const std::string& where);
 

@@ -27,6 +27,8 @@ struct SolverSpec {
   int threads = 1;             ///< sampling planners
 };
 
+/// Every name make_solver accepts ("nlopt:<ALGORITHM>" stands for the
+/// family of names with an NLopt algorithm after the colon).
 std::vector<std::string> solver_names();
 /// Throws Error for an unknown name (listing the valid ones) or a bad setting.
 std::unique_ptr<TrajectorySolver> make_solver(const SolverSpec& spec);

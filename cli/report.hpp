@@ -1,0 +1,106 @@
+#pragma once
+// The parts of `lookahead report` (internal to the program): the plan read
+// from flags and the config file (report_plan.cpp), running it on parallel
+// jobs (report_run.cpp), the document organised by the questions
+// (report_build.cpp), summary.json (report_summary.cpp), and installing the
+// finished report in place of an earlier one (report_install.cpp). Nothing
+// here knows an experiment by name: everything comes from the specs.
+
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include <lookahead/lab/experiment.hpp>
+
+#include "experiment_output.hpp"
+#include "report_document.hpp"
+
+namespace lookahead::cli::report {
+
+inline constexpr const char* kSchema = "lookahead-report/1";
+
+struct ReportArgs {
+  std::string profile = "quick";
+  std::string out = "results/report";
+  int seeds = 0;
+  int jobs = 2;
+  long long seed = 0;
+  std::string config;
+  std::string only;
+  bool quiet = false;
+  bool latex = false;
+  // Which flags were given (they override the config file).
+  bool profile_set = false, seeds_set = false, jobs_set = false, seed_set = false;
+};
+
+struct Planned {
+  const lab::ExperimentSpec* spec = nullptr;
+  lab::ExperimentSettings settings;
+};
+
+struct Outcome {
+  lab::ExperimentResult result;
+  double wall_seconds = 0.0;
+  /// Other experiments running when it started and when it ended (0 for a
+  /// spec that measures time: it runs alone), and the 1-minute load average
+  /// of the machine at both moments (-1 when /proc/loadavg is unreadable).
+  int others_at_start = 0, others_at_end = 0;
+  double load_at_start = -1.0, load_at_end = -1.0;
+  std::string error;
+};
+
+struct ReportConfig {
+  std::string source = "(defaults)";
+  lab::ExperimentProfile profile = lab::ExperimentProfile::Quick;
+  int seeds = 0, jobs = 2;
+  long long seed = 0;
+  std::vector<Planned> plan;
+  nlohmann::json as_json;  // what was run, for summary.json
+};
+
+/// The plan: flags over the config file over the specs' defaults. Error
+/// naming the flag, file and key for anything unknown or out of range.
+ReportConfig load_report_config(const ReportArgs& a);
+
+/// The order in which experiments start: by `weight` (expected seconds),
+/// the longest first, so that the last one to finish is a short one.
+std::vector<std::size_t> start_order(const std::vector<double>& weight);
+
+/// Runs the plan on `jobs` workers, longest expected first; an experiment
+/// whose spec measures time runs with no other beside it. The results do not
+/// depend on the order or the workers (timing columns aside).
+std::vector<Outcome> run_plan(std::vector<Planned>& plan, int jobs, bool quiet);
+
+struct ReportInputs {
+  const ReportConfig* config = nullptr;
+  const std::vector<Outcome>* outcomes = nullptr;
+  std::map<std::string, std::vector<WrittenTable>> files;  // by experiment, paths relative
+  std::string command_line;
+  double wall_seconds = 0.0;
+  std::string started;
+  nlohmann::json machine;
+};
+
+/// The report: claims at a glance, then every question with the
+/// experiments that answer it, their figures, tables and findings.
+ReportDocument build_document(const ReportInputs& in);
+
+/// Host name, CPU, hardware threads, OS.
+nlohmann::json machine_json();
+/// Everything the report states, machine-readable.
+nlohmann::json summary_json(const ReportInputs& in);
+
+/// Error unless `dir` may be replaced: absent, empty, or an earlier report.
+void check_replaceable(const std::filesystem::path& dir);
+/// The temporary directory of this process for the report at `dir`.
+std::filesystem::path temporary_for(const std::filesystem::path& dir);
+/// Removes what a killed earlier run for `dir` left behind; returns how many.
+int remove_stale_temporaries(const std::filesystem::path& dir);
+/// Moves the finished report at `tmp` to `dir`, atomically replacing an
+/// earlier one.
+void install_report(const std::filesystem::path& tmp, const std::filesystem::path& dir);
+
+}  // namespace lookahead::cli::report
