@@ -5,7 +5,8 @@ lookahead_add_test(test_lab SOURCES test_experiment.cpp test_questions.cpp
 
 # lab_family_test(<family> <labels>): every .cpp of tests/lab/<family>/ in one
 # suite test_lab_<family>, linked with the family's experiments whole (their
-# specs register at start-up).
+# specs register at start-up), with the family's own headers (lab/src/<family>/)
+# on the include path.
 function(lab_family_test family labels)
   file(GLOB sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${family}/*.cpp")
   if(NOT sources OR NOT TARGET lookahead_lab_${family})
@@ -13,7 +14,8 @@ function(lab_family_test family labels)
   endif()
   lookahead_add_test(test_lab_${family} SOURCES ${sources}
     LIBS "$<LINK_LIBRARY:WHOLE_ARCHIVE,lookahead_lab_${family}>" LABELS ${labels})
-  target_include_directories(test_lab_${family} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(test_lab_${family} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
+    ${PROJECT_SOURCE_DIR}/lab/src/${family})
 endfunction()
 
 # Tiny runs take seconds in Release and minutes under the sanitizers: the

@@ -91,14 +91,6 @@ TemperatureSchedule TemperatureSchedule::constant(double temperature) {
   return s;
 }
 
-TemperatureSchedule TemperatureSchedule::homework() {
-  TemperatureSchedule s;
-  s.by = By::Episode;
-  s.initial = 1.0;
-  s.steps = {{250, 0.75}, {300, 0.65}, {350, 0.55}, {400, 0.3}, {450, 0.25}};
-  return s;
-}
-
 void AgentOptions::validate() const {
   puct.validate();
   gumbel.validate();
@@ -190,8 +182,9 @@ Decision Agent::act(MuZeroNetworks& networks, const Vec& observation, double tem
     d.action = sample_with_temperature(r.policy, temperature, rng_);
   } else {
     // Gumbel explores by its Gumbel draw and the naive search by its own ε
-    // (the homework's naive agent), not by temperature: their backed-up
-    // values are returns, whose scale a temperature would have to know.
+    // (a random action with probability ε), not by temperature: their
+    // backed-up values are returns, whose scale a temperature would have to
+    // know.
     d.action = r.action;
   }
   return d;

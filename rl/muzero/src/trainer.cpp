@@ -193,22 +193,6 @@ TrainerOptions default_trainer_options(const std::string& env_name) {
   return TrainerOptions{};
 }
 
-TrainerOptions homework_trainer_options() {
-  TrainerOptions o;
-  o.agent.puct.simulations = 40;
-  o.replay.unroll_steps = 7;
-  o.replay.td_steps = 15;
-  o.replay.discount = 0.99;
-  o.agent.puct.discount = o.agent.gumbel.discount = o.agent.depth.discount = 0.99;
-  o.temperature = TemperatureSchedule::homework();
-  o.reanalyse_fraction = 1.0;
-  o.replay.priority_alpha = 0.0;  // uniform replay, as measured (docs/rl.md)
-  o.max_env_steps = 0;
-  o.max_episodes = 100;
-  o.solve_threshold = 200.0;
-  return o;
-}
-
 std::string trainer_status_name(TrainerStatus status) {
   switch (status) {
     case TrainerStatus::Running:

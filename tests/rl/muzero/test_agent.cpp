@@ -139,17 +139,16 @@ BOOST_AUTO_TEST_CASE(mode_names_parse_and_unknown_is_an_error) {
   }
 }
 
-BOOST_AUTO_TEST_CASE(homework_temperature_schedule) {
-  const TemperatureSchedule s = TemperatureSchedule::homework();
-  BOOST_TEST(s.at(0, 0) == 1.0);
-  BOOST_TEST(s.at(249, 100000) == 1.0);  // by episode: training steps do not matter
-  BOOST_TEST(s.at(250, 0) == 0.75);
-  BOOST_TEST(s.at(299, 0) == 0.75);
-  BOOST_TEST(s.at(300, 0) == 0.65);
-  BOOST_TEST(s.at(350, 0) == 0.55);
-  BOOST_TEST(s.at(400, 0) == 0.3);
-  BOOST_TEST(s.at(450, 0) == 0.25);
-  BOOST_TEST(s.at(100000, 0) == 0.25);
+BOOST_AUTO_TEST_CASE(temperature_schedules_count_episodes_or_training_steps) {
+  TemperatureSchedule by_episode;
+  by_episode.initial = 1.0;
+  by_episode.steps = {{250, 0.75}, {300, 0.25}};
+  BOOST_TEST(by_episode.at(0, 0) == 1.0);
+  BOOST_TEST(by_episode.at(249, 100000) == 1.0);  // by episode: training steps do not matter
+  BOOST_TEST(by_episode.at(250, 0) == 0.75);
+  BOOST_TEST(by_episode.at(299, 0) == 0.75);
+  BOOST_TEST(by_episode.at(300, 0) == 0.25);
+  BOOST_TEST(by_episode.at(100000, 0) == 0.25);
   TemperatureSchedule by_step;
   by_step.by = TemperatureSchedule::By::TrainingStep;
   by_step.initial = 1.0;

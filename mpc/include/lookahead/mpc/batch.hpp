@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// Batches of independent problems (the homework's N_BATCH) solved in
+/// Batches of independent problems (mpc.pytorch's N_BATCH) solved in
 /// parallel, each with its own solver object, with results identical to
 /// solving them one by one.
 

@@ -1,9 +1,10 @@
 #pragma once
 /// \file
-/// The homework's MPC task as one call: Pendulum-v1 as the plant, the
-/// homework's cost and torque box, any solver by name, a model inside the
-/// controller (the Gym step or the CVODE pendulum), closed-loop episodes
-/// (one, or a parallel batch) and the metrics every experiment reports.
+/// Pendulum-v1 swing-up MPC as one call: Pendulum-v1 as the plant, the
+/// swing-up cost (Q = diag(1, 0.1), R = 0.001) and torque box [-2, 2], any
+/// solver by name, a model inside the controller (the Gym step or the CVODE
+/// pendulum), closed-loop episodes (one, or a parallel batch) and the
+/// metrics of each episode (reward, solve time per step, swing-up).
 
 #include <cstdint>
 #include <string>
@@ -30,7 +31,7 @@ struct PendulumMpcConfig {
   /// integrated by CVODE, with the same reward and torque box, no speed clip).
   std::string plant = "gym";
   /// Terminal cost of the controller's problem (e.g. a fitted
-  /// PeriodicValueFunction); null = none, as the homework.
+  /// PeriodicValueFunction); null = none (the plain swing-up problem).
   std::shared_ptr<const TerminalCost> terminal_value;
   int learn_episodes = 10;  ///< random-torque episodes collected for a learned model
   int learn_steps = 200;    ///< steps per such episode

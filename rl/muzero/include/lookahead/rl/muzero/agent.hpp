@@ -5,7 +5,7 @@
 /// pUCT search ("mcts"), Gumbel root search ("gumbel"), naive full-width
 /// depth search ("naive") and the policy prior alone ("policy"). The move is
 /// drawn with a temperature that follows a schedule over episodes or
-/// training steps (the homework: 1.0 until episode 250, then lower).
+/// training steps (e.g. 1.0 until episode 250, then lower).
 
 #include <cstdint>
 #include <memory>
@@ -47,9 +47,6 @@ struct TemperatureSchedule {
   void validate() const;
   /// A fixed temperature.
   static TemperatureSchedule constant(double temperature);
-  /// The homework's: 1.0 until episode 250, then 0.75, 0.65, 0.55, 0.3 and
-  /// 0.25 every 50 episodes (from 250, 300, 350, 400, 450).
-  static TemperatureSchedule homework();
 };
 /// "episode" or "training_step".
 std::string schedule_by_name(TemperatureSchedule::By by);

@@ -100,10 +100,6 @@ struct TrainerOptions {
 /// TrainerOptions{} (tuned on CartPole-v1), with the evaluation threshold
 /// left to the environment. Error for another name.
 TrainerOptions default_trainer_options(const std::string& env_name);
-/// The homework's CartPole-v0 settings: 40 simulations, K = 7, n = 15,
-/// gamma = 0.99, the homework temperature schedule, at most 100 episodes;
-/// every value target reanalysed (as examples/configs/muzero_cartpole_v0_homework.toml).
-TrainerOptions homework_trainer_options();
 
 /// The registered solve threshold of an environment id (see TrainerOptions).
 /// Error for an id without one.

@@ -1,0 +1,91 @@
+// mpc-episode: one episode's angle, action and reward at every step.
+#include <algorithm>
+#include <cmath>
+
+#include <lookahead/dynamics/pendulum.hpp>
+
+#include "common.hpp"
+
+namespace lookahead::lab {
+
+namespace {
+
+using namespace mpc_common;
+
+ExperimentResult run(const ExperimentSettings& s) {
+  CsvTable t;
+  t.header = {"step", "theta", "angle", "thetadot", "action", "reward"};
+  PendulumMpcConfig c = base_config();
+  c.horizon = static_cast<int>(s.number("horizon", 10));
+  c.solver.iterations = static_cast<int>(s.number("lqr_iter", 5));
+  c.solver.eps = 1e-2;
+  const ClosedLoopResult r = run_pendulum_mpc(c).episodes.front();
+  for (int k = 0; k < r.steps; ++k)
+    t.rows.push_back({double(k), r.states[k](0), angle_normalize(r.states[k](0)), r.states[k](1),
+                      r.actions[k](0), r.rewards[k]});
+  s.report_progress(1, 1);
+  ExperimentResult e = single_table("One closed-loop episode (T = " + std::to_string(c.horizon) +
+                                        ", " + std::to_string(*c.solver.iterations) +
+                                        " iterations per tick) from hanging down, per step",
+                                    t);
+  // Early = the first 50 steps, late = the last 50; the swing = the steps
+  // before the angle first comes within 0.5 rad of upright.
+  const std::size_t ANGLE = t.column("angle"), U = t.column("action"), REWARD = t.column("reward");
+  const int n = static_cast<int>(t.rows.size()), w = std::min(50, n / 2);
+  double u_early = 0, u_late = 0, r_early = 0, r_late = 0;
+  int at_bound = 0, flips = 0, swing = n;
+  for (int k = 0; k < n; ++k)
+    if (std::fabs(t.rows[k][ANGLE]) < 0.5) {
+      swing = k;
+      break;
+    }
+  for (int k = 0; k < w; ++k) {
+    u_early += std::fabs(t.rows[k][U]) / w;
+    r_early += t.rows[k][REWARD] / w;
+    at_bound += std::fabs(t.rows[k][U]) > 1.99;
+  }
+  for (int k = 1; k < swing; ++k)
+    if (t.rows[k][U] * t.rows[k - 1][U] < 0) ++flips;
+  for (int k = n - w; k < n; ++k) {
+    u_late += std::fabs(t.rows[k][U]) / w;
+    r_late += t.rows[k][REWARD] / w;
+  }
+  FindingBuilder f;
+  f << "Over the first " << f.num("window", w) << " steps the mean |torque| was "
+    << f.num("abs_u_early", u_early) << " N m (" << f.num("at_bound_early", at_bound)
+    << " steps at the limit); the torque changed sign " << f.num("sign_changes_swing", flips)
+    << " times in the " << f.num("swing_steps", swing)
+    << " steps before the pendulum first came within 0.5 rad of upright. Over the last "
+    << f.num("window", w) << " steps it was " << f.num("abs_u_late", u_late)
+    << " N m, and the mean reward per step rose from " << f.num("reward_early", r_early) << " to "
+    << f.num("reward_late", r_late) << ".";
+  const bool alternating = flips >= 2;
+  const bool confirms = alternating && u_early > 5 * u_late && r_late > r_early && r_late > -0.05;
+  e.findings.push_back(f.done(confirms ? "confirms" : "partly", "episode-actions-rewards"));
+  return e;
+}
+
+ExperimentSpec make_spec() {
+  ExperimentSpec s;
+  s.name = "mpc-episode";
+  s.family = "mpc";
+  s.title = "As time goes on, what happens to the actions and the rewards?";
+  s.questions = {"3.5"};
+  s.params = {horizon_param(), lqr_iter_param()};
+  s.figures = {{"",
+                "MPC: one episode (T = 10, 5 iterations, from hanging down)",
+                {{"step", "angle [rad]", {line("step", "angle", "angle from upright")}},
+                 {"step", "torque [N m]", {line("step", "action", "action")}},
+                 {"step", "reward", {line("step", "reward", "reward")}}}}};
+  s.default_threads = 1;
+  s.expected_seconds = {1, 1, 1};
+  s.measures_time = false;
+  s.run = run;
+  return s;
+}
+
+const Registration registered{make_spec()};
+
+}  // namespace
+
+}  // namespace lookahead::lab

@@ -1,0 +1,147 @@
+// mpc-terminal-value: closed-loop cost against horizon with and without a
+// fitted terminal cost-to-go, from (pi, 0) over 200 steps and (pi, 1) over
+// 500, next to the reference optima.
+#include <algorithm>
+#include <memory>
+
+#include <lookahead/dynamics/pendulum.hpp>
+#include <lookahead/mpc/terminal_value.hpp>
+
+#include "common.hpp"
+
+namespace lookahead::lab {
+
+namespace {
+
+using namespace mpc_common;
+
+// Columns of the table, by name.
+enum Column { kHorizon, kWithValue, kCost0, kOptimum0, kCost1, kOptimum1, kStepUs, kFitRmse };
+
+std::vector<Finding> findings(const CsvTable& t, const std::vector<int>& ts, double best0,
+                              double best1, const ValueFitReport& fit_report) {
+  std::vector<Finding> out;
+  // The T = 10 pair (the horizon of the base closed loop), or the first horizon.
+  const double T10 = std::find(ts.begin(), ts.end(), 10) != ts.end() ? 10.0 : double(ts.front());
+  double without = 0, with = 0, without1 = 0, with1 = 0;
+  for (const auto& row : t.rows)
+    if (row[kHorizon] == T10)
+      (row[kWithValue] > 0 ? with : without) = row[kCost0],
+                                    (row[kWithValue] > 0 ? with1 : without1) = row[kCost1];
+  FindingBuilder f;
+  f << "At T = " << f.num("horizon", T10) << " the closed-loop cost from (pi, 0) was "
+    << f.num("cost_without", without) << " without and " << f.num("cost_with", with)
+    << " with the fitted cost-to-go (optimum " << f.num("optimum_0", best0) << "); from (pi, 1) "
+    << f.num("cost_without_1", without1) << " and " << f.num("cost_with_1", with1) << " (optimum "
+    << f.num("optimum_1", best1) << "). The fit's "
+    << (fit_report.folds > 0 ? "cross-validated" : "training") << " RMSE was "
+    << f.num("fit_rmse", fit_report.folds > 0 ? fit_report.cv_rmse : fit_report.train_rmse)
+    << " over " << f.num("samples", fit_report.samples) << " cost-to-go samples.";
+  out.push_back(f.done());
+  // The shortest horizon at which V brings both starts within 5% of the
+  // optimum, and what V costs in solve time at T = 10.
+  FindingBuilder g;
+  double t_ok = -1, c0 = 0, c1 = 0, us_with = 0, us_without = 0;
+  for (const auto& row : t.rows) {
+    if (row[kHorizon] == T10) (row[kWithValue] > 0 ? us_with : us_without) = row[kStepUs];
+    if (row[kWithValue] > 0 && t_ok < 0 && row[kCost0] <= 1.05 * best0 &&
+        row[kCost1] <= 1.05 * best1)
+      t_ok = row[kHorizon], c0 = row[kCost0], c1 = row[kCost1];
+  }
+  if (t_ok > 0)
+    g << "With the fitted value, T = " << g.num("horizon_within_5_percent", t_ok)
+      << " was the shortest horizon within 5% of both optima (" << g.num("cost_0_at", c0) << " and "
+      << g.num("cost_1_at", c1) << ").";
+  else
+    g << "No horizon tried brought both starts within 5% of the optimum with the fitted value.";
+  g << " At T = " << g.num("horizon", T10) << " the value raised the median solve time per step "
+    << "from " << g.num("step_us_without", us_without) << " to " << g.num("step_us_with", us_with)
+    << " us.";
+  out.push_back(g.done());
+  return out;
+}
+
+ExperimentResult run(const ExperimentSettings& s) {
+  CsvTable t;
+  t.header = {"horizon",        "with_value",   "cost_from_pi_0", "optimum_pi_0",
+              "cost_from_pi_1", "optimum_pi_1", "step_us_median", "fit_cv_rmse"};
+  // The value: 100-step solves from a grid of starts (every state along each
+  // solution a sample), fitted by Ceres on periodic cubic B-splines.
+  const int n_theta = by_profile(s, 6, 16, 24), n_speed = by_profile(s, 3, 9, 13);
+  const std::vector<ValueSample> samples =
+      pendulum_value_targets(pendulum_value_grid(n_theta, n_speed), 100, 1, std::max(1, s.threads));
+  ValueBasis basis;
+  basis.kind = "bspline";
+  basis.theta_cells = by_profile(s, 8, 32, 32);
+  basis.speed_cells = by_profile(s, 6, 24, 24);
+  ValueFitReport fit_report;
+  const int folds = by_profile(s, 0, 5, 5);
+  const auto value = std::make_shared<PeriodicValueFunction>(
+      fit_value_function(samples, basis, pendulum_dynamics_tag(), 1e-5, folds, &fit_report));
+  const Vec hanging{{kPi, 0.0}}, pushed{{kPi, 1.0}};
+  const double best0 = reference_swingup_cost(hanging, 200);
+  const double best1 = reference_swingup_cost(pushed, 500);
+  const std::vector<int> ts =
+      s.int_list("horizon", by_profile<std::vector<int>>(s, {10}, {5, 10, 20}, {5, 10, 20, 30}));
+  // Three iterations per tick: with V the solver rarely meets eps (V's
+  // kinks make it oscillate), so a larger cap buys time, not cost.
+  const int iterations = static_cast<int>(s.number("lqr_iter", 3));
+  const int total = static_cast<int>(ts.size()) * 2;
+  int done = 0;
+  for (int T : ts)
+    for (int with : {0, 1}) {
+      PendulumMpcConfig c = base_config();
+      c.horizon = T;
+      c.solver.iterations = iterations;
+      if (with) c.terminal_value = value;
+      const EpisodeMetrics m0 = run_pendulum_mpc(c).metrics;
+      c.init = pushed;
+      c.steps = 500;
+      const EpisodeMetrics m1 = run_pendulum_mpc(c).metrics;
+      t.rows.push_back({double(T), double(with), -m0.total_reward, best0, -m1.total_reward, best1,
+                        m0.step_us_median, fit_report.cv_rmse});
+      s.report_progress(++done, total);
+    }
+  ExperimentResult e = single_table(
+      "Closed-loop cost per horizon (" + std::to_string(iterations) +
+          " iLQR iterations per tick), without (with_value = 0) and with the fitted V, next to "
+          "the reference optima",
+      t);
+  e.findings = findings(e.tables[0].table, ts, best0, best1, fit_report);
+  return e;
+}
+
+ExperimentSpec make_spec() {
+  ExperimentSpec s;
+  s.name = "mpc-terminal-value";
+  s.family = "mpc";
+  s.title = "Does a fitted terminal cost-to-go let a short horizon swing up near the optimum?";
+  s.questions = {"3.x"};
+  s.params = {{"horizon", "planning horizons T [steps]", 1, 500, true, true}, lqr_iter_param()};
+  const auto panel = [](const std::string& cost, const std::string& optimum,
+                        const std::string& ylabel) {
+    Series opt = line("horizon", optimum, "optimum");
+    opt.style = Series::Style::DashedLines;
+    return Panel{"horizon T [steps]",
+                 ylabel,
+                 {only(line("horizon", cost, "no V"), "with_value", 0),
+                  only(line("horizon", cost, "with V"), "with_value", 1), opt}};
+  };
+  s.figures = {
+      {"",
+       "MPC with a fitted terminal cost-to-go (3 iLQR iterations per tick)",
+       {panel("cost_from_pi_0", "optimum_pi_0", "closed-loop cost from (pi, 0), 200 steps"),
+        panel("cost_from_pi_1", "optimum_pi_1", "closed-loop cost from (pi, 1), 500 steps")}}};
+  // The fit needs many long-horizon solves, spread over the threads.
+  s.default_threads = 2;
+  s.expected_seconds = {2, 48, 142};
+  s.measures_time = false;
+  s.run = run;
+  return s;
+}
+
+const Registration registered{make_spec()};
+
+}  // namespace
+
+}  // namespace lookahead::lab

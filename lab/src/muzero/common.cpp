@@ -1,0 +1,169 @@
+#include "common.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <mutex>
+
+#include <lookahead/dynamics/error.hpp>
+#include <lookahead/dynamics/parallel.hpp>
+#include <lookahead/dynamics/registry.hpp>
+
+namespace lookahead::lab::muzero_common {
+
+using muzero::TrainerOptions;
+
+Budget budget_for(const ExperimentSettings& s, bool ablation) {
+  Budget b;
+  switch (s.profile) {
+    case ExperimentProfile::Tiny:
+      b = {1, 200, 100, 2, 16, 8};
+      break;
+    case ExperimentProfile::Quick:
+      b = ablation ? Budget{2, 1500, 500, 5, 64, 25} : Budget{2, 2000, 500, 5, 128, 50};
+      break;
+    case ExperimentProfile::Full:
+      b = ablation ? Budget{3, 10000, 1000, 10, 128, 50} : Budget{5, 10000, 500, 20, 128, 50};
+      break;
+  }
+  if (s.seeds > 0) b.seeds = s.seeds;
+  b.env_steps = static_cast<std::int64_t>(s.number("env_steps", static_cast<double>(b.env_steps)));
+  b.eval_interval =
+      static_cast<std::int64_t>(s.number("eval_interval", static_cast<double>(b.eval_interval)));
+  b.eval_episodes = static_cast<int>(s.number("eval_episodes", b.eval_episodes));
+  b.simulations = static_cast<int>(s.number("simulations", b.simulations));
+  if (b.eval_interval > b.env_steps)
+    throw make_error(
+        ablation ? "muzero-ablation" : "muzero-agents", ".eval_interval = ", b.eval_interval,
+        " is more than env_steps = ", b.env_steps, ": the run would never be evaluated");
+  return b;
+}
+
+TrainerOptions base_options(const Budget& b) {
+  TrainerOptions o = muzero::default_trainer_options("cartpole");
+  o.max_env_steps = b.env_steps;
+  o.eval_interval_steps = b.eval_interval;
+  o.eval_episodes = b.eval_episodes;
+  o.batch_size = b.batch_size;
+  o.agent.puct.simulations = b.simulations;
+  return o;
+}
+
+std::vector<ExperimentParam> budget_params() {
+  return {{"env_steps", "environment steps of each training run", 1, 1e7, true, false},
+          {"eval_interval", "environment steps between greedy evaluations (at most env_steps)", 1,
+           1e7, true, false},
+          {"eval_episodes", "episodes per greedy evaluation", 1, 1000, true, false},
+          {"simulations", "pUCT simulations per move of the default agent", 1, 10000, true, false}};
+}
+
+std::string label_of(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+namespace {
+
+Curve run_one(const TrainerOptions& o) {
+  EnvSpec spec;
+  spec.name = "cartpole";
+  const auto env = make_environment(spec);
+  muzero::Trainer trainer(*env, o);
+  const muzero::TrainerSummary s = trainer.run();
+  Curve c;
+  for (const muzero::LogRow& r : trainer.log()) {
+    if (std::isnan(r.eval_mean_return)) continue;
+    c.env_steps.push_back(static_cast<double>(r.env_steps));
+    c.wall.push_back(r.wall_seconds);
+    c.eval.push_back(r.eval_mean_return);
+  }
+  if (!c.eval.empty()) {
+    c.final_eval = c.eval.back();
+    double sum = 0.0;
+    for (double v : c.eval) sum += v;
+    c.auc = sum / static_cast<double>(c.eval.size());
+  }
+  c.steps_to_solve = s.env_steps_to_solve;
+  c.wall_seconds = s.wall_seconds;
+  c.training_steps = s.training_steps;
+  return c;
+}
+
+}  // namespace
+
+std::vector<Curve> run_all(const std::vector<TrainerOptions>& settings, int seeds,
+                           const ExperimentSettings& s) {
+  const int total = static_cast<int>(settings.size()) * seeds;
+  std::vector<Curve> curves(static_cast<std::size_t>(total));
+  std::atomic<int> done{0};
+  std::mutex m;
+  parallel_for(total, s.threads, [&](int i) {
+    TrainerOptions o = settings[static_cast<std::size_t>(i / seeds)];
+    o.seed = muzero::derive_seed(s.seed, 7, static_cast<std::uint64_t>(i % seeds));
+    curves[static_cast<std::size_t>(i)] = run_one(o);
+    const int d = ++done;
+    const std::lock_guard<std::mutex> lock(m);
+    s.report_progress(d, total);
+  });
+  return curves;
+}
+
+std::vector<Curve> slice(const std::vector<Curve>& all, std::size_t setting, int seeds) {
+  return {all.begin() + static_cast<std::ptrdiff_t>(setting) * seeds,
+          all.begin() + static_cast<std::ptrdiff_t>(setting + 1) * seeds};
+}
+
+std::vector<double> at_eval(const std::vector<Curve>& runs, std::size_t k,
+                            const std::vector<double> Curve::*field) {
+  std::vector<double> out;
+  for (const Curve& c : runs) out.push_back(k < (c.*field).size() ? (c.*field)[k] : kNaN);
+  return out;
+}
+
+double quantile(std::vector<double> v, double q) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return std::isnan(x); }), v.end());
+  if (v.empty()) return kNaN;
+  std::sort(v.begin(), v.end());
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(pos));
+  const auto hi = static_cast<std::size_t>(std::ceil(pos));
+  return v[lo] + (v[hi] - v[lo]) * (pos - static_cast<double>(lo));
+}
+
+double median(const std::vector<double>& v) {
+  return quantile(v, 0.5);
+}
+
+SettingStats stats_of(const std::vector<Curve>& runs) {
+  std::vector<double> finals, aucs, steps, walls;
+  int solved = 0;
+  for (const Curve& c : runs) {
+    finals.push_back(c.final_eval);
+    aucs.push_back(c.auc);
+    walls.push_back(c.wall_seconds);
+    if (c.steps_to_solve) {
+      ++solved;
+      steps.push_back(static_cast<double>(*c.steps_to_solve));
+    }
+  }
+  return {median(finals),
+          quantile(finals, 0.25),
+          quantile(finals, 0.75),
+          median(aucs),
+          static_cast<double>(solved) / static_cast<double>(runs.size()),
+          median(steps),
+          median(walls)};
+}
+
+Panel labelled_panel(const std::string& column, const std::string& ylabel) {
+  Series s;
+  s.y = column;
+  s.title = column;
+  s.style = Series::Style::Points;
+  s.xtics = {"label"};
+  return Panel{"", ylabel, {s}};
+}
+
+}  // namespace lookahead::lab::muzero_common
