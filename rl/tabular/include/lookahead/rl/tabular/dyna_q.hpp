@@ -33,8 +33,8 @@ std::string to_string(PlanningModel model);
 /// Parses the names of to_string; throws Error naming the value otherwise.
 PlanningModel planning_model_from_string(const std::string& name);
 
-/// The planning budget driven by how much of the model is trustworthy: the
-/// "change n over time" question answered by the model instead of the clock.
+/// The planning budget driven by how much of the model is trustworthy: n
+/// that changes over time, set by the model instead of the clock.
 /// n = round(min_steps + (max_steps - min_steps) c), where c is the fraction
 /// of observed (s, a) whose model is confident. Deterministic model: a pair is
 /// confident after `confirmations` observations in a row that agree with its
@@ -61,7 +61,7 @@ struct DynaQOptions {
   /// When set, n follows the model's confidence (see ConfidencePlanning),
   /// replacing planning_steps; exclusive with planning_schedule.
   std::optional<ConfidencePlanning> planning_confidence;
-  /// Initial Q (finite): the Q baseline. 0 is the homework's; >= the largest
+  /// Initial Q (finite): the Q baseline. 0 is plain Dyna-Q; >= the largest
   /// return (1 on FrozenLake) is optimism that drives exploration.
   double initial_q = 0.0;
   PlanningModel model = PlanningModel::Deterministic;

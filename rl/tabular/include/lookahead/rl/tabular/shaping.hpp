@@ -3,8 +3,8 @@
 /// Reward shaping: the reward an agent learns from, while success is always
 /// measured on the environment's true reward. Potential-based shaping
 /// F = gamma Phi(s') - Phi(s) (Ng, Harada & Russell 1999) keeps the optimal
-/// policy; the homework's other variants (step penalty, hole penalty, scaled
-/// goal reward) change the task and are labelled so.
+/// policy; the other variants (step penalty, hole penalty, scaled goal
+/// reward) change the task and are labelled so.
 
 #include <string>
 #include <vector>

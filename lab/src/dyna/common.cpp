@@ -1,0 +1,94 @@
+#include "common.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <utility>
+
+#include <lookahead/rl/tabular/exploration.hpp>
+
+namespace lookahead::lab::dyna {
+
+std::optional<double> optional_of(double v) {
+  if (std::isnan(v)) return std::nullopt;
+  return v;
+}
+
+std::string num_or_never(FindingBuilder& f, const std::string& name,
+                         const std::optional<double>& v) {
+  return v ? f.num(name, *v) : std::string("never");
+}
+
+std::string label_of(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+rl::DynaRunConfig lake_runs(const ExperimentSettings& s, int episodes, int seeds) {
+  rl::DynaRunConfig c;
+  c.map = "8x8";
+  c.slippery = false;
+  c.explore = "epsilon";
+  c.episodes = episodes;
+  c.seeds = seeds;
+  c.seed = s.seed;
+  c.threads = s.threads;
+  return c;
+}
+
+std::vector<rl::DynaRun> run_variants(const ExperimentSettings& s, const rl::DynaRunConfig& base,
+                                      const std::vector<Variant>& variants) {
+  std::vector<rl::DynaRun> runs;
+  for (std::size_t k = 0; k < variants.size(); ++k) {
+    rl::DynaRunConfig c = base;
+    variants[k].change(c);
+    runs.push_back(rl::run_dyna(c));
+    s.report_progress(static_cast<int>(k + 1), static_cast<int>(variants.size()));
+  }
+  return runs;
+}
+
+Maze load_maze(const std::string& name) {
+  GridMazeEnv env = make_maze(name);
+  rl::TabularMdp mdp = rl::TabularMdp::from_environment(env, env.num_states());
+  const int shortest = env.maze().shortest_path().value();
+  return {std::move(env), std::move(mdp), shortest};
+}
+
+rl::TrainingResult train_on_maze(const Maze& maze, rl::TabularAgent& agent, int episodes,
+                                 std::uint64_t seed, bool stop_when_optimal, double slack) {
+  GridMazeEnv env = maze.env;
+  rl::TrainOptions t;
+  t.episodes = episodes;
+  t.seed = seed;
+  t.oracle = &maze.mdp;
+  t.eval_horizon = static_cast<int>(std::floor(slack * maze.shortest));
+  t.stop_when_optimal = stop_when_optimal;
+  return rl::train(agent, env, t);
+}
+
+rl::DynaQOptions textbook_dyna(int n, double alpha) {
+  rl::DynaQOptions o;
+  o.alpha = alpha;
+  o.gamma = 0.95;
+  o.exploration = rl::ExplorationOptions::epsilon_greedy(0.1);
+  o.planning_steps = n;
+  return o;
+}
+
+Series series(std::string x, std::string y, std::string title, Series::Style style) {
+  Series s;
+  s.x = std::move(x);
+  s.y = std::move(y);
+  s.title = std::move(title);
+  s.style = style;
+  return s;
+}
+
+Panel labelled_panel(const std::string& column, const std::string& ylabel, bool logy) {
+  Series s = series("", column, column, Series::Style::Points);
+  s.xtics = {"label"};
+  return Panel{"", ylabel, {s}, false, logy};
+}
+
+}  // namespace lookahead::lab::dyna

@@ -1,0 +1,294 @@
+// dyna-improvements: each improvement against plain Dyna-Q (n = 10 (key
+// planning), epsilon 0.1, Q0 = 0) on the non-slippery 8x8, episodes (key
+// episodes) x seeds 1000 x 20 / 1000 x 20 / 800 x 5 (full / quick / tiny): a Q
+// baseline, epsilon schedules, Boltzmann, the count bonus, optimism, n over
+// time (by episode and by model confidence), shaping and prioritized
+// sweeping. One labelled row per variant: N1, N2, first optimal episode,
+// updates to optimal, optimal seeds.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <lookahead/rl/tabular/exploration.hpp>
+
+#include "common.hpp"
+
+namespace lookahead::lab {
+
+namespace {
+
+using dyna::nan_if_never;
+using dyna::num_or_never;
+using dyna::optional_of;
+
+constexpr double inf = std::numeric_limits<double>::infinity();
+
+// A median that never came (more than half the seeds) as +inf.
+double val(const std::optional<double>& v) {
+  return v.value_or(inf);
+}
+
+// "Better" by the first optimal episode, a seed that never gets there as +inf.
+const char* verdict_by(double ours, double reference) {
+  if (ours == inf) return "refutes";  // never optimal (in more than half the seeds)
+  if (reference == inf || ours <= 0.8 * reference) return "confirms";
+  if (ours <= 1.05 * reference) return "partly";
+  return "refutes";
+}
+
+std::vector<dyna::Variant> variants() {
+  rl::Schedule grow;
+  grow.shape = rl::ScheduleShape::Linear;
+  grow.start = 0.0;
+  grow.end = 50.0;
+  grow.time = 200.0;
+  rl::Schedule shrink;
+  shrink.shape = rl::ScheduleShape::Exponential;
+  shrink.start = 50.0;
+  shrink.end = 5.0;
+  shrink.time = 100.0;
+  rl::ConfidencePlanning confidence;
+  confidence.min_steps = 0;
+  confidence.max_steps = 10;
+  confidence.confirmations = 3;
+  using C = rl::DynaRunConfig;
+  return {
+      {"dyna (plain)", [](C&) {}},
+      {"q (n = 0)", [](C& c) { c.agent = "q"; }},
+      {"baseline Q0 = 0.5", [](C& c) { c.initial_q = 0.5; }},
+      {"optimistic (greedy Q0 = 1)", [](C& c) { c.explore = "optimistic"; }},
+      {"epsilon-linear", [](C& c) { c.explore = "epsilon-linear"; }},
+      {"epsilon-exp", [](C& c) { c.explore = "epsilon-exp"; }},
+      {"epsilon-inverse-step", [](C& c) { c.explore = "epsilon-inverse-step"; }},
+      {"boltzmann", [](C& c) { c.explore = "boltzmann"; }},
+      {"ucb", [](C& c) { c.explore = "ucb"; }},
+      {"n grows 0 to 50", [grow](C& c) { c.planning_schedule = grow; }},
+      {"n shrinks 50 to 5", [shrink](C& c) { c.planning_schedule = shrink; }},
+      {"n by model confidence 0 to 10", [confidence](C& c) { c.planning_confidence = confidence; }},
+      {"potential shaping", [](C& c) { c.shaping = "potential"; }},
+      {"hole penalty (changes task)", [](C& c) { c.shaping = "hole-penalty"; }},
+      {"step penalty (changes task)", [](C& c) { c.shaping = "step-penalty"; }},
+      {"ps", [](C& c) { c.agent = "ps"; }},
+      {"ps optimistic",
+       [](C& c) {
+         c.agent = "ps";
+         c.explore = "optimistic";
+       }},
+  };
+}
+
+// The summaries by variant label, with plain Dyna-Q's numbers every finding
+// compares against.
+struct Compared {
+  std::map<std::string, rl::DynaSummary> by;
+  const rl::DynaSummary& plain;
+  double plain_first, plain_updates;
+  int seeds;
+  std::string n_text;
+  Compared(std::map<std::string, rl::DynaSummary> summaries, int seeds_, std::string n)
+      : by(std::move(summaries)),
+        plain(by.at("dyna (plain)")),
+        plain_first(val(plain.first_optimal_episode_median)),
+        plain_updates(val(plain.updates_to_optimal_median)),
+        seeds(seeds_),
+        n_text(std::move(n)) {}
+};
+
+Finding baseline(const Compared& c) {
+  const rl::DynaSummary& plain = c.plain;
+  const rl::DynaSummary& b = c.by.at("baseline Q0 = 0.5");
+  const rl::DynaSummary& o = c.by.at("optimistic (greedy Q0 = 1)");
+  FindingBuilder f;
+  f << "A Q baseline of 0.5 (every untried action looks better than a tried one) brings N1 from "
+    << num_or_never(f, "n1_plain", plain.n1_median) << " to "
+    << num_or_never(f, "n1_baseline", b.n1_median) << " and the first optimal episode from "
+    << num_or_never(f, "first_optimal_plain", plain.first_optimal_episode_median) << " to "
+    << num_or_never(f, "first_optimal_baseline", b.first_optimal_episode_median)
+    << "; greedy with Q0 = 1 gets N1 = " << num_or_never(f, "n1_optimistic", o.n1_median)
+    << ". It works as optimism: planning spreads the baseline through the model.";
+  return f.done(verdict_by(val(b.first_optimal_episode_median), c.plain_first), "improve-baseline");
+}
+
+Finding exploration(const Compared& c) {
+  std::string best;
+  double best_first = inf;
+  double lo_n1 = inf, hi_n1 = 0.0;
+  for (const char* name :
+       {"epsilon-linear", "epsilon-exp", "epsilon-inverse-step", "boltzmann", "ucb"}) {
+    const rl::DynaSummary& m = c.by.at(name);
+    const double fo = val(m.first_optimal_episode_median);
+    if (fo < best_first || best.empty()) {
+      best_first = fo;
+      best = name;
+    }
+    lo_n1 = std::min(lo_n1, val(m.n1_median));
+    hi_n1 = std::max(hi_n1, val(m.n1_median));
+  }
+  FindingBuilder f;
+  f << "Over " << f.num("seeds", c.seeds)
+    << " seeds, epsilon schedules, Boltzmann and the count bonus leave median N1 between "
+    << num_or_never(f, "n1_min", optional_of(lo_n1 == inf ? std::nan("") : lo_n1)) << " and "
+    << num_or_never(f, "n1_max", optional_of(hi_n1 == inf ? std::nan("") : hi_n1)) << " (plain "
+    << num_or_never(f, "n1_plain", c.plain.n1_median)
+    << "): with all Q at 0 every one of them is a random walk until the first goal. The best, "
+    << best << ", is optimal from episode "
+    << num_or_never(f, "first_optimal_best",
+                    optional_of(best_first == inf ? std::nan("") : best_first))
+    << " against " << num_or_never(f, "first_optimal_plain", c.plain.first_optimal_episode_median)
+    << ".";
+  return f.done(verdict_by(best_first, c.plain_first), "improve-epsilon");
+}
+
+Finding n_over_time(const Compared& c) {
+  const rl::DynaSummary& plain = c.plain;
+  const rl::DynaSummary& g = c.by.at("n grows 0 to 50");
+  std::optional<double> lo_n1, hi_n1;
+  for (const char* name :
+       {"dyna (plain)", "n grows 0 to 50", "n shrinks 50 to 5", "n by model confidence 0 to 10"}) {
+    const auto v = c.by.at(name).n1_median;
+    lo_n1 = !lo_n1 ? v : v ? std::min(*lo_n1, *v) : lo_n1;
+    hi_n1 = !hi_n1 ? v : v ? std::max(*hi_n1, *v) : hi_n1;
+  }
+  const rl::DynaSummary& sh = c.by.at("n shrinks 50 to 5");
+  const rl::DynaSummary& conf = c.by.at("n by model confidence 0 to 10");
+  FindingBuilder f;
+  f << "Median updates to the optimal policy over " << f.num("seeds", c.seeds)
+    << " seeds: plain n = " << c.n_text << " "
+    << num_or_never(f, "updates_plain", plain.updates_to_optimal_median) << ", n growing 0 to 50 "
+    << num_or_never(f, "updates_grow", g.updates_to_optimal_median) << ", shrinking 50 to 5 "
+    << num_or_never(f, "updates_shrink", sh.updates_to_optimal_median)
+    << ", by model confidence (0 to 10) "
+    << num_or_never(f, "updates_confidence", conf.updates_to_optimal_median)
+    << "; first optimal episodes "
+    << num_or_never(f, "first_plain", plain.first_optimal_episode_median) << ", "
+    << num_or_never(f, "first_grow", g.first_optimal_episode_median) << ", "
+    << num_or_never(f, "first_shrink", sh.first_optimal_episode_median) << ", "
+    << num_or_never(f, "first_confidence", conf.first_optimal_episode_median)
+    << ". N1 stays between " << num_or_never(f, "n1_min", lo_n1) << " and "
+    << num_or_never(f, "n1_max", hi_n1)
+    << ": n over time can only trade updates against the episodes after the first goal.";
+  bool fewer_updates = false, earlier = false;
+  for (const rl::DynaSummary* m : {&g, &sh, &conf}) {
+    const double u = val(m->updates_to_optimal_median);
+    const double fo = val(m->first_optimal_episode_median);
+    fewer_updates =
+        fewer_updates || (u < inf && (c.plain_updates == inf || u <= 0.8 * c.plain_updates));
+    earlier = earlier || (fo < inf && (c.plain_first == inf || fo <= 0.8 * c.plain_first));
+  }
+  return f.done(fewer_updates && earlier   ? "confirms"
+                : fewer_updates || earlier ? "partly"
+                                           : "refutes",
+                "improve-n-schedule");
+}
+
+Finding shaping(const Compared& c) {
+  const rl::DynaSummary& p = c.by.at("potential shaping");
+  const rl::DynaSummary& step = c.by.at("step penalty (changes task)");
+  FindingBuilder f;
+  f << "Potential shaping (F = gamma Phi(s') - Phi(s), policy-preserving) brings N1 from "
+    << num_or_never(f, "n1_plain", c.plain.n1_median) << " to "
+    << num_or_never(f, "n1_potential", p.n1_median) << " and the first optimal episode to "
+    << num_or_never(f, "first_optimal_potential", p.first_optimal_episode_median)
+    << "; the homework's step penalty changes the task (a quick hole beats a long walk): "
+    << f.num("optimal_seeds_step_penalty", step.optimal_reached) << " of "
+    << f.num("seeds", c.seeds) << " seeds end optimal.";
+  return f.done(verdict_by(val(p.first_optimal_episode_median), c.plain_first), "improve-shaping");
+}
+
+Finding prioritized_sweeping(const Compared& c) {
+  const rl::DynaSummary& p = c.by.at("ps");
+  const double pu = val(p.updates_to_optimal_median);
+  const double plain_updates = c.plain_updates;
+  FindingBuilder f;
+  if (pu < inf && plain_updates < inf) {
+    f << "Prioritized sweeping reaches the optimal policy after " << f.num("updates_ps", pu)
+      << " value updates against " << f.num("updates_plain", plain_updates)
+      << " for Dyna-Q (a factor " << f.num("ratio", plain_updates / pu) << "), with N1 "
+      << (p.n1_median == c.plain.n1_median ? "unchanged at " : "at ")
+      << num_or_never(f, "n1_ps", p.n1_median)
+      << ": it spends planning only where a value changed.";
+  } else {
+    f << "Prioritized sweeping over " << f.num("seeds", c.seeds) << " seeds: updates to optimal "
+      << num_or_never(f, "updates_ps", p.updates_to_optimal_median) << ", Dyna-Q "
+      << num_or_never(f, "updates_plain", c.plain.updates_to_optimal_median)
+      << " (more than half the seeds never optimal for one of them).";
+  }
+  const std::string v = !(pu < inf)               ? "refutes"
+                        : plain_updates >= 5 * pu ? "confirms"
+                        : plain_updates > pu      ? "partly"
+                                                  : "refutes";
+  return f.done(v, "improve-ps");
+}
+
+ExperimentResult run(const ExperimentSettings& s) {
+  rl::DynaRunConfig base =
+      dyna::lake_runs(s, static_cast<int>(s.number("episodes", by_profile(s, 800, 1000, 1000))),
+                      s.seeds_or(by_profile(s, 5, 20, 20)));
+  base.agent = "dyna";
+  base.planning = static_cast<int>(s.number("planning", 10));
+  const std::vector<dyna::Variant> vs = variants();
+  const std::vector<rl::DynaRun> runs = dyna::run_variants(s, base, vs);
+  CsvTable t;
+  t.header = {"changes_task",
+              "n1_median",
+              "n2_median",
+              "first_optimal_median",
+              "updates_to_optimal_median",
+              "optimal_seeds",
+              "final_success_median",
+              "wall_seconds"};
+  std::map<std::string, rl::DynaSummary> by;
+  for (std::size_t k = 0; k < vs.size(); ++k) {
+    const rl::DynaSummary& m = runs[k].summary;
+    by[vs[k].label] = m;
+    t.labels.push_back(vs[k].label);
+    t.rows.push_back({m.shaping_changes_task ? 1.0 : 0.0, nan_if_never(m.n1_median),
+                      nan_if_never(m.n2_median), nan_if_never(m.first_optimal_episode_median),
+                      nan_if_never(m.updates_to_optimal_median), double(m.optimal_reached),
+                      m.final_success_probability_median, m.wall_seconds});
+  }
+  const Compared c(std::move(by), base.seeds, dyna::label_of(base.planning));
+  ExperimentResult e;
+  e.findings = {baseline(c), exploration(c), n_over_time(c), shaping(c), prioritized_sweeping(c)};
+  e.tables.push_back({"",
+                      "per variant: medians of N1, N2, first optimal episode, updates to it (" +
+                          std::to_string(base.seeds) + " seeds x " + std::to_string(base.episodes) +
+                          " episodes, n = " + c.n_text + ")",
+                      std::move(t)});
+  return e;
+}
+
+ExperimentSpec make_spec() {
+  ExperimentSpec s;
+  s.name = "dyna-improvements";
+  s.family = "dyna";
+  s.title =
+      "How does each improvement compare with plain Dyna-Q (n = 10 unless set, epsilon 0.1, Q0 = "
+      "0) on the non-slippery 8x8: a Q baseline, epsilon schedules, Boltzmann, a count bonus, "
+      "optimism, n over time (by episode or by model confidence), reward shaping, prioritized "
+      "sweeping? Medians over 20 seeds x 1000 episodes (tiny 5 x 800).";
+  s.questions = {"2.5"};
+  s.params = {{"planning", "planning steps n of plain Dyna-Q and the variants that keep it", 1,
+               1000, true, false},
+              {"episodes", "episodes per seed", 1, 100000, true, false}};
+  s.figures = {{"",
+                "Improvements against plain Dyna-Q on the non-slippery 8x8 (medians)",
+                {dyna::labelled_panel("n1_median", "N1 (episodes to the first goal)", true),
+                 dyna::labelled_panel("first_optimal_median", "first optimal episode", true),
+                 dyna::labelled_panel("updates_to_optimal_median", "updates to optimal", true)}}};
+  s.default_threads = 1;
+  s.expected_seconds = {2, 4, 8};
+  s.run = run;
+  return s;
+}
+
+const Registration registered{make_spec()};
+
+}  // namespace
+
+}  // namespace lookahead::lab
