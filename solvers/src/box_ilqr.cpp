@@ -154,21 +154,7 @@ SolveResult BoxIlqr::solve(const ShootingProblem& p, const Vec& x0, const Trajec
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   };
   const int N = p.horizon();
-  if (x0.size() != p.nx())
-    throw make_error("BoxIlqr: x0 has ", x0.size(), " entries, nx = ", p.nx());
-  std::vector<Vec> u0;
-  if (warm_start) {
-    if (warm_start->horizon() != N)
-      throw make_error("BoxIlqr: warm start has ", warm_start->horizon(),
-                       " controls, the horizon is ", N);
-    for (const Vec& u : warm_start->u) {
-      if (u.size() != p.nu())
-        throw make_error("BoxIlqr: a warm-start control has ", u.size(), " entries, nu = ", p.nu());
-      u0.push_back(p.clamp(u));
-    }
-  } else {
-    u0 = p.constant_controls(Vec::Zero(p.nu()));
-  }
+  std::vector<Vec> u0 = p.start_controls(x0, warm_start, "BoxIlqr");
   fx_.assign(N, Mat());
   fu_.assign(N, Mat());
   ld_.assign(N, StageDerivatives());

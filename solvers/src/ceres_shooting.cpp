@@ -282,28 +282,6 @@ class DefectResidual final : public ceres::CostFunction {
   double sqrt_w_;
 };
 
-void check_x0(const ShootingProblem& p, const Vec& x0, const char* who) {
-  if (x0.size() != p.nx()) throw make_error(who, ": x0 has ", x0.size(), " entries, nx = ", p.nx());
-  if (!x0.allFinite()) throw make_error(who, ": x0 is not finite");
-}
-
-// Initial controls: the warm start's (checked, clamped into the box) or zeros.
-std::vector<Vec> initial_controls(const ShootingProblem& p, const Trajectory* warm,
-                                  const char* who) {
-  if (!warm) return p.constant_controls(Vec::Zero(p.nu()));
-  if (warm->horizon() != p.horizon())
-    throw make_error(who, ": warm start has ", warm->horizon(), " controls, the horizon is ",
-                     p.horizon());
-  std::vector<Vec> u;
-  for (const Vec& w : warm->u) {
-    if (w.size() != p.nu())
-      throw make_error(who, ": a warm-start control has ", w.size(), " entries, nu = ", p.nu());
-    if (!w.allFinite()) throw make_error(who, ": a warm-start control is not finite");
-    u.push_back(p.clamp(w));
-  }
-  return u;
-}
-
 ceres::Solver::Options solver_options(const CeresShootingOptions& o,
                                       ceres::LinearSolverType linear_solver) {
   ceres::Solver::Options s;
@@ -587,8 +565,7 @@ SolveResult CeresSingleShooting::solve(const ShootingProblem& p, const Vec& x0,
                                        const Trajectory* warm_start) {
   const char* who = "CeresSingleShooting";
   const LeastSquaresCost cost(p, who);
-  check_x0(p, x0, who);
-  const std::vector<Vec> u0 = initial_controls(p, warm_start, who);
+  const std::vector<Vec> u0 = p.start_controls(x0, warm_start, who);
   const int N = p.horizon(), nu = p.nu();
 
   // Ceres optimises these doubles in place: one block of nu per control.
@@ -627,8 +604,7 @@ SolveResult CeresMultipleShooting::solve(const ShootingProblem& p, const Vec& x0
                                          const Trajectory* warm_start) {
   const char* who = "CeresMultipleShooting";
   const LeastSquaresCost cost(p, who);
-  check_x0(p, x0, who);
-  const std::vector<Vec> u0 = initial_controls(p, warm_start, who);
+  const std::vector<Vec> u0 = p.start_controls(x0, warm_start, who);
   const int N = p.horizon(), nx = p.nx(), nu = p.nu();
 
   // Initial states: the warm start's when it has all N+1, else simulated.

@@ -123,8 +123,8 @@ SolveResult NloptShooting::solve(const ShootingProblem& p, const Vec& x0,
                                  const Trajectory* warm_start) {
   const int N = p.horizon(), nu = p.nu();
   const unsigned n = static_cast<unsigned>(N * nu);
-  if (x0.size() != p.nx())
-    throw make_error(name(), ": x0 has ", x0.size(), " entries, nx = ", p.nx());
+  const std::string who(name());
+  const std::vector<Vec> u0 = p.start_controls(x0, warm_start, who.c_str());
   const bool global = options_.algorithm.rfind("GN_", 0) == 0;
   if (global && !p.bounded())
     throw make_error(name(), ": global algorithm ", options_.algorithm,
@@ -134,22 +134,8 @@ SolveResult NloptShooting::solve(const ShootingProblem& p, const Vec& x0,
   if (!opt) throw make_error(name(), ": nlopt_create failed for ", options_.algorithm);
 
   std::vector<double> x(n, 0.0);
-  if (warm_start) {
-    if (warm_start->horizon() != N)
-      throw make_error(name(), ": warm start has ", warm_start->horizon(),
-                       " controls, the horizon is ", N);
-    for (int k = 0; k < N; ++k) {
-      if (warm_start->u[k].size() != nu)
-        throw make_error(name(), ": a warm-start control has ", warm_start->u[k].size(),
-                         " entries, nu = ", nu);
-      const Vec u = p.clamp(warm_start->u[k]);
-      for (int i = 0; i < nu; ++i) x[k * nu + i] = u(i);
-    }
-  } else {
-    const Vec u = p.clamp(Vec::Zero(nu));
-    for (int k = 0; k < N; ++k)
-      for (int i = 0; i < nu; ++i) x[k * nu + i] = u(i);
-  }
+  for (int k = 0; k < N; ++k)
+    for (int i = 0; i < nu; ++i) x[k * nu + i] = u0[static_cast<std::size_t>(k)](i);
   if (p.bounded()) {
     std::vector<double> lo(n), hi(n);
     for (int k = 0; k < N; ++k)

@@ -65,30 +65,6 @@ void require_nonnegative(const char* who, const char* field, double value) {
     throw make_error(who, ": ", field, " = ", value, " must be finite and >= 0");
 }
 
-// Misuse is reported before any sampling, so that an Error thrown inside a
-// rollout can only mean the model failed on that sample.
-void check_inputs(const ShootingProblem& problem, const Vec& x0, const Trajectory* warm_start,
-                  const char* who) {
-  if (x0.size() != problem.nx())
-    throw make_error(who, ": x0 has ", x0.size(), " entries, nx = ", problem.nx());
-  if (!warm_start) return;
-  if (warm_start->horizon() != problem.horizon())
-    throw make_error(who, ": warm start has ", warm_start->horizon(), " controls, the horizon is ",
-                     problem.horizon());
-  for (const Vec& u : warm_start->u)
-    if (u.size() != problem.nu())
-      throw make_error(who, ": a warm-start control has ", u.size(),
-                       " entries, nu = ", problem.nu());
-}
-
-Controls initial_controls(const ShootingProblem& problem, const Trajectory* warm_start) {
-  if (!warm_start) return problem.constant_controls(Vec::Zero(problem.nu()));
-  Controls u;
-  u.reserve(warm_start->u.size());
-  for (const Vec& uk : warm_start->u) u.push_back(problem.clamp(uk));
-  return u;
-}
-
 bool finite_box(const ShootingProblem& problem, Eigen::Index d) {
   return problem.bounded() && std::isfinite(problem.u_min()(d)) &&
          std::isfinite(problem.u_max()(d));
@@ -215,9 +191,10 @@ RandomShooting::RandomShooting(RandomShootingOptions options)
 SolveResult RandomShooting::solve(const ShootingProblem& problem, const Vec& x0,
                                   const Trajectory* warm_start) {
   const auto start = Clock::now();
-  check_inputs(problem, x0, warm_start, "RandomShooting::solve");
+  // Misuse is reported before any sampling, so that an Error thrown inside a
+  // rollout can only mean the model failed on that sample.
+  const Controls nominal = problem.start_controls(x0, warm_start, "RandomShooting::solve");
   const int horizon = problem.horizon(), nu = problem.nu();
-  const Controls nominal = initial_controls(problem, warm_start);
   const std::size_t samples = static_cast<std::size_t>(options_.samples);
   shape_candidates(candidates_, samples + (warm_start ? 1 : 0), horizon, nu);
 
@@ -274,7 +251,7 @@ Cem::Cem(CemOptions options) : options_(std::move(options)), rng_(options_.seed)
 SolveResult Cem::solve(const ShootingProblem& problem, const Vec& x0,
                        const Trajectory* warm_start) {
   const auto start = Clock::now();
-  check_inputs(problem, x0, warm_start, "Cem::solve");
+  Controls mean = problem.start_controls(x0, warm_start, "Cem::solve");
   const int horizon = problem.horizon(), nu = problem.nu();
   const std::size_t samples = static_cast<std::size_t>(options_.samples);
   const std::size_t n_elite = std::clamp<std::size_t>(
@@ -282,7 +259,6 @@ SolveResult Cem::solve(const ShootingProblem& problem, const Vec& x0,
       samples);
   const double alpha = options_.smoothing;
 
-  Controls mean = initial_controls(problem, warm_start);
   const Vec std0 =
       options_.init_std ? Vec::Constant(nu, *options_.init_std) : box_spread(problem, 0.5, 1.0);
   Controls stdev(static_cast<std::size_t>(horizon), std0);
@@ -387,14 +363,13 @@ Mppi::Mppi(MppiOptions options) : options_(std::move(options)), rng_(options_.se
 SolveResult Mppi::solve(const ShootingProblem& problem, const Vec& x0,
                         const Trajectory* warm_start) {
   const auto start = Clock::now();
-  check_inputs(problem, x0, warm_start, "Mppi::solve");
+  Controls mean = problem.start_controls(x0, warm_start, "Mppi::solve");
   const int horizon = problem.horizon(), nu = problem.nu();
   const std::size_t samples = static_cast<std::size_t>(options_.samples);
   // 0.5 x half-width = a quarter of the full width.
   const Vec sigma =
       options_.sigma ? Vec::Constant(nu, *options_.sigma) : box_spread(problem, 0.25, 1.0);
 
-  Controls mean = initial_controls(problem, warm_start);
   shape_candidates(candidates_, samples, horizon, nu);
   std::vector<double> weights(samples);
 

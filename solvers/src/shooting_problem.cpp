@@ -55,6 +55,25 @@ void ShootingProblem::check_trajectory(const Trajectory& t, const char* who) con
       throw make_error(who, ": a state has ", x.size(), " entries, nx = ", nx());
 }
 
+std::vector<Vec> ShootingProblem::start_controls(const Vec& x0, const Trajectory* warm_start,
+                                                 const char* who) const {
+  if (x0.size() != nx()) throw make_error(who, ": x0 has ", x0.size(), " entries, nx = ", nx());
+  if (!x0.allFinite()) throw make_error(who, ": x0 is not finite");
+  if (!warm_start) return constant_controls(Vec::Zero(nu()));
+  if (warm_start->horizon() != horizon_)
+    throw make_error(who, ": warm start has ", warm_start->horizon(), " controls, the horizon is ",
+                     horizon_);
+  std::vector<Vec> u;
+  u.reserve(warm_start->u.size());
+  for (const Vec& w : warm_start->u) {
+    if (w.size() != nu())
+      throw make_error(who, ": a warm-start control has ", w.size(), " entries, nu = ", nu());
+    if (!w.allFinite()) throw make_error(who, ": a warm-start control is not finite");
+    u.push_back(clamp(w));
+  }
+  return u;
+}
+
 double ShootingProblem::rollout(const Vec& x0, const std::vector<Vec>& u, Trajectory& out) const {
   if (static_cast<int>(u.size()) != horizon_)
     throw make_error("ShootingProblem::rollout: ", u.size(), " controls, the horizon is ",

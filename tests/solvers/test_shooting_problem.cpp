@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <numbers>
 
@@ -152,6 +153,46 @@ BOOST_AUTO_TEST_CASE(solver_names_lists_every_solver_make_solver_takes) {
   BOOST_TEST(contains(e, "unknown solver 'newton'"), e);
   for (const char* name : {"ceres", "ceres-ms", "nlopt:<ALGORITHM>"})
     BOOST_TEST(contains(e, name), e);
+}
+
+BOOST_AUTO_TEST_CASE(every_solver_refuses_the_same_bad_inputs) {
+  const Vec box = Vec::Constant(1, 2.0);
+  const ShootingProblem p(std::make_shared<GymPendulumDynamics>(), swingup(), nullptr, 5, -box,
+                          box);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  Trajectory warm;
+  warm.u.assign(5, Vec::Constant(1, 0.5));
+  warm.x.assign(6, Vec::Zero(2));
+  for (std::string name : solver_names()) {
+    if (name == "nlopt:<ALGORITHM>") name = "nlopt:LN_BOBYQA";
+    SolverSpec spec;
+    spec.name = name;
+    const auto solver = make_solver(spec);
+    BOOST_TEST(contains(error_of([&] { solver->solve(p, Vec::Zero(3), nullptr); }),
+                        ": x0 has 3 entries, nx = 2"),
+               name);
+    BOOST_TEST(contains(error_of([&] {
+                          solver->solve(p, Vec{{nan, 0.0}}, nullptr);
+                        }),
+                        ": x0 is not finite"),
+               name);
+    Trajectory short_warm = warm;
+    short_warm.u.pop_back();
+    BOOST_TEST(contains(error_of([&] { solver->solve(p, Vec::Zero(2), &short_warm); }),
+                        ": warm start has 4 controls, the horizon is 5"),
+               name);
+    Trajectory bad_warm = warm;
+    bad_warm.u[2](0) = nan;
+    BOOST_TEST(contains(error_of([&] { solver->solve(p, Vec::Zero(2), &bad_warm); }),
+                        ": a warm-start control is not finite"),
+               name);
+  }
+  // The controls a solve starts from: the warm start's clamped into the box, or zeros.
+  warm.u[0](0) = 7.0;
+  const std::vector<Vec> u = p.start_controls(Vec::Zero(2), &warm, "test");
+  BOOST_TEST(u[0](0) == 2.0);
+  BOOST_TEST(u[1](0) == 0.5);
+  BOOST_TEST(p.start_controls(Vec::Zero(2), nullptr, "test")[4](0) == 0.0);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

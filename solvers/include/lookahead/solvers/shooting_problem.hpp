@@ -49,6 +49,13 @@ class ShootingProblem {
   std::vector<Vec> constant_controls(const Vec& u) const;
   /// Throws Error unless t has horizon() controls of size nu and horizon()+1 states of size nx.
   void check_trajectory(const Trajectory& t, const char* who) const;
+  /// The controls every trajectory solver starts from: the warm start's, each
+  /// clamped into the box, or zeros (clamped) without one. Throws Error naming
+  /// `who` for an x0 of the wrong size or not finite, a warm start of another
+  /// horizon, or a warm-start control of the wrong size or not finite — the
+  /// one check of a solve's inputs, so every solver refuses the same things.
+  std::vector<Vec> start_controls(const Vec& x0, const Trajectory* warm_start,
+                                  const char* who) const;
 
  private:
   std::shared_ptr<const DiscreteDynamics> dynamics_;
