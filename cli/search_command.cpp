@@ -14,6 +14,7 @@
 #include <lookahead/dynamics/error.hpp>
 #include <lookahead/dynamics/pendulum.hpp>
 #include <lookahead/dynamics/registry.hpp>
+#include <lookahead/dynamics/statistics.hpp>
 #include <lookahead/rl/search/episode.hpp>
 #include <lookahead/rl/search/pendulum_search.hpp>
 #include <lookahead/rl/search/search_factory.hpp>
@@ -48,12 +49,6 @@ struct SearchArgs {
   int torques = 5;    // pendulum: size of the torque set
   std::string init;   // start state after reset, e.g. "3.14159,0"
 };
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 int run_search(const SearchArgs& a, const std::string& command_line) {
   if (a.episodes < 1) throw make_error("--episodes: ", a.episodes, " must be >= 1");

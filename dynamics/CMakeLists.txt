@@ -12,6 +12,7 @@ lookahead_add_module(dynamics
   src/cvode_dynamics.cpp
   src/registry.cpp
   src/csv.cpp
+  src/statistics.cpp
   src/rollout.cpp
   PUBLIC Eigen3::Eigen
   PRIVATE SUNDIALS::cvodes SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense

@@ -6,8 +6,8 @@ foreach(example pendulum_energy_swing cvode_pendulum)
 endforeach()
 
 # Pendulum swing-up by MPC, one program per solver family.
-foreach(example pendulum_ilqr pendulum_ceres pendulum_nlopt pendulum_cem pendulum_mppi
-    pendulum_learned_model)
+foreach(example pendulum_ilqr pendulum_ceres pendulum_ceres_multiple_shooting pendulum_nlopt
+    pendulum_cem pendulum_mppi pendulum_random_shooting pendulum_learned_model)
   add_executable(${example} ${example}.cpp)
   target_link_libraries(${example} PRIVATE lookahead::mpc)
   lookahead_project_options(${example})
@@ -20,6 +20,13 @@ if(TARGET lookahead::rl_tabular)
     target_link_libraries(${example} PRIVATE lookahead::rl_tabular)
     lookahead_project_options(${example})
   endforeach()
+endif()
+
+# Tree search on CartPole over the true simulator (rl/search).
+if(TARGET lookahead::rl_search)
+  add_executable(cartpole_search cartpole_search.cpp)
+  target_link_libraries(cartpole_search PRIVATE lookahead::rl_search)
+  lookahead_project_options(cartpole_search)
 endif()
 
 # MuZero on CartPole (rl/muzero).

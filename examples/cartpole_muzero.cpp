@@ -4,7 +4,11 @@
 //   cartpole_muzero [env_steps [seed]]     (defaults: 10000 steps, seed 1)
 //
 // Prints one line per evaluation during training and the returns of 20
-// greedy evaluation episodes at the end.
+// greedy evaluation episodes at the end, then "learned to balance" only when
+// their mean is at least 200 steps; exits 1 when it is below. Random actions
+// keep the pole up for about 20 steps and CartPole-v1 counts 475 as solved;
+// 200 is in between, within reach of a short run (seed 1 averages 432 after
+// 1,500 env steps).
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -42,6 +46,12 @@ int main(int argc, char** argv) {
     std::printf("greedy returns:");
     for (double r : e.returns) std::printf(" %.0f", r);
     std::printf("\nmean return %.1f\n", e.mean_return);
+    constexpr double kBalanced = 200.0;
+    if (!(e.mean_return >= kBalanced)) {
+      std::printf("greedy mean return below %.0f: not learned yet\n", kBalanced);
+      return 1;
+    }
+    std::printf("greedy mean return at least %.0f: learned to balance\n", kBalanced);
     return 0;
   } catch (const Error& e) {
     std::fprintf(stderr, "cartpole_muzero: %s\n", e.what());

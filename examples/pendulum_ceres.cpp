@@ -1,5 +1,5 @@
 // Swing Gymnasium's Pendulum-v1 up from hanging down, (pi, 0), and hold it,
-// with MPC on Ceres single shooting (CeresSingleShooting): the homework's cost
+// with MPC on Ceres single shooting (CeresSingleShooting): the swing-up cost
 // as a least-squares problem over the 20 controls, solved by Levenberg-Marquardt.
 //
 //   pendulum_ceres [HORIZON]   (default 20)

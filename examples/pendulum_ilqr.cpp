@@ -1,6 +1,6 @@
 // Swing Gymnasium's Pendulum-v1 up from hanging down, (pi, 0), and hold it,
-// with MPC on box-constrained iLQR (BoxIlqr): the homework's setting, T = 10,
-// lqr_iter = 5, eps = 1e-2, which reproduces mpc.pytorch's total reward -412.30.
+// with MPC on box-constrained iLQR (BoxIlqr). With T = 10, lqr_iter = 5 and
+// eps = 1e-2 it reproduces mpc.pytorch's total reward at those settings, -412.30.
 //
 //   pendulum_ilqr [HORIZON]   (default 10)
 //

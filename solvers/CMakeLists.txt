@@ -11,6 +11,7 @@ lookahead_add_module(solvers
   src/solver_registry.cpp
   src/least_squares.cpp
   src/value_function.cpp
+  src/pendulum_value_targets.cpp
   src/sampling.cpp
   src/ceres_shooting.cpp
   PUBLIC lookahead::dynamics

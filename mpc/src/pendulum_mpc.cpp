@@ -13,6 +13,7 @@
 #include <lookahead/dynamics/error.hpp>
 #include <lookahead/dynamics/pendulum.hpp>
 #include <lookahead/dynamics/random.hpp>
+#include <lookahead/dynamics/statistics.hpp>
 #include <lookahead/mpc/learned_model.hpp>
 #include <lookahead/solvers/box_ilqr.hpp>
 #include <lookahead/solvers/cost.hpp>
@@ -42,15 +43,6 @@ void PendulumMpcConfig::validate() const {
   if (learn_episodes < 2 || learn_steps < 20)
     throw make_error("PendulumMpcConfig: learn_episodes = ", learn_episodes,
                      ", learn_steps = ", learn_steps, " must be >= 2 and >= 20");
-}
-
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return std::nan("");
-  std::sort(v.begin(), v.end());
-  const double pos = q * static_cast<double>(v.size() - 1);
-  const std::size_t lo = static_cast<std::size_t>(std::floor(pos));
-  const std::size_t hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
 }
 
 EpisodeMetrics episode_metrics(const ClosedLoopResult& r) {

@@ -1,53 +1,17 @@
 #include <lookahead/mpc/terminal_value.hpp>
 
-#include <numbers>
-
 #include <lookahead/dynamics/error.hpp>
-#include <lookahead/dynamics/parallel.hpp>
-#include <lookahead/dynamics/pendulum.hpp>
 #include <lookahead/mpc/pendulum_mpc.hpp>
-#include <lookahead/solvers/cost.hpp>
 
 namespace lookahead {
-
-std::vector<Vec> pendulum_value_grid(int n_theta, int n_speed) {
-  if (n_theta < 1 || n_speed < 1)
-    throw make_error("pendulum_value_grid: ", n_theta, " x ", n_speed, " must both be >= 1");
-  std::vector<Vec> out;
-  for (int i = 0; i < n_theta; ++i)
-    for (int j = 0; j < n_speed; ++j) {
-      const double th = -std::numbers::pi + 2.0 * std::numbers::pi * i / n_theta;
-      const double w = n_speed == 1 ? 0.0 : -8.0 + 16.0 * j / (n_speed - 1);
-      out.push_back(Vec{{th, w}});
-    }
-  return out;
-}
 
 std::vector<ValueSample> pendulum_value_targets(const std::vector<Vec>& starts, int horizon,
                                                 int tail_stride, int threads) {
   if (horizon < 10)
     throw make_error("pendulum_value_targets: horizon = ", horizon, " must be >= 10");
-  if (tail_stride < 0)
-    throw make_error("pendulum_value_targets: tail_stride = ", tail_stride, " must be >= 0");
-  std::vector<std::vector<ValueSample>> per_start(starts.size());
-  const QuadraticCost cost = pendulum_swingup_cost();
-  parallel_for(static_cast<int>(starts.size()), threads, [&](int i) {
-    const SolveResult best = best_swingup_trajectory(starts[static_cast<std::size_t>(i)], horizon);
-    auto& out = per_start[static_cast<std::size_t>(i)];
-    out.push_back({starts[static_cast<std::size_t>(i)], best.cost});
-    if (tail_stride == 0) return;
-    // Remaining cost from step k: the total minus the stages already paid.
-    double paid = 0.0;
-    for (int k = 0; k <= horizon / 2; ++k) {
-      if (k > 0 && k % tail_stride == 0)
-        out.push_back({best.trajectory.x[static_cast<std::size_t>(k)], best.cost - paid});
-      paid += cost.value(k, best.trajectory.x[static_cast<std::size_t>(k)],
-                         best.trajectory.u[static_cast<std::size_t>(k)]);
-    }
+  return pendulum_value_targets(starts, horizon, tail_stride, threads, [horizon](const Vec& x0) {
+    return best_swingup_trajectory(x0, horizon);
   });
-  std::vector<ValueSample> all;
-  for (auto& v : per_start) all.insert(all.end(), v.begin(), v.end());
-  return all;
 }
 
 }  // namespace lookahead

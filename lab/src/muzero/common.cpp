@@ -122,20 +122,6 @@ std::vector<double> at_eval(const std::vector<Curve>& runs, std::size_t k,
   return out;
 }
 
-double quantile(std::vector<double> v, double q) {
-  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return std::isnan(x); }), v.end());
-  if (v.empty()) return kNaN;
-  std::sort(v.begin(), v.end());
-  const double pos = q * static_cast<double>(v.size() - 1);
-  const auto lo = static_cast<std::size_t>(std::floor(pos));
-  const auto hi = static_cast<std::size_t>(std::ceil(pos));
-  return v[lo] + (v[hi] - v[lo]) * (pos - static_cast<double>(lo));
-}
-
-double median(const std::vector<double>& v) {
-  return quantile(v, 0.5);
-}
-
 SettingStats stats_of(const std::vector<Curve>& runs) {
   std::vector<double> finals, aucs, steps, walls;
   int solved = 0;

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include <lookahead/dynamics/statistics.hpp>
 #include <lookahead/lab/experiment.hpp>
 #include <lookahead/rl/muzero/trainer.hpp>
 
@@ -61,11 +62,6 @@ std::vector<Curve> slice(const std::vector<Curve>& all, std::size_t setting, int
 /// The k-th value of `field` of every run (NaN where a run had fewer).
 std::vector<double> at_eval(const std::vector<Curve>& runs, std::size_t k,
                             const std::vector<double> Curve::*field);
-
-/// Quantile q in [0, 1] of the values that are not NaN (linear
-/// interpolation); NaN when none is.
-double quantile(std::vector<double> v, double q);
-double median(const std::vector<double>& v);
 
 struct SettingStats {
   double final_median, final_q1, final_q3, auc_median, solved_fraction, steps_to_solve_median,

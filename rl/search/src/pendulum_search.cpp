@@ -4,16 +4,15 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
-#include <numbers>
 
 #include <lookahead/dynamics/error.hpp>
-#include <lookahead/dynamics/parallel.hpp>
 #include <lookahead/dynamics/pendulum.hpp>
 #include <lookahead/rl/search/episode.hpp>
 #include <lookahead/rl/search/puct.hpp>
 #include <lookahead/rl/search/simulator_model.hpp>
 #include <lookahead/solvers/box_ilqr.hpp>
 #include <lookahead/solvers/cost.hpp>
+#include <lookahead/solvers/pendulum_value_targets.hpp>
 #include <lookahead/solvers/shooting_problem.hpp>
 
 namespace lookahead::search {
@@ -120,16 +119,9 @@ PeriodicValueFunction fit_pendulum_value(const PendulumValueFitOptions& options,
   const ShootingProblem problem(dynamics, cost, nullptr, options.horizon,
                                 Vec::Constant(1, -params.max_torque),
                                 Vec::Constant(1, params.max_torque));
-  std::vector<Vec> starts;
-  for (int i = 0; i < options.angles; ++i)
-    for (int j = 0; j < options.speeds; ++j) {
-      const double th = -std::numbers::pi + 2.0 * std::numbers::pi * i / options.angles;
-      const double w = options.speeds == 1 ? 0.0 : -8.0 + 16.0 * j / (options.speeds - 1);
-      starts.push_back(Vec{{th, w}});
-    }
-  std::vector<std::vector<ValueSample>> per_start(starts.size());
-  parallel_for(static_cast<int>(starts.size()), options.threads, [&](int i) {
-    const Vec& x0 = starts[static_cast<std::size_t>(i)];
+  // The best of BoxIlqr solves from three warm starts: no torque, and an
+  // energy-pumping swing-up in either direction.
+  const PendulumStartSolve solve = [&](const Vec& x0) {
     BoxIlqrOptions o;
     o.lqr_iter = options.iterations;
     BoxIlqr solver(o);
@@ -143,21 +135,11 @@ PeriodicValueFunction fit_pendulum_value(const PendulumValueFitOptions& options,
       SolveResult r = solver.solve(problem, x0, &start);
       if (std::isfinite(r.cost) && r.cost < best.cost) best = std::move(r);
     }
-    auto& out = per_start[static_cast<std::size_t>(i)];
-    if (!std::isfinite(best.cost)) return;
-    out.push_back({x0, best.cost});
-    if (options.tail_stride == 0) return;
-    // Remaining cost from step k: the total minus the stages already paid.
-    double paid = 0.0;
-    for (int k = 0; k <= options.horizon / 2; ++k) {
-      const auto kk = static_cast<std::size_t>(k);
-      if (k > 0 && k % options.tail_stride == 0)
-        out.push_back({best.trajectory.x[kk], best.cost - paid});
-      paid += cost->value(k, best.trajectory.x[kk], best.trajectory.u[kk]);
-    }
-  });
-  std::vector<ValueSample> samples;
-  for (auto& v : per_start) samples.insert(samples.end(), v.begin(), v.end());
+    return best;
+  };
+  const std::vector<ValueSample> samples =
+      pendulum_value_targets(pendulum_value_grid(options.angles, options.speeds), options.horizon,
+                             options.tail_stride, options.threads, solve);
   if (samples.size() < static_cast<std::size_t>(options.basis.size()))
     throw make_error("fit_pendulum_value: ", samples.size(), " samples for ", options.basis.size(),
                      " weights; use a larger grid");

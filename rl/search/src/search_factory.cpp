@@ -25,7 +25,7 @@ SearchAlgorithm parse_search_algorithm(std::string_view name) {
        {SearchAlgorithm::Uct, SearchAlgorithm::Puct, SearchAlgorithm::Gumbel,
         SearchAlgorithm::Depth, SearchAlgorithm::Prior})
     if (name == search_algorithm_name(a)) return a;
-  // The issue and the homework call the fixed-depth search "naive".
+  // "naive" is the fixed-depth search's other common name.
   if (name == "naive") return SearchAlgorithm::Depth;
   throw make_error("search algorithm '", name,
                    "' is not one of uct, puct, gumbel, depth (or naive), prior");

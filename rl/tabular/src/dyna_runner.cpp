@@ -10,6 +10,7 @@
 #include <lookahead/dynamics/frozen_lake.hpp>
 #include <lookahead/dynamics/maze.hpp>
 #include <lookahead/dynamics/parallel.hpp>
+#include <lookahead/dynamics/statistics.hpp>
 #include <lookahead/rl/tabular/dyna_q.hpp>
 #include <lookahead/rl/tabular/prioritized_sweeping.hpp>
 
@@ -119,18 +120,14 @@ void DynaRunConfig::validate() const {
 }
 
 std::optional<double> quantile_or_never(std::vector<std::optional<double>> values, double q) {
-  if (values.empty()) return std::nullopt;
   const double inf = std::numeric_limits<double>::infinity();
   std::vector<double> v;
   v.reserve(values.size());
   for (const auto& x : values) v.push_back(x.value_or(inf));
-  std::sort(v.begin(), v.end());
-  const double pos = q * static_cast<double>(v.size() - 1);
-  const auto lo = static_cast<std::size_t>(std::floor(pos));
-  const auto hi = static_cast<std::size_t>(std::ceil(pos));
-  const double frac = pos - static_cast<double>(lo);
-  if (std::isinf(v[lo]) || std::isinf(v[hi])) return std::nullopt;
-  return v[lo] + frac * (v[hi] - v[lo]);
+  // An infinite quantile, or a NaN from interpolating towards one, is "never".
+  const double r = quantile(std::move(v), q);
+  if (!std::isfinite(r)) return std::nullopt;
+  return r;
 }
 
 std::optional<double> median_or_never(std::vector<std::optional<double>> values) {

@@ -216,4 +216,18 @@ BOOST_AUTO_TEST_CASE(maze_experiments_follow_their_keys) {
     for (const auto& [name, value] : f.numbers) BOOST_TEST(std::isfinite(value), name);
 }
 
+BOOST_AUTO_TEST_CASE(maze_experiments_write_their_tables) {
+  ExperimentSettings s;
+  s.profile = ExperimentProfile::Quick;
+  const ExperimentResult e = run_registered("dyna-maze", s);
+  BOOST_TEST_REQUIRE(e.tables.size() == 2u);
+  BOOST_TEST(e.tables[0].table.rows.size() == 50u);
+  const lookahead::CsvTable& per_n = e.tables[1].table;
+  const auto near = per_n.column_values("near_optimal_episode");
+  BOOST_TEST_REQUIRE(near.size() == 3u);
+  BOOST_TEST(near[2] <= near[1]);
+  BOOST_TEST(near[1] < near[0]);
+  BOOST_CHECK_THROW(run_registered("dyna-nothing", s), Error);
+}
+
 BOOST_AUTO_TEST_SUITE_END()

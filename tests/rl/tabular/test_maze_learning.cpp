@@ -187,18 +187,4 @@ BOOST_AUTO_TEST_CASE(run_to_empty_sweeps_until_the_queue_is_empty) {
   BOOST_CHECK_THROW(PrioritizedSweepingAgent(mdp.num_states(), 4, o, 3), Error);
 }
 
-BOOST_AUTO_TEST_CASE(maze_experiments_write_their_tables) {
-  lookahead::ExperimentSettings s;
-  s.profile = lookahead::ExperimentProfile::Quick;
-  const lookahead::ExperimentResult e = run_dyna_experiment("dyna-maze", s);
-  BOOST_TEST_REQUIRE(e.tables.size() == 2u);
-  BOOST_TEST(e.tables[0].table.rows.size() == 50u);
-  const lookahead::CsvTable& per_n = e.tables[1].table;
-  const auto near = per_n.column_values("near_optimal_episode");
-  BOOST_TEST_REQUIRE(near.size() == 3u);
-  BOOST_TEST(near[2] <= near[1]);
-  BOOST_TEST(near[1] < near[0]);
-  BOOST_CHECK_THROW(run_dyna_experiment("dyna-nothing", s), Error);
-}
-
 BOOST_AUTO_TEST_SUITE_END()

@@ -99,7 +99,4 @@ double reference_swingup_cost(const Vec& init, int steps);
 /// The trajectory behind reference_swingup_cost (the best of the polished solves).
 SolveResult best_swingup_trajectory(const Vec& init, int steps);
 
-/// Quantile q in [0, 1] by linear interpolation between order statistics.
-double quantile(std::vector<double> values, double q);
-
 }  // namespace lookahead

@@ -1,7 +1,7 @@
 #pragma once
 /// \file
 /// Stage and terminal costs with their derivatives, and the quadratic cost
-/// of the homework (with angle-wrapped state residuals).
+/// of the Pendulum-v1 swing-up (with angle-wrapped state residuals).
 
 #include <vector>
 
@@ -77,7 +77,7 @@ class QuadraticCost final : public StageCost, public TerminalCost {
   std::vector<char> is_angle_;
 };
 
-/// The homework's Pendulum cost: Q = diag(1, 0.1), R = 0.001, goal upright (0, 0), angle wrapped.
+/// The Pendulum-v1 swing-up cost: Q = diag(1, 0.1), R = 0.001, goal upright (0, 0), angle wrapped.
 QuadraticCost pendulum_swingup_cost();
 
 }  // namespace lookahead

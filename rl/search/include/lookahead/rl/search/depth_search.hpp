@@ -5,7 +5,7 @@
 ///   V(s, k) = max_a [ r(s, a) + γ·V(s', k − 1) ],   V(s, 0) = the model's value,
 /// with terminal states worth 0 and not expanded. Full width: without
 /// terminals it makes exactly sum_{i=1..d} b^i model calls, the O(b^d) cost
-/// that tree search avoids. The homework's ε-random action is an option.
+/// that tree search avoids. An ε-random action is an option.
 
 #include <cstdint>
 #include <string_view>

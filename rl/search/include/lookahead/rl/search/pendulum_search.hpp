@@ -65,12 +65,13 @@ struct PendulumValueFitOptions {
   void validate() const;
 };
 
-/// Cost-to-go samples and the fit: from each start on the grid, the best of
-/// BoxIlqr solves of the homework's cost (Q = diag(1, 0.1), R = 0.001) from
-/// three warm starts (no torque, and an energy-pumping swing-up in either
-/// direction, which iLQR alone cannot find from rest at the bottom), with
-/// the remaining costs along the best trajectory; then Ceres least squares.
-/// Uses solvers only (no MPC). `report` may be null.
+/// Cost-to-go samples (solvers' pendulum_value_targets) and the fit: from
+/// each start on the grid, the best of BoxIlqr solves of the swing-up cost
+/// (Q = diag(1, 0.1), R = 0.001) from three warm starts (no torque, and an
+/// energy-pumping swing-up in either direction, which iLQR alone cannot find
+/// from rest at the bottom), with the remaining costs along the best
+/// trajectory; then Ceres least squares. Uses solvers only (no MPC).
+/// `report` may be null.
 PeriodicValueFunction fit_pendulum_value(const PendulumValueFitOptions& options,
                                          ValueFitReport* report = nullptr);
 

@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// Measurements for the task's questions: how the spread of the root value
+/// Measurements of a tree search: how the spread of the root value
 /// over seeds falls as simulations grow (why many simulations, not one), and
 /// the shape of a search's tree against a full-width search (asymmetric
 /// growth; TreeSearch::tree_shape gives the shape itself).

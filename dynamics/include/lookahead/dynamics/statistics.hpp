@@ -1,0 +1,19 @@
+#pragma once
+/// \file
+/// Order statistics of a sample, shared by every module that summarises
+/// runs (solve times, returns over seeds, episodes to a goal).
+
+#include <vector>
+
+namespace lookahead {
+
+/// The q-quantile (q in [0, 1]) by linear interpolation between the order
+/// statistics at floor and ceil of q (n - 1): an exact position reads one
+/// value only. NaNs are left out; NaN when no value remains. An infinite
+/// value yields an infinite (or NaN) quantile where it is read.
+double quantile(std::vector<double> values, double q);
+
+/// quantile(values, 0.5).
+double median(std::vector<double> values);
+
+}  // namespace lookahead
