@@ -18,7 +18,7 @@
 #include <lookahead/rl/tabular/tabular_mdp.hpp>
 
 using namespace lookahead;
-using namespace lookahead::rl;
+using namespace lookahead::tabular;
 
 namespace {
 

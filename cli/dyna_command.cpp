@@ -21,7 +21,7 @@ namespace lookahead::cli {
 namespace {
 
 struct DynaArgs {
-  rl::DynaRunConfig config;
+  tabular::DynaRunConfig config;
   std::string time_limit = "registered";
   std::string planning_schedule;
   double planning_end = 0.0;
@@ -44,7 +44,7 @@ std::string text_or_never(const std::optional<double>& v) {
 }
 
 int run_dyna_command(DynaArgs a, const std::string& command_line) {
-  rl::DynaRunConfig& c = a.config;
+  tabular::DynaRunConfig& c = a.config;
   if (a.time_limit == "none") {
     c.time_limit.reset();
   } else if (a.time_limit == "registered") {
@@ -56,26 +56,26 @@ int run_dyna_command(DynaArgs a, const std::string& command_line) {
     c.time_limit = static_cast<int>(v);
   }
   if (!a.planning_schedule.empty()) {
-    rl::Schedule s;
-    s.shape = rl::schedule_shape_from_string(a.planning_schedule);
+    tabular::Schedule s;
+    s.shape = tabular::schedule_shape_from_string(a.planning_schedule);
     s.start = c.planning;
     s.end = a.planning_end;
     s.time = a.planning_time;
-    s.clock = rl::ScheduleClock::Episode;
+    s.clock = tabular::ScheduleClock::Episode;
     c.planning_schedule = s;
   }
   if (a.planning_confidence != 0) {
     if (a.planning_confidence < 0)
       throw make_error("--planning-confidence: ", a.planning_confidence, " must be >= 1");
-    rl::ConfidencePlanning p;
+    tabular::ConfidencePlanning p;
     p.min_steps = 0;
     p.max_steps = c.planning;
     p.confirmations = a.planning_confidence;
     c.planning_confidence = p;
   }
-  const rl::DynaRun run = rl::run_dyna(c);
-  const rl::DynaSummary& m = run.summary;
-  if (!a.csv.empty()) write_output(a.csv, to_csv(rl::episodes_table(run)));
+  const tabular::DynaRun run = tabular::run_dyna(c);
+  const tabular::DynaSummary& m = run.summary;
+  if (!a.csv.empty()) write_output(a.csv, to_csv(tabular::episodes_table(run)));
   if (!a.json.empty()) {
     nlohmann::json j;
     j["command"] = command_line;
@@ -93,7 +93,7 @@ int run_dyna_command(DynaArgs a, const std::string& command_line) {
     j["shaping_changes_task"] = m.shaping_changes_task;
     j["planning"] = c.planning;
     j["planning_schedule"] =
-        c.planning_schedule ? nlohmann::json{{"shape", rl::to_string(c.planning_schedule->shape)},
+        c.planning_schedule ? nlohmann::json{{"shape", tabular::to_string(c.planning_schedule->shape)},
                                              {"start", c.planning_schedule->start},
                                              {"end", c.planning_schedule->end},
                                              {"time_episodes", c.planning_schedule->time}}
@@ -162,7 +162,7 @@ int run_dyna_command(DynaArgs a, const std::string& command_line) {
 
 Runner add_dyna_command(CLI::App& app, const std::string& command_line) {
   auto args = std::make_shared<DynaArgs>();
-  rl::DynaRunConfig& c = args->config;
+  tabular::DynaRunConfig& c = args->config;
   c.episodes = 500;
   auto* cmd = app.add_subcommand(
       "dyna",
@@ -174,7 +174,7 @@ Runner add_dyna_command(CLI::App& app, const std::string& command_line) {
   cmd->add_option("--maze", c.maze,
                   "Train on a Sutton & Barto maze instead of a lake: " + join(maze_names()) +
                       " (no time limit unless --time-limit N)");
-  cmd->add_option("--agent", c.agent, "Agent: " + join(rl::dyna_agent_names()) + " (default dyna)");
+  cmd->add_option("--agent", c.agent, "Agent: " + join(tabular::dyna_agent_names()) + " (default dyna)");
   cmd->add_option("--planning,-n", c.planning,
                   "Planning budget n per real step (default 10; q ignores it)");
   cmd->add_option("--planning-schedule", args->planning_schedule,
@@ -190,14 +190,14 @@ Runner add_dyna_command(CLI::App& app, const std::string& command_line) {
   cmd->add_option("--seeds", c.seeds, "Seeds (independent runs, default 10)");
   cmd->add_option("--seed", c.seed, "First seed (default 0); run i uses seed + i");
   cmd->add_option("--explore", c.explore,
-                  "Behaviour policy: " + join(rl::exploration_names()) + " (default epsilon)");
+                  "Behaviour policy: " + join(tabular::exploration_names()) + " (default epsilon)");
   cmd->add_option("--epsilon", c.epsilon, "epsilon (constant) or its start (schedules)");
   cmd->add_option("--temperature", c.temperature, "boltzmann: temperature (default 0.05)");
   cmd->add_option("--bonus", c.bonus, "ucb: bonus scale c (default 0.1)");
   cmd->add_option("--q0", c.initial_q,
                   "Q baseline: initial Q of every pair (default 0; optimistic: 1)");
   cmd->add_option("--shaping", c.shaping,
-                  "Reward shaping: " + join(rl::shaping_names()) +
+                  "Reward shaping: " + join(tabular::shaping_names()) +
                       " (potential keeps the optimal policy; the others change the task)");
   cmd->add_option("--time-limit", args->time_limit,
                   "Steps per episode: N, none, or registered (default: 100 on 4x4, 200 else)");

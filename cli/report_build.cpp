@@ -80,6 +80,7 @@ ReportDocument build_document(const ReportInputs& in) {
            "other experiment beside it (it says so, with the machine's load); the timing "
            "columns of the others were measured while other experiments ran.";
   doc.paragraph(intro.str());
+  doc.contents();
 
   // Verdicts at a glance: every finding that tests a claim, under the first
   // question of its spec that asks the claim.

@@ -1,6 +1,7 @@
 #include "report_document.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <sstream>
 
 #include <lookahead/dynamics/csv.hpp>
@@ -50,6 +51,13 @@ void ReportDocument::code(std::string text) {
   ReportBlock b;
   b.kind = ReportBlock::Kind::Code;
   b.text = std::move(text);
+  blocks.push_back(std::move(b));
+}
+
+void ReportDocument::contents(std::string title) {
+  ReportBlock b;
+  b.kind = ReportBlock::Kind::Contents;
+  b.text = std::move(title);
   blocks.push_back(std::move(b));
 }
 
@@ -140,11 +148,12 @@ std::string latex_escape(const std::string& s) {
   return out;
 }
 
-// Applies **bold** and `code` marks with the given escaper and tags.
-template <class Escape>
+// Applies **bold**, `code` and [text](target) marks with the given escaper,
+// tags and link writer (which gets the rendered text and the raw target).
+template <class Escape, class Link>
 std::string inline_marks(const std::string& s, Escape esc, const std::string& b_open,
                          const std::string& b_close, const std::string& c_open,
-                         const std::string& c_close) {
+                         const std::string& c_close, Link link) {
   std::string out;
   bool bold = false, code = false;
   std::string run;
@@ -153,7 +162,17 @@ std::string inline_marks(const std::string& s, Escape esc, const std::string& b_
     run.clear();
   };
   for (std::size_t i = 0; i < s.size(); ++i) {
-    if (!code && s.compare(i, 2, "**") == 0) {
+    const std::size_t close = s[i] == '[' && !code ? s.find(']', i) : std::string::npos;
+    const std::size_t end = close != std::string::npos && s.compare(close, 2, "](") == 0
+                                ? s.find(')', close + 2)
+                                : std::string::npos;
+    if (end != std::string::npos) {
+      flush();
+      out += link(
+          inline_marks(s.substr(i + 1, close - i - 1), esc, b_open, b_close, c_open, c_close, link),
+          s.substr(close + 2, end - close - 2));
+      i = end;
+    } else if (!code && s.compare(i, 2, "**") == 0) {
       flush();
       out += bold ? b_close : b_open;
       bold = !bold;
@@ -173,11 +192,126 @@ std::string inline_marks(const std::string& s, Escape esc, const std::string& b_
 }
 
 std::string html_inline(const std::string& s) {
-  return inline_marks(s, html_escape, "<strong>", "</strong>", "<code>", "</code>");
+  return inline_marks(s, html_escape, "<strong>", "</strong>", "<code>", "</code>",
+                      [](const std::string& text, const std::string& target) {
+                        return "<a href=\"" + html_escape(target) + "\">" + text + "</a>";
+                      });
 }
 
+// LaTeX keeps a link's text only: the targets are files beside the report
+// or anchors of the HTML page.
 std::string latex_inline(const std::string& s) {
-  return inline_marks(s, latex_escape, "\\textbf{", "}", "\\texttt{", "}");
+  return inline_marks(s, latex_escape, "\\textbf{", "}", "\\texttt{", "}",
+                      [](const std::string& text, const std::string&) { return text; });
+}
+
+// One line of the table of contents: depth 0 for a level-2 heading, 1 for a
+// level-3 one under it (a level-3 heading before any level-2 one is depth 0).
+struct TocEntry {
+  int depth = 0;
+  std::string text, anchor;
+};
+
+std::vector<TocEntry> toc_entries(const ReportDocument& doc) {
+  std::vector<TocEntry> out;
+  bool under_level2 = false;
+  for (const auto& b : doc.blocks) {
+    if (b.kind != ReportBlock::Kind::Heading || b.anchor.empty()) continue;
+    if (b.level == 2) {
+      out.push_back({0, b.text, b.anchor});
+      under_level2 = true;
+    } else if (b.level == 3) {
+      out.push_back({under_level2 ? 1 : 0, b.text, b.anchor});
+    }
+  }
+  return out;
+}
+
+// A number as format_quoted writes it ("-412.3", "1e-05", "nan"), or several
+// joined by " / " ("0 / 1"). The em dash (no value) is neither number nor text.
+bool is_number(const std::string& s) {
+  std::size_t i = 0;
+  if (i < s.size() && (s[i] == '-' || s[i] == '+')) ++i;
+  if (s.compare(i, std::string::npos, "nan") == 0 || s.compare(i, std::string::npos, "inf") == 0)
+    return true;
+  bool digits = false;
+  auto digit_run = [&] {
+    const std::size_t start = i;
+    while (i < s.size() && std::isdigit(static_cast<unsigned char>(s[i]))) ++i;
+    digits = digits || i > start;
+  };
+  digit_run();
+  if (i < s.size() && s[i] == '.') {
+    ++i;
+    digit_run();
+  }
+  if (!digits) return false;
+  if (i < s.size() && (s[i] == 'e' || s[i] == 'E')) {
+    ++i;
+    if (i < s.size() && (s[i] == '-' || s[i] == '+')) ++i;
+    const std::size_t start = i;
+    while (i < s.size() && std::isdigit(static_cast<unsigned char>(s[i]))) ++i;
+    if (i == start) return false;
+  }
+  return i == s.size();
+}
+
+bool is_numbers(const std::string& s) {
+  for (std::size_t start = 0;;) {
+    const std::size_t at = s.find(" / ", start);
+    if (!is_number(s.substr(start, at == std::string::npos ? std::string::npos : at - start)))
+      return false;
+    if (at == std::string::npos) return true;
+    start = at + 3;
+  }
+}
+
+// Which columns hold numbers: at least one number and no text. Those are
+// right-aligned so digits line up; text columns read left-aligned.
+std::vector<bool> numeric_columns(const ReportBlock& b) {
+  std::vector<bool> numeric(b.header.size(), false);
+  for (std::size_t c = 0; c < b.header.size(); ++c) {
+    bool any = false, text = false;
+    for (const auto& r : b.rows) {
+      if (c >= r.size() || r[c] == "—" || r[c].empty()) continue;
+      (is_numbers(r[c]) ? any : text) = true;
+    }
+    numeric[c] = any && !text;
+  }
+  return numeric;
+}
+
+bool column_flag(const std::vector<bool>& flags, std::size_t c) {
+  return c < flags.size() && flags[c];
+}
+
+// Columns of short cells (names, verdicts, ids; at most 24 characters
+// shown): kept on one line, so that "mpc-no-model" or "partly confirmed"
+// does not break while the prose column beside it has room to wrap.
+std::vector<bool> short_columns(const ReportBlock& b) {
+  auto shown_length = [](const std::string& cell) {
+    std::size_t n = 0;
+    for (char c : cell)  // UTF-8 lead bytes only, and no marks
+      n += (static_cast<unsigned char>(c) & 0xC0) != 0x80 && c != '*' && c != '`';
+    return n;
+  };
+  std::vector<bool> short_cells(b.header.size(), false);
+  for (std::size_t c = 0; c < b.header.size(); ++c) {
+    short_cells[c] = std::all_of(b.rows.begin(), b.rows.end(), [&](const auto& r) {
+      return c >= r.size() || shown_length(r[c]) <= 24;
+    });
+  }
+  return short_cells;
+}
+
+// Markdown link text: brackets would end the link early.
+std::string md_link_text(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '[' || c == ']') out += '\\';
+    out += c;
+  }
+  return out;
 }
 
 }  // namespace
@@ -201,10 +335,12 @@ std::string render_markdown(const ReportDocument& doc) {
         os << "![" << b.text << "](" << b.path << ")\n\n*" << b.text << "*\n\n";
         break;
       case ReportBlock::Kind::Table: {
+        const auto numeric = numeric_columns(b);
         os << "|";
         for (const auto& h : b.header) os << " " << md_cell(h) << " |";
         os << "\n|";
-        for (std::size_t i = 0; i < b.header.size(); ++i) os << " --- |";
+        for (std::size_t i = 0; i < b.header.size(); ++i)
+          os << (column_flag(numeric, i) ? " ---: |" : " --- |");
         os << "\n";
         for (const auto& r : b.rows) {
           os << "|";
@@ -217,6 +353,13 @@ std::string render_markdown(const ReportDocument& doc) {
       case ReportBlock::Kind::Code:
         os << "```\n" << b.text << (b.text.ends_with('\n') ? "" : "\n") << "```\n\n";
         break;
+      case ReportBlock::Kind::Contents:
+        os << "## " << b.text << "\n\n";
+        for (const auto& e : toc_entries(doc))
+          os << std::string(2 * e.depth, ' ') << "- [" << md_link_text(e.text) << "](#" << e.anchor
+             << ")\n";
+        os << "\n";
+        break;
     }
   }
   return os.str();
@@ -224,14 +367,34 @@ std::string render_markdown(const ReportDocument& doc) {
 
 std::string render_html(const ReportDocument& doc, const std::string& report_dir) {
   std::ostringstream os;
-  os << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>"
+  // Self-contained on purpose: no external CSS, script or font, so the file
+  // reads the same opened from disk, mailed or archived. Text wraps inside
+  // the column; a table too wide for it scrolls in its own box, so the page
+  // never scrolls sideways.
+  os << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
+     << "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n<title>"
      << html_escape(doc.title) << "</title>\n<style>\n"
      << "body{font-family:sans-serif;max-width:60em;margin:2em auto;padding:0 1em;"
-        "line-height:1.45;color:#222}\n"
-     << "table{border-collapse:collapse;margin:1em 0;font-size:90%}\n"
-     << "td,th{border:1px solid #ccc;padding:.2em .5em;text-align:right}\n"
-     << "th{background:#f3f3f3}\nimg{max-width:100%}\nfigure{margin:1em 0}\n"
-     << "figcaption{font-style:italic;color:#555}\ncode,pre{background:#f6f6f6}\n"
+        "line-height:1.45;color:#222;background:#fff}\n"
+     << "h1,h2,h3,h4{line-height:1.25}\n"
+     << "h2{margin-top:2em;padding-bottom:.2em;border-bottom:1px solid #ddd}\n"
+     << "p,li,figcaption,td,th{overflow-wrap:break-word}\n"
+     << "nav.toc{margin:1.5em 0;padding:.5em 1.2em;background:#f8f8f8;border:1px solid #e3e3e3}\n"
+     << "nav.toc h2{margin:.4em 0;border:0;font-size:1.15em}\n"
+     << "nav.toc ul{margin:0;padding-left:1.3em;list-style:none}\n"
+     << "nav.toc>ul{padding-left:0}\nnav.toc li{margin:.15em 0}\n"
+     << "nav.toc>ul>li{margin-top:.4em}\nnav.toc>ul>li>a{font-weight:bold}\n"
+     << "nav.toc ul ul{font-size:95%}\nnav.toc a{text-decoration:none}\n"
+     << "nav.toc a:hover{text-decoration:underline}\n"
+     << "a{color:#1a55a0}\n"
+     << ".table-wrap{max-width:100%;overflow-x:auto;margin:1em 0}\n"
+     << "table{border-collapse:collapse;font-size:90%}\n"
+     << "td,th{border:1px solid #ccc;padding:.25em .5em;text-align:left;vertical-align:top}\n"
+     << "th{background:#f0f0f0}\ntbody tr:nth-child(even){background:#fafafa}\n"
+     << "td.num,th.num{text-align:right;white-space:nowrap;font-variant-numeric:tabular-nums}\n"
+     << "td.short{white-space:nowrap}\n"
+     << "img{max-width:100%;height:auto}\nfigure{margin:1em 0}\n"
+     << "figcaption{font-style:italic;color:#555}\ncode,pre{background:#f3f3f3}\n"
      << "pre{padding:.5em;overflow-x:auto}\n</style>\n</head>\n<body>\n";
   for (const auto& b : doc.blocks) {
     switch (b.kind) {
@@ -255,20 +418,50 @@ std::string render_html(const ReportDocument& doc, const std::string& report_dir
            << base64(read_text_file(report_dir + "/" + b.path)) << "\"><figcaption>"
            << html_inline(b.text) << "</figcaption></figure>\n";
         break;
-      case ReportBlock::Kind::Table:
-        os << "<table>\n<tr>";
-        for (const auto& h : b.header) os << "<th>" << html_inline(h) << "</th>";
-        os << "</tr>\n";
+      case ReportBlock::Kind::Table: {
+        const auto numeric = numeric_columns(b);
+        const auto short_cells = short_columns(b);
+        auto cell = [&](const char* tag, std::size_t c, const std::string& text) {
+          os << "<" << tag
+             << (column_flag(numeric, c)       ? " class=\"num\">"
+                 : column_flag(short_cells, c) ? " class=\"short\">"
+                                               : ">")
+             << html_inline(text) << "</" << tag << ">";
+        };
+        os << "<div class=\"table-wrap\"><table>\n<thead><tr>";
+        for (std::size_t c = 0; c < b.header.size(); ++c) cell("th", c, b.header[c]);
+        os << "</tr></thead>\n<tbody>\n";
         for (const auto& r : b.rows) {
           os << "<tr>";
-          for (const auto& c : r) os << "<td>" << html_inline(c) << "</td>";
+          for (std::size_t c = 0; c < r.size(); ++c) cell("td", c, r[c]);
           os << "</tr>\n";
         }
-        os << "</table>\n";
+        os << "</tbody>\n</table></div>\n";
         break;
+      }
       case ReportBlock::Kind::Code:
         os << "<pre>" << html_escape(b.text) << "</pre>\n";
         break;
+      case ReportBlock::Kind::Contents: {
+        os << "<nav class=\"toc\" aria-labelledby=\"contents\">\n<h2 id=\"contents\">"
+           << html_inline(b.text) << "</h2>\n";
+        int depth = -1;  // of the open <li>; -1 before the first
+        for (const auto& e : toc_entries(doc)) {
+          if (e.depth > depth) {
+            for (; depth < e.depth; ++depth) os << "<ul>\n";
+          } else {
+            os << "</li>\n";
+            for (; depth > e.depth; --depth) os << "</ul></li>\n";
+          }
+          os << "<li><a href=\"#" << html_escape(e.anchor) << "\">" << html_inline(e.text)
+             << "</a>";
+        }
+        if (depth >= 0) os << "</li>\n";
+        for (; depth > 0; --depth) os << "</ul></li>\n";
+        if (depth == 0) os << "</ul>\n";
+        os << "</nav>\n";
+        break;
+      }
     }
   }
   os << "</body>\n</html>\n";
@@ -279,9 +472,12 @@ std::string render_latex(const ReportDocument& doc) {
   std::ostringstream os;
   os << "\\documentclass[10pt]{article}\n\\usepackage[margin=2cm]{geometry}\n"
      << "\\usepackage{graphicx}\n\\usepackage{longtable}\n\\usepackage[T1]{fontenc}\n"
-     << "\\usepackage{textcomp}\n\\begin{document}\n";
-  static const char* sections[] = {"\\section*{", "\\section{", "\\subsection{", "\\subsubsection{",
-                                   "\\paragraph{"};
+     << "\\usepackage{textcomp}\n\\setcounter{tocdepth}{2}\n\\begin{document}\n";
+  // Level 2 is a section so that \\tableofcontents (depth 2) lists levels 2
+  // and 3, as the other renderers do; a level-1 heading after the title is
+  // an unnumbered section.
+  static const char* sections[] = {"\\section*{", "\\section*{", "\\section{", "\\subsection{",
+                                   "\\subsubsection{"};
   bool first = true;
   for (const auto& b : doc.blocks) {
     switch (b.kind) {
@@ -305,8 +501,12 @@ std::string render_latex(const ReportDocument& doc) {
         os << "\\begin{figure}[h]\\centering\\includegraphics[width=\\textwidth]{" << b.path
            << "}\\caption*{" << latex_inline(b.text) << "}\\end{figure}\n";
         break;
-      case ReportBlock::Kind::Table:
-        os << "{\\small\\begin{longtable}{" << std::string(b.header.size(), 'r') << "}\n";
+      case ReportBlock::Kind::Table: {
+        const auto numeric = numeric_columns(b);
+        std::string columns;
+        for (std::size_t i = 0; i < b.header.size(); ++i)
+          columns += column_flag(numeric, i) ? 'r' : 'l';
+        os << "{\\small\\begin{longtable}{" << columns << "}\n";
         for (std::size_t i = 0; i < b.header.size(); ++i)
           os << (i ? " & " : "") << latex_inline(b.header[i]);
         os << " \\\\\\hline\n";
@@ -316,9 +516,13 @@ std::string render_latex(const ReportDocument& doc) {
         }
         os << "\\end{longtable}}\n";
         break;
+      }
       case ReportBlock::Kind::Code:
         os << "\\begin{verbatim}\n"
            << b.text << (b.text.ends_with('\n') ? "" : "\n") << "\\end{verbatim}\n";
+        break;
+      case ReportBlock::Kind::Contents:
+        os << "\\renewcommand{\\contentsname}{" << latex_inline(b.text) << "}\n\\tableofcontents\n";
         break;
     }
   }

@@ -12,22 +12,22 @@
 int main() {
   using namespace lookahead;
   GridMazeEnv env = make_maze("dyna-maze");
-  const rl::TabularMdp mdp = rl::TabularMdp::from_environment(env, env.num_states());
+  const tabular::TabularMdp mdp = tabular::TabularMdp::from_environment(env, env.num_states());
   const int shortest = env.maze().shortest_path().value();
 
-  rl::DynaQOptions options;
+  tabular::DynaQOptions options;
   options.alpha = 0.1;
   options.gamma = 0.95;
-  options.exploration = rl::ExplorationOptions::epsilon_greedy(0.1);
+  options.exploration = tabular::ExplorationOptions::epsilon_greedy(0.1);
   options.planning_steps = 50;
-  rl::DynaQAgent agent(mdp.num_states(), mdp.num_actions(), options, /*seed=*/1);
+  tabular::DynaQAgent agent(mdp.num_states(), mdp.num_actions(), options, /*seed=*/1);
 
-  rl::TrainOptions train;
+  tabular::TrainOptions train;
   train.episodes = 30;
   train.seed = 1;
   train.oracle = &mdp;
   train.eval_horizon = shortest;  // "optimal" = reaches the goal in the shortest path's steps
-  const rl::TrainingResult r = rl::train(agent, env, train);
+  const tabular::TrainingResult r = tabular::train(agent, env, train);
 
   std::cout << "Dyna-Q n=50 on the Dyna maze (shortest path " << shortest << " steps), seed 1\n";
   for (const auto& e : r.episodes)

@@ -16,22 +16,22 @@ int main() {
   FrozenLakeOptions lake;
   lake.slippery = false;
   auto frozen = std::make_unique<FrozenLakeEnv>(FrozenLakeMap::named("8x8"), lake);
-  const rl::TabularMdp mdp = rl::TabularMdp::from_frozen_lake(*frozen);
+  const tabular::TabularMdp mdp = tabular::TabularMdp::from_frozen_lake(*frozen);
   TimeLimit env(std::move(frozen), 200);  // FrozenLake8x8-v1's registered limit
 
-  rl::DynaQOptions options;
+  tabular::DynaQOptions options;
   options.planning_steps = 10;
   options.initial_q = 1.0;  // optimism: every untried action looks like the goal
-  options.exploration = rl::ExplorationOptions::epsilon_greedy(0.0);
-  rl::DynaQAgent agent(mdp.num_states(), mdp.num_actions(), options, /*seed=*/1);
+  options.exploration = tabular::ExplorationOptions::epsilon_greedy(0.0);
+  tabular::DynaQAgent agent(mdp.num_states(), mdp.num_actions(), options, /*seed=*/1);
 
-  rl::TrainOptions train;
+  tabular::TrainOptions train;
   train.episodes = 200;
   train.seed = 1;
   train.oracle = &mdp;
   // A horizon of the shortest path makes "optimal" mean "shortest".
-  train.eval_horizon = rl::shortest_success_steps(mdp, 64);
-  const rl::TrainingResult r = rl::train(agent, env, train);
+  train.eval_horizon = tabular::shortest_success_steps(mdp, 64);
+  const tabular::TrainingResult r = tabular::train(agent, env, train);
 
   const auto show = [](const auto& v) { return v ? std::to_string(*v) : std::string("never"); };
   std::cout << "Dyna-Q n=10 on FrozenLake8x8 (not slippery), seed 1\n"

@@ -27,13 +27,14 @@ lookahead_add_test(test_dynamics
     dynamics/test_environment.cpp
     dynamics/test_csv.cpp
     dynamics/test_maze.cpp
+    dynamics/test_statistics.cpp
   LIBS lookahead::dynamics)
 lookahead_add_test(test_frozen_lake SOURCES dynamics/test_frozen_lake.cpp LIBS lookahead::dynamics)
 lookahead_add_test(test_cvode SOURCES dynamics/test_cvode.cpp LIBS lookahead::dynamics)
 
 lookahead_add_test(test_solvers
   SOURCES solvers/test_shooting_problem.cpp solvers/test_box_qp.cpp solvers/test_box_ilqr.cpp
-    solvers/test_value_function.cpp
+    solvers/test_value_function.cpp solvers/test_pendulum_value_targets.cpp
   LIBS lookahead::solvers)
 lookahead_add_test(test_nlopt_shooting SOURCES solvers/test_nlopt_shooting.cpp LIBS lookahead::solvers)
 lookahead_add_test(test_mpc SOURCES mpc/test_mpc.cpp mpc/test_learned_model.cpp LIBS lookahead::mpc)
@@ -44,6 +45,12 @@ if(LOOKAHEAD_BUILD_RL)
   add_subdirectory(rl)
 endif()
 add_subdirectory(lab)
+
+# No library module includes the lab or speaks of the homework's questions,
+# claims, findings, verdicts or profiles.
+add_test(NAME library_boundaries
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/library_boundaries.cmake)
+set_tests_properties(library_boundaries PROPERTIES LABELS unit)
 
 # The CLI reproduces every reference trajectory from the command line.
 lookahead_add_test(test_cli_rollout SOURCES cli/test_cli_rollout.cpp LIBS lookahead::dynamics
@@ -85,44 +92,24 @@ add_test(NAME downstream_package
     -P ${CMAKE_CURRENT_SOURCE_DIR}/downstream_package.cmake)
 set_tests_properties(downstream_package PROPERTIES LABELS integration TIMEOUT 600)
 
-# Every MPC example swings the pendulum up and holds it: each prints
-# "swing-up at step N" only when the pendulum was upright over the last 50
-# steps (and exits 1 otherwise), so the regex is the check.
-if(LOOKAHEAD_BUILD_EXAMPLES)
-  foreach(example pendulum_ilqr pendulum_ceres pendulum_nlopt pendulum_cem pendulum_mppi
-    pendulum_learned_model)
-    add_test(NAME example_${example} COMMAND ${example})
-    set_tests_properties(example_${example} PROPERTIES LABELS integration
-      PASS_REGULAR_EXPRESSION "swing-up at step [0-9]+" TIMEOUT 120)
-  endforeach()
-endif()
-
-# The Dyna-Q example prints when its greedy policy became the 14-step optimum.
-if(LOOKAHEAD_BUILD_EXAMPLES AND TARGET frozenlake_dyna)
-  add_test(NAME example_frozenlake_dyna COMMAND frozenlake_dyna)
-  set_tests_properties(example_frozenlake_dyna PROPERTIES LABELS integration
-    PASS_REGULAR_EXPRESSION "optimal \\(14 steps\\) at episode [0-9]+" TIMEOUT 120)
-endif()
-# The maze example prints when its greedy policy became the 14-step path; the
-# prioritized-sweeping one when it needed fewer updates than Dyna-Q.
-if(LOOKAHEAD_BUILD_EXAMPLES AND TARGET dyna_maze)
-  add_test(NAME example_dyna_maze COMMAND dyna_maze)
-  set_tests_properties(example_dyna_maze PROPERTIES LABELS integration
-    PASS_REGULAR_EXPRESSION "optimal \\(14 steps\\) at episode [0-9]+" TIMEOUT 120)
-endif()
-if(LOOKAHEAD_BUILD_EXAMPLES AND TARGET frozenlake_prioritized_sweeping)
-  add_test(NAME example_frozenlake_prioritized_sweeping COMMAND frozenlake_prioritized_sweeping)
-  set_tests_properties(example_frozenlake_prioritized_sweeping PROPERTIES LABELS integration
-    PASS_REGULAR_EXPRESSION "prioritized sweeping needed fewer updates" TIMEOUT 120)
-endif()
+# Every example runs as a test that checks its result.
+include(examples.cmake)
 
 # The CLI's config reader and report renderers (unit), and `lookahead report`
 # end to end on the tiny profile (integration).
 lookahead_add_test(test_cli_support SOURCES cli/test_config.cpp LIBS lookahead_cli_support)
 find_package(nlohmann_json REQUIRED)
 lookahead_add_test(test_cli_report SOURCES cli/test_cli_report.cpp
-  LIBS lookahead::dynamics nlohmann_json::nlohmann_json LABELS integration)
+  LIBS lookahead::lab nlohmann_json::nlohmann_json LABELS integration)
 set_tests_properties(test_cli_report PROPERTIES TIMEOUT 900
+  ENVIRONMENT "LOOKAHEAD_CLI=$<TARGET_FILE:lookahead>;LOOKAHEAD_TMP=${CMAKE_CURRENT_BINARY_DIR}/cli_tmp;LOOKAHEAD_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+# The HTML report in a real browser (Debian's chromium, headless; scripts/setup
+# installs it, and the test fails without it): figures decode, nothing is
+# wider than a 1280 px viewport, the claims table and the contents are there.
+# Keeps a screenshot: cli_tmp/report_browser/index.png in this directory.
+lookahead_add_test(test_report_browser SOURCES cli/test_report_browser.cpp
+  LIBS lookahead::dynamics nlohmann_json::nlohmann_json LABELS integration)
+set_tests_properties(test_report_browser PROPERTIES TIMEOUT 600
   ENVIRONMENT "LOOKAHEAD_CLI=$<TARGET_FILE:lookahead>;LOOKAHEAD_TMP=${CMAKE_CURRENT_BINARY_DIR}/cli_tmp;LOOKAHEAD_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
 # `lookahead experiment` with --set and --list-params, and every key of the
 # shipped report config.
@@ -130,10 +117,3 @@ lookahead_add_test(test_cli_experiment SOURCES cli/test_cli_experiment.cpp
   LIBS lookahead::dynamics LABELS integration)
 set_tests_properties(test_cli_experiment PROPERTIES TIMEOUT 600
   ENVIRONMENT "LOOKAHEAD_CLI=$<TARGET_FILE:lookahead>;LOOKAHEAD_TMP=${CMAKE_CURRENT_BINARY_DIR}/cli_tmp;LOOKAHEAD_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
-
-# The MuZero example trains on a small budget and prints its greedy returns.
-if(LOOKAHEAD_BUILD_EXAMPLES AND TARGET cartpole_muzero)
-  add_test(NAME example_cartpole_muzero COMMAND cartpole_muzero 1500 1)
-  set_tests_properties(example_cartpole_muzero PROPERTIES LABELS integration
-    PASS_REGULAR_EXPRESSION "mean return [0-9.]+" TIMEOUT 300)
-endif()

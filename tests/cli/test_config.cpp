@@ -94,4 +94,51 @@ BOOST_AUTO_TEST_CASE(renderers_escape_and_keep_the_marks) {
   BOOST_TEST(contains(tex, "\\& 50\\%"));
 }
 
+BOOST_AUTO_TEST_CASE(contents_lists_anchored_level_2_and_3_headings) {
+  ReportDocument d;
+  d.heading(1, "Title");
+  d.contents();
+  d.heading(2, "Claims", "glance");
+  d.heading(2, "Task 1", "task1");
+  d.heading(3, "Q1. Why `x`?", "q1-1");
+  d.heading(4, "an experiment", "exp-a");  // too deep for the contents
+  d.heading(3, "no anchor");               // nothing to link to
+  d.heading(2, "Details", "details");
+  const std::string md = render_markdown(d);
+  BOOST_TEST(contains(md,
+                      "## Contents\n\n- [Claims](#glance)\n- [Task 1](#task1)\n"
+                      "  - [Q1. Why `x`?](#q1-1)\n- [Details](#details)\n\n"));
+  const std::string html = render_html(d, ".");
+  BOOST_TEST(contains(html,
+                      "<ul>\n<li><a href=\"#glance\">Claims</a></li>\n"
+                      "<li><a href=\"#task1\">Task 1</a><ul>\n"
+                      "<li><a href=\"#q1-1\">Q1. Why <code>x</code>?</a></li>\n"
+                      "</ul></li>\n<li><a href=\"#details\">Details</a></li>\n</ul>\n"));
+  BOOST_TEST(!contains(html, "#exp-a\">"));
+  BOOST_TEST(contains(render_latex(d), "\\tableofcontents"));
+}
+
+BOOST_AUTO_TEST_CASE(text_columns_align_left_numbers_right_and_links_render) {
+  ReportDocument d;
+  const std::string claim = "longer horizons plan better, at a cost";
+  d.table({"claim", "verdict", "value", "beside"},
+          {{claim, "**partly confirmed**", "-1.5e-05", "0 / 1"}, {"it fails", "—", "—", "2 / 0"}});
+  d.paragraph("Data: [data/a.csv](data/a.csv), in [`a`](#exp-a).");
+  const std::string md = render_markdown(d);
+  BOOST_TEST(contains(md, "| --- | --- | ---: | ---: |"));
+  const std::string html = render_html(d, ".");
+  BOOST_TEST(contains(html, "<div class=\"table-wrap\"><table>"));
+  // Prose wraps; short text stays on one line; numbers (and "—") align right.
+  BOOST_TEST(
+      contains(html, "<tr><td>" + claim +
+                         "</td><td class=\"short\"><strong>partly confirmed</strong></td>"
+                         "<td class=\"num\">-1.5e-05</td><td class=\"num\">0 / 1</td></tr>"));
+  BOOST_TEST(contains(html,
+                      "Data: <a href=\"data/a.csv\">data/a.csv</a>, in "
+                      "<a href=\"#exp-a\"><code>a</code></a>."));
+  const std::string tex = render_latex(d);
+  BOOST_TEST(contains(tex, "\\begin{longtable}{llrr}"));
+  BOOST_TEST(contains(tex, "Data: data/a.csv, in \\texttt{a}."));
+}
+
 BOOST_AUTO_TEST_SUITE_END()

@@ -28,15 +28,15 @@ struct StepRun {
   bool greedy_on_new_path = false;     // the final greedy policy's path is the new shortest
 };
 
-StepRun run_steps(const GridMazeEnv& proto, rl::TabularAgent& agent, int steps, std::uint64_t seed,
-                  const rl::TabularMdp& after, int after_shortest) {
+StepRun run_steps(const GridMazeEnv& proto, tabular::TabularAgent& agent, int steps,
+                  std::uint64_t seed, const tabular::TabularMdp& after, int after_shortest) {
   GridMazeEnv env = proto;
   const int change = proto.change()->at_step;
   StepRun out;
   out.cumulative.reserve(static_cast<std::size_t>(steps));
   double total = 0.0;
   int episode = 0;
-  int s = static_cast<int>(env.reset(rl::derived_seed(seed, std::uint64_t(episode)))(0));
+  int s = static_cast<int>(env.reset(tabular::derived_seed(seed, std::uint64_t(episode)))(0));
   int length = 0;
   Vec action(1);
   for (int t = 1; t <= steps; ++t) {
@@ -54,12 +54,12 @@ StepRun run_steps(const GridMazeEnv& proto, rl::TabularAgent& agent, int steps, 
       if (!out.adapted_step && started >= change && length <= after_shortest + 2)
         out.adapted_step = double(t - change);
       agent.end_episode();
-      s = static_cast<int>(env.reset(rl::derived_seed(seed, std::uint64_t(++episode)))(0));
+      s = static_cast<int>(env.reset(tabular::derived_seed(seed, std::uint64_t(++episode)))(0));
       length = 0;
     }
   }
   out.greedy_on_new_path =
-      rl::policy_success_probability(after, agent.greedy_policy(), after_shortest) > 0.5;
+      tabular::policy_success_probability(after, agent.greedy_policy(), after_shortest) > 0.5;
   return out;
 }
 
@@ -125,16 +125,16 @@ ExperimentResult run(const ExperimentSettings& s) {
   for (const Setup& setup : setups) {
     const GridMazeEnv proto = make_maze(setup.maze);
     const GridMazeEnv after_env(proto.change()->layout);
-    const rl::TabularMdp after =
-        rl::TabularMdp::from_environment(after_env, after_env.num_states());
+    const tabular::TabularMdp after =
+        tabular::TabularMdp::from_environment(after_env, after_env.num_states());
     const int after_shortest = proto.change()->layout.shortest_path().value();
     std::vector<std::vector<StepRun>> results(2, std::vector<StepRun>(std::size_t(runs)));
     for (int plus = 0; plus < 2; ++plus) {
       parallel_for(runs, s.threads, [&](int i) {
         const auto seed = s.seed + static_cast<std::uint64_t>(i);
-        rl::DynaQOptions o = dyna::textbook_dyna(setup.n, 1.0);
+        tabular::DynaQOptions o = dyna_common::textbook_dyna(setup.n, 1.0);
         if (plus == 1) o.kappa = kappa;
-        rl::DynaQAgent agent(proto.num_states(), proto.num_actions(), o, seed);
+        tabular::DynaQAgent agent(proto.num_states(), proto.num_actions(), o, seed);
         results[std::size_t(plus)][std::size_t(i)] =
             run_steps(proto, agent, setup.steps, seed, after, after_shortest);
       });
@@ -167,7 +167,7 @@ ExperimentResult run(const ExperimentSettings& s) {
       summary.labels.push_back(setup.maze + (plus ? " dyna-q+" : " dyna-q"));
       summary.rows.push_back({double(o.change), o.at_change[p], o.final_reward[p],
                               o.final_reward[p] - o.at_change[p], o.on_new[p], o.adapted[p],
-                              dyna::nan_if_never(rl::median_or_never(steps))});
+                              dyna_common::nan_if_never(tabular::median_or_never(steps))});
     }
     e.findings.push_back(maze_finding(setup, o, runs));
     e.tables.push_back({setup.maze == "blocking-maze" ? "" : "shortcut",
@@ -197,7 +197,7 @@ ExperimentResult run(const ExperimentSettings& s) {
 }
 
 Panel reward_panel() {
-  using dyna::series;
+  using dyna_common::series;
   return {"time step",
           "cumulative reward",
           {series("step", "dyna_q", "Dyna-Q", Series::Style::Lines),
@@ -226,8 +226,8 @@ ExperimentSpec make_spec() {
        {reward_panel()}},
       {"summary",
        "Changing mazes: rewards after the change and runs on the new shortest path",
-       {dyna::labelled_panel("reward_after_change", "rewards after the change"),
-        dyna::labelled_panel("greedy_on_new_path", "runs whose greedy path is shortest")}}};
+       {dyna_common::labelled_panel("reward_after_change", "rewards after the change"),
+        dyna_common::labelled_panel("greedy_on_new_path", "runs whose greedy path is shortest")}}};
   s.default_threads = 1;
   s.expected_seconds = {1, 1, 1};
   s.run = run;

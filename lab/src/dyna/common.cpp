@@ -6,7 +6,7 @@
 
 #include <lookahead/rl/tabular/exploration.hpp>
 
-namespace lookahead::lab::dyna {
+namespace lookahead::lab::dyna_common {
 
 std::optional<double> optional_of(double v) {
   if (std::isnan(v)) return std::nullopt;
@@ -24,8 +24,8 @@ std::string label_of(double v) {
   return buf;
 }
 
-rl::DynaRunConfig lake_runs(const ExperimentSettings& s, int episodes, int seeds) {
-  rl::DynaRunConfig c;
+tabular::DynaRunConfig lake_runs(const ExperimentSettings& s, int episodes, int seeds) {
+  tabular::DynaRunConfig c;
   c.map = "8x8";
   c.slippery = false;
   c.explore = "epsilon";
@@ -36,13 +36,14 @@ rl::DynaRunConfig lake_runs(const ExperimentSettings& s, int episodes, int seeds
   return c;
 }
 
-std::vector<rl::DynaRun> run_variants(const ExperimentSettings& s, const rl::DynaRunConfig& base,
-                                      const std::vector<Variant>& variants) {
-  std::vector<rl::DynaRun> runs;
+std::vector<tabular::DynaRun> run_variants(const ExperimentSettings& s,
+                                           const tabular::DynaRunConfig& base,
+                                           const std::vector<Variant>& variants) {
+  std::vector<tabular::DynaRun> runs;
   for (std::size_t k = 0; k < variants.size(); ++k) {
-    rl::DynaRunConfig c = base;
+    tabular::DynaRunConfig c = base;
     variants[k].change(c);
-    runs.push_back(rl::run_dyna(c));
+    runs.push_back(tabular::run_dyna(c));
     s.report_progress(static_cast<int>(k + 1), static_cast<int>(variants.size()));
   }
   return runs;
@@ -50,28 +51,28 @@ std::vector<rl::DynaRun> run_variants(const ExperimentSettings& s, const rl::Dyn
 
 Maze load_maze(const std::string& name) {
   GridMazeEnv env = make_maze(name);
-  rl::TabularMdp mdp = rl::TabularMdp::from_environment(env, env.num_states());
+  tabular::TabularMdp mdp = tabular::TabularMdp::from_environment(env, env.num_states());
   const int shortest = env.maze().shortest_path().value();
   return {std::move(env), std::move(mdp), shortest};
 }
 
-rl::TrainingResult train_on_maze(const Maze& maze, rl::TabularAgent& agent, int episodes,
-                                 std::uint64_t seed, bool stop_when_optimal, double slack) {
+tabular::TrainingResult train_on_maze(const Maze& maze, tabular::TabularAgent& agent, int episodes,
+                                      std::uint64_t seed, bool stop_when_optimal, double slack) {
   GridMazeEnv env = maze.env;
-  rl::TrainOptions t;
+  tabular::TrainOptions t;
   t.episodes = episodes;
   t.seed = seed;
   t.oracle = &maze.mdp;
   t.eval_horizon = static_cast<int>(std::floor(slack * maze.shortest));
   t.stop_when_optimal = stop_when_optimal;
-  return rl::train(agent, env, t);
+  return tabular::train(agent, env, t);
 }
 
-rl::DynaQOptions textbook_dyna(int n, double alpha) {
-  rl::DynaQOptions o;
+tabular::DynaQOptions textbook_dyna(int n, double alpha) {
+  tabular::DynaQOptions o;
   o.alpha = alpha;
   o.gamma = 0.95;
-  o.exploration = rl::ExplorationOptions::epsilon_greedy(0.1);
+  o.exploration = tabular::ExplorationOptions::epsilon_greedy(0.1);
   o.planning_steps = n;
   return o;
 }
@@ -91,4 +92,4 @@ Panel labelled_panel(const std::string& column, const std::string& ylabel, bool 
   return Panel{"", ylabel, {s}, false, logy};
 }
 
-}  // namespace lookahead::lab::dyna
+}  // namespace lookahead::lab::dyna_common

@@ -23,7 +23,7 @@
 #include <lookahead/rl/tabular/tabular_mdp.hpp>
 #include <lookahead/rl/tabular/training.hpp>
 
-namespace lookahead::lab::dyna {
+namespace lookahead::lab::dyna_common {
 
 /// NaN stands for "never" in the numeric tables.
 inline double nan_if_never(const std::optional<double>& v) {
@@ -49,22 +49,23 @@ std::string label_of(double v);
 /// One agent of a comparison: how it differs from the experiment's base run.
 struct Variant {
   std::string label;  ///< row label and column suffix: no commas (a CSV cell)
-  std::function<void(rl::DynaRunConfig&)> change;
+  std::function<void(tabular::DynaRunConfig&)> change;
 };
 
 /// The non-slippery 8x8 lake with epsilon-greedy exploration, `episodes` x
 /// `seeds` runs from the settings' seed on its threads; the rest of
 /// DynaRunConfig's defaults (alpha 0.1, gamma 0.95, Q0 = 0).
-rl::DynaRunConfig lake_runs(const ExperimentSettings& s, int episodes, int seeds);
+tabular::DynaRunConfig lake_runs(const ExperimentSettings& s, int episodes, int seeds);
 
 /// run_dyna of `base` changed by each variant, in order, reporting progress.
-std::vector<rl::DynaRun> run_variants(const ExperimentSettings& s, const rl::DynaRunConfig& base,
-                                      const std::vector<Variant>& variants);
+std::vector<tabular::DynaRun> run_variants(const ExperimentSettings& s,
+                                           const tabular::DynaRunConfig& base,
+                                           const std::vector<Variant>& variants);
 
 /// A maze, its exact MDP (for the optimality check) and its shortest path.
 struct Maze {
   GridMazeEnv env;
-  rl::TabularMdp mdp;
+  tabular::TabularMdp mdp;
   int shortest;
 };
 
@@ -74,11 +75,12 @@ Maze load_maze(const std::string& name);
 /// Trains `agent` for `episodes` on a fresh copy of the maze; "optimal"
 /// means the greedy policy reaches the goal within `slack` x the shortest
 /// path's length.
-rl::TrainingResult train_on_maze(const Maze& maze, rl::TabularAgent& agent, int episodes,
-                                 std::uint64_t seed, bool stop_when_optimal, double slack = 1.0);
+tabular::TrainingResult train_on_maze(const Maze& maze, tabular::TabularAgent& agent, int episodes,
+                                      std::uint64_t seed, bool stop_when_optimal,
+                                      double slack = 1.0);
 
 /// The chapter's Dyna-Q: gamma 0.95, epsilon 0.1, Q0 = 0, `n` planning steps.
-rl::DynaQOptions textbook_dyna(int n, double alpha);
+tabular::DynaQOptions textbook_dyna(int n, double alpha);
 
 /// Figures: column `y` against column `x`.
 Series series(std::string x, std::string y, std::string title,
@@ -86,4 +88,4 @@ Series series(std::string x, std::string y, std::string title,
 /// A panel of `column` as points against the table's row labels.
 Panel labelled_panel(const std::string& column, const std::string& ylabel, bool logy = false);
 
-}  // namespace lookahead::lab::dyna
+}  // namespace lookahead::lab::dyna_common

@@ -22,9 +22,9 @@ namespace lookahead::lab {
 
 namespace {
 
-using dyna::nan_if_never;
-using dyna::num_or_never;
-using dyna::optional_of;
+using dyna_common::nan_if_never;
+using dyna_common::num_or_never;
+using dyna_common::optional_of;
 
 constexpr double inf = std::numeric_limits<double>::infinity();
 
@@ -41,22 +41,22 @@ const char* verdict_by(double ours, double reference) {
   return "refutes";
 }
 
-std::vector<dyna::Variant> variants() {
-  rl::Schedule grow;
-  grow.shape = rl::ScheduleShape::Linear;
+std::vector<dyna_common::Variant> variants() {
+  tabular::Schedule grow;
+  grow.shape = tabular::ScheduleShape::Linear;
   grow.start = 0.0;
   grow.end = 50.0;
   grow.time = 200.0;
-  rl::Schedule shrink;
-  shrink.shape = rl::ScheduleShape::Exponential;
+  tabular::Schedule shrink;
+  shrink.shape = tabular::ScheduleShape::Exponential;
   shrink.start = 50.0;
   shrink.end = 5.0;
   shrink.time = 100.0;
-  rl::ConfidencePlanning confidence;
+  tabular::ConfidencePlanning confidence;
   confidence.min_steps = 0;
   confidence.max_steps = 10;
   confidence.confirmations = 3;
-  using C = rl::DynaRunConfig;
+  using C = tabular::DynaRunConfig;
   return {
       {"dyna (plain)", [](C&) {}},
       {"q (n = 0)", [](C& c) { c.agent = "q"; }},
@@ -85,12 +85,12 @@ std::vector<dyna::Variant> variants() {
 // The summaries by variant label, with plain Dyna-Q's numbers every finding
 // compares against.
 struct Compared {
-  std::map<std::string, rl::DynaSummary> by;
-  const rl::DynaSummary& plain;
+  std::map<std::string, tabular::DynaSummary> by;
+  const tabular::DynaSummary& plain;
   double plain_first, plain_updates;
   int seeds;
   std::string n_text;
-  Compared(std::map<std::string, rl::DynaSummary> summaries, int seeds_, std::string n)
+  Compared(std::map<std::string, tabular::DynaSummary> summaries, int seeds_, std::string n)
       : by(std::move(summaries)),
         plain(by.at("dyna (plain)")),
         plain_first(val(plain.first_optimal_episode_median)),
@@ -100,9 +100,9 @@ struct Compared {
 };
 
 Finding baseline(const Compared& c) {
-  const rl::DynaSummary& plain = c.plain;
-  const rl::DynaSummary& b = c.by.at("baseline Q0 = 0.5");
-  const rl::DynaSummary& o = c.by.at("optimistic (greedy Q0 = 1)");
+  const tabular::DynaSummary& plain = c.plain;
+  const tabular::DynaSummary& b = c.by.at("baseline Q0 = 0.5");
+  const tabular::DynaSummary& o = c.by.at("optimistic (greedy Q0 = 1)");
   FindingBuilder f;
   f << "A Q baseline of 0.5 (every untried action looks better than a tried one) brings N1 from "
     << num_or_never(f, "n1_plain", plain.n1_median) << " to "
@@ -120,7 +120,7 @@ Finding exploration(const Compared& c) {
   double lo_n1 = inf, hi_n1 = 0.0;
   for (const char* name :
        {"epsilon-linear", "epsilon-exp", "epsilon-inverse-step", "boltzmann", "ucb"}) {
-    const rl::DynaSummary& m = c.by.at(name);
+    const tabular::DynaSummary& m = c.by.at(name);
     const double fo = val(m.first_optimal_episode_median);
     if (fo < best_first || best.empty()) {
       best_first = fo;
@@ -145,8 +145,8 @@ Finding exploration(const Compared& c) {
 }
 
 Finding n_over_time(const Compared& c) {
-  const rl::DynaSummary& plain = c.plain;
-  const rl::DynaSummary& g = c.by.at("n grows 0 to 50");
+  const tabular::DynaSummary& plain = c.plain;
+  const tabular::DynaSummary& g = c.by.at("n grows 0 to 50");
   std::optional<double> lo_n1, hi_n1;
   for (const char* name :
        {"dyna (plain)", "n grows 0 to 50", "n shrinks 50 to 5", "n by model confidence 0 to 10"}) {
@@ -154,8 +154,8 @@ Finding n_over_time(const Compared& c) {
     lo_n1 = !lo_n1 ? v : v ? std::min(*lo_n1, *v) : lo_n1;
     hi_n1 = !hi_n1 ? v : v ? std::max(*hi_n1, *v) : hi_n1;
   }
-  const rl::DynaSummary& sh = c.by.at("n shrinks 50 to 5");
-  const rl::DynaSummary& conf = c.by.at("n by model confidence 0 to 10");
+  const tabular::DynaSummary& sh = c.by.at("n shrinks 50 to 5");
+  const tabular::DynaSummary& conf = c.by.at("n by model confidence 0 to 10");
   FindingBuilder f;
   f << "Median updates to the optimal policy over " << f.num("seeds", c.seeds)
     << " seeds: plain n = " << c.n_text << " "
@@ -173,7 +173,7 @@ Finding n_over_time(const Compared& c) {
     << num_or_never(f, "n1_max", hi_n1)
     << ": n over time can only trade updates against the episodes after the first goal.";
   bool fewer_updates = false, earlier = false;
-  for (const rl::DynaSummary* m : {&g, &sh, &conf}) {
+  for (const tabular::DynaSummary* m : {&g, &sh, &conf}) {
     const double u = val(m->updates_to_optimal_median);
     const double fo = val(m->first_optimal_episode_median);
     fewer_updates =
@@ -187,8 +187,8 @@ Finding n_over_time(const Compared& c) {
 }
 
 Finding shaping(const Compared& c) {
-  const rl::DynaSummary& p = c.by.at("potential shaping");
-  const rl::DynaSummary& step = c.by.at("step penalty (changes task)");
+  const tabular::DynaSummary& p = c.by.at("potential shaping");
+  const tabular::DynaSummary& step = c.by.at("step penalty (changes task)");
   FindingBuilder f;
   f << "Potential shaping (F = gamma Phi(s') - Phi(s), policy-preserving) brings N1 from "
     << num_or_never(f, "n1_plain", c.plain.n1_median) << " to "
@@ -201,7 +201,7 @@ Finding shaping(const Compared& c) {
 }
 
 Finding prioritized_sweeping(const Compared& c) {
-  const rl::DynaSummary& p = c.by.at("ps");
+  const tabular::DynaSummary& p = c.by.at("ps");
   const double pu = val(p.updates_to_optimal_median);
   const double plain_updates = c.plain_updates;
   FindingBuilder f;
@@ -226,13 +226,13 @@ Finding prioritized_sweeping(const Compared& c) {
 }
 
 ExperimentResult run(const ExperimentSettings& s) {
-  rl::DynaRunConfig base =
-      dyna::lake_runs(s, static_cast<int>(s.number("episodes", by_profile(s, 800, 1000, 1000))),
-                      s.seeds_or(by_profile(s, 5, 20, 20)));
+  tabular::DynaRunConfig base = dyna_common::lake_runs(
+      s, static_cast<int>(s.number("episodes", by_profile(s, 800, 1000, 1000))),
+      s.seeds_or(by_profile(s, 5, 20, 20)));
   base.agent = "dyna";
   base.planning = static_cast<int>(s.number("planning", 10));
-  const std::vector<dyna::Variant> vs = variants();
-  const std::vector<rl::DynaRun> runs = dyna::run_variants(s, base, vs);
+  const std::vector<dyna_common::Variant> vs = variants();
+  const std::vector<tabular::DynaRun> runs = dyna_common::run_variants(s, base, vs);
   CsvTable t;
   t.header = {"changes_task",
               "n1_median",
@@ -242,9 +242,9 @@ ExperimentResult run(const ExperimentSettings& s) {
               "optimal_seeds",
               "final_success_median",
               "wall_seconds"};
-  std::map<std::string, rl::DynaSummary> by;
+  std::map<std::string, tabular::DynaSummary> by;
   for (std::size_t k = 0; k < vs.size(); ++k) {
-    const rl::DynaSummary& m = runs[k].summary;
+    const tabular::DynaSummary& m = runs[k].summary;
     by[vs[k].label] = m;
     t.labels.push_back(vs[k].label);
     t.rows.push_back({m.shaping_changes_task ? 1.0 : 0.0, nan_if_never(m.n1_median),
@@ -252,7 +252,7 @@ ExperimentResult run(const ExperimentSettings& s) {
                       nan_if_never(m.updates_to_optimal_median), double(m.optimal_reached),
                       m.final_success_probability_median, m.wall_seconds});
   }
-  const Compared c(std::move(by), base.seeds, dyna::label_of(base.planning));
+  const Compared c(std::move(by), base.seeds, dyna_common::label_of(base.planning));
   ExperimentResult e;
   e.findings = {baseline(c), exploration(c), n_over_time(c), shaping(c), prioritized_sweeping(c)};
   e.tables.push_back({"",
@@ -276,11 +276,12 @@ ExperimentSpec make_spec() {
   s.params = {{"planning", "planning steps n of plain Dyna-Q and the variants that keep it", 1,
                1000, true, false},
               {"episodes", "episodes per seed", 1, 100000, true, false}};
-  s.figures = {{"",
-                "Improvements against plain Dyna-Q on the non-slippery 8x8 (medians)",
-                {dyna::labelled_panel("n1_median", "N1 (episodes to the first goal)", true),
-                 dyna::labelled_panel("first_optimal_median", "first optimal episode", true),
-                 dyna::labelled_panel("updates_to_optimal_median", "updates to optimal", true)}}};
+  s.figures = {
+      {"",
+       "Improvements against plain Dyna-Q on the non-slippery 8x8 (medians)",
+       {dyna_common::labelled_panel("n1_median", "N1 (episodes to the first goal)", true),
+        dyna_common::labelled_panel("first_optimal_median", "first optimal episode", true),
+        dyna_common::labelled_panel("updates_to_optimal_median", "updates to optimal", true)}}};
   s.default_threads = 1;
   s.expected_seconds = {2, 4, 8};
   s.run = run;

@@ -20,29 +20,29 @@ namespace lookahead::lab {
 
 namespace {
 
-using dyna::nan_if_never;
-using dyna::num_or_never;
-using dyna::optional_of;
+using dyna_common::nan_if_never;
+using dyna_common::num_or_never;
+using dyna_common::optional_of;
 
 ExperimentResult run(const ExperimentSettings& s) {
   const std::vector<int> budgets{0, 5, 50};
   const std::vector<double> book{25, 5, 3};  // read off Figure 8.2
   const int runs = s.seeds_or(by_profile(s, 5, 30, 30));
   const int episodes = static_cast<int>(s.number("episodes", 50));
-  const dyna::Maze maze = dyna::load_maze("dyna-maze");
+  const dyna_common::Maze maze = dyna_common::load_maze("dyna-maze");
   // "Near-optimal" as a number: mean steps within 25% of the shortest path
   // (epsilon 0.1 keeps even the optimal policy's mean near 16, not 14).
   const double near = 1.25 * maze.shortest;
 
-  std::vector<std::vector<rl::TrainingResult>> results(budgets.size());
+  std::vector<std::vector<tabular::TrainingResult>> results(budgets.size());
   for (std::size_t k = 0; k < budgets.size(); ++k) {
     results[k].resize(static_cast<std::size_t>(runs));
     parallel_for(runs, s.threads, [&](int i) {
       const auto seed = s.seed + static_cast<std::uint64_t>(i);
-      rl::DynaQAgent agent(maze.mdp.num_states(), maze.mdp.num_actions(),
-                           dyna::textbook_dyna(budgets[k], 0.1), seed);
+      tabular::DynaQAgent agent(maze.mdp.num_states(), maze.mdp.num_actions(),
+                                dyna_common::textbook_dyna(budgets[k], 0.1), seed);
       results[k][static_cast<std::size_t>(i)] =
-          dyna::train_on_maze(maze, agent, episodes, seed, false);
+          dyna_common::train_on_maze(maze, agent, episodes, seed, false);
     });
     s.report_progress(static_cast<int>(k + 1), static_cast<int>(budgets.size()));
   }
@@ -87,13 +87,13 @@ ExperimentResult run(const ExperimentSettings& s) {
       if (mean_steps[k][std::size_t(ep)] <= near) first_near = ep + 1;
     near_ep[k] = first_near > 0 ? double(first_near) : std::nan("");
     std::vector<std::optional<double>> opt;
-    for (const auto& r : results[k]) opt.push_back(dyna::as_double(r.first_optimal_episode));
+    for (const auto& r : results[k]) opt.push_back(dyna_common::as_double(r.first_optimal_episode));
     double tail = 0.0;
     for (int ep = episodes - 10; ep < episodes; ++ep) tail += mean_steps[k][std::size_t(ep)];
     per_n.rows.push_back({double(budgets[k]), near_ep[k], book[k],
-                          nan_if_never(rl::median_or_never(opt)),
-                          nan_if_never(rl::quantile_or_never(opt, 0.25)),
-                          nan_if_never(rl::quantile_or_never(opt, 0.75)), mean_steps[k][0],
+                          nan_if_never(tabular::median_or_never(opt)),
+                          nan_if_never(tabular::quantile_or_never(opt, 0.25)),
+                          nan_if_never(tabular::quantile_or_never(opt, 0.75)), mean_steps[k][0],
                           mean_steps[k][1], tail / 10.0});
   }
 
@@ -152,7 +152,7 @@ ExperimentSpec make_spec() {
       "for n = 50.";
   s.questions = {"2.1"};
   s.params = {{"episodes", "episodes per run (Figure 8.2 shows 50)", 12, 100000, true, false}};
-  using dyna::series;
+  using dyna_common::series;
   s.figures = {
       {"",
        "Dyna maze (Sutton & Barto Figure 8.2): Dyna-Q, mean over runs",

@@ -23,9 +23,9 @@ namespace lookahead::lab {
 
 namespace {
 
-using dyna::nan_if_never;
-using dyna::num_or_never;
-using dyna::optional_of;
+using dyna_common::nan_if_never;
+using dyna_common::num_or_never;
+using dyna_common::optional_of;
 
 // "a, b and c".
 std::string and_list(const std::vector<std::string>& items) {
@@ -49,7 +49,7 @@ struct Sweep {
   // The seed's "episodes to 80% success", for the n it names (NaN elsewhere).
   std::vector<double> book;
   std::vector<std::size_t> in_book;  // the budgets the claim names
-  rl::DynaRunConfig base;
+  tabular::DynaRunConfig base;
   CsvTable per_n;
   std::vector<double> col(const std::string& name) const { return per_n.column_values(name); }
   std::size_t last() const { return budgets.size() - 1; }
@@ -89,7 +89,7 @@ Finding sample_efficiency(const Sweep& w) {
   if (!std::isnan(first[0]) && !std::isnan(first[last])) {
     f << ", a factor " << f.num("total_ratio_n" + hi_n, first[0] / first[last]);
     if (budgets[0] == 0)
-      f << " where n + 1 = " << dyna::label_of(budgets[last] + 1.0);
+      f << " where n + 1 = " << dyna_common::label_of(budgets[last] + 1.0);
     else
       f << " where n + 1 grows by a factor "
         << f.num("n_plus_1_ratio", (budgets[last] + 1.0) / base_np1);
@@ -190,7 +190,7 @@ Finding episodes_to_80(const Sweep& w) {
   std::vector<std::string> claimed_n, claimed;
   for (const std::size_t k : w.in_book) {
     claimed_n.push_back(labels[k]);
-    claimed.push_back(dyna::label_of(w.book[k]));
+    claimed.push_back(dyna_common::label_of(w.book[k]));
   }
   if (w.in_book.size() == w.budgets.size())
     f << " (the claim: " << join(claimed) << ")";
@@ -259,22 +259,22 @@ ExperimentResult run(const ExperimentSettings& s) {
     const auto it = book_of.find(w.budgets[k]);
     w.book.push_back(it == book_of.end() ? std::numeric_limits<double>::quiet_NaN() : it->second);
     if (it != book_of.end()) w.in_book.push_back(k);
-    w.labels.push_back(dyna::label_of(w.budgets[k]));
+    w.labels.push_back(dyna_common::label_of(w.budgets[k]));
   }
-  w.base =
-      dyna::lake_runs(s, static_cast<int>(s.number("episodes", by_profile(s, 1000, 1200, 1500))),
-                      s.seeds_or(by_profile(s, 5, 10, 20)));
+  w.base = dyna_common::lake_runs(
+      s, static_cast<int>(s.number("episodes", by_profile(s, 1000, 1200, 1500))),
+      s.seeds_or(by_profile(s, 5, 10, 20)));
   const auto& budgets = w.budgets;
-  const rl::DynaRunConfig& base = w.base;
+  const tabular::DynaRunConfig& base = w.base;
   const int window = 20;
 
-  std::vector<dyna::Variant> variants;
+  std::vector<dyna_common::Variant> variants;
   for (const int n : budgets)
-    variants.push_back({"n" + std::to_string(n), [n](rl::DynaRunConfig& c) {
+    variants.push_back({"n" + std::to_string(n), [n](tabular::DynaRunConfig& c) {
                           c.agent = n == 0 ? "q" : "dyna";
                           c.planning = n;
                         }});
-  const std::vector<rl::DynaRun> runs = dyna::run_variants(s, base, variants);
+  const std::vector<tabular::DynaRun> runs = dyna_common::run_variants(s, base, variants);
 
   CsvTable curves;
   curves.header.push_back("episode");
@@ -288,7 +288,7 @@ ExperimentResult run(const ExperimentSettings& s) {
   for (int ep = 0; ep < base.episodes; ++ep) {
     std::vector<double> row{double(ep + 1)};
     for (std::size_t k = 0; k < runs.size(); ++k) {
-      const rl::DynaRun& r = runs[k];
+      const tabular::DynaRun& r = runs[k];
       double hits = 0.0;
       const int from = std::max(0, ep - window + 1);
       for (const auto& t : r.results)
@@ -324,28 +324,28 @@ ExperimentResult run(const ExperimentSettings& s) {
                   "us_per_real_step",
                   "updates_per_second"};
   for (std::size_t k = 0; k < runs.size(); ++k) {
-    const rl::DynaRun& r = runs[k];
+    const tabular::DynaRun& r = runs[k];
     std::vector<std::optional<double>> n1, n2, opt;
     double seconds = 0.0;
     double steps = 0.0;
     for (const auto& t : r.results) {
-      n1.push_back(dyna::as_double(t.n1));
-      n2.push_back(dyna::as_double(t.n2));
-      opt.push_back(dyna::as_double(t.first_optimal_episode));
+      n1.push_back(dyna_common::as_double(t.n1));
+      n2.push_back(dyna_common::as_double(t.n2));
+      opt.push_back(dyna_common::as_double(t.first_optimal_episode));
       seconds += t.learning_seconds;
       for (const auto& ep : t.episodes) steps += ep.steps;
     }
     const double episodes = double(base.episodes) * double(r.results.size());
     per_n.rows.push_back({double(budgets[k]),
                           nan_if_never(r.summary.n1_median),
-                          nan_if_never(rl::quantile_or_never(n1, 0.25)),
-                          nan_if_never(rl::quantile_or_never(n1, 0.75)),
+                          nan_if_never(tabular::quantile_or_never(n1, 0.25)),
+                          nan_if_never(tabular::quantile_or_never(n1, 0.75)),
                           nan_if_never(r.summary.n2_median),
-                          nan_if_never(rl::quantile_or_never(n2, 0.25)),
-                          nan_if_never(rl::quantile_or_never(n2, 0.75)),
+                          nan_if_never(tabular::quantile_or_never(n2, 0.25)),
+                          nan_if_never(tabular::quantile_or_never(n2, 0.75)),
                           nan_if_never(r.summary.first_optimal_episode_median),
-                          nan_if_never(rl::quantile_or_never(opt, 0.25)),
-                          nan_if_never(rl::quantile_or_never(opt, 0.75)),
+                          nan_if_never(tabular::quantile_or_never(opt, 0.25)),
+                          nan_if_never(tabular::quantile_or_never(opt, 0.75)),
                           nan_if_never(r.summary.updates_to_optimal_median),
                           double(r.summary.optimal_reached),
                           r.summary.final_success_probability_median,
@@ -375,11 +375,11 @@ ExperimentResult run(const ExperimentSettings& s) {
 
 Panel curve_panel(const std::string& pattern, const std::string& ylabel) {
   return Panel{
-      "episode", ylabel, {dyna::series("episode", pattern, "n = {}", Series::Style::Lines)}};
+      "episode", ylabel, {dyna_common::series("episode", pattern, "n = {}", Series::Style::Lines)}};
 }
 
 Series quartile_bars(const std::string& stem, const std::string& title) {
-  Series s = dyna::series("n", stem + "_median", title, Series::Style::ErrorBars);
+  Series s = dyna_common::series("n", stem + "_median", title, Series::Style::ErrorBars);
   s.y_low = stem + "_q1";
   s.y_high = stem + "_q3";
   return s;
@@ -399,8 +399,8 @@ ExperimentSpec make_spec() {
   s.params = {{"planning", "planning steps n per real step, one run per n (0: Q-learning)", 0, 1000,
                true, true},
               {"episodes", "episodes per seed", 1, 100000, true, false}};
-  const Series updates =
-      dyna::series("n", "updates_to_optimal_median", "updates to the optimal policy (median)");
+  const Series updates = dyna_common::series("n", "updates_to_optimal_median",
+                                             "updates to the optimal policy (median)");
   s.figures = {
       {"",
        "Dyna-Q learning curves on the non-slippery 8x8 (epsilon 0.1, Q0 = 0)",

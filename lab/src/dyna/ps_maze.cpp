@@ -24,18 +24,20 @@ namespace lookahead::lab {
 
 namespace {
 
-using dyna::nan_if_never;
-using rl::median_or_never;
-using rl::quantile_or_never;
+using dyna_common::nan_if_never;
+using tabular::median_or_never;
+using tabular::quantile_or_never;
 
-std::vector<std::optional<double>> updates_to_optimal(const std::vector<rl::TrainingResult>& rs) {
+std::vector<std::optional<double>> updates_to_optimal(
+    const std::vector<tabular::TrainingResult>& rs) {
   std::vector<std::optional<double>> out;
-  for (const auto& r : rs) out.push_back(dyna::as_double(r.updates_to_optimal));
+  for (const auto& r : rs) out.push_back(dyna_common::as_double(r.updates_to_optimal));
   return out;
 }
 
 // Real steps until the first optimal episode (nullopt if never).
-std::vector<std::optional<double>> steps_to_optimal(const std::vector<rl::TrainingResult>& rs) {
+std::vector<std::optional<double>> steps_to_optimal(
+    const std::vector<tabular::TrainingResult>& rs) {
   std::vector<std::optional<double>> out;
   for (const auto& r : rs) {
     if (!r.first_optimal_episode) {
@@ -122,23 +124,23 @@ ExperimentResult run(const ExperimentSettings& s) {
   int done = 0;
   for (const double alpha : alphas)
     for (int k = 1; k <= max_k; ++k) {
-      const dyna::Maze maze = dyna::load_maze("dyna-maze-k" + std::to_string(k));
+      const dyna_common::Maze maze = dyna_common::load_maze("dyna-maze-k" + std::to_string(k));
       const int episodes = 1000;
-      std::vector<rl::TrainingResult> dyna(static_cast<std::size_t>(seeds));
-      std::vector<rl::TrainingResult> ps(static_cast<std::size_t>(seeds));
+      std::vector<tabular::TrainingResult> dyna(static_cast<std::size_t>(seeds));
+      std::vector<tabular::TrainingResult> ps(static_cast<std::size_t>(seeds));
       parallel_for(seeds, s.threads, [&](int i) {
         const auto seed = s.seed + static_cast<std::uint64_t>(i);
-        rl::DynaQAgent d(maze.mdp.num_states(), maze.mdp.num_actions(),
-                         dyna::textbook_dyna(n, alpha), seed);
-        dyna[std::size_t(i)] = dyna::train_on_maze(maze, d, episodes, seed, true, 1.2);
-        rl::PrioritizedSweepingOptions o;
+        tabular::DynaQAgent d(maze.mdp.num_states(), maze.mdp.num_actions(),
+                              dyna_common::textbook_dyna(n, alpha), seed);
+        dyna[std::size_t(i)] = dyna_common::train_on_maze(maze, d, episodes, seed, true, 1.2);
+        tabular::PrioritizedSweepingOptions o;
         o.alpha = alpha;
         o.gamma = 0.95;
-        o.exploration = rl::ExplorationOptions::epsilon_greedy(0.1);
+        o.exploration = tabular::ExplorationOptions::epsilon_greedy(0.1);
         o.planning_steps = n;
         o.theta = 1e-4;
-        rl::PrioritizedSweepingAgent p(maze.mdp.num_states(), maze.mdp.num_actions(), o, seed);
-        ps[std::size_t(i)] = dyna::train_on_maze(maze, p, episodes, seed, true, 1.2);
+        tabular::PrioritizedSweepingAgent p(maze.mdp.num_states(), maze.mdp.num_actions(), o, seed);
+        ps[std::size_t(i)] = dyna_common::train_on_maze(maze, p, episodes, seed, true, 1.2);
       });
       s.report_progress(++done, max_k * static_cast<int>(alphas.size()));
       const auto du = updates_to_optimal(dyna);
@@ -179,7 +181,7 @@ ExperimentResult run(const ExperimentSettings& s) {
 // Per alpha: the rows of that alpha only.
 Series of_alpha(const std::string& y, const std::string& title, double alpha,
                 Series::Style style = Series::Style::LinesPoints) {
-  Series s = dyna::series("states", y, title + dyna::label_of(alpha), style);
+  Series s = dyna_common::series("states", y, title + dyna_common::label_of(alpha), style);
   s.where = "alpha";
   s.value = alpha;
   return s;

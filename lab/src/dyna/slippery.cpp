@@ -22,19 +22,19 @@ namespace lookahead::lab {
 
 namespace {
 
-using dyna::nan_if_never;
+using dyna_common::nan_if_never;
 
 // The agents compared, in the order the findings index them.
-std::vector<dyna::Variant> agents(int planning) {
-  rl::ConfidencePlanning confidence;
+std::vector<dyna_common::Variant> agents(int planning) {
+  tabular::ConfidencePlanning confidence;
   confidence.max_steps = planning;
   return {
-      {"dyna", [](rl::DynaRunConfig& c) { c.agent = "dyna"; }},
-      {"dyna-stoch", [](rl::DynaRunConfig& c) { c.agent = "dyna-stoch"; }},
-      {"dyna-stoch-expected", [](rl::DynaRunConfig& c) { c.agent = "dyna-stoch-expected"; }},
-      {"ps-stoch", [](rl::DynaRunConfig& c) { c.agent = "ps-stoch"; }},
+      {"dyna", [](tabular::DynaRunConfig& c) { c.agent = "dyna"; }},
+      {"dyna-stoch", [](tabular::DynaRunConfig& c) { c.agent = "dyna-stoch"; }},
+      {"dyna-stoch-expected", [](tabular::DynaRunConfig& c) { c.agent = "dyna-stoch-expected"; }},
+      {"ps-stoch", [](tabular::DynaRunConfig& c) { c.agent = "ps-stoch"; }},
       {"dyna-confidence",
-       [confidence](rl::DynaRunConfig& c) {
+       [confidence](tabular::DynaRunConfig& c) {
          c.agent = "dyna";
          c.planning_confidence = confidence;
        }},
@@ -42,7 +42,7 @@ std::vector<dyna::Variant> agents(int planning) {
       // 200-step limit, a baseline that makes the agent try every pair,
       // enough planning.
       {"tuned",
-       [](rl::DynaRunConfig& c) {
+       [](tabular::DynaRunConfig& c) {
          c.agent = "dyna-stoch-expected";
          c.gamma = 0.995;
          c.initial_q = 0.5;
@@ -62,42 +62,42 @@ struct Ceiling {
 Ceiling ceilings() {
   FrozenLakeOptions lake;
   lake.slippery = true;
-  const rl::TabularMdp mdp =
-      rl::TabularMdp::from_frozen_lake(FrozenLakeEnv(FrozenLakeMap::named("8x8"), lake));
+  const tabular::TabularMdp mdp =
+      tabular::TabularMdp::from_frozen_lake(FrozenLakeEnv(FrozenLakeMap::named("8x8"), lake));
   Ceiling c;
   c.table.header = {"gamma", "exact_greedy_success_200", "exact_greedy_success_no_limit"};
   for (const double g : c.gammas) {
-    rl::ValueIterationOptions vo;
+    tabular::ValueIterationOptions vo;
     vo.gamma = g;
     vo.tolerance = 1e-12;
-    const rl::ValueIterationResult vi = rl::value_iteration(mdp, vo);
-    c.within_200.push_back(rl::policy_success_probability(mdp, vi.policy, 200));
-    c.table.rows.push_back(
-        {g, c.within_200.back(), rl::policy_success_probability(mdp, vi.policy, std::nullopt)});
+    const tabular::ValueIterationResult vi = tabular::value_iteration(mdp, vo);
+    c.within_200.push_back(tabular::policy_success_probability(mdp, vi.policy, 200));
+    c.table.rows.push_back({g, c.within_200.back(),
+                            tabular::policy_success_probability(mdp, vi.policy, std::nullopt)});
   }
   return c;
 }
 
 ExperimentResult run(const ExperimentSettings& s) {
-  rl::DynaRunConfig base =
-      dyna::lake_runs(s, static_cast<int>(s.number("episodes", by_profile(s, 300, 2000, 2000))),
-                      s.seeds_or(by_profile(s, 2, 5, 10)));
+  tabular::DynaRunConfig base = dyna_common::lake_runs(
+      s, static_cast<int>(s.number("episodes", by_profile(s, 300, 2000, 2000))),
+      s.seeds_or(by_profile(s, 2, 5, 10)));
   base.slippery = true;
   base.gamma = 0.99;
   base.planning = static_cast<int>(s.number("planning", 10));
-  const std::string n_text = dyna::label_of(base.planning);
-  const std::vector<dyna::Variant> variants = agents(base.planning);
-  const std::vector<rl::DynaRun> runs = dyna::run_variants(s, base, variants);
+  const std::string n_text = dyna_common::label_of(base.planning);
+  const std::vector<dyna_common::Variant> variants = agents(base.planning);
+  const std::vector<tabular::DynaRun> runs = dyna_common::run_variants(s, base, variants);
 
   CsvTable curves;
   curves.header = {"episode"};
   for (const auto& v : variants) curves.header.push_back("greedy_success_" + v.label);
   for (int ep = 0; ep < base.episodes; ++ep) {
     std::vector<double> row{double(ep + 1)};
-    for (const rl::DynaRun& r : runs) {
+    for (const tabular::DynaRun& r : runs) {
       std::vector<std::optional<double>> g;
       for (const auto& t : r.results) g.push_back(t.episodes[std::size_t(ep)].greedy_success);
-      row.push_back(rl::median_or_never(g).value_or(0.0));
+      row.push_back(tabular::median_or_never(g).value_or(0.0));
     }
     curves.rows.push_back(std::move(row));
   }
@@ -114,8 +114,8 @@ ExperimentResult run(const ExperimentSettings& s) {
       lowest[k] = std::min(lowest[k], t.episodes.back().greedy_success);
     }
     med[k] = runs[k].summary.final_success_probability_median;
-    q1[k] = nan_if_never(rl::quantile_or_never(f, 0.25));
-    q3[k] = nan_if_never(rl::quantile_or_never(f, 0.75));
+    q1[k] = nan_if_never(tabular::quantile_or_never(f, 0.25));
+    q3[k] = nan_if_never(tabular::quantile_or_never(f, 0.75));
     sum.labels.push_back(variants[k].label);
     sum.rows.push_back({med[k], q1[k], q3[k], nan_if_never(runs[k].summary.n1_median),
                         double(runs[k].summary.total_updates), runs[k].summary.wall_seconds});
@@ -217,7 +217,7 @@ ExperimentSpec make_spec() {
                "confidence schedule; 'tuned' keeps 50)",
                1, 1000, true, false},
               {"episodes", "episodes per seed", 1, 100000, true, false}};
-  using dyna::series;
+  using dyna_common::series;
   s.figures = {{"",
                 "Slippery 8x8: exact greedy success within 200 steps (median over seeds)",
                 {{"episode",
@@ -225,8 +225,8 @@ ExperimentSpec make_spec() {
                   {series("episode", "greedy_success_*", "{}", Series::Style::Lines)}}}},
                {"summary",
                 "Slippery 8x8: final greedy success and cost per agent",
-                {dyna::labelled_panel("final_success_median", "final greedy success"),
-                 dyna::labelled_panel("total_updates", "value updates (all seeds)", true)}},
+                {dyna_common::labelled_panel("final_success_median", "final greedy success"),
+                 dyna_common::labelled_panel("total_updates", "value updates (all seeds)", true)}},
                {"gamma",
                 "Slippery 8x8: the exact optimal policy per discount (a perfect model's ceiling)",
                 {{"gamma",

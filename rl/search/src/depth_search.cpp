@@ -24,20 +24,6 @@ DepthSearch::DepthSearch(DepthSearchOptions options) : options_(options), rng_(o
   options_.validate();
 }
 
-SearchResult DepthSearch::search(SearchModel& model, const Environment& root) {
-  model.begin_search();
-  scratch_.resize(static_cast<std::size_t>(options_.depth) + 1);
-  model.initial_inference(root, scratch_[0]);
-  return run(model);
-}
-
-SearchResult DepthSearch::search_from_observation(SearchModel& model, const Vec& observation) {
-  model.begin_search();
-  scratch_.resize(static_cast<std::size_t>(options_.depth) + 1);
-  model.initial_inference_from_observation(observation, scratch_[0]);
-  return run(model);
-}
-
 double DepthSearch::best_below(SearchModel& model, StateHandle state, double value, int level) {
   if (level == options_.depth) return value;
   // scratch_[level + 1] holds the child; deeper calls use deeper slots, so
@@ -65,11 +51,11 @@ double DepthSearch::best_below(SearchModel& model, StateHandle state, double val
   return best;
 }
 
-SearchResult DepthSearch::run(SearchModel& model) {
-  Inference& root = scratch_[0];
-  check_inference(model, root);
+SearchResult DepthSearch::run_fresh(SearchModel& model) {
+  // scratch_[level] holds a child at that level; the root is the base's.
+  scratch_.resize(static_cast<std::size_t>(options_.depth) + 1);
+  const Inference& root = root_inference();
   num_actions_ = model.num_actions();
-  if (num_actions_ < 1) throw make_error(model.name(), ": num_actions() = ", num_actions_);
   const long long full = detail::full_width_nodes(num_actions_, options_.depth) - 1;
   if (full > options_.max_model_calls)
     throw make_error("DepthSearch: depth ", options_.depth, " over ", num_actions_,

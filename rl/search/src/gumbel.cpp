@@ -130,18 +130,6 @@ const MinMaxStats& GumbelSearch::min_max() const {
   return tree_->min_max();
 }
 
-SearchResult GumbelSearch::search(SearchModel& model, const Environment& root) {
-  model.begin_search();
-  model.initial_inference(root, inference_);
-  return run(model);
-}
-
-SearchResult GumbelSearch::search_from_observation(SearchModel& model, const Vec& observation) {
-  model.begin_search();
-  model.initial_inference_from_observation(observation, inference_);
-  return run(model);
-}
-
 double GumbelSearch::complete_q(int node) {
   const detail::PriorNode& n = tree_->node(node);
   const auto b = static_cast<std::size_t>(num_actions_);
@@ -286,19 +274,18 @@ void GumbelSearch::simulate(SearchModel& model, int simulation) {
   trace({Phase::Backup, simulation, 0, 0, -1, tree.node(0).value()});
 }
 
-SearchResult GumbelSearch::run(SearchModel& model) {
-  check_inference(model, inference_);
+SearchResult GumbelSearch::run_fresh(SearchModel& model) {
+  const Inference& top = root_inference();
   num_actions_ = model.num_actions();
-  if (num_actions_ < 1) throw make_error(model.name(), ": num_actions() = ", num_actions_);
   const auto b = static_cast<std::size_t>(num_actions_);
-  const double root_model_value = inference_.value;
-  tree_->reset(inference_, num_actions_, options_.max_tree_depth, options_.discount,
+  const double root_model_value = top.value;
+  tree_->reset(top, num_actions_, options_.max_tree_depth, options_.discount,
                1 + static_cast<std::size_t>(options_.simulations + 1) * b);
 
   SearchResult result;
   result.visit_counts.assign(b, 0);
   result.q_values.assign(b, 0.0);
-  result.root_prior = inference_.prior;
+  result.root_prior = top.prior;
   stats_ = {};
   if (tree_->node(0).first_child < 0) {  // terminal root: nothing to search
     result.nodes = 1;

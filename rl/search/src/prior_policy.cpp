@@ -16,30 +16,18 @@ PriorPolicy::PriorPolicy(PriorPolicyOptions options) : options_(options), rng_(o
   options_.validate();
 }
 
-SearchResult PriorPolicy::search(SearchModel& model, const Environment& root) {
-  model.begin_search();
-  model.initial_inference(root, inference_);
-  return run(model);
-}
-
-SearchResult PriorPolicy::search_from_observation(SearchModel& model, const Vec& observation) {
-  model.begin_search();
-  model.initial_inference_from_observation(observation, inference_);
-  return run(model);
-}
-
-SearchResult PriorPolicy::run(SearchModel& model) {
-  check_inference(model, inference_);
+SearchResult PriorPolicy::run_fresh(SearchModel& model) {
+  const Inference& top = root_inference();
   const auto b = static_cast<std::size_t>(model.num_actions());
   SearchResult result;
-  result.root_value = inference_.value;
+  result.root_value = top.value;
   result.visit_counts.assign(b, 0);
   result.q_values.assign(b, 0.0);
-  result.policy = inference_.prior;
-  result.root_prior = inference_.prior;
+  result.policy = top.prior;
+  result.root_prior = top.prior;
   result.nodes = 1;
-  if (inference_.terminal) return result;
-  const std::vector<double> p = tempered_distribution(inference_.prior, options_.temperature);
+  if (top.terminal) return result;
+  const std::vector<double> p = tempered_distribution(top.prior, options_.temperature);
   result.action = sample_index(p, rng_);
   return result;
 }

@@ -59,8 +59,7 @@ SearchResult Puct::search(SearchModel& model, const Environment& root) {
                      model.same_state(core_->tree().node(0).state, root);
   kept_ = false;
   if (reuse) return run(model, true);
-  model.begin_search();
-  model.initial_inference(root, inference_);
+  infer_root(model, &root, nullptr);
   return run(model, false);
 }
 
@@ -68,8 +67,7 @@ SearchResult Puct::search_from_observation(SearchModel& model, const Vec& observ
   // A learned model cannot confirm that an observation is the latent of a
   // kept node, so searches from observations always start afresh.
   kept_ = false;
-  model.begin_search();
-  model.initial_inference_from_observation(observation, inference_);
+  infer_root(model, nullptr, &observation);
   return run(model, false);
 }
 
@@ -87,10 +85,7 @@ SearchResult Puct::run(SearchModel& model, bool reused) {
   if (reused) {
     core_->start_reused();
   } else {
-    check_inference(model, inference_);
-    const int b = model.num_actions();
-    if (b < 1) throw make_error(model.name(), ": num_actions() = ", b);
-    core_->start_fresh(b, inference_);
+    core_->start_fresh(model.num_actions(), root_inference());
   }
   kept_for_ = &model;
   if (!core_->searchable()) return core_->result();

@@ -24,28 +24,15 @@ Uct::Uct(UctOptions options) : options_(options), rng_(options.seed) {
   options_.validate();
 }
 
-SearchResult Uct::search(SearchModel& model, const Environment& root) {
-  model.begin_search();
-  model.initial_inference(root, inference_);
-  return run(model);
-}
-
-SearchResult Uct::search_from_observation(SearchModel& model, const Vec& observation) {
-  model.begin_search();
-  model.initial_inference_from_observation(observation, inference_);
-  return run(model);
-}
-
-SearchResult Uct::run(SearchModel& model) {
-  check_inference(model, inference_);
-  root_prior_ = inference_.prior;
+SearchResult Uct::run_fresh(SearchModel& model) {
+  const Inference& top = root_inference();
+  root_prior_ = top.prior;
   num_actions_ = model.num_actions();
-  if (num_actions_ < 1) throw make_error(model.name(), ": num_actions() = ", num_actions_);
   nodes_.clear();
   Node root;
-  root.state = inference_.state;
-  root.terminal = inference_.terminal;
-  root.value = inference_.value;
+  root.state = top.state;
+  root.terminal = top.terminal;
+  root.value = top.value;
   nodes_.push_back(root);
   max_depth_ = 0;
   if (!root.terminal)

@@ -5,7 +5,7 @@
 
 #include <lookahead/dynamics/error.hpp>
 
-namespace lookahead::rl {
+namespace lookahead::tabular {
 
 std::string to_string(PlanningModel model) {
   switch (model) {
@@ -242,4 +242,4 @@ void DynaQAgent::plan_once() {
   }
 }
 
-}  // namespace lookahead::rl
+}  // namespace lookahead::tabular

@@ -14,7 +14,7 @@
 #include <lookahead/rl/tabular/dyna_q.hpp>
 #include <lookahead/rl/tabular/prioritized_sweeping.hpp>
 
-namespace lookahead::rl {
+namespace lookahead::tabular {
 
 namespace {
 
@@ -243,4 +243,4 @@ CsvTable episodes_table(const DynaRun& run) {
   return t;
 }
 
-}  // namespace lookahead::rl
+}  // namespace lookahead::tabular

@@ -5,7 +5,7 @@
 
 #include <lookahead/dynamics/error.hpp>
 
-namespace lookahead::rl {
+namespace lookahead::tabular {
 
 Schedule Schedule::constant(double value) {
   Schedule s;
@@ -218,4 +218,4 @@ int Explorer::select(const QTable& q, int s, Rng& rng) {
   return a;
 }
 
-}  // namespace lookahead::rl
+}  // namespace lookahead::tabular

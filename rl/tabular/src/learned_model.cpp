@@ -2,7 +2,7 @@
 
 #include <lookahead/dynamics/error.hpp>
 
-namespace lookahead::rl {
+namespace lookahead::tabular {
 
 namespace {
 
@@ -77,4 +77,4 @@ const StochasticModel::Successor& StochasticModel::sample_successor(int s, int a
   return succ_[i].back();  // unreachable: the counts sum to the total
 }
 
-}  // namespace lookahead::rl
+}  // namespace lookahead::tabular

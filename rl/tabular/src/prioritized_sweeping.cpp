@@ -5,7 +5,7 @@
 
 #include <lookahead/dynamics/error.hpp>
 
-namespace lookahead::rl {
+namespace lookahead::tabular {
 
 void PrioritizedSweepingOptions::validate() const {
   if (!(alpha > 0.0 && alpha <= 1.0)) {
@@ -140,4 +140,4 @@ void PrioritizedSweepingAgent::observe(const Experience& e) {
   }
 }
 
-}  // namespace lookahead::rl
+}  // namespace lookahead::tabular

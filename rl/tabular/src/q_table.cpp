@@ -5,7 +5,7 @@
 
 #include <lookahead/dynamics/error.hpp>
 
-namespace lookahead::rl {
+namespace lookahead::tabular {
 
 QTable::QTable(int num_states, int num_actions, double initial_value)
     : num_states_(num_states), num_actions_(num_actions) {
@@ -79,4 +79,4 @@ int epsilon_greedy(const QTable& q, int s, double epsilon, TieBreak tie_break, R
   return tie_break == TieBreak::Random ? q.argmax_random(s, rng) : q.argmax_first(s);
 }
 
-}  // namespace lookahead::rl
+}  // namespace lookahead::tabular

@@ -5,7 +5,7 @@
 
 #include <lookahead/dynamics/error.hpp>
 
-namespace lookahead::rl {
+namespace lookahead::tabular {
 
 void ShapingOptions::validate() const {
   if (!(gamma >= 0.0 && gamma <= 1.0)) {
@@ -161,4 +161,4 @@ TabularMdp shaped_mdp(const TabularMdp& mdp, const RewardShaping& shaping) {
   return TabularMdp(ns, na, std::move(P), std::move(goal), mdp.start_state());
 }
 
-}  // namespace lookahead::rl
+}  // namespace lookahead::tabular

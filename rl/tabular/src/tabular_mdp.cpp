@@ -8,7 +8,7 @@
 
 #include <lookahead/dynamics/error.hpp>
 
-namespace lookahead::rl {
+namespace lookahead::tabular {
 
 namespace {
 
@@ -301,4 +301,4 @@ std::optional<int> shortest_success_steps(const TabularMdp& mdp, int max_steps) 
   return std::nullopt;
 }
 
-}  // namespace lookahead::rl
+}  // namespace lookahead::tabular

@@ -7,7 +7,7 @@
 #include <lookahead/dynamics/error.hpp>
 #include <lookahead/rl/tabular/dyna_q.hpp>
 
-namespace lookahead::rl {
+namespace lookahead::tabular {
 
 void TrainOptions::validate() const {
   if (episodes < 0) throw make_error("TrainOptions: episodes = ", episodes, " must be >= 0");
@@ -135,4 +135,4 @@ TrainingResult train(TabularAgent& agent, Environment& env, int episodes, std::u
   return train(agent, env, options);
 }
 
-}  // namespace lookahead::rl
+}  // namespace lookahead::tabular

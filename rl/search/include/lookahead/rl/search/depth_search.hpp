@@ -42,11 +42,9 @@ class DepthSearch final : public TreeSearch {
   /// Throws Error for invalid options.
   explicit DepthSearch(DepthSearchOptions options = {});
 
+  /// search() throws Error if the model's action count makes the search
+  /// exceed max_model_calls.
   std::string_view name() const override { return "depth"; }
-  /// Throws Error if the model's action count makes the search exceed
-  /// max_model_calls.
-  SearchResult search(SearchModel& model, const Environment& root) override;
-  SearchResult search_from_observation(SearchModel& model, const Vec& observation) override;
   /// The full-width tree of the last search (terminal states cut it short).
   TreeShape tree_shape() const override { return shape_; }
   const DepthSearchOptions& options() const { return options_; }
@@ -54,7 +52,7 @@ class DepthSearch final : public TreeSearch {
   long long model_calls() const { return calls_; }
 
  private:
-  SearchResult run(SearchModel& model);
+  SearchResult run_fresh(SearchModel& model) override;
   // Best backed-up return below a non-terminal `state` at `level` with model value `value`.
   double best_below(SearchModel& model, StateHandle state, double value, int level);
 

@@ -118,8 +118,6 @@ class GumbelSearch final : public TreeSearch {
   GumbelSearch& operator=(GumbelSearch&&) noexcept;
 
   std::string_view name() const override { return "gumbel"; }
-  SearchResult search(SearchModel& model, const Environment& root) override;
-  SearchResult search_from_observation(SearchModel& model, const Vec& observation) override;
   TreeShape tree_shape() const override;
   const GumbelOptions& options() const { return options_; }
   /// The root of the last search.
@@ -127,7 +125,7 @@ class GumbelSearch final : public TreeSearch {
   const MinMaxStats& min_max() const;
 
  private:
-  SearchResult run(SearchModel& model);
+  SearchResult run_fresh(SearchModel& model) override;
   void simulate(SearchModel& model, int simulation);
   int select_root(int simulation);
   int select_deterministic(int node);
@@ -152,7 +150,7 @@ class GumbelSearch final : public TreeSearch {
   double local_min_ = 0.0;  // range of completed_, for per-node normalisation
   double local_max_ = 0.0;
   GumbelRootStats stats_;
-  Inference inference_;
+  Inference inference_;  // a leaf's recurrent inference
 };
 
 }  // namespace lookahead::search

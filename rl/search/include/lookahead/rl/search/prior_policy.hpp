@@ -32,17 +32,14 @@ class PriorPolicy final : public TreeSearch {
   explicit PriorPolicy(PriorPolicyOptions options = {});
 
   std::string_view name() const override { return "prior"; }
-  SearchResult search(SearchModel& model, const Environment& root) override;
-  SearchResult search_from_observation(SearchModel& model, const Vec& observation) override;
   TreeShape tree_shape() const override;
   const PriorPolicyOptions& options() const { return options_; }
 
  private:
-  SearchResult run(SearchModel& model);
+  SearchResult run_fresh(SearchModel& model) override;
 
   PriorPolicyOptions options_;
   Rng rng_;
-  Inference inference_;
 };
 
 }  // namespace lookahead::search

@@ -90,11 +90,12 @@ class Puct final : public TreeSearch {
   const MinMaxStats& min_max() const;
 
  private:
+  SearchResult run_fresh(SearchModel& model) override { return run(model, false); }
   SearchResult run(SearchModel& model, bool reused);
 
   PuctOptions options_;
   std::unique_ptr<detail::PuctCore> core_;
-  Inference inference_;
+  Inference inference_;                    // a leaf's recurrent inference
   const SearchModel* kept_for_ = nullptr;  // the model the kept tree's handles belong to
   bool kept_ = false;
   bool last_reused_ = false;

@@ -81,9 +81,10 @@ class TreeSearch {
   virtual ~TreeSearch() = default;
   virtual std::string_view name() const = 0;
   /// Searches from the acting environment (read-only: the model clones it).
-  virtual SearchResult search(SearchModel& model, const Environment& root) = 0;
+  /// The default infers the root (infer_root) and calls run_fresh.
+  virtual SearchResult search(SearchModel& model, const Environment& root);
   /// Searches from an observation alone (needs a model that accepts one).
-  virtual SearchResult search_from_observation(SearchModel& model, const Vec& observation) = 0;
+  virtual SearchResult search_from_observation(SearchModel& model, const Vec& observation);
   void set_trace(TraceHook hook) { trace_ = std::move(hook); }
   /// Tells the search that `action` was taken at the root of its last
   /// search. A search that reuses its tree (pUCT with
@@ -96,6 +97,15 @@ class TreeSearch {
   virtual TreeShape tree_shape() const { return {}; }
 
  protected:
+  /// Every search's prologue: begins a search on `model` and infers the root
+  /// from `root` (or, when it is null, from `observation`) into
+  /// root_inference(), checked (check_inference) and with at least one
+  /// action. Returns the number of actions.
+  int infer_root(SearchModel& model, const Environment* root, const Vec* observation);
+  /// The search itself, from root_inference() as infer_root left it.
+  virtual SearchResult run_fresh(SearchModel& model) = 0;
+  const Inference& root_inference() const { return root_; }
+
   void trace(const TraceEvent& event) const {
     if (trace_) trace_(event);
   }
@@ -103,6 +113,7 @@ class TreeSearch {
 
  private:
   TraceHook trace_;
+  Inference root_;
 };
 
 }  // namespace lookahead::search

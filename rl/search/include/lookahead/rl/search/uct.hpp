@@ -39,8 +39,6 @@ class Uct final : public TreeSearch {
   explicit Uct(UctOptions options = {});
 
   std::string_view name() const override { return "uct"; }
-  SearchResult search(SearchModel& model, const Environment& root) override;
-  SearchResult search_from_observation(SearchModel& model, const Vec& observation) override;
   /// Evaluated nodes per depth and the root's visit share of the last tree.
   TreeShape tree_shape() const override;
   const UctOptions& options() const { return options_; }
@@ -57,7 +55,7 @@ class Uct final : public TreeSearch {
     bool terminal = false;
   };
 
-  SearchResult run(SearchModel& model);
+  SearchResult run_fresh(SearchModel& model) override;
   void simulate(SearchModel& model, int simulation);
   int select_child(const Node& node);
   int pick_untried(const Node& node);
@@ -68,7 +66,7 @@ class Uct final : public TreeSearch {
   int num_actions_ = 0;
   std::vector<Node> nodes_;
   std::vector<int> path_;
-  Inference inference_;
+  Inference inference_;  // a leaf's recurrent inference
   std::vector<double> root_prior_;
   int max_depth_ = 0;
 };

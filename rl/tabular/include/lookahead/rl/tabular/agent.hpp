@@ -9,7 +9,7 @@
 
 #include <lookahead/rl/tabular/q_table.hpp>
 
-namespace lookahead::rl {
+namespace lookahead::tabular {
 
 /// One real transition as the agent sees it. `terminated` is the task's end
 /// (no bootstrap); a time-limit truncation is not a termination.
@@ -40,4 +40,4 @@ class TabularAgent {
   std::vector<int> greedy_policy() const { return q().greedy_policy(); }
 };
 
-}  // namespace lookahead::rl
+}  // namespace lookahead::tabular

@@ -16,7 +16,7 @@
 #include <lookahead/rl/tabular/learned_model.hpp>
 #include <lookahead/rl/tabular/q_table.hpp>
 
-namespace lookahead::rl {
+namespace lookahead::tabular {
 
 /// Which learned model planning uses and how it backs up.
 enum class PlanningModel {
@@ -131,4 +131,4 @@ class DynaQAgent final : public TabularAgent {
 /// The seed of a secondary stream derived from an agent's seed (planning).
 std::uint64_t derived_seed(std::uint64_t seed, std::uint64_t stream);
 
-}  // namespace lookahead::rl
+}  // namespace lookahead::tabular

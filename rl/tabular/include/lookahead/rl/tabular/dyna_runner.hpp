@@ -15,7 +15,7 @@
 #include <lookahead/rl/tabular/exploration.hpp>
 #include <lookahead/rl/tabular/training.hpp>
 
-namespace lookahead::rl {
+namespace lookahead::tabular {
 
 struct DynaRunConfig {
   std::string map = "8x8";  ///< "4x4", "8x8" or a map file
@@ -101,4 +101,4 @@ std::optional<double> median_or_never(std::vector<std::optional<double>> values)
 std::optional<double> quantile_or_never(std::vector<std::optional<double>> values, double q);
 
 
-}  // namespace lookahead::rl
+}  // namespace lookahead::tabular

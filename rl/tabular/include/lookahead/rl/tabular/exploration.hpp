@@ -14,7 +14,7 @@
 #include <lookahead/dynamics/random.hpp>
 #include <lookahead/rl/tabular/q_table.hpp>
 
-namespace lookahead::rl {
+namespace lookahead::tabular {
 
 /// How a scheduled quantity moves from `start` to `end`.
 enum class ScheduleShape {
@@ -121,4 +121,4 @@ class Explorer {
   std::int64_t episodes_ = 0;
 };
 
-}  // namespace lookahead::rl
+}  // namespace lookahead::tabular

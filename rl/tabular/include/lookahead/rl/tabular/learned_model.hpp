@@ -10,7 +10,7 @@
 #include <lookahead/dynamics/random.hpp>
 #include <lookahead/rl/tabular/agent.hpp>
 
-namespace lookahead::rl {
+namespace lookahead::tabular {
 
 /// Model(s, a) = the last observed (r, s', terminated). Also keeps the list of
 /// observed pairs so planning can sample them uniformly in O(1).
@@ -79,4 +79,4 @@ class StochasticModel {
   std::vector<int> observed_;
 };
 
-}  // namespace lookahead::rl
+}  // namespace lookahead::tabular

@@ -17,7 +17,7 @@
 #include <lookahead/rl/tabular/learned_model.hpp>
 #include <lookahead/rl/tabular/q_table.hpp>
 
-namespace lookahead::rl {
+namespace lookahead::tabular {
 
 /// The learned model prioritized sweeping plans with.
 enum class SweepModel {
@@ -88,4 +88,4 @@ class PrioritizedSweepingAgent final : public TabularAgent {
   std::int64_t updates_ = 0;
 };
 
-}  // namespace lookahead::rl
+}  // namespace lookahead::tabular

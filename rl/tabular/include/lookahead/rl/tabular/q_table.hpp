@@ -9,7 +9,7 @@
 
 #include <lookahead/dynamics/random.hpp>
 
-namespace lookahead::rl {
+namespace lookahead::tabular {
 
 /// Q(s, a) for num_states x num_actions, stored row by row.
 class QTable {
@@ -60,4 +60,4 @@ TieBreak tie_break_from_string(const std::string& name);
 /// `tie_break`; all draws come from `rng`.
 int epsilon_greedy(const QTable& q, int s, double epsilon, TieBreak tie_break, Rng& rng);
 
-}  // namespace lookahead::rl
+}  // namespace lookahead::tabular

@@ -12,7 +12,7 @@
 #include <lookahead/rl/tabular/agent.hpp>
 #include <lookahead/rl/tabular/tabular_mdp.hpp>
 
-namespace lookahead::rl {
+namespace lookahead::tabular {
 
 enum class ShapingKind {
   None,
@@ -79,4 +79,4 @@ class RewardShaping {
 /// value iteration on it gives the shaped task's optimal policy).
 TabularMdp shaped_mdp(const TabularMdp& mdp, const RewardShaping& shaping);
 
-}  // namespace lookahead::rl
+}  // namespace lookahead::tabular

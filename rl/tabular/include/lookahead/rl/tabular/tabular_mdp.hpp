@@ -11,7 +11,7 @@
 #include <lookahead/dynamics/environment.hpp>
 #include <lookahead/dynamics/frozen_lake.hpp>
 
-namespace lookahead::rl {
+namespace lookahead::tabular {
 
 /// One outcome of taking an action: (prob, next, reward, terminated).
 struct MdpOutcome {
@@ -118,4 +118,4 @@ double policy_success_probability(const TabularMdp& mdp, const std::vector<int>&
 /// reachable within `max_steps`.
 std::optional<int> shortest_success_steps(const TabularMdp& mdp, int max_steps);
 
-}  // namespace lookahead::rl
+}  // namespace lookahead::tabular

@@ -13,7 +13,7 @@
 #include <lookahead/rl/tabular/shaping.hpp>
 #include <lookahead/rl/tabular/tabular_mdp.hpp>
 
-namespace lookahead::rl {
+namespace lookahead::tabular {
 
 /// What one episode did. Episodes are numbered from 1.
 struct EpisodeRecord {
@@ -71,4 +71,4 @@ TrainingResult train(TabularAgent& agent, Environment& env, const TrainOptions& 
 /// train() with only episodes and seed set.
 TrainingResult train(TabularAgent& agent, Environment& env, int episodes, std::uint64_t seed);
 
-}  // namespace lookahead::rl
+}  // namespace lookahead::tabular
