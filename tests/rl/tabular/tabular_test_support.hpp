@@ -11,7 +11,7 @@
 #include <lookahead/dynamics/frozen_lake.hpp>
 #include <lookahead/rl/tabular/tabular_mdp.hpp>
 
-namespace lookahead::rl::test {
+namespace lookahead::tabular::test {
 
 struct Lake {
   TabularMdp mdp;
@@ -36,4 +36,4 @@ double median(std::vector<T> v) {
                     : 0.5 * (static_cast<double>(v[n / 2 - 1]) + static_cast<double>(v[n / 2]));
 }
 
-}  // namespace lookahead::rl::test
+}  // namespace lookahead::tabular::test

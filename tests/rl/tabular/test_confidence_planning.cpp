@@ -13,7 +13,7 @@
 #include "tabular_test_support.hpp"
 
 using lookahead::Error;
-using namespace lookahead::rl;
+using namespace lookahead::tabular;
 
 BOOST_AUTO_TEST_SUITE(confidence_planning)
 

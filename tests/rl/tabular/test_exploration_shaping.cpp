@@ -19,9 +19,9 @@
 
 using lookahead::Error;
 using lookahead::Rng;
-using namespace lookahead::rl;
-using lookahead::rl::test::make_lake;
-using lookahead::rl::test::median;
+using namespace lookahead::tabular;
+using lookahead::tabular::test::make_lake;
+using lookahead::tabular::test::median;
 
 namespace {
 

@@ -10,10 +10,10 @@
 
 #include "tabular_test_support.hpp"
 
-using namespace lookahead::rl;
-using lookahead::rl::test::Lake;
-using lookahead::rl::test::make_lake;
-using lookahead::rl::test::median;
+using namespace lookahead::tabular;
+using lookahead::tabular::test::Lake;
+using lookahead::tabular::test::make_lake;
+using lookahead::tabular::test::median;
 
 namespace {
 

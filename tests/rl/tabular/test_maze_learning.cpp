@@ -23,8 +23,8 @@ using lookahead::FrozenLakeOptions;
 using lookahead::GridMazeEnv;
 using lookahead::make_maze;
 using lookahead::Vec;
-using namespace lookahead::rl;
-using lookahead::rl::test::median;
+using namespace lookahead::tabular;
+using lookahead::tabular::test::median;
 
 namespace {
 

@@ -15,7 +15,7 @@
 
 using lookahead::Error;
 using lookahead::Rng;
-using namespace lookahead::rl;
+using namespace lookahead::tabular;
 
 namespace {
 

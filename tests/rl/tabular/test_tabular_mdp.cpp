@@ -13,7 +13,7 @@ using lookahead::Error;
 using lookahead::FrozenLakeEnv;
 using lookahead::FrozenLakeMap;
 using lookahead::FrozenLakeOptions;
-using namespace lookahead::rl;
+using namespace lookahead::tabular;
 
 namespace {
 
