@@ -6,5 +6,6 @@ lookahead_add_module(rl_muzero
   src/training.cpp
   src/agent.cpp
   src/trainer.cpp
+  src/checkpoint.cpp
   PUBLIC lookahead::rl_nn lookahead::rl_search
 )

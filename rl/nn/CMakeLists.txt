@@ -6,5 +6,6 @@ lookahead_add_module(rl_nn
   src/losses.cpp
   src/optimizers.cpp
   src/serialization.cpp
+  src/binary_io.cpp
   PUBLIC lookahead::dynamics Eigen3::Eigen
 )

@@ -1,11 +1,11 @@
 #include <lookahead/rl/nn/serialization.hpp>
 
 #include <algorithm>
-#include <bit>
 #include <cstring>
 
 #include <lookahead/dynamics/csv.hpp>
 #include <lookahead/dynamics/error.hpp>
+#include <lookahead/rl/nn/binary_io.hpp>
 
 namespace lookahead::nn {
 
@@ -17,72 +17,24 @@ constexpr std::size_t kPreambleBytes = 8 + 4 + 8;
 // preamble + input size + layer count + parameter count + checksum.
 constexpr std::size_t kMinimalBytes = kPreambleBytes + 4 + 4 + 8 + 8;
 
-void put_u32(std::string& out, std::uint32_t v) {
-  for (int i = 0; i < 4; ++i) out.push_back(static_cast<char>((v >> (8 * i)) & 0xffu));
-}
-
-void put_u64(std::string& out, std::uint64_t v) {
-  for (int i = 0; i < 8; ++i) out.push_back(static_cast<char>((v >> (8 * i)) & 0xffu));
-}
-
-// Reads little-endian fields with a bounds check on every read, so a header
-// that lies about its sizes cannot walk off the buffer.
-class Reader {
- public:
-  Reader(std::string_view bytes, const std::string& source) : bytes_(bytes), source_(source) {}
-  std::uint64_t u64() { return read(8); }
-  std::uint32_t u32() { return static_cast<std::uint32_t>(read(4)); }
-  double f64() { return std::bit_cast<double>(read(8)); }
-  std::size_t position() const { return pos_; }
-
- private:
-  std::uint64_t read(std::size_t n) {
-    if (bytes_.size() - pos_ < n)
-      throw make_error(source_, ": truncated network file (needs more than ", bytes_.size(),
-                       " bytes)");
-    std::uint64_t v = 0;
-    for (std::size_t i = 0; i < n; ++i)
-      v |= static_cast<std::uint64_t>(static_cast<unsigned char>(bytes_[pos_ + i])) << (8 * i);
-    pos_ += n;
-    return v;
-  }
-  std::string_view bytes_;
-  const std::string& source_;
-  std::size_t pos_ = 0;
-};
-
 }  // namespace
-
-std::uint64_t fnv1a64(std::string_view bytes) {
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  for (const char c : bytes) {
-    h ^= static_cast<unsigned char>(c);
-    h *= 0x100000001b3ULL;
-  }
-  return h;
-}
 
 std::string serialize_mlp(const Mlp& mlp) {
   const MlpSpec& spec = mlp.spec();
-  const auto params = mlp.parameters();
-  const std::uint64_t length = kPreambleBytes + 4 + 4 + 8 * spec.layers.size() + 8 +
-                               8 * static_cast<std::uint64_t>(params.size()) + 8;
-  std::string out;
-  out.reserve(length);
-  out.append(kMagic, sizeof kMagic);
-  put_u32(out, kMlpFormatVersion);
-  put_u64(out, length);
-  put_u32(out, static_cast<std::uint32_t>(spec.input_size));
-  put_u32(out, static_cast<std::uint32_t>(spec.layers.size()));
+  BinaryWriter w;
+  w.raw({kMagic, sizeof kMagic});
+  w.u32(kMlpFormatVersion);
+  w.u64(0);  // the total length, known at the end
+  w.u32(static_cast<std::uint32_t>(spec.input_size));
+  w.u32(static_cast<std::uint32_t>(spec.layers.size()));
   for (const LayerSpec& l : spec.layers) {
-    put_u32(out, static_cast<std::uint32_t>(l.kind));
-    put_u32(out, static_cast<std::uint32_t>(l.size));
+    w.u32(static_cast<std::uint32_t>(l.kind));
+    w.u32(static_cast<std::uint32_t>(l.size));
   }
-  put_u64(out, static_cast<std::uint64_t>(params.size()));
-  for (Eigen::Index i = 0; i < params.size(); ++i)
-    put_u64(out, std::bit_cast<std::uint64_t>(params(i)));
-  put_u64(out, fnv1a64(out));
-  return out;
+  w.vec(mlp.parameters());
+  w.set_u64_at(sizeof kMagic + sizeof kMlpFormatVersion, w.size() + 8);  // and the checksum
+  w.append_checksum();
+  return w.take();
 }
 
 Mlp deserialize_mlp(std::string_view bytes, const std::string& source) {
@@ -94,7 +46,8 @@ Mlp deserialize_mlp(std::string_view bytes, const std::string& source) {
   if (bytes.size() < kPreambleBytes)
     throw make_error(source, ": truncated network file (", bytes.size(),
                      " bytes, the header alone is ", kPreambleBytes, ")");
-  Reader r(bytes.substr(sizeof kMagic), source);
+  BinaryReader r(bytes, source, "network file");
+  r.skip(sizeof kMagic);
   const std::uint32_t version = r.u32();
   if (version != kMlpFormatVersion)
     throw make_error(source, ": unsupported format version ", version, " (this build reads ",
@@ -107,15 +60,14 @@ Mlp deserialize_mlp(std::string_view bytes, const std::string& source) {
                      " bytes after the declared end)");
   if (length < kMinimalBytes)
     throw make_error(source, ": corrupted network file (declared length ", length, " bytes)");
-  const std::string_view body = bytes.substr(0, length - 8);
-  Reader tail(bytes.substr(length - 8), source);
-  const std::uint64_t stored = tail.u64();
-  if (stored != fnv1a64(body))
+  if (!ends_with_checksum(bytes))
     throw make_error(source, ": checksum mismatch, the network file is corrupted");
 
   // Past the checksum the bytes are what was written; the checks below catch
   // files written by something else that got the checksum right.
-  Reader h(body.substr(kPreambleBytes), source);
+  const std::string_view body = bytes.substr(0, length - 8);
+  BinaryReader h(body, source, "network file");
+  h.skip(kPreambleBytes);
   MlpSpec spec;
   spec.input_size = static_cast<int>(h.u32());
   const std::uint32_t n_layers = h.u32();
@@ -156,7 +108,7 @@ Mlp deserialize_mlp(std::string_view bytes, const std::string& source) {
                      spec.describe(), " has ", mlp.num_parameters());
   Vec params(mlp.num_parameters());
   for (Eigen::Index i = 0; i < params.size(); ++i) params(i) = h.f64();
-  if (kPreambleBytes + h.position() != body.size())
+  if (!h.at_end())
     throw make_error(source, ": malformed network file: length field disagrees with contents");
   mlp.set_parameters(params);
   return mlp;

@@ -1,7 +1,8 @@
 // The MuZero trainer on tiny budgets: it runs and logs consistently, a run
 // stopped at a checkpoint and resumed equals the uninterrupted run bit for
 // bit (also with prioritised replay, reanalyse and a trajectory capacity),
-// damaged, mismatched or other-version checkpoints are clear errors, a non-finite loss
+// damaged, mismatched or other-version checkpoints are clear errors, a loaded
+// checkpoint saves to the same bytes, a non-finite loss
 // stops training with a status and leaves the last good checkpoint, and bad
 // options name their field.
 #include <boost/test/unit_test.hpp>
@@ -308,6 +309,31 @@ BOOST_AUTO_TEST_CASE(damaged_and_mismatched_checkpoints_are_errors) {
              }).find("no checkpoint") != std::string::npos);
   BOOST_TEST(!Trainer::has_checkpoint((dir / "nowhere").string()));
   fs::remove_all(dir);
+}
+
+BOOST_AUTO_TEST_CASE(a_loaded_checkpoint_saves_the_same_bytes) {
+  // Every field written is read back: saving the loaded state reproduces the file.
+  const auto env = cartpole();
+  TrainerOptions o = tiny_options();
+  o.max_env_steps = 150;
+  o.reanalyse_fraction = 0.5;
+  o.solve_threshold = 10.0;  // likely solved, so the optional fields are set too
+  const fs::path first = temp_dir("resave_first");
+  const fs::path second = temp_dir("resave_second");
+  {
+    Trainer t(*env, o);
+    t.run();
+    t.save_checkpoint(first.string());
+  }
+  Trainer back(*env, o);
+  back.load_checkpoint(first.string());
+  back.save_checkpoint(second.string());
+  BOOST_TEST((read_text_file((first / "checkpoint.bin").string()) ==
+              read_text_file((second / "checkpoint.bin").string())));
+  BOOST_TEST((read_text_file((first / "log.csv").string()) ==
+              read_text_file((second / "log.csv").string())));
+  fs::remove_all(first);
+  fs::remove_all(second);
 }
 
 BOOST_AUTO_TEST_CASE(non_finite_loss_stops_and_keeps_the_last_good_checkpoint) {

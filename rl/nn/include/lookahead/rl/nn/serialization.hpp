@@ -2,7 +2,7 @@
 /// \file
 /// A versioned binary checkpoint of an Mlp: architecture and parameters.
 ///
-/// Layout, all integers and doubles little-endian:
+/// Layout, all integers and doubles little-endian (binary_io.hpp):
 ///   magic "LKHDMLP\0" (8 bytes) | u32 format version | u64 total file length |
 ///   u32 input size | u32 layer count L | L x (u32 kind, u32 size) |
 ///   u64 parameter count P | P x f64 parameters | u64 FNV-1a-64 of all preceding bytes.
@@ -13,15 +13,13 @@
 #include <string>
 #include <string_view>
 
+#include <lookahead/rl/nn/binary_io.hpp>  // fnv1a64, the checksum
 #include <lookahead/rl/nn/mlp.hpp>
 
 namespace lookahead::nn {
 
 /// The format version this build writes and reads.
 inline constexpr std::uint32_t kMlpFormatVersion = 1;
-
-/// 64-bit FNV-1a of `bytes` (the checksum of the format).
-std::uint64_t fnv1a64(std::string_view bytes);
 
 /// The network as bytes of the format above.
 std::string serialize_mlp(const Mlp& mlp);

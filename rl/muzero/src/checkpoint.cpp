@@ -1,0 +1,339 @@
+// The trainer's checkpoint: its whole state in one file, checkpoint.bin.
+//
+// Layout (binary_io.hpp's fields, all little-endian):
+//   magic "LKHDMZCK" | u32 version | u64 total length |
+//   u64 F | F x (str key, str value): the fingerprint |
+//   3 x str: the representation, dynamics and prediction networks (serialize_mlp) |
+//   i64 learner steps | 3 x Adam state (vec m, vec v, i64 t, f64 beta1^t, f64 beta2^t) |
+//   4 x u64 replay generator state | u64 T | T x trajectory | f64 replay max priority |
+//   the summary | i64 next evaluation | u64 R | R x log row | u64 FNV-1a-64 of all before.
+// A trajectory: u64 steps n | (n + 1) x vec observation |
+//   n x (i64 action, f64 reward, f64 root value, vec policy) |
+//   u32 terminated | f64 final value | n x f64 priority.
+#include <lookahead/rl/muzero/trainer.hpp>
+
+#include <algorithm>
+#include <cstring>
+#include <filesystem>
+#include <utility>
+
+#include <lookahead/dynamics/csv.hpp>
+#include <lookahead/dynamics/error.hpp>
+#include <lookahead/rl/nn/binary_io.hpp>
+#include <lookahead/rl/nn/serialization.hpp>
+
+namespace lookahead::muzero {
+
+namespace {
+
+using nn::BinaryReader;
+using nn::BinaryWriter;
+
+constexpr char kMagic[8] = {'L', 'K', 'H', 'D', 'M', 'Z', 'C', 'K'};
+// 2: replay priorities, their running maximum and the reanalyse counter.
+constexpr std::uint32_t kCheckpointVersion = 2;
+constexpr const char* kCheckpointFile = "checkpoint.bin";
+// Where the total length sits: after the magic and the version.
+constexpr std::size_t kLengthOffset = sizeof kMagic + sizeof(std::uint32_t);
+constexpr std::size_t kHeaderBytes = kLengthOffset + sizeof(std::uint64_t);
+constexpr std::size_t kChecksumBytes = sizeof(std::uint64_t);
+constexpr const char* kWhat = "checkpoint";
+
+void write_adam(BinaryWriter& w, const nn::AdamState& a) {
+  w.vec(a.m);
+  w.vec(a.v);
+  w.i64(a.t);
+  w.f64(a.beta1_power);
+  w.f64(a.beta2_power);
+}
+
+nn::AdamState read_adam(BinaryReader& r) {
+  nn::AdamState a;
+  a.m = r.vec();
+  a.v = r.vec();
+  a.t = r.i64();
+  a.beta1_power = r.f64();
+  a.beta2_power = r.f64();
+  return a;
+}
+
+// An optional as a u32 flag and the value (0 when absent), fixed size either way.
+void write_optional(BinaryWriter& w, const std::optional<std::int64_t>& v) {
+  w.u32(v ? 1 : 0);
+  w.i64(v.value_or(0));
+}
+
+void write_optional(BinaryWriter& w, const std::optional<double>& v) {
+  w.u32(v ? 1 : 0);
+  w.f64(v.value_or(0.0));
+}
+
+std::optional<std::int64_t> read_optional_i64(BinaryReader& r) {
+  const bool has = r.u32() != 0;
+  const std::int64_t v = r.i64();
+  return has ? std::optional<std::int64_t>(v) : std::nullopt;
+}
+
+std::optional<double> read_optional_f64(BinaryReader& r) {
+  const bool has = r.u32() != 0;
+  const double v = r.f64();
+  return has ? std::optional<double>(v) : std::nullopt;
+}
+
+void write_replay(BinaryWriter& w, const ReplayBuffer& replay) {
+  const Rng::State rs = replay.rng().state();
+  for (const std::uint64_t s : rs.s) w.u64(s);
+  w.u64(replay.num_trajectories());
+  for (std::size_t i = 0; i < replay.num_trajectories(); ++i) {
+    const Trajectory& tr = replay.trajectory(i);
+    w.u64(tr.steps());
+    for (const Vec& o : tr.observations) w.vec(o);
+    for (std::size_t t = 0; t < tr.steps(); ++t) {
+      w.i64(tr.actions[t]);
+      w.f64(tr.rewards[t]);
+      w.f64(tr.root_values[t]);
+      w.vec(tr.policies[t]);
+    }
+    w.u32(tr.terminated ? 1 : 0);
+    w.f64(tr.final_value);
+    for (const double p : replay.priorities(i)) w.f64(p);
+  }
+  w.f64(replay.max_priority());
+}
+
+// Fills `replay` (empty, of the trainer's shape) with the stored trajectories;
+// add() validates each one.
+void read_replay(BinaryReader& r, const std::string& path, ReplayBuffer& replay) {
+  Rng::State rs{};
+  for (std::uint64_t& s : rs.s) s = r.u64();
+  const std::size_t n = r.count(8);
+  for (std::size_t i = 0; i < n; ++i) {
+    Trajectory tr;
+    const std::size_t steps = r.count(8);
+    for (std::size_t t = 0; t <= steps; ++t) tr.observations.push_back(r.vec());
+    for (std::size_t t = 0; t < steps; ++t) {
+      tr.actions.push_back(static_cast<int>(r.i64()));
+      tr.rewards.push_back(r.f64());
+      tr.root_values.push_back(r.f64());
+      tr.policies.push_back(r.vec());
+    }
+    tr.terminated = r.u32() != 0;
+    tr.final_value = r.f64();
+    std::vector<double> priorities(steps);
+    for (double& p : priorities) p = r.f64();
+    replay.add(std::move(tr));
+    if (replay.num_trajectories() != i + 1)
+      throw make_error(path,
+                       ": stored trajectories exceed the replay capacity (damaged checkpoint)");
+    replay.set_priorities(i, priorities);
+  }
+  replay.set_max_priority(r.f64());
+  Rng rng;
+  rng.set_state(rs);
+  replay.set_rng(rng);
+}
+
+// The counters and results; the solve threshold and message are not stored
+// (the one comes from the configuration, the other only from a failed run).
+void write_summary(BinaryWriter& w, const TrainerSummary& s) {
+  w.i64(static_cast<std::int64_t>(s.status));
+  w.i64(s.env_steps);
+  w.i64(s.episodes);
+  w.i64(s.training_steps);
+  w.i64(s.evaluations);
+  w.i64(s.reanalysed_targets);
+  w.f64(s.wall_seconds);
+  w.f64(s.eval_mean_return);
+  w.f64(s.best_eval_mean_return);
+  write_optional(w, s.env_steps_to_solve);
+  write_optional(w, s.episodes_to_solve);
+  write_optional(w, s.wall_seconds_to_solve);
+}
+
+void read_summary(BinaryReader& r, const std::string& path, TrainerSummary& s) {
+  const std::int64_t status = r.i64();
+  if (status < 0 || status > static_cast<std::int64_t>(TrainerStatus::NonFiniteLoss))
+    throw make_error(path, ": bad status ", status, " (damaged checkpoint)");
+  s.status = static_cast<TrainerStatus>(status);
+  s.env_steps = r.i64();
+  s.episodes = r.i64();
+  s.training_steps = r.i64();
+  s.evaluations = r.i64();
+  s.reanalysed_targets = r.i64();
+  s.wall_seconds = r.f64();
+  s.eval_mean_return = r.f64();
+  s.best_eval_mean_return = r.f64();
+  s.env_steps_to_solve = read_optional_i64(r);
+  s.episodes_to_solve = read_optional_i64(r);
+  s.wall_seconds_to_solve = read_optional_f64(r);
+}
+
+// 13 fields of 8 bytes: what read_log's count checks against.
+void write_log(BinaryWriter& w, const std::vector<LogRow>& log) {
+  w.u64(log.size());
+  for (const LogRow& row : log) {
+    w.i64(row.episode);
+    w.i64(row.env_steps);
+    w.i64(row.training_steps);
+    w.f64(row.wall_seconds);
+    w.f64(row.episode_return);
+    w.i64(row.episode_length);
+    w.f64(row.temperature);
+    w.f64(row.loss_total);
+    w.f64(row.loss_policy);
+    w.f64(row.loss_value);
+    w.f64(row.loss_reward);
+    w.f64(row.eval_mean_return);
+    w.f64(row.eval_std_return);
+  }
+}
+
+std::vector<LogRow> read_log(BinaryReader& r) {
+  std::vector<LogRow> log(r.count(13 * 8));
+  for (LogRow& row : log) {
+    row.episode = r.i64();
+    row.env_steps = r.i64();
+    row.training_steps = r.i64();
+    row.wall_seconds = r.f64();
+    row.episode_return = r.f64();
+    row.episode_length = r.i64();
+    row.temperature = r.f64();
+    row.loss_total = r.f64();
+    row.loss_policy = r.f64();
+    row.loss_value = r.f64();
+    row.loss_reward = r.f64();
+    row.eval_mean_return = r.f64();
+    row.eval_std_return = r.f64();
+  }
+  return log;
+}
+
+// The stored configuration must match `mine` field by field, in any order.
+void check_fingerprint(BinaryReader& r, const std::string& path,
+                       const std::vector<std::pair<std::string, std::string>>& mine) {
+  const std::size_t n = r.count(16);  // two string lengths at least
+  std::vector<std::pair<std::string, std::string>> theirs;
+  for (std::size_t i = 0; i < n; ++i) {
+    std::string k = r.str();
+    std::string v = r.str();
+    theirs.emplace_back(std::move(k), std::move(v));
+  }
+  for (const auto& [k, v] : mine) {
+    const auto it =
+        std::find_if(theirs.begin(), theirs.end(), [&](const auto& kv) { return kv.first == k; });
+    if (it == theirs.end())
+      throw make_error(path, ": written by another configuration ('", k, "' is missing there)");
+    if (it->second != v)
+      throw make_error(path, ": written by another configuration: '", k, "' is ", it->second,
+                       " there and ", v, " here");
+  }
+  if (theirs.size() != mine.size())
+    throw make_error(path, ": written by another configuration (", theirs.size(),
+                     " fields, expected ", mine.size(), ")");
+}
+
+// Magic, version, length and checksum, in that order, so that the error names
+// the first thing wrong with a file.
+void check_frame(std::string_view bytes, const std::string& path) {
+  if (bytes.size() < kHeaderBytes + kChecksumBytes)
+    throw make_error(path, ": truncated (", bytes.size(), " bytes; damaged checkpoint)");
+  if (std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0)
+    throw make_error(path, ": wrong magic (not a lookahead MuZero checkpoint)");
+  BinaryReader r(bytes, path, kWhat);
+  r.skip(sizeof kMagic);
+  const std::uint32_t version = r.u32();
+  if (version != kCheckpointVersion)
+    throw make_error(path, ": unsupported checkpoint version ", version, " (this build reads ",
+                     kCheckpointVersion, "; written by another lookahead version)");
+  const std::uint64_t total = r.u64();
+  if (total != bytes.size())
+    throw make_error(path, ": truncated or extended (", bytes.size(), " bytes, header says ", total,
+                     "; damaged checkpoint)");
+  if (!nn::ends_with_checksum(bytes))
+    throw make_error(path, ": checksum mismatch (damaged checkpoint)");
+}
+
+}  // namespace
+
+bool Trainer::has_checkpoint(const std::string& dir) {
+  return std::filesystem::exists(std::filesystem::path(dir) / kCheckpointFile);
+}
+
+void Trainer::save_checkpoint(const std::string& dir) const {
+  BinaryWriter w;
+  w.raw({kMagic, sizeof kMagic});
+  w.u32(kCheckpointVersion);
+  w.u64(0);  // the total length, known at the end
+  const auto fields = fingerprint();
+  w.u64(fields.size());
+  for (const auto& [k, v] : fields) {
+    w.str(k);
+    w.str(v);
+  }
+  w.str(nn::serialize_mlp(networks_.representation()));
+  w.str(nn::serialize_mlp(networks_.dynamics_net()));
+  w.str(nn::serialize_mlp(networks_.prediction()));
+  const LearnerState ls = learner_.state();
+  w.i64(ls.steps);
+  write_adam(w, ls.representation);
+  write_adam(w, ls.dynamics);
+  write_adam(w, ls.prediction);
+  write_replay(w, replay_);
+  write_summary(w, summary_);
+  w.i64(next_eval_at_);
+  write_log(w, log_);
+  w.set_u64_at(kLengthOffset, w.size() + kChecksumBytes);
+  w.append_checksum();
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw make_error("cannot create checkpoint directory '", dir, "': ", ec.message());
+  write_file_atomic((std::filesystem::path(dir) / kCheckpointFile).string(), w.bytes());
+  write_file_atomic((std::filesystem::path(dir) / "log.csv").string(), to_csv(log_table(log_)));
+}
+
+void Trainer::load_checkpoint(const std::string& dir) {
+  const std::string path = (std::filesystem::path(dir) / kCheckpointFile).string();
+  if (!std::filesystem::exists(path)) throw make_error("no checkpoint at '", path, "'");
+  const std::string bytes = read_text_file(path);
+  check_frame(bytes, path);
+  BinaryReader r(std::string_view(bytes).substr(0, bytes.size() - kChecksumBytes), path, kWhat);
+  r.skip(kHeaderBytes);
+  // The budget is not part of the configuration: a resumed run may go further.
+  check_fingerprint(r, path, fingerprint());
+
+  // Read everything into temporaries first: a failure leaves this trainer unchanged.
+  const nn::Mlp h = nn::deserialize_mlp(r.str(), path + " (representation)");
+  const nn::Mlp g = nn::deserialize_mlp(r.str(), path + " (dynamics)");
+  const nn::Mlp f = nn::deserialize_mlp(r.str(), path + " (prediction)");
+  if (!(h.spec() == networks_.representation().spec()) ||
+      !(g.spec() == networks_.dynamics_net().spec()) ||
+      !(f.spec() == networks_.prediction().spec()))
+    throw make_error(path, ": network architecture differs from the configuration");
+  LearnerState ls;
+  ls.steps = r.i64();
+  ls.representation = read_adam(r);
+  ls.dynamics = read_adam(r);
+  ls.prediction = read_adam(r);
+  ReplayBuffer replay(networks_.observation_size() / options_.replay.stack_frames,
+                      networks_.num_actions(), options_.replay, 0);
+  read_replay(r, path, replay);
+  TrainerSummary s = summary_;
+  read_summary(r, path, s);
+  const std::int64_t next_eval = r.i64();
+  std::vector<LogRow> log = read_log(r);
+  if (!r.at_end()) throw make_error(path, ": trailing bytes (damaged checkpoint)");
+  if (ls.steps != s.training_steps)
+    throw make_error(path, ": optimiser steps ", ls.steps, " != training steps ", s.training_steps,
+                     " (damaged checkpoint)");
+
+  learner_.set_state(ls);  // checks the moment sizes first
+  networks_.representation().set_parameters(h.parameters());
+  networks_.dynamics_net().set_parameters(g.parameters());
+  networks_.prediction().set_parameters(f.parameters());
+  replay_ = std::move(replay);
+  summary_ = s;
+  next_eval_at_ = next_eval;
+  log_ = std::move(log);
+}
+
+}  // namespace lookahead::muzero
