@@ -13,6 +13,7 @@ lookahead_add_module(dynamics
   src/registry.cpp
   src/csv.cpp
   src/statistics.cpp
+  src/output_set.cpp
   src/rollout.cpp
   PUBLIC Eigen3::Eigen
   PRIVATE SUNDIALS::cvodes SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense
