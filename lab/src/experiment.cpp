@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <memory>
 #include <set>
+#include <thread>
 
 #include <lookahead/dynamics/error.hpp>
 #include <lookahead/lab/questions.hpp>
@@ -150,6 +152,24 @@ Finding FindingBuilder::note(std::string question_id) {
   Finding out = std::move(finding_);
   finding_ = {};
   return out;
+}
+
+MachineLoad machine_load() {
+  MachineLoad m;
+  m.hardware_threads = static_cast<int>(std::thread::hardware_concurrency());
+  std::ifstream f("/proc/loadavg");
+  double v = -1.0;
+  if (f >> v) m.load_average = v;
+  return m;
+}
+
+void add_load_note(Finding& f, const MachineLoad& load) {
+  if (load.load_average < 0) return;
+  f.text += " Timed at a load average of " + format_quoted(load.load_average) +
+            " over the last minute on " + format_quoted(load.hardware_threads) +
+            " hardware threads.";
+  f.numbers.emplace_back("load_average", load.load_average);
+  f.numbers.emplace_back("hardware_threads", load.hardware_threads);
 }
 
 const ExperimentTable& ExperimentResult::table(const std::string& suffix) const {

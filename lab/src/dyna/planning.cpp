@@ -252,6 +252,7 @@ Finding n1_and_n2(const Sweep& w) {
 }
 
 ExperimentResult run(const ExperimentSettings& s) {
+  const MachineLoad load = machine_load();
   Sweep w;
   w.budgets = s.int_sweep("dyna-planning", "planning", {0, 5, 10, 50}, 2);
   const std::map<int, double> book_of{{0, 800}, {5, 300}, {10, 150}, {50, 80}};
@@ -361,6 +362,8 @@ ExperimentResult run(const ExperimentSettings& s) {
   ExperimentResult e;
   e.findings = {sample_efficiency(w), time_per_step(w), final_performance(w), episodes_to_80(w),
                 n1_and_n2(w)};
+  for (Finding& f : e.findings)
+    if (f.claim == "dyna-time-linear") add_load_note(f, load);
   const std::string setup = std::to_string(base.seeds) + " seeds x " +
                             std::to_string(base.episodes) + " episodes, n = " + join(w.labels);
   e.tables.push_back(

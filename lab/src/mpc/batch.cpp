@@ -8,6 +8,7 @@ namespace {
 using namespace mpc_common;
 
 ExperimentResult run(const ExperimentSettings& s) {
+  const MachineLoad load = machine_load();
   CsvTable t;
   t.header = {"batch", "threads", "problems_per_second", "batch_reward_mean", "wall_seconds"};
   const std::vector<int> bs =
@@ -46,6 +47,7 @@ ExperimentResult run(const ExperimentSettings& s) {
     << ". A batch changes what is solved (more start states), not how well each is solved: "
        "its use is throughput on parallel hardware.";
   e.findings.push_back(f.done(best / pps1 > 1.3 ? "confirms" : "refutes", "batch-parallel"));
+  add_load_note(e.findings.back(), load);
   return e;
 }
 

@@ -100,6 +100,7 @@ ExperimentResult run(const ExperimentSettings& s) {
   CsvTable t;
   t.header = with_metrics({"horizon", "switch_restarts", "gap_to_optimum"});
   const double best = reference_swingup_cost(base_config().init, base_config().steps);
+  const MachineLoad load = machine_load();  // after the reference solves, before the timings
   const std::vector<int> ts =
       s.int_list("horizon", by_profile<std::vector<int>>(s, {5, 10, 20}, {5, 10, 20, 30, 40, 70},
                                                          {5, 10, 15, 20, 30, 40, 50, 70, 100}));
@@ -124,6 +125,8 @@ ExperimentResult run(const ExperimentSettings& s) {
           format_quoted(best),
       t);
   e.findings = findings(e.tables[0].table, restarts);
+  for (Finding& f : e.findings)
+    if (f.claim == "horizon-costs-more") add_load_note(f, load);
   return e;
 }
 

@@ -71,6 +71,7 @@ std::vector<Finding> findings(const CsvTable& t) {
 }
 
 ExperimentResult run(const ExperimentSettings& s) {
+  const MachineLoad load = machine_load();
   CsvTable t;
   t.header = with_metrics({"lqr_iter"});
   const std::vector<int> ks =
@@ -87,6 +88,8 @@ ExperimentResult run(const ExperimentSettings& s) {
       "Closed-loop episode (T = 10, 200 steps from hanging down) per cap K on iterations per tick",
       t);
   e.findings = findings(e.tables[0].table);
+  for (Finding& f : e.findings)
+    if (f.claim == "lqr-time-linear") add_load_note(f, load);
   return e;
 }
 

@@ -161,6 +161,19 @@ class FindingBuilder {
   Finding finding_;
 };
 
+/// The machine's state when a timing starts.
+struct MachineLoad {
+  double load_average = -1.0;  ///< over the last minute (/proc/loadavg); -1 when unknown
+  int hardware_threads = 0;    ///< std::thread::hardware_concurrency()
+};
+MachineLoad machine_load();
+
+/// Appends to a finding whose verdict rests on wall time the load the
+/// machine had when the timing started (" Timed at a load average of L over
+/// the last minute on N hardware threads."), recording both numbers as
+/// "load_average" and "hardware_threads"; nothing when the load is unknown.
+void add_load_note(Finding& f, const MachineLoad& load);
+
 // ------------------------------------------------------------------ figures
 
 /// One set of points of a panel: column `y` of a table against column `x`.
