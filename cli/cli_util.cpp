@@ -1,5 +1,8 @@
 #include "cli_util.hpp"
 
+#include <charconv>
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <sstream>
@@ -10,15 +13,51 @@
 namespace lookahead::cli {
 
 double parse_number(const std::string& text, const std::string& what) {
-  std::size_t used = 0;
-  double v = 0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size()) throw make_error(what, ": '", text, "' is not a number");
+  const char* first = text.data();
+  const char* last = first + text.size();
+  if (first != last && *first == '+') ++first;  // from_chars takes no '+'
+  double v = 0.0;
+  const auto [end, ec] = std::from_chars(first, last, v, std::chars_format::general);
+  if (first == last || ec == std::errc::invalid_argument || end != last || *first == '+')
+    throw make_error(what, ": '", text, "' is not a number");
+  if (ec == std::errc::result_out_of_range || !std::isfinite(v))
+    throw make_error(what, ": '", text, "' is not a finite number");
   return v;
+}
+
+double parse_real(const std::string& text, const std::string& what, double lo, double hi) {
+  const double v = parse_number(text, what);
+  if (!(v >= lo && v <= hi))
+    throw make_error(what, ": ", text, " is out of range [", number_text(lo), ", ", number_text(hi),
+                     "]");
+  return v;
+}
+
+long long parse_integer(const std::string& text, const std::string& what, long long lo,
+                        long long hi) {
+  const char* first = text.data();
+  const char* last = first + text.size();
+  if (first != last && *first == '+') ++first;
+  bool digits = first != last;
+  for (const char* p = (first != last && *first == '-') ? first + 1 : first; p != last; ++p)
+    digits = digits && *p >= '0' && *p <= '9';
+  if (!digits || (last - first == 1 && *first == '-'))
+    throw make_error(what, ": '", text, "' is not a whole number");
+  long long v = 0;
+  const auto [end, ec] = std::from_chars(first, last, v, 10);
+  if (ec == std::errc::result_out_of_range || end != last || v < lo || v > hi)
+    throw make_error(what, ": ", text, " is out of range [", number_text(static_cast<double>(lo)),
+                     ", ", number_text(static_cast<double>(hi)), "]");
+  return v;
+}
+
+std::string number_text(double v) {
+  char buf[32];
+  if (v == std::floor(v) && std::fabs(v) < 1e15)
+    std::snprintf(buf, sizeof buf, "%.0f", v);
+  else
+    std::snprintf(buf, sizeof buf, "%.10g", v);
+  return buf;
 }
 
 std::vector<std::string> split(const std::string& s, char sep) {

@@ -22,6 +22,8 @@ namespace {
 
 struct DynaArgs {
   tabular::DynaRunConfig config;
+  std::string agent = "dyna";
+  std::string shaping = "none";
   std::string time_limit = "registered";
   std::string planning_schedule;
   double planning_end = 0.0;
@@ -73,6 +75,8 @@ int run_dyna_command(DynaArgs a, const std::string& command_line) {
     p.confirmations = a.planning_confidence;
     c.planning_confidence = p;
   }
+  c.agent = tabular::parse_dyna_agent(a.agent, "agent");
+  c.shaping = tabular::shaping_from_string(a.shaping);
   const tabular::DynaRun run = tabular::run_dyna(c);
   const tabular::DynaSummary& m = run.summary;
   if (!a.csv.empty()) write_output(a.csv, to_csv(tabular::episodes_table(run)));
@@ -80,7 +84,7 @@ int run_dyna_command(DynaArgs a, const std::string& command_line) {
     nlohmann::json j;
     j["command"] = command_line;
     j["version"] = LOOKAHEAD_VERSION;
-    j["agent"] = m.agent;
+    j["agent"] = tabular::to_string(m.agent);
     j["map"] = m.map;
     j["maze"] = c.maze.empty() ? nlohmann::json(nullptr) : nlohmann::json(c.maze);
     j["slippery"] = m.slippery;
@@ -89,15 +93,16 @@ int run_dyna_command(DynaArgs a, const std::string& command_line) {
     j["seed"] = c.seed;
     j["explore"] = c.explore;
     j["exploration"] = m.exploration_description;
-    j["shaping"] = c.shaping;
+    j["shaping"] = tabular::to_string(c.shaping);
     j["shaping_changes_task"] = m.shaping_changes_task;
     j["planning"] = c.planning;
     j["planning_schedule"] =
-        c.planning_schedule ? nlohmann::json{{"shape", tabular::to_string(c.planning_schedule->shape)},
-                                             {"start", c.planning_schedule->start},
-                                             {"end", c.planning_schedule->end},
-                                             {"time_episodes", c.planning_schedule->time}}
-                            : nlohmann::json(nullptr);
+        c.planning_schedule
+            ? nlohmann::json{{"shape", tabular::to_string(c.planning_schedule->shape)},
+                             {"start", c.planning_schedule->start},
+                             {"end", c.planning_schedule->end},
+                             {"time_episodes", c.planning_schedule->time}}
+            : nlohmann::json(nullptr);
     j["planning_confidence"] =
         c.planning_confidence
             ? nlohmann::json{{"max_steps", c.planning_confidence->max_steps},
@@ -107,7 +112,8 @@ int run_dyna_command(DynaArgs a, const std::string& command_line) {
     j["alpha"] = c.alpha;
     j["gamma"] = c.gamma;
     j["run_to_empty"] = c.run_to_empty;
-    j["kappa"] = c.agent == "dyna-plus" ? nlohmann::json(c.kappa) : nlohmann::json(nullptr);
+    j["kappa"] =
+        c.agent == tabular::DynaAgent::DynaPlus ? nlohmann::json(c.kappa) : nlohmann::json(nullptr);
     j["n1_median"] = or_null(m.n1_median);
     j["n2_median"] = or_null(m.n2_median);
     j["first_optimal_episode_median"] = or_null(m.first_optimal_episode_median);
@@ -127,7 +133,7 @@ int run_dyna_command(DynaArgs a, const std::string& command_line) {
   if (!a.quiet) {
     std::ostringstream os;
     os.precision(6);
-    os << "dyna " << m.agent << " n=" << c.planning
+    os << "dyna " << tabular::to_string(m.agent) << " n=" << c.planning
        << (c.planning_schedule     ? " (scheduled)"
            : c.planning_confidence ? " (max, by model confidence)"
                                    : "")
@@ -136,7 +142,8 @@ int run_dyna_command(DynaArgs a, const std::string& command_line) {
            : m.slippery    ? " slippery"
                            : " non-slippery")
        << ", " << m.seeds << " seeds x " << m.episodes << " episodes, explore " << c.explore
-       << ", shaping " << c.shaping << (m.shaping_changes_task ? " (changes the task)" : "") << "\n"
+       << ", shaping " << tabular::to_string(c.shaping)
+       << (m.shaping_changes_task ? " (changes the task)" : "") << "\n"
        << "  N1 (first goal)        median " << text_or_never(m.n1_median) << " (" << m.n1_reached
        << " of " << m.seeds << " seeds reached it)\n"
        << "  N2 (to second goal)    median " << text_or_never(m.n2_median) << "\n"
@@ -174,7 +181,8 @@ Runner add_dyna_command(CLI::App& app, const std::string& command_line) {
   cmd->add_option("--maze", c.maze,
                   "Train on a Sutton & Barto maze instead of a lake: " + join(maze_names()) +
                       " (no time limit unless --time-limit N)");
-  cmd->add_option("--agent", c.agent, "Agent: " + join(tabular::dyna_agent_names()) + " (default dyna)");
+  cmd->add_option("--agent", args->agent,
+                  "Agent: " + join(tabular::dyna_agent_names()) + " (default dyna)");
   cmd->add_option("--planning,-n", c.planning,
                   "Planning budget n per real step (default 10; q ignores it)");
   cmd->add_option("--planning-schedule", args->planning_schedule,
@@ -196,7 +204,7 @@ Runner add_dyna_command(CLI::App& app, const std::string& command_line) {
   cmd->add_option("--bonus", c.bonus, "ucb: bonus scale c (default 0.1)");
   cmd->add_option("--q0", c.initial_q,
                   "Q baseline: initial Q of every pair (default 0; optimistic: 1)");
-  cmd->add_option("--shaping", c.shaping,
+  cmd->add_option("--shaping", args->shaping,
                   "Reward shaping: " + join(tabular::shaping_names()) +
                       " (potential keeps the optimal policy; the others change the task)");
   cmd->add_option("--time-limit", args->time_limit,

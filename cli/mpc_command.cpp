@@ -46,10 +46,7 @@ struct MpcArgs {
 int run_mpc(const MpcArgs& a, const std::string& command_line) {
   if (a.iterations < 0) throw make_error("--iterations: ", a.iterations, " must be >= 1");
   if (a.samples < 0) throw make_error("--samples: ", a.samples, " must be >= 1");
-  if (a.model != "true" && a.model != "cvode" && a.model != "learned" &&
-      a.model != "learned-params" && a.model != "learned-features")
-    throw make_error("--model: '", a.model,
-                     "' is not one of true, cvode, learned, learned-params, learned-features");
+  const PendulumModel model = parse_pendulum_model(a.model, "--model");
   if (a.fill != "repeat" && a.fill != "zero")
     throw make_error("--fill: '", a.fill, "' is not one of repeat, zero");
   if (a.horizon < 1) throw make_error("--horizon: ", a.horizon, " must be >= 1");
@@ -68,8 +65,8 @@ int run_mpc(const MpcArgs& a, const std::string& command_line) {
   c.init = parse_vector(a.init, "--init");
   if (c.init.size() != 2)
     throw make_error("--init: ", c.init.size(), " entries, expected 2 (theta, thetadot)");
-  c.model = a.model;
-  c.plant = a.plant;
+  c.model = model;
+  c.plant = parse_pendulum_plant(a.plant, "--plant");
   if (!a.terminal_value.empty())
     c.terminal_value = std::make_shared<PeriodicValueFunction>(
         PeriodicValueFunction::load(a.terminal_value, pendulum_dynamics_tag()));
@@ -100,17 +97,19 @@ int run_mpc(const MpcArgs& a, const std::string& command_line) {
     j["version"] = LOOKAHEAD_VERSION;
     j["env"] = "Pendulum-v1";
     j["solver"] = run.solver_name;
+    // The model as the flag named it: "learned" stays "learned", not its
+    // canonical "learned-features".
     j["model"] = a.model;
-    j["plant"] = a.plant;
+    j["plant"] = to_string(c.plant);
     j["terminal_value"] =
         a.terminal_value.empty() ? nlohmann::json(nullptr) : nlohmann::json(a.terminal_value);
-    if (a.model.rfind("learned", 0) == 0) {
+    if (is_learned(c.model)) {
       j["learned_model"] = {{"samples", run.model.samples},
                             {"fit_cost", run.model.fit_cost},
                             {"converged", run.model.converged},
                             {"one_step_rmse", run.model.one_step_rmse},
                             {"multi_step_rmse_20", run.model.multi_step_rmse}};
-      if (a.model == "learned-params") {
+      if (c.model == PendulumModel::LearnedParams) {
         j["learned_model"]["g"] = run.model.g;
         j["learned_model"]["l"] = run.model.l;
       }
@@ -147,7 +146,8 @@ int run_mpc(const MpcArgs& a, const std::string& command_line) {
     std::ostringstream os;
     os.precision(6);
     os << "mpc " << run.solver_name << " T=" << a.horizon << " (model " << a.model << ", plant "
-       << a.plant << "): total reward " << m.total_reward << " over " << m.steps << " steps\n"
+       << to_string(c.plant) << "): total reward " << m.total_reward << " over " << m.steps
+       << " steps\n"
        << "  solve time per step  median " << m.step_us_median << " us, p90 " << m.step_us_p90
        << " us\n"
        << "  iterations per step  mean " << m.iterations_mean << ", max " << m.iterations_max
@@ -158,10 +158,11 @@ int run_mpc(const MpcArgs& a, const std::string& command_line) {
                ? "upright (|angle| < 0.1) from step " + std::to_string(m.swing_up_step)
                : std::string("not upright at the end"))
        << (m.held_upright ? ", held for the last 50 steps" : "") << "\n";
-    if (a.model.rfind("learned", 0) == 0) {
+    if (is_learned(c.model)) {
       os << "  learned model        " << run.model.samples << " transitions, one-step RMSE "
          << run.model.one_step_rmse << ", 20-step RMSE " << run.model.multi_step_rmse;
-      if (a.model == "learned-params") os << "; g = " << run.model.g << ", l = " << run.model.l;
+      if (c.model == PendulumModel::LearnedParams)
+        os << "; g = " << run.model.g << ", l = " << run.model.l;
       os << "\n";
     }
     if (a.batch > 1)

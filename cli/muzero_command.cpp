@@ -50,7 +50,9 @@ muzero::TrainerOptions load_config(const std::string& path, const std::string& e
   read_ints(net, "representation_hidden", o.networks.representation_hidden, 1, 4096);
   read_ints(net, "dynamics_hidden", o.networks.dynamics_hidden, 1, 4096);
   read_ints(net, "prediction_hidden", o.networks.prediction_hidden, 1, 4096);
-  net.read("activation", o.networks.activation, {"relu", "elu", "tanh"});
+  std::string activation = muzero::to_string(o.networks.activation);
+  net.read("activation", activation, {"relu", "elu", "tanh"});
+  o.networks.activation = muzero::parse_activation(activation, "network.activation");
   net.read("layer_norm", o.networks.layer_norm);
   net.read("value_support", o.networks.value_support, 0, 1000);
   net.read("reward_support", o.networks.reward_support, 0, 1000);

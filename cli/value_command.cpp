@@ -45,7 +45,7 @@ int run_value_fit(const ValueFitArgs& a) {
   ValueBasis basis;
   basis.fourier_order = a.fourier;
   basis.poly_degree = a.degree;
-  basis.kind = a.basis;
+  basis.kind = parse_value_basis_kind(a.basis, "--basis");
   basis.theta_cells = a.theta_cells;
   basis.speed_cells = a.speed_cells;
   basis.validate();
@@ -67,10 +67,11 @@ int run_value_fit(const ValueFitArgs& a) {
     os << "value-fit: " << report.samples << " cost-to-go samples (" << a.grid << " grid, "
        << a.horizon << "-step solves) in " << seconds << " s\n"
        << "  basis   "
-       << (a.basis == "bspline" ? "cubic B-splines, " + std::to_string(a.theta_cells) +
-                                      " angle x " + std::to_string(a.speed_cells) + " speed cells"
-                                : "Fourier order " + std::to_string(a.fourier) +
-                                      " x Legendre degree " + std::to_string(a.degree))
+       << (basis.kind == ValueBasisKind::BSpline
+               ? "cubic B-splines, " + std::to_string(a.theta_cells) + " angle x " +
+                     std::to_string(a.speed_cells) + " speed cells"
+               : "Fourier order " + std::to_string(a.fourier) + " x Legendre degree " +
+                     std::to_string(a.degree))
        << " (" << basis.size() << " weights)\n"
        << "  RMSE    train " << report.train_rmse << ", " << report.folds << "-fold CV "
        << report.cv_rmse << "\n"

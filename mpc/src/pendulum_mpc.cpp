@@ -20,6 +20,50 @@
 
 namespace lookahead {
 
+std::string to_string(PendulumModel model) {
+  switch (model) {
+    case PendulumModel::GymStep:
+      return "true";
+    case PendulumModel::Cvode:
+      return "cvode";
+    case PendulumModel::LearnedParams:
+      return "learned-params";
+    case PendulumModel::LearnedFeatures:
+      return "learned-features";
+  }
+  return "unknown";
+}
+
+PendulumModel parse_pendulum_model(const std::string& text, const std::string& field) {
+  if (text == "true") return PendulumModel::GymStep;
+  if (text == "cvode") return PendulumModel::Cvode;
+  if (text == "learned-params") return PendulumModel::LearnedParams;
+  // "learned" is the short name of the model that learns the most.
+  if (text == "learned" || text == "learned-features") return PendulumModel::LearnedFeatures;
+  throw make_error(field, ": '", text,
+                   "' is not one of true, cvode, learned, learned-params, learned-features");
+}
+
+bool is_learned(PendulumModel model) {
+  return model == PendulumModel::LearnedParams || model == PendulumModel::LearnedFeatures;
+}
+
+std::string to_string(PendulumPlant plant) {
+  switch (plant) {
+    case PendulumPlant::Gym:
+      return "gym";
+    case PendulumPlant::Cvode:
+      return "cvode";
+  }
+  return "unknown";
+}
+
+PendulumPlant parse_pendulum_plant(const std::string& text, const std::string& field) {
+  if (text == "gym") return PendulumPlant::Gym;
+  if (text == "cvode") return PendulumPlant::Cvode;
+  throw make_error(field, ": '", text, "' is not one of gym, cvode");
+}
+
 void PendulumMpcConfig::validate() const {
   if (horizon < 1) throw make_error("PendulumMpcConfig: horizon = ", horizon, " must be >= 1");
   if (steps < 1) throw make_error("PendulumMpcConfig: steps = ", steps, " must be >= 1");
@@ -31,15 +75,8 @@ void PendulumMpcConfig::validate() const {
   if (init.size() != 2 || !init.allFinite())
     throw make_error("PendulumMpcConfig: init has ", init.size(),
                      " entries or is not finite; expected theta, thetadot");
-  if (model != "true" && model != "cvode" && model != "learned" && model != "learned-params" &&
-      model != "learned-features")
-    throw make_error("PendulumMpcConfig: model '", model,
-                     "' is not one of true, cvode, learned (= learned-features), learned-params, "
-                     "learned-features");
   if (!(learn_noise >= 0) || !std::isfinite(learn_noise))
     throw make_error("PendulumMpcConfig: learn_noise = ", learn_noise, " must be >= 0");
-  if (plant != "gym" && plant != "cvode")
-    throw make_error("PendulumMpcConfig: plant '", plant, "' is not one of gym, cvode");
   if (learn_episodes < 2 || learn_steps < 20)
     throw make_error("PendulumMpcConfig: learn_episodes = ", learn_episodes,
                      ", learn_steps = ", learn_steps, " must be >= 2 and >= 20");
@@ -72,64 +109,84 @@ EpisodeMetrics episode_metrics(const ClosedLoopResult& r) {
   return m;
 }
 
+namespace {
+
+// Fits the learned model to random-torque data from `plant_env`, filling the
+// report (held-out prediction errors included).
+std::shared_ptr<const DiscreteDynamics> fit_learned_model(const PendulumMpcConfig& c,
+                                                          std::unique_ptr<Environment> plant_env,
+                                                          const PendulumParams& params,
+                                                          ModelReport& report) {
+  std::shared_ptr<const DiscreteDynamics> model;
+  // Random torques on the plant; the last episode is held out for the report.
+  TimeLimit plant(std::move(plant_env), c.learn_steps);
+  const std::vector<Transition> data =
+      collect_random_transitions(plant, c.learn_episodes, c.learn_steps, c.seed + 1000);
+  std::vector<Transition> train, test;
+  for (const auto& t : data) (t.episode + 1 < c.learn_episodes ? train : test).push_back(t);
+  if (c.learn_noise > 0) {
+    Rng noise(c.seed + 2000);
+    auto gauss = [&noise] {
+      // Box-Muller on our own generator, so the data are the same everywhere.
+      const double u1 = 1.0 - noise.uniform(), u2 = noise.uniform();
+      return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
+    };
+    for (auto& t : train)
+      for (int i = 0; i < 2; ++i) {
+        t.x(i) += c.learn_noise * gauss();
+        t.next(i) += c.learn_noise * gauss();
+      }
+  }
+  if (c.model == PendulumModel::LearnedParams) {
+    // Start the fit away from the truth, as a user who knows little would.
+    PendulumParams guess = params;
+    guess.g = 5.0;
+    guess.l = 2.0;
+    const PendulumFit fit = fit_pendulum_parameters(train, guess);
+    model = std::make_shared<GymPendulumDynamics>(fit.params);
+    report.samples = fit.samples_used;
+    report.fit_cost = fit.fit.cost;
+    report.converged = fit.fit.converged;
+    report.g = fit.params.g;
+    report.l = fit.params.l;
+  } else {
+    const FeatureFit fit = fit_feature_model(train, params.dt, params.max_speed);
+    model = fit.model;
+    report.samples = fit.samples_used;
+    report.fit_cost = fit.fit.cost;
+    report.converged = fit.fit.converged;
+  }
+  const PredictionError e = prediction_error(*model, test, 20);
+  report.one_step_rmse = e.one_step_rmse;
+  report.multi_step_rmse = e.multi_step_rmse;
+  return model;
+}
+
+}  // namespace
+
 PendulumMpcRun run_pendulum_mpc(const PendulumMpcConfig& c) {
   c.validate();
   const auto start = std::chrono::steady_clock::now();
   const PendulumParams params;
   const auto make_plant = [&c, &params]() -> std::unique_ptr<Environment> {
-    if (c.plant == "cvode") return make_cvode_pendulum_plant();
+    if (c.plant == PendulumPlant::Cvode) return make_cvode_pendulum_plant();
     return std::make_unique<PendulumEnv>(params);
   };
   std::shared_ptr<const DiscreteDynamics> model;
   ModelReport report;
-  if (c.model == "true") {
-    model = std::make_shared<GymPendulumDynamics>(params);
-  } else if (c.model.rfind("learned", 0) == 0) {
-    // Random torques on the plant; the last episode is held out for the report.
-    TimeLimit plant(make_plant(), c.learn_steps);
-    const std::vector<Transition> data =
-        collect_random_transitions(plant, c.learn_episodes, c.learn_steps, c.seed + 1000);
-    std::vector<Transition> train, test;
-    for (const auto& t : data) (t.episode + 1 < c.learn_episodes ? train : test).push_back(t);
-    if (c.learn_noise > 0) {
-      Rng noise(c.seed + 2000);
-      auto gauss = [&noise] {
-        // Box-Muller on our own generator, so the data are the same everywhere.
-        const double u1 = 1.0 - noise.uniform(), u2 = noise.uniform();
-        return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
-      };
-      for (auto& t : train)
-        for (int i = 0; i < 2; ++i) {
-          t.x(i) += c.learn_noise * gauss();
-          t.next(i) += c.learn_noise * gauss();
-        }
-    }
-    if (c.model == "learned-params") {
-      // Start the fit away from the truth, as a user who knows little would.
-      PendulumParams guess = params;
-      guess.g = 5.0;
-      guess.l = 2.0;
-      const PendulumFit fit = fit_pendulum_parameters(train, guess);
-      model = std::make_shared<GymPendulumDynamics>(fit.params);
-      report.samples = fit.samples_used;
-      report.fit_cost = fit.fit.cost;
-      report.converged = fit.fit.converged;
-      report.g = fit.params.g;
-      report.l = fit.params.l;
-    } else {
-      const FeatureFit fit = fit_feature_model(train, params.dt, params.max_speed);
-      model = fit.model;
-      report.samples = fit.samples_used;
-      report.fit_cost = fit.fit.cost;
-      report.converged = fit.fit.converged;
-    }
-    const PredictionError e = prediction_error(*model, test, 20);
-    report.one_step_rmse = e.one_step_rmse;
-    report.multi_step_rmse = e.multi_step_rmse;
-  } else {
-    model = std::make_shared<CvodeDynamics>(std::make_shared<GymPendulumOde>(GymPendulumOdeParams{
-                                                .g = params.g, .m = params.m, .l = params.l}),
-                                            params.dt, CvodeOptions{.rtol = 1e-8, .atol = 1e-8});
+  switch (c.model) {
+    case PendulumModel::GymStep:
+      model = std::make_shared<GymPendulumDynamics>(params);
+      break;
+    case PendulumModel::Cvode:
+      model = std::make_shared<CvodeDynamics>(std::make_shared<GymPendulumOde>(GymPendulumOdeParams{
+                                                  .g = params.g, .m = params.m, .l = params.l}),
+                                              params.dt, CvodeOptions{.rtol = 1e-8, .atol = 1e-8});
+      break;
+    case PendulumModel::LearnedParams:
+    case PendulumModel::LearnedFeatures:
+      model = fit_learned_model(c, make_plant(), params, report);
+      break;
   }
   const ShootingProblem problem(model, std::make_shared<QuadraticCost>(pendulum_swingup_cost()),
                                 c.terminal_value, c.horizon, Vec::Constant(1, -params.max_torque),

@@ -29,6 +29,22 @@ std::uint64_t fnv1a(const std::string& s) {
 
 }  // namespace
 
+std::string to_string(ValueBasisKind kind) {
+  switch (kind) {
+    case ValueBasisKind::FourierLegendre:
+      return "fourier-legendre";
+    case ValueBasisKind::BSpline:
+      return "bspline";
+  }
+  return "unknown";
+}
+
+ValueBasisKind parse_value_basis_kind(const std::string& text, const std::string& field) {
+  if (text == "fourier-legendre") return ValueBasisKind::FourierLegendre;
+  if (text == "bspline") return ValueBasisKind::BSpline;
+  throw make_error(field, " = '", text, "' (valid: fourier-legendre, bspline)");
+}
+
 void ValueBasis::validate() const {
   if (fourier_order < 0 || fourier_order > 50)
     throw make_error("ValueBasis: fourier_order = ", fourier_order, " must be in [0, 50]");
@@ -36,8 +52,6 @@ void ValueBasis::validate() const {
     throw make_error("ValueBasis: poly_degree = ", poly_degree, " must be in [0, 50]");
   if (!(speed_scale > 0) || !std::isfinite(speed_scale))
     throw make_error("ValueBasis: speed_scale = ", speed_scale, " must be > 0");
-  if (kind != "fourier-legendre" && kind != "bspline")
-    throw make_error("ValueBasis: kind = '", kind, "' (valid: fourier-legendre, bspline)");
   if (theta_cells < 4 || theta_cells > 512)
     throw make_error("ValueBasis: theta_cells = ", theta_cells, " must be in [4, 512]");
   if (speed_cells < 1 || speed_cells > 512)
@@ -85,7 +99,7 @@ void PeriodicValueFunction::evaluate_basis(const Vec& x, Vec& f, Vec& df, Vec& d
   if (x.size() != 2)
     throw make_error("PeriodicValueFunction: state has ", x.size(),
                      " entries, expected 2 (theta, thetadot)");
-  if (basis_.kind == "bspline") {
+  if (basis_.kind == ValueBasisKind::BSpline) {
     constexpr double kTwoPi = 6.283185307179586;
     const int nt = basis_.theta_cells, ns = basis_.speed_cells;
     double a = std::fmod(x(0) / kTwoPi * nt, nt);
@@ -161,7 +175,7 @@ void PeriodicValueFunction::features(const Vec& x, Vec& phi) const {
   Vec f, df, ddf, p, dp, ddp;
   bool clamped = false;
   int fi[4], pi[4];
-  const bool spline = basis_.kind == "bspline";
+  const bool spline = basis_.kind == ValueBasisKind::BSpline;
   evaluate_basis(x, f, df, ddf, p, dp, ddp, clamped, fi, pi);
   phi.setZero(basis_.size());
   const BasisIndex at{spline ? basis_.speed_cells + 3 : basis_.poly_degree + 1,
@@ -172,7 +186,7 @@ void PeriodicValueFunction::features(const Vec& x, Vec& phi) const {
 }
 
 double PeriodicValueFunction::value(const Vec& x) const {
-  if (basis_.kind == "bspline" && x.size() == 2) {
+  if (basis_.kind == ValueBasisKind::BSpline && x.size() == 2) {
     // 16 active weights, no allocation: searches call this at every leaf.
     constexpr double kTwoPi = 6.283185307179586;
     const int nt = basis_.theta_cells, ns = basis_.speed_cells, nc = ns + 3;
@@ -200,7 +214,7 @@ void PeriodicValueFunction::derivatives(const Vec& x, TerminalDerivatives& d) co
   Vec f, df, ddf, p, dp, ddp;
   bool clamped = false;
   int fi[4], pi[4];
-  const bool spline = basis_.kind == "bspline";
+  const bool spline = basis_.kind == ValueBasisKind::BSpline;
   evaluate_basis(x, f, df, ddf, p, dp, ddp, clamped, fi, pi);
   const BasisIndex at{spline ? basis_.speed_cells + 3 : basis_.poly_degree + 1,
                       spline ? fi : nullptr, spline ? pi : nullptr};
@@ -228,12 +242,13 @@ void PeriodicValueFunction::derivatives(const Vec& x, TerminalDerivatives& d) co
 }
 
 void PeriodicValueFunction::save(const std::string& path) const {
+  const bool spline = basis_.kind == ValueBasisKind::BSpline;
   std::ostringstream body;
   body << kMagic << " " << kFormatVersion << "\n"
        << "dynamics " << tag_ << "\n"
-       << "basis " << basis_.kind << " "
-       << (basis_.kind == "bspline" ? basis_.theta_cells : basis_.fourier_order) << " "
-       << (basis_.kind == "bspline" ? basis_.speed_cells : basis_.poly_degree) << " "
+       << "basis " << to_string(basis_.kind) << " "
+       << (spline ? basis_.theta_cells : basis_.fourier_order) << " "
+       << (spline ? basis_.speed_cells : basis_.poly_degree) << " "
        << format_number(basis_.speed_scale) << "\n"
        << "weights " << w_.size() << "\n";
   for (Eigen::Index i = 0; i < w_.size(); ++i) body << format_number(w_(i)) << "\n";
@@ -271,13 +286,17 @@ PeriodicValueFunction PeriodicValueFunction::load(const std::string& path,
   if (!expected_tag.empty() && tag != expected_tag)
     throw fail("fitted for '" + tag + "', expected '" + expected_tag + "'");
   ValueBasis b;
-  std::string scale;
+  std::string kind, scale;
   int n1 = 0, n2 = 0;
-  if (!(in >> word >> b.kind >> n1 >> n2 >> scale) || word != "basis" ||
-      (b.kind != "fourier-legendre" && b.kind != "bspline"))
+  if (!(in >> word >> kind >> n1 >> n2 >> scale) || word != "basis") throw fail("bad basis line");
+  try {
+    b.kind = parse_value_basis_kind(kind, "basis");
+  } catch (const Error&) {
     throw fail("bad basis line");
-  (b.kind == "bspline" ? b.theta_cells : b.fourier_order) = n1;
-  (b.kind == "bspline" ? b.speed_cells : b.poly_degree) = n2;
+  }
+  const bool spline = b.kind == ValueBasisKind::BSpline;
+  (spline ? b.theta_cells : b.fourier_order) = n1;
+  (spline ? b.speed_cells : b.poly_degree) = n2;
   b.speed_scale = std::stod(scale);
   try {
     b.validate();
@@ -315,7 +334,7 @@ PeriodicValueFunction fit_value_function(const std::vector<ValueSample>& samples
   // The penalty's rows: the identity (ridge) or, for B-splines, second
   // differences along the angle (periodic) and along the speed.
   Mat D;
-  if (basis.kind == "bspline") {
+  if (basis.kind == ValueBasisKind::BSpline) {
     const int nt = basis.theta_cells, nc = basis.speed_cells + 3;
     D.setZero(nt * nc + nt * (nc - 2), nf);
     int row = 0;

@@ -96,10 +96,11 @@ BOOST_AUTO_TEST_CASE(mpc_on_learned_models_matches_the_true_model_with_enough_da
   PendulumMpcConfig c;
   c.solver.iterations = 10;
   const double truth = run_pendulum_mpc(c).metrics.total_reward;
-  for (const char* model : {"learned-params", "learned-features"}) {
+  for (const PendulumModel model : {PendulumModel::LearnedParams, PendulumModel::LearnedFeatures}) {
     c.model = model;
     const PendulumMpcRun r = run_pendulum_mpc(c);
-    BOOST_TEST_MESSAGE(model << ": " << r.metrics.total_reward << " vs true model " << truth);
+    BOOST_TEST_MESSAGE(to_string(model)
+                       << ": " << r.metrics.total_reward << " vs true model " << truth);
     BOOST_TEST(std::abs(r.metrics.total_reward - truth) < 0.01);
     BOOST_TEST(r.metrics.held_upright);
     BOOST_TEST(r.model.samples > 1500);

@@ -203,9 +203,6 @@ BOOST_AUTO_TEST_CASE(pendulum_mpc_config_is_validated) {
   c.horizon = 0;
   BOOST_CHECK_THROW(run_pendulum_mpc(c), Error);
   c = PendulumMpcConfig{};
-  c.model = "learned-by-magic";
-  BOOST_CHECK_THROW(run_pendulum_mpc(c), Error);
-  c = PendulumMpcConfig{};
   c.init = Vec{{std::nan(""), 0.0}};
   BOOST_CHECK_THROW(run_pendulum_mpc(c), Error);
   c = PendulumMpcConfig{};
@@ -291,12 +288,27 @@ BOOST_AUTO_TEST_CASE(mpc_against_the_cvode_plant) {
   // Model mismatch both ways: the Gym step plans for the continuous-time plant.
   PendulumMpcConfig c;
   c.solver.iterations = 10;
-  c.plant = "cvode";
+  c.plant = PendulumPlant::Cvode;
   const EpisodeMetrics m = run_pendulum_mpc(c).metrics;
   BOOST_TEST_MESSAGE("Gym-step model on the CVODE plant: " << m.total_reward);
   BOOST_TEST(m.held_upright);
-  c.plant = "magic";
-  BOOST_CHECK_THROW(run_pendulum_mpc(c), Error);
+}
+
+BOOST_AUTO_TEST_CASE(model_and_plant_names_round_trip_and_bad_ones_name_the_field) {
+  for (const PendulumModel m : {PendulumModel::GymStep, PendulumModel::Cvode,
+                                PendulumModel::LearnedParams, PendulumModel::LearnedFeatures})
+    BOOST_TEST((parse_pendulum_model(to_string(m), "model") == m), to_string(m));
+  BOOST_TEST((parse_pendulum_model("learned", "model") == PendulumModel::LearnedFeatures));
+  BOOST_TEST(to_string(PendulumModel::GymStep) == "true");
+  BOOST_TEST(is_learned(PendulumModel::LearnedParams));
+  BOOST_TEST(!is_learned(PendulumModel::Cvode));
+  BOOST_TEST(error_of([] { parse_pendulum_model("learned-by-magic", "--model"); }) ==
+             "--model: 'learned-by-magic' is not one of true, cvode, learned, learned-params, "
+             "learned-features");
+  for (const PendulumPlant p : {PendulumPlant::Gym, PendulumPlant::Cvode})
+    BOOST_TEST((parse_pendulum_plant(to_string(p), "plant") == p), to_string(p));
+  BOOST_TEST(error_of([] { parse_pendulum_plant("magic", "plant"); }) ==
+             "plant: 'magic' is not one of gym, cvode");
 }
 
 BOOST_AUTO_TEST_CASE(value_targets_are_costs_to_go) {

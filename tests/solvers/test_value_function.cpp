@@ -25,12 +25,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
-PeriodicValueFunction random_value(std::uint64_t seed, const std::string& kind = "") {
+PeriodicValueFunction random_value(std::uint64_t seed,
+                                   const std::string& kind = "fourier-legendre") {
   ValueBasis b;
   b.fourier_order = 3;
   b.poly_degree = 4;
-  if (kind == "bspline") {
-    b.kind = kind;
+  b.kind = parse_value_basis_kind(kind, "kind");
+  if (b.kind == ValueBasisKind::BSpline) {
     b.theta_cells = 8;
     b.speed_cells = 5;
   }
@@ -87,7 +88,7 @@ BOOST_AUTO_TEST_CASE(gradient_matches_finite_differences_and_hessian_is_psd) {
 BOOST_AUTO_TEST_CASE(spline_partition_of_unity) {
   // Cubic B-splines sum to one: unit weights give V = 1 everywhere.
   ValueBasis b;
-  b.kind = "bspline";
+  b.kind = ValueBasisKind::BSpline;
   b.theta_cells = 6;
   b.speed_cells = 3;
   const PeriodicValueFunction one(b, Vec::Ones(b.size()), "t");
@@ -95,8 +96,10 @@ BOOST_AUTO_TEST_CASE(spline_partition_of_unity) {
     BOOST_TEST(std::abs(one.value(x) - 1.0) < 1e-12);
   b.theta_cells = 3;
   BOOST_TEST(contains(error_of([&] { b.validate(); }), "theta_cells = 3"));
-  b.kind = "wavelet";
-  BOOST_TEST(contains(error_of([&] { b.validate(); }), "kind = 'wavelet'"));
+  BOOST_TEST(error_of([] { parse_value_basis_kind("wavelet", "kind"); }) ==
+             "kind = 'wavelet' (valid: fourier-legendre, bspline)");
+  for (const ValueBasisKind k : {ValueBasisKind::FourierLegendre, ValueBasisKind::BSpline})
+    BOOST_TEST((parse_value_basis_kind(to_string(k), "kind") == k), to_string(k));
 }
 
 BOOST_AUTO_TEST_CASE(fit_recovers_a_function_of_the_basis) {
@@ -140,7 +143,8 @@ BOOST_AUTO_TEST_CASE(value_file_round_trip_and_damage) {
   const PeriodicValueFunction s = random_value(7, "bspline");
   s.save(path);
   const PeriodicValueFunction s_back = PeriodicValueFunction::load(path, "test dynamics");
-  BOOST_TEST(s_back.basis().kind == "bspline");
+  BOOST_TEST((s_back.basis().kind == ValueBasisKind::BSpline));
+  BOOST_TEST(contains(read_text_file(path), "\nbasis bspline 8 5 "));
   BOOST_TEST(s_back.basis().theta_cells == 8);
   BOOST_TEST(s_back.value(Vec{{1.0, 2.0}}) == s.value(Vec{{1.0, 2.0}}));
   const PeriodicValueFunction v = random_value(4);

@@ -59,7 +59,7 @@ std::vector<dyna_common::Variant> variants() {
   using C = tabular::DynaRunConfig;
   return {
       {"dyna (plain)", [](C&) {}},
-      {"q (n = 0)", [](C& c) { c.agent = "q"; }},
+      {"q (n = 0)", [](C& c) { c.agent = tabular::DynaAgent::QLearning; }},
       {"baseline Q0 = 0.5", [](C& c) { c.initial_q = 0.5; }},
       {"optimistic (greedy Q0 = 1)", [](C& c) { c.explore = "optimistic"; }},
       {"epsilon-linear", [](C& c) { c.explore = "epsilon-linear"; }},
@@ -70,13 +70,13 @@ std::vector<dyna_common::Variant> variants() {
       {"n grows 0 to 50", [grow](C& c) { c.planning_schedule = grow; }},
       {"n shrinks 50 to 5", [shrink](C& c) { c.planning_schedule = shrink; }},
       {"n by model confidence 0 to 10", [confidence](C& c) { c.planning_confidence = confidence; }},
-      {"potential shaping", [](C& c) { c.shaping = "potential"; }},
-      {"hole penalty (changes task)", [](C& c) { c.shaping = "hole-penalty"; }},
-      {"step penalty (changes task)", [](C& c) { c.shaping = "step-penalty"; }},
-      {"ps", [](C& c) { c.agent = "ps"; }},
+      {"potential shaping", [](C& c) { c.shaping = tabular::ShapingKind::Potential; }},
+      {"hole penalty (changes task)", [](C& c) { c.shaping = tabular::ShapingKind::HolePenalty; }},
+      {"step penalty (changes task)", [](C& c) { c.shaping = tabular::ShapingKind::StepPenalty; }},
+      {"ps", [](C& c) { c.agent = tabular::DynaAgent::PrioritizedSweeping; }},
       {"ps optimistic",
        [](C& c) {
-         c.agent = "ps";
+         c.agent = tabular::DynaAgent::PrioritizedSweeping;
          c.explore = "optimistic";
        }},
   };
@@ -229,7 +229,7 @@ ExperimentResult run(const ExperimentSettings& s) {
   tabular::DynaRunConfig base = dyna_common::lake_runs(
       s, static_cast<int>(s.number("episodes", by_profile(s, 800, 1000, 1000))),
       s.seeds_or(by_profile(s, 5, 20, 20)));
-  base.agent = "dyna";
+  base.agent = tabular::DynaAgent::Dyna;
   base.planning = static_cast<int>(s.number("planning", 10));
   const std::vector<dyna_common::Variant> vs = variants();
   const std::vector<tabular::DynaRun> runs = dyna_common::run_variants(s, base, vs);

@@ -272,7 +272,8 @@ ExperimentResult run(const ExperimentSettings& s) {
   std::vector<dyna_common::Variant> variants;
   for (const int n : budgets)
     variants.push_back({"n" + std::to_string(n), [n](tabular::DynaRunConfig& c) {
-                          c.agent = n == 0 ? "q" : "dyna";
+                          c.agent =
+                              n == 0 ? tabular::DynaAgent::QLearning : tabular::DynaAgent::Dyna;
                           c.planning = n;
                         }});
   const std::vector<tabular::DynaRun> runs = dyna_common::run_variants(s, base, variants);

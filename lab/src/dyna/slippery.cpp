@@ -29,13 +29,18 @@ std::vector<dyna_common::Variant> agents(int planning) {
   tabular::ConfidencePlanning confidence;
   confidence.max_steps = planning;
   return {
-      {"dyna", [](tabular::DynaRunConfig& c) { c.agent = "dyna"; }},
-      {"dyna-stoch", [](tabular::DynaRunConfig& c) { c.agent = "dyna-stoch"; }},
-      {"dyna-stoch-expected", [](tabular::DynaRunConfig& c) { c.agent = "dyna-stoch-expected"; }},
-      {"ps-stoch", [](tabular::DynaRunConfig& c) { c.agent = "ps-stoch"; }},
+      {"dyna", [](tabular::DynaRunConfig& c) { c.agent = tabular::DynaAgent::Dyna; }},
+      {"dyna-stoch",
+       [](tabular::DynaRunConfig& c) { c.agent = tabular::DynaAgent::DynaStochastic; }},
+      {"dyna-stoch-expected",
+       [](tabular::DynaRunConfig& c) { c.agent = tabular::DynaAgent::DynaStochasticExpected; }},
+      {"ps-stoch",
+       [](tabular::DynaRunConfig& c) {
+         c.agent = tabular::DynaAgent::PrioritizedSweepingStochastic;
+       }},
       {"dyna-confidence",
        [confidence](tabular::DynaRunConfig& c) {
-         c.agent = "dyna";
+         c.agent = tabular::DynaAgent::Dyna;
          c.planning_confidence = confidence;
        }},
       // The 0.89 target: the discount that best stands in for the
@@ -43,7 +48,7 @@ std::vector<dyna_common::Variant> agents(int planning) {
       // enough planning.
       {"tuned",
        [](tabular::DynaRunConfig& c) {
-         c.agent = "dyna-stoch-expected";
+         c.agent = tabular::DynaAgent::DynaStochasticExpected;
          c.gamma = 0.995;
          c.initial_q = 0.5;
          c.planning = 50;

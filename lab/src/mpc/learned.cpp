@@ -37,11 +37,12 @@ ExperimentResult run(const ExperimentSettings& s) {
   t.header = with_metrics(
       {"episodes", "steps_per_episode", "noise", "samples", "one_step_rmse", "multi_step_rmse_20"});
   const std::vector<Data> data = data_sets(s);
-  const std::vector<std::string> models = {"true", "learned-params", "learned-features"};
+  const std::vector<PendulumModel> models = {PendulumModel::GymStep, PendulumModel::LearnedParams,
+                                             PendulumModel::LearnedFeatures};
   const int horizon = static_cast<int>(s.number("horizon", 10));
   const int total = static_cast<int>(1 + (models.size() - 1) * data.size());
   int done = 0;
-  for (const auto& model : models)
+  for (const PendulumModel model : models)
     for (const Data& d : data) {
       PendulumMpcConfig c = base_config();
       c.horizon = horizon;
@@ -51,15 +52,15 @@ ExperimentResult run(const ExperimentSettings& s) {
       c.learn_steps = d.steps;
       c.learn_noise = d.noise;
       const PendulumMpcRun r = run_pendulum_mpc(c);
-      t.labels.push_back(model);
-      const bool fitted = model != "true";
+      t.labels.push_back(to_string(model));
+      const bool fitted = is_learned(model);
       t.rows.push_back(with_metrics(
           {fitted ? double(d.episodes) : 0.0, fitted ? double(d.steps) : 0.0,
            fitted ? d.noise : 0.0, double(r.model.samples), fitted ? r.model.one_step_rmse : 0.0,
            fitted ? r.model.multi_step_rmse : 0.0},
           r.metrics));
       s.report_progress(++done, total);
-      if (model == "true") break;  // the reference needs one run
+      if (!fitted) break;  // the reference needs one run
     }
   ExperimentResult e = single_table(
       "MPC (T = " + std::to_string(horizon) +

@@ -10,7 +10,7 @@ using namespace mpc_common;
 
 struct Entry {
   std::string solver;
-  std::string model;
+  PendulumModel model;
   bool derivatives;
   int iterations;  // 0: the solver's own
 };
@@ -18,14 +18,15 @@ struct Entry {
 // The profile's planners; iLQR with the true model first (the findings'
 // reference row).
 std::vector<Entry> entries_for(const ExperimentSettings& s) {
-  const std::vector<Entry> all = {{"ilqr", "true", true, 10},
-                                  {"ilqr", "cvode", true, 10},
-                                  {"cem", "true", false, 0},
-                                  {"mppi", "true", false, 0},
-                                  {"random", "true", false, 0},
-                                  {"nlopt:LN_BOBYQA", "true", false, 400},
-                                  {"nlopt:LD_LBFGS", "true", true, 50},
-                                  {"ceres", "true", true, 20}};
+  const PendulumModel gym = PendulumModel::GymStep;
+  const std::vector<Entry> all = {{"ilqr", gym, true, 10},
+                                  {"ilqr", PendulumModel::Cvode, true, 10},
+                                  {"cem", gym, false, 0},
+                                  {"mppi", gym, false, 0},
+                                  {"random", gym, false, 0},
+                                  {"nlopt:LN_BOBYQA", gym, false, 400},
+                                  {"nlopt:LD_LBFGS", gym, true, 50},
+                                  {"ceres", gym, true, 20}};
   return by_profile(s, std::vector<Entry>{all[0], all[3]},
                     std::vector<Entry>(all.begin(), all.begin() + 6), all);
 }
@@ -51,8 +52,8 @@ ExperimentResult run(const ExperimentSettings& s) {
         (c.solver.name == "cem" || c.solver.name == "mppi" || c.solver.name == "random"))
       c.solver.samples = samples;
     const EpisodeMetrics m = run_pendulum_mpc(c).metrics;
-    t.labels.push_back(entries[i].model == "cvode" ? entries[i].solver + "+cvode-model"
-                                                   : entries[i].solver);
+    t.labels.push_back(entries[i].model == PendulumModel::Cvode ? entries[i].solver + "+cvode-model"
+                                                                : entries[i].solver);
     t.rows.push_back(with_metrics(
         {entries[i].derivatives ? 1.0 : 0.0, double(c.horizon), (-m.total_reward - best) / best},
         m));

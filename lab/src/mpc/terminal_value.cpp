@@ -71,7 +71,7 @@ ExperimentResult run(const ExperimentSettings& s) {
   const std::vector<ValueSample> samples =
       pendulum_value_targets(pendulum_value_grid(n_theta, n_speed), 100, 1, std::max(1, s.threads));
   ValueBasis basis;
-  basis.kind = "bspline";
+  basis.kind = ValueBasisKind::BSpline;
   basis.theta_cells = by_profile(s, 8, 32, 32);
   basis.speed_cells = by_profile(s, 6, 24, 24);
   ValueFitReport fit_report;

@@ -33,11 +33,29 @@ nn::Mlp build(const MuZeroNetworksOptions& o, int in, const std::vector<int>& hi
   std::vector<int> sizes{in};
   sizes.insert(sizes.end(), hidden.begin(), hidden.end());
   sizes.push_back(out);
-  return nn::Mlp(nn::make_mlp_spec(sizes, o.activation, "none", o.layer_norm),
+  return nn::Mlp(nn::make_mlp_spec(sizes, to_string(o.activation), "none", o.layer_norm),
                  derive_seed(o.seed, which));
 }
 
 }  // namespace
+
+std::string to_string(Activation activation) {
+  switch (activation) {
+    case Activation::Relu:
+      return "relu";
+    case Activation::Elu:
+      return "elu";
+    case Activation::Tanh:
+      return "tanh";
+  }
+  return "unknown";
+}
+
+Activation parse_activation(const std::string& text, const std::string& field) {
+  for (const Activation a : {Activation::Relu, Activation::Elu, Activation::Tanh})
+    if (to_string(a) == text) return a;
+  throw make_error(field, " = '", text, "' (known: relu, elu, tanh)");
+}
 
 void MuZeroNetworksOptions::validate() const {
   if (observation_size <= 0)
@@ -50,9 +68,6 @@ void MuZeroNetworksOptions::validate() const {
   check_hidden("representation_hidden", representation_hidden);
   check_hidden("dynamics_hidden", dynamics_hidden);
   check_hidden("prediction_hidden", prediction_hidden);
-  if (activation != "relu" && activation != "elu" && activation != "tanh")
-    throw make_error("MuZeroNetworksOptions: activation = '", activation,
-                     "' (known: relu, elu, tanh)");
   if (value_support < 0)
     throw make_error("MuZeroNetworksOptions: value_support = ", value_support, " must be >= 0");
   if (reward_support < 0)

@@ -225,7 +225,7 @@ std::vector<std::pair<std::string, std::string>> Trainer::fingerprint() const {
       {"network.representation_hidden", ints(n.representation_hidden)},
       {"network.dynamics_hidden", ints(n.dynamics_hidden)},
       {"network.prediction_hidden", ints(n.prediction_hidden)},
-      {"network.activation", n.activation},
+      {"network.activation", to_string(n.activation)},
       {"network.layer_norm", n.layer_norm ? "true" : "false"},
       {"network.value_support", std::to_string(n.value_support)},
       {"network.reward_support", std::to_string(n.reward_support)},

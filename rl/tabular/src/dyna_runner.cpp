@@ -1,6 +1,5 @@
 #include <lookahead/rl/tabular/dyna_runner.hpp>
 
-#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -24,14 +23,22 @@ std::optional<double> as_double(const std::optional<T>& v) {
   return static_cast<double>(*v);
 }
 
-std::string joined(const std::vector<std::string>& names) {
-  std::string out;
-  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
-  return out;
+constexpr DynaAgent kAgents[] = {DynaAgent::QLearning,
+                                 DynaAgent::Dyna,
+                                 DynaAgent::DynaStochastic,
+                                 DynaAgent::DynaStochasticExpected,
+                                 DynaAgent::DynaPlus,
+                                 DynaAgent::PrioritizedSweeping,
+                                 DynaAgent::PrioritizedSweepingStochastic};
+
+bool is_sweeping(DynaAgent agent) {
+  return agent == DynaAgent::PrioritizedSweeping ||
+         agent == DynaAgent::PrioritizedSweepingStochastic;
 }
 
-bool is_sweeping(const std::string& agent) {
-  return agent == "ps" || agent == "ps-stoch";
+// The Dyna-Q agents: those a planning schedule or confidence budget applies to.
+bool plans_by_dyna(DynaAgent agent) {
+  return agent != DynaAgent::QLearning && !is_sweeping(agent);
 }
 
 FrozenLakeMap load_map(const std::string& map) {
@@ -59,54 +66,79 @@ std::unique_ptr<TabularAgent> make_agent(const DynaRunConfig& c, int ns, int na,
     o.theta = c.theta;
     o.run_to_empty = c.run_to_empty;
     o.initial_q = q0;
-    o.model = c.agent == "ps" ? SweepModel::Deterministic : SweepModel::Stochastic;
+    o.model = c.agent == DynaAgent::PrioritizedSweeping ? SweepModel::Deterministic
+                                                        : SweepModel::Stochastic;
     return std::make_unique<PrioritizedSweepingAgent>(ns, na, o, seed);
   }
   DynaQOptions o;
   o.alpha = c.alpha;
   o.gamma = c.gamma;
   o.exploration = ex;
-  o.planning_steps = c.agent == "q" ? 0 : c.planning;
-  if (c.agent != "q") {
+  o.planning_steps = c.agent == DynaAgent::QLearning ? 0 : c.planning;
+  if (c.agent != DynaAgent::QLearning) {
     o.planning_schedule = c.planning_schedule;
     o.planning_confidence = c.planning_confidence;
   }
   o.initial_q = q0;
-  if (c.agent == "dyna-stoch") o.model = PlanningModel::StochasticSample;
-  if (c.agent == "dyna-stoch-expected") o.model = PlanningModel::StochasticExpected;
-  if (c.agent == "dyna-plus") o.kappa = c.kappa;
+  if (c.agent == DynaAgent::DynaStochastic) o.model = PlanningModel::StochasticSample;
+  if (c.agent == DynaAgent::DynaStochasticExpected) o.model = PlanningModel::StochasticExpected;
+  if (c.agent == DynaAgent::DynaPlus) o.kappa = c.kappa;
   return std::make_unique<DynaQAgent>(ns, na, o, seed);
 }
 
 }  // namespace
 
+std::string to_string(DynaAgent agent) {
+  switch (agent) {
+    case DynaAgent::QLearning:
+      return "q";
+    case DynaAgent::Dyna:
+      return "dyna";
+    case DynaAgent::DynaStochastic:
+      return "dyna-stoch";
+    case DynaAgent::DynaStochasticExpected:
+      return "dyna-stoch-expected";
+    case DynaAgent::DynaPlus:
+      return "dyna-plus";
+    case DynaAgent::PrioritizedSweeping:
+      return "ps";
+    case DynaAgent::PrioritizedSweepingStochastic:
+      return "ps-stoch";
+  }
+  return "unknown";
+}
+
 std::vector<std::string> dyna_agent_names() {
-  return {"q", "dyna", "dyna-stoch", "dyna-stoch-expected", "dyna-plus", "ps", "ps-stoch"};
+  std::vector<std::string> names;
+  for (const DynaAgent a : kAgents) names.push_back(to_string(a));
+  return names;
+}
+
+DynaAgent parse_dyna_agent(const std::string& text, const std::string& field) {
+  for (const DynaAgent a : kAgents)
+    if (to_string(a) == text) return a;
+  throw make_error("unknown ", field, " '", text, "' (valid: ", join(dyna_agent_names()), ")");
 }
 
 void DynaRunConfig::validate() const {
-  const auto agents = dyna_agent_names();
-  if (std::find(agents.begin(), agents.end(), agent) == agents.end()) {
-    throw make_error("unknown agent '", agent, "' (valid: ", joined(agents), ")");
-  }
-  exploration_preset(explore);   // throws for an unknown name
-  shaping_from_string(shaping);  // likewise
+  exploration_preset(explore);  // throws for an unknown name
   if (planning < 0) throw make_error("planning = ", planning, " must be >= 0");
   if (is_sweeping(agent) && planning < 1) {
-    throw make_error("planning = ", planning, " must be >= 1 for agent ", agent);
+    throw make_error("planning = ", planning, " must be >= 1 for agent ", to_string(agent));
   }
-  if (planning_schedule && (agent == "q" || is_sweeping(agent))) {
-    throw make_error("a planning schedule needs a dyna agent, not ", agent);
+  if (planning_schedule && !plans_by_dyna(agent)) {
+    throw make_error("a planning schedule needs a dyna agent, not ", to_string(agent));
   }
   if (planning_confidence) {
     planning_confidence->validate("planning_confidence");
-    if (agent == "q" || is_sweeping(agent))
-      throw make_error("a planning budget by model confidence needs a dyna agent, not ", agent);
+    if (!plans_by_dyna(agent))
+      throw make_error("a planning budget by model confidence needs a dyna agent, not ",
+                       to_string(agent));
     if (planning_schedule)
       throw make_error("planning_confidence and planning_schedule are exclusive");
   }
   if (run_to_empty && !is_sweeping(agent))
-    throw make_error("run_to_empty needs a prioritized-sweeping agent, not ", agent);
+    throw make_error("run_to_empty needs a prioritized-sweeping agent, not ", to_string(agent));
   if (episodes < 1) throw make_error("episodes = ", episodes, " must be >= 1");
   if (seeds < 1) throw make_error("seeds = ", seeds, " must be >= 1");
   if (time_limit && *time_limit < 0) {
@@ -157,7 +189,7 @@ DynaRun run_dyna(const DynaRunConfig& config) {
   if (config.time_limit && (*config.time_limit > 0 || config.maze.empty()))
     limit = *config.time_limit > 0 ? *config.time_limit : config.map == "4x4" ? 100 : 200;
   ShapingOptions shaping_options;
-  shaping_options.kind = shaping_from_string(config.shaping);
+  shaping_options.kind = config.shaping;
   shaping_options.gamma = config.gamma;
   const RewardShaping shaping(mdp, shaping_options);
 

@@ -87,11 +87,11 @@ BOOST_AUTO_TEST_CASE(shapes_and_heads) {
   }
   BOOST_CHECK_THROW(MuZeroNetworks(MuZeroNetworksOptions{.observation_size = 4, .num_actions = 0}),
                     Error);
-  MuZeroNetworksOptions bad = small_options(0, 0);
-  bad.activation = "sigmoid";
-  BOOST_CHECK_EXCEPTION(MuZeroNetworks{bad}, Error, [](const Error& e) {
-    return std::string(e.what()).find("activation") != std::string::npos;
+  BOOST_CHECK_EXCEPTION(parse_activation("sigmoid", "activation"), Error, [](const Error& e) {
+    return std::string(e.what()) == "activation = 'sigmoid' (known: relu, elu, tanh)";
   });
+  for (const Activation a : {Activation::Relu, Activation::Elu, Activation::Tanh})
+    BOOST_TEST((parse_activation(to_string(a), "activation") == a), to_string(a));
 }
 
 BOOST_AUTO_TEST_CASE(same_seed_same_networks) {

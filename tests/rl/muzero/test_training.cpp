@@ -33,7 +33,7 @@ MuZeroNetworksOptions tiny_options(int support) {
           .representation_hidden = {5},
           .dynamics_hidden = {5},
           .prediction_hidden = {5},
-          .activation = "tanh",
+          .activation = Activation::Tanh,
           .value_support = support,
           .reward_support = support,
           .seed = 17};

@@ -35,7 +35,7 @@ BOOST_AUTO_TEST_CASE(bad_options_name_the_field) {
   o.planning_schedule = sc;
   BOOST_CHECK_THROW(o.validate(), Error);
   DynaRunConfig r;
-  r.agent = "ps";
+  r.agent = DynaAgent::PrioritizedSweeping;
   r.planning_confidence = ConfidencePlanning{};
   BOOST_CHECK_THROW(r.validate(), Error);
 }

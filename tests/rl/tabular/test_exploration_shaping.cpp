@@ -320,12 +320,12 @@ BOOST_AUTO_TEST_CASE(planning_budget_follows_its_schedule) {
 BOOST_AUTO_TEST_CASE(runs_over_seeds_do_not_depend_on_threads) {
   DynaRunConfig c;
   c.map = "4x4";
-  c.agent = "dyna-plus";
+  c.agent = DynaAgent::DynaPlus;
   c.planning = 5;
   c.episodes = 60;
   c.seeds = 3;
   c.explore = "ucb";
-  c.shaping = "potential";
+  c.shaping = ShapingKind::Potential;
   const DynaRun one = run_dyna(c);
   c.threads = 2;
   const DynaRun two = run_dyna(c);
@@ -338,6 +338,20 @@ BOOST_AUTO_TEST_CASE(runs_over_seeds_do_not_depend_on_threads) {
   BOOST_TEST(one.summary.shortest_path.value_or(-1) == 6);
 }
 
+BOOST_AUTO_TEST_CASE(agent_names_round_trip_and_bad_ones_list_the_valid) {
+  const std::vector<std::string> all = dyna_agent_names();
+  BOOST_TEST_REQUIRE(all.size() == 7u);
+  for (const std::string& n : all) BOOST_TEST(to_string(parse_dyna_agent(n, "agent")) == n);
+  BOOST_TEST((parse_dyna_agent("ps-stoch", "agent") == DynaAgent::PrioritizedSweepingStochastic));
+  BOOST_CHECK_EXCEPTION(parse_dyna_agent("sarsa", "agent"), Error, [](const Error& e) {
+    return std::string(e.what()) ==
+           "unknown agent 'sarsa' (valid: q, dyna, dyna-stoch, dyna-stoch-expected, dyna-plus, ps, "
+           "ps-stoch)";
+  });
+  BOOST_CHECK_EXCEPTION(shaping_from_string("bonus"), Error,
+                        [](const Error& e) { return names(e, "'bonus'"); });
+}
+
 BOOST_AUTO_TEST_CASE(bad_run_settings_name_the_value) {
   const auto fails = [](auto change, const std::string& text) {
     DynaRunConfig c;
@@ -346,11 +360,10 @@ BOOST_AUTO_TEST_CASE(bad_run_settings_name_the_value) {
     change(c);
     BOOST_CHECK_EXCEPTION(run_dyna(c), Error, [&](const Error& e) { return names(e, text); });
   };
-  fails([](DynaRunConfig& c) { c.agent = "sarsa"; }, "'sarsa' (valid: q, dyna");
   fails([](DynaRunConfig& c) { c.explore = "softmax"; }, "'softmax'");
-  fails([](DynaRunConfig& c) { c.shaping = "bonus"; }, "'bonus'");
   fails([](DynaRunConfig& c) { c.planning = -2; }, "planning = -2");
-  fails([](DynaRunConfig& c) { c.agent = "ps", c.planning = 0; }, "planning = 0");
+  fails([](DynaRunConfig& c) { c.agent = DynaAgent::PrioritizedSweeping, c.planning = 0; },
+        "planning = 0 must be >= 1 for agent ps");
   fails([](DynaRunConfig& c) { c.alpha = 0.0; }, "alpha = 0");
   fails([](DynaRunConfig& c) { c.gamma = 1.5; }, "gamma = 1.5");
   fails([](DynaRunConfig& c) { c.map = "/nonexistent/map.txt"; }, "/nonexistent/map.txt");

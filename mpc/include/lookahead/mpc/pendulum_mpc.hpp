@@ -16,20 +16,49 @@
 
 namespace lookahead {
 
+/// The model inside the controller.
+enum class PendulumModel {
+  /// "true": the Gym step itself (on the Gym plant, the plant's own model).
+  GymStep,
+  /// "cvode": Gymnasium's continuous pendulum integrated by CVODE (no speed
+  /// clip, exact integration: a model mismatch).
+  Cvode,
+  /// "learned-params": the Gym step with g and l fitted to random-torque data
+  /// from the plant.
+  LearnedParams,
+  /// "learned-features": the feature model fitted to that data (learned_model.hpp).
+  LearnedFeatures,
+};
+/// "true", "cvode", "learned-params" or "learned-features".
+std::string to_string(PendulumModel model);
+/// The names of to_string, and "learned" for LearnedFeatures; otherwise
+/// throws Error "<field>: '<text>' is not one of true, cvode, learned,
+/// learned-params, learned-features".
+PendulumModel parse_pendulum_model(const std::string& text, const std::string& field);
+/// LearnedParams and LearnedFeatures: fitted to data collected on the plant.
+bool is_learned(PendulumModel model);
+
+/// The plant the closed loop runs on.
+enum class PendulumPlant {
+  /// "gym": Pendulum-v1.
+  Gym,
+  /// "cvode": its continuous-time ODE integrated by CVODE, with the same
+  /// reward and torque box, no speed clip.
+  Cvode,
+};
+/// "gym" or "cvode".
+std::string to_string(PendulumPlant plant);
+/// The names of to_string; otherwise throws Error "<field>: '<text>' is not
+/// one of gym, cvode".
+PendulumPlant parse_pendulum_plant(const std::string& text, const std::string& field);
+
 struct PendulumMpcConfig {
   SolverSpec solver;
   int horizon = 10;
   int steps = 200;  ///< closed-loop steps (the plant's time limit is set to this)
   Vec init = Vec{{3.14159265358979323846, 0.0}};  ///< episode 0's start (hanging down)
-  /// "true": the Gym step; "cvode": Gymnasium's continuous pendulum
-  /// integrated by CVODE (no speed clip, exact integration: a model mismatch);
-  /// "learned-params": the Gym step with g and l fitted to random-torque data
-  /// from the plant; "learned-features" (or "learned"): the feature model
-  /// fitted to that data (learned_model.hpp).
-  std::string model = "true";
-  /// The plant: "gym" (Pendulum-v1) or "cvode" (its continuous-time ODE
-  /// integrated by CVODE, with the same reward and torque box, no speed clip).
-  std::string plant = "gym";
+  PendulumModel model = PendulumModel::GymStep;   ///< inside the controller
+  PendulumPlant plant = PendulumPlant::Gym;       ///< what the closed loop acts on
   /// Terminal cost of the controller's problem (e.g. a fitted
   /// PeriodicValueFunction); null = none (the plain swing-up problem).
   std::shared_ptr<const TerminalCost> terminal_value;

@@ -27,16 +27,27 @@
 
 namespace lookahead {
 
+/// Which of the two bases above.
+enum class ValueBasisKind {
+  FourierLegendre,  ///< "fourier-legendre"
+  BSpline,          ///< "bspline"
+};
+/// "fourier-legendre" or "bspline" (also the basis line of the value file).
+std::string to_string(ValueBasisKind kind);
+/// The names of to_string; otherwise throws Error "<field> = '<text>'
+/// (valid: fourier-legendre, bspline)".
+ValueBasisKind parse_value_basis_kind(const std::string& text, const std::string& field);
+
 struct ValueBasis {
-  int fourier_order = 4;                  ///< M ("fourier-legendre")
-  int poly_degree = 6;                    ///< K ("fourier-legendre")
-  double speed_scale = 8.0;               ///< thetadot mapped to [-1, 1] by this
-  std::string kind = "fourier-legendre";  ///< or "bspline"
-  int theta_cells = 24;                   ///< "bspline": cells over 2 pi (>= 4)
-  int speed_cells = 16;                   ///< "bspline": cells over [-1, 1] (>= 1)
+  int fourier_order = 4;     ///< M (FourierLegendre)
+  int poly_degree = 6;       ///< K (FourierLegendre)
+  double speed_scale = 8.0;  ///< thetadot mapped to [-1, 1] by this
+  ValueBasisKind kind = ValueBasisKind::FourierLegendre;
+  int theta_cells = 24;  ///< BSpline: cells over 2 pi (>= 4)
+  int speed_cells = 16;  ///< BSpline: cells over [-1, 1] (>= 1)
   int size() const {
-    return kind == "bspline" ? theta_cells * (speed_cells + 3)
-                             : (2 * fourier_order + 1) * (poly_degree + 1);
+    return kind == ValueBasisKind::BSpline ? theta_cells * (speed_cells + 3)
+                                           : (2 * fourier_order + 1) * (poly_degree + 1);
   }
   void validate() const;  ///< throws Error naming the field
 };
@@ -66,7 +77,7 @@ class PeriodicValueFunction final : public TerminalCost {
 
  private:
   // f_j and its first two derivatives in theta; P_k(s) and two derivatives in s.
-  // For "bspline", f holds the 4 active periodic splines (their indices in
+  // For BSpline, f holds the 4 active periodic splines (their indices in
   // f_index) and p the 4 active speed splines (p_index), derivatives in the
   // raw theta and thetadot.
   void evaluate_basis(const Vec& x, Vec& f, Vec& df, Vec& ddf, Vec& p, Vec& dp, Vec& ddp,

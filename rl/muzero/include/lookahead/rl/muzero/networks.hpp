@@ -23,6 +23,14 @@
 
 namespace lookahead::muzero {
 
+/// The hidden activation of the three networks.
+enum class Activation { Relu, Elu, Tanh };
+/// "relu", "elu" or "tanh": rl/nn's layer names, also the checkpoint's record.
+std::string to_string(Activation activation);
+/// The names of to_string; otherwise throws Error "<field> = '<text>' (known:
+/// relu, elu, tanh)".
+Activation parse_activation(const std::string& text, const std::string& field);
+
 /// Sizes and heads of the three networks.
 struct MuZeroNetworksOptions {
   /// Length of the representation's input (a stack of frames counts all of them; > 0).
@@ -35,8 +43,7 @@ struct MuZeroNetworksOptions {
   std::vector<int> representation_hidden{64};
   std::vector<int> dynamics_hidden{64};
   std::vector<int> prediction_hidden{64};
-  /// Hidden activation: "relu", "elu" or "tanh".
-  std::string activation = "elu";
+  Activation activation = Activation::Elu;  ///< of every hidden layer
   /// LayerNorm before each hidden activation.
   bool layer_norm = false;
   /// 0: a scalar value head; S >= 1: 2S + 1 logits on the support of h(value).

@@ -13,9 +13,28 @@
 #include <lookahead/dynamics/csv.hpp>
 #include <lookahead/rl/tabular/dyna_q.hpp>
 #include <lookahead/rl/tabular/exploration.hpp>
+#include <lookahead/rl/tabular/shaping.hpp>
 #include <lookahead/rl/tabular/training.hpp>
 
 namespace lookahead::tabular {
+
+/// The agents run_dyna trains.
+enum class DynaAgent {
+  QLearning,                      ///< "q": no planning
+  Dyna,                           ///< "dyna": Dyna-Q, deterministic model
+  DynaStochastic,                 ///< "dyna-stoch": a count model, sample updates
+  DynaStochasticExpected,         ///< "dyna-stoch-expected": a count model, expected updates
+  DynaPlus,                       ///< "dyna-plus": Dyna-Q+ with bonus kappa
+  PrioritizedSweeping,            ///< "ps": prioritized sweeping, deterministic model
+  PrioritizedSweepingStochastic,  ///< "ps-stoch": prioritized sweeping, count model
+};
+/// "q", "dyna", "dyna-stoch", "dyna-stoch-expected", "dyna-plus", "ps" or "ps-stoch".
+std::string to_string(DynaAgent agent);
+/// The names of to_string (dyna_agent_names()); otherwise throws Error
+/// "unknown <field> '<text>' (valid: q, dyna, ...)".
+DynaAgent parse_dyna_agent(const std::string& text, const std::string& field);
+/// The names parse_dyna_agent accepts, in the order of the help text.
+std::vector<std::string> dyna_agent_names();
 
 struct DynaRunConfig {
   std::string map = "8x8";  ///< "4x4", "8x8" or a map file
@@ -25,8 +44,7 @@ struct DynaRunConfig {
   /// layout (a wall change is not seen by the oracle).
   std::string maze;
   bool slippery = false;
-  /// q, dyna, dyna-stoch (sample updates), dyna-stoch-expected, dyna-plus, ps, ps-stoch.
-  std::string agent = "dyna";
+  DynaAgent agent = DynaAgent::Dyna;
   int planning = 10;  ///< n >= 0 (ps: >= 1)
   /// Planning budget over time (dyna agents only); nullopt = n fixed.
   std::optional<Schedule> planning_schedule;
@@ -41,7 +59,7 @@ struct DynaRunConfig {
   std::optional<double> temperature;
   std::optional<double> bonus;
   std::optional<double> initial_q;  ///< the Q baseline; overrides the preset's
-  std::string shaping = "none";     ///< a shaping_names() entry
+  ShapingKind shaping = ShapingKind::None;
   /// Steps per episode: 0 = the registered limit (100 on 4x4, 200 on 8x8 and
   /// other maps), nullopt = none.
   std::optional<int> time_limit = 0;
@@ -55,11 +73,8 @@ struct DynaRunConfig {
   void validate() const;
 };
 
-/// The agent names DynaRunConfig::agent accepts.
-std::vector<std::string> dyna_agent_names();
-
 struct DynaSummary {
-  std::string agent;
+  DynaAgent agent = DynaAgent::Dyna;
   std::string map;
   bool slippery = false;
   int episodes = 0;
@@ -99,6 +114,5 @@ std::optional<double> median_or_never(std::vector<std::optional<double>> values)
 /// The q-quantile (q in [0, 1], linear interpolation) with nullopt as
 /// +infinity; nullopt when it falls on or next to an infinite value.
 std::optional<double> quantile_or_never(std::vector<std::optional<double>> values, double q);
-
 
 }  // namespace lookahead::tabular
