@@ -96,6 +96,18 @@ set_tests_properties(downstream_package PROPERTIES LABELS integration TIMEOUT 60
 # Every example runs as a test that checks its result.
 include(examples.cmake)
 
+# Hostile input: every class of bad flag, file and output target, each case
+# asserting the exit code, the one-line message and the files that must
+# survive (tests/cli/test_hostile_*.cpp, one suite).
+file(GLOB hostile_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cli/test_hostile_*.cpp")
+if(hostile_sources)
+  find_package(nlohmann_json REQUIRED)
+  lookahead_add_test(test_cli_hostile SOURCES ${hostile_sources}
+    LIBS lookahead::dynamics nlohmann_json::nlohmann_json LABELS integration)
+  set_tests_properties(test_cli_hostile PROPERTIES TIMEOUT 300
+    ENVIRONMENT "LOOKAHEAD_CLI=$<TARGET_FILE:lookahead>;LOOKAHEAD_TMP=${CMAKE_CURRENT_BINARY_DIR}/cli_tmp;LOOKAHEAD_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+endif()
+
 # The CLI's config reader and report renderers (unit), and `lookahead report`
 # end to end on the tiny profile (integration).
 lookahead_add_test(test_cli_support SOURCES cli/test_config.cpp LIBS lookahead_cli_support)
