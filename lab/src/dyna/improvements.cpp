@@ -282,7 +282,6 @@ ExperimentSpec make_spec() {
        {dyna_common::labelled_panel("n1_median", "N1 (episodes to the first goal)", true),
         dyna_common::labelled_panel("first_optimal_median", "first optimal episode", true),
         dyna_common::labelled_panel("updates_to_optimal_median", "updates to optimal", true)}}};
-  s.default_threads = 1;
   s.expected_seconds = {2, 4, 8};
   s.run = run;
   return s;

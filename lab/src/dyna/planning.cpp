@@ -418,7 +418,6 @@ ExperimentSpec make_spec() {
          {quartile_bars("n1", "N1 (first goal)"), quartile_bars("n2", "N2 (first to second goal)"),
           quartile_bars("first_optimal", "first optimal episode")}},
         {"planning steps n", "value updates", {updates}, false, true}}}};
-  s.default_threads = 1;
   s.expected_seconds = {1, 1, 2};
   s.measures_time = true;  // the cost per real step against n
   s.run = run;

@@ -212,7 +212,6 @@ ExperimentSpec make_spec() {
                 "Example 8.4: value updates until the greedy policy is within 20% of the shortest "
                 "path (median over seeds, n = 5)",
                 {updates, ratio}}};
-  s.default_threads = 1;
   s.expected_seconds = {1, 1, 20};
   s.run = run;
   return s;

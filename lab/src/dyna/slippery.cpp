@@ -238,7 +238,6 @@ ExperimentSpec make_spec() {
                   "success probability",
                   {series("gamma", "exact_greedy_success_200", "within 200 steps"),
                    series("gamma", "exact_greedy_success_no_limit", "without a limit")}}}}};
-  s.default_threads = 1;
   s.expected_seconds = {1, 18, 62};
   s.run = run;
   return s;

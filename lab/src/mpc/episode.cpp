@@ -77,9 +77,7 @@ ExperimentSpec make_spec() {
                 {{"step", "angle [rad]", {line("step", "angle", "angle from upright")}},
                  {"step", "torque [N m]", {line("step", "action", "action")}},
                  {"step", "reward", {line("step", "reward", "reward")}}}}};
-  s.default_threads = 1;
   s.expected_seconds = {1, 1, 1};
-  s.measures_time = false;
   s.run = run;
   return s;
 }

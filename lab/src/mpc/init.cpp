@@ -59,9 +59,7 @@ ExperimentSpec make_spec() {
        "MPC: start states (T = 10)",
        {{x, "total reward", {points("total_reward", "total reward", start)}},
         {x, "swing-up step", {points("swing_up_step", "first step upright for good", start)}}}}};
-  s.default_threads = 1;
   s.expected_seconds = {1, 1, 1};
-  s.measures_time = false;
   s.run = run;
   return s;
 }

@@ -111,9 +111,7 @@ ExperimentSpec make_spec() {
                   {points("multi_step_rmse_20", "episodes/steps/noise", run_tics)},
                   false,
                   true}}}};
-  s.default_threads = 1;
   s.expected_seconds = {1, 1, 1};
-  s.measures_time = false;
   s.run = run;
   return s;
 }

@@ -106,9 +106,7 @@ ExperimentSpec make_spec() {
                   {points("step_us_median", "median", {"label"})},
                   false,
                   true}}}};
-  s.default_threads = 1;
   s.expected_seconds = {1, 3, 5};
-  s.measures_time = false;
   s.run = run;
   return s;
 }

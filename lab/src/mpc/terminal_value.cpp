@@ -135,7 +135,6 @@ ExperimentSpec make_spec() {
   // The fit needs many long-horizon solves, spread over the threads.
   s.default_threads = 2;
   s.expected_seconds = {2, 48, 142};
-  s.measures_time = false;
   s.run = run;
   return s;
 }

@@ -286,7 +286,6 @@ ExperimentSpec make_spec() {
   // Independent training runs over (setting, seed): two leave no core idle.
   s.default_threads = 2;
   s.expected_seconds = {2, 205, 3930};
-  s.measures_time = false;
   s.run = run;
   return s;
 }

@@ -149,7 +149,6 @@ ExperimentSpec make_spec() {
   // Independent training runs over (agent, seed): two leave no core idle.
   s.default_threads = 2;
   s.expected_seconds = {1, 131, 2345};
-  s.measures_time = false;
   s.run = run;
   return s;
 }

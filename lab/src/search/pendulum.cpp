@@ -218,9 +218,7 @@ ExperimentSpec make_spec() {
                {"trajectory",
                 "pUCT swing-up from (π, 0): 5 torques, 100 simulations",
                 {{"step", "state", {theta, thetadot}}, {"step", "torque", {torque}}}}};
-  s.default_threads = 1;
   s.expected_seconds = {2, 3, 6};
-  s.measures_time = false;
   s.run = run;
   return s;
 }

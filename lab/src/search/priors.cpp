@@ -172,9 +172,7 @@ ExperimentSpec make_spec() {
                    lp("simulations", "uniform_success", "uniform prior"),
                    lp("simulations", "misleading_success", "misleading prior")},
                   true}}}};
-  s.default_threads = 1;
   s.expected_seconds = {1, 2, 28};
-  s.measures_time = false;
   s.run = run;
   return s;
 }

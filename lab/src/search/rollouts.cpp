@@ -204,9 +204,7 @@ ExperimentSpec make_spec() {
                    lp("simulations", "value_std", "exact value"),
                    lp("simulations", "noisy_value_std", "value + noise")},
                   true}}}};
-  s.default_threads = 1;
   s.expected_seconds = {1, 1, 1};
-  s.measures_time = false;
   s.run = run;
   return s;
 }

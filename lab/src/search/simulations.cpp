@@ -127,9 +127,7 @@ ExperimentSpec make_spec() {
          "mean return",
          {lp("simulations", "mean_return", "return")},
          true}}}};
-  s.default_threads = 1;
   s.expected_seconds = {1, 2, 11};
-  s.measures_time = false;
   s.run = run;
   return s;
 }

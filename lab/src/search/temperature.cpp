@@ -106,9 +106,7 @@ ExperimentSpec make_spec() {
          {lp("temperature", "p_most_visited", "p(most visited)"),
           lp("temperature", "entropy", "entropy [nats]")}},
         {"temperature", "CartPole-v1 return", {lp("temperature", "mean_return", "mean")}}}}};
-  s.default_threads = 1;
   s.expected_seconds = {1, 1, 4};
-  s.measures_time = false;
   s.run = run;
   return s;
 }

@@ -231,9 +231,7 @@ ExperimentSpec make_spec() {
           lp("simulations", "exact_q_arm0", "exact arm 0"),
           lp("simulations", "exact_q_arm1", "exact arm 1")},
          true}}}};
-  s.default_threads = 1;
   s.expected_seconds = {1, 1, 1};
-  s.measures_time = false;
   s.run = run;
   return s;
 }

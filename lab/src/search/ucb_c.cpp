@@ -205,9 +205,7 @@ ExperimentSpec make_spec() {
        "pUCT on CartPole-v1: c1 against return and tree depth",
        {{"c1", "mean return", {lp("c1", "cartpole_return", "return")}, true},
         {"c1", "max depth at the start", {lp("c1", "max_depth", "depth")}, true}}}};
-  s.default_threads = 1;
   s.expected_seconds = {1, 4, 31};
-  s.measures_time = false;
   s.run = run;
   return s;
 }

@@ -179,9 +179,7 @@ ExperimentSpec make_spec() {
          {lp("model_calls", "depth_success", "full-width depth search"),
           lp("model_calls", "uct_success", "UCT with rollouts")},
          true}}}};
-  s.default_threads = 1;
   s.expected_seconds = {1, 4, 45};
-  s.measures_time = false;
   s.run = run;
   return s;
 }
