@@ -228,7 +228,6 @@ ExperimentSpec make_spec() {
        "Changing mazes: rewards after the change and runs on the new shortest path",
        {dyna_common::labelled_panel("reward_after_change", "rewards after the change"),
         dyna_common::labelled_panel("greedy_on_new_path", "runs whose greedy path is shortest")}}};
-  s.expected_seconds = {1, 1, 1};
   s.run = run;
   return s;
 }

@@ -167,7 +167,6 @@ ExperimentSpec make_spec() {
          {series("n", "near_optimal_episode", "mean steps within 25% of 14 (ours)"),
           series("n", "book_near_optimal_episode", "near-optimal (book)"),
           series("n", "first_optimal_median", "first 14-step greedy policy (median)")}}}}};
-  s.expected_seconds = {1, 1, 1};
   s.run = run;
   return s;
 }

@@ -66,7 +66,6 @@ ExperimentSpec make_spec() {
                 {{"batch size", "problems per second", {only(pps, "threads", 1), more}, true}}}};
   // Parallel hardware is the question.
   s.default_threads = 2;
-  s.expected_seconds = {1, 1, 1};
   s.measures_time = true;  // throughput against threads
   s.run = run;
   return s;

@@ -77,7 +77,6 @@ ExperimentSpec make_spec() {
                 {{"step", "angle [rad]", {line("step", "angle", "angle from upright")}},
                  {"step", "torque [N m]", {line("step", "action", "action")}},
                  {"step", "reward", {line("step", "reward", "reward")}}}}};
-  s.expected_seconds = {1, 1, 1};
   s.run = run;
   return s;
 }

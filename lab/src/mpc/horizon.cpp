@@ -150,7 +150,6 @@ ExperimentSpec make_spec() {
                 "MPC: horizon (10 LQR iterations per tick)",
                 {{h, "total reward", by_restarts("total_reward")},
                  {h, "solve time per step [us]", by_restarts("step_us_median"), false, true}}}};
-  s.expected_seconds = {1, 1, 1};
   // The last finding's verdict compares solve times per step.
   s.measures_time = true;
   s.run = run;

@@ -59,7 +59,6 @@ ExperimentSpec make_spec() {
        "MPC: start states (T = 10)",
        {{x, "total reward", {points("total_reward", "total reward", start)}},
         {x, "swing-up step", {points("swing_up_step", "first step upright for good", start)}}}}};
-  s.expected_seconds = {1, 1, 1};
   s.run = run;
   return s;
 }

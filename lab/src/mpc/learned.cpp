@@ -111,7 +111,6 @@ ExperimentSpec make_spec() {
                   {points("multi_step_rmse_20", "episodes/steps/noise", run_tics)},
                   false,
                   true}}}};
-  s.expected_seconds = {1, 1, 1};
   s.run = run;
   return s;
 }

@@ -114,7 +114,6 @@ ExperimentSpec make_spec() {
   s.figures = {{"",
                 "MPC: iterations per tick (T = 10, Pendulum-v1 from hanging down)",
                 {reward, time, used}}};
-  s.expected_seconds = {1, 1, 1};
   // The third finding's verdict compares solve times per step.
   s.measures_time = true;
   s.run = run;

@@ -204,7 +204,6 @@ ExperimentSpec make_spec() {
                    lp("simulations", "value_std", "exact value"),
                    lp("simulations", "noisy_value_std", "value + noise")},
                   true}}}};
-  s.expected_seconds = {1, 1, 1};
   s.run = run;
   return s;
 }

@@ -231,7 +231,6 @@ ExperimentSpec make_spec() {
           lp("simulations", "exact_q_arm0", "exact arm 0"),
           lp("simulations", "exact_q_arm1", "exact arm 1")},
          true}}}};
-  s.expected_seconds = {1, 1, 1};
   s.run = run;
   return s;
 }

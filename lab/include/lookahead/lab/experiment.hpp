@@ -223,8 +223,9 @@ std::vector<std::string> series_columns(const Series& s, const CsvTable& table,
 // -------------------------------------------------------------------- specs
 
 /// Measured wall seconds of a run on this project's 2-core machine (with
-/// another experiment beside it, as in `report --jobs 2`); they order the
-/// report's start and weigh its ETA, nothing else.
+/// another experiment beside it, as in `report --jobs 2`), rounded up to
+/// whole seconds; they order the report's start and weigh its ETA, nothing
+/// else. The default, 1 s per profile, is what most experiments measure.
 struct ExpectedSeconds {
   double tiny = 1.0, quick = 1.0, full = 1.0;
   double at(ExperimentProfile p) const {
