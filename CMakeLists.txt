@@ -15,6 +15,9 @@ option(LOOKAHEAD_BUILD_TESTS "Build the test suites" ON)
 option(LOOKAHEAD_BUILD_BENCH "Build the benchmarks" ON)
 option(LOOKAHEAD_BUILD_EXAMPLES "Build the example programs" ON)
 option(LOOKAHEAD_BUILD_RL "Build the rl/ libraries (tabular, nn)" ON)
+# The Python package: ON by default when Debian's interpreter, headers and
+# pybind11 are found (python/CMakeLists.txt finds them; OFF skips the folder).
+option(LOOKAHEAD_PYTHON "Build the Python package (pybind11) when its dependencies are found" ON)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -46,6 +49,9 @@ if(LOOKAHEAD_BUILD_RL)
   add_subdirectory(rl)
 endif()
 add_subdirectory(lab)
+if(LOOKAHEAD_PYTHON)
+  add_subdirectory(python)
+endif()
 add_subdirectory(cli)
 
 if(LOOKAHEAD_BUILD_EXAMPLES)

@@ -1,0 +1,16 @@
+#include <lookahead/dynamics/error.hpp>
+
+#include "bindings.hpp"
+
+namespace py = pybind11;
+
+namespace lookahead::python {
+
+void bind_errors(py::module_& m) {
+  // Every lookahead::Error is misuse (a bad argument, option, map or file), so
+  // its Python face is a ValueError: `except ValueError` catches it, and
+  // `except lookahead.Error` catches only ours. The message is what() unchanged.
+  py::register_exception<Error>(m, "Error", PyExc_ValueError);
+}
+
+}  // namespace lookahead::python
