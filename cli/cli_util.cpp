@@ -7,6 +7,8 @@
 #include <iostream>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include <lookahead/dynamics/csv.hpp>
 #include <lookahead/dynamics/error.hpp>
 
@@ -88,6 +90,30 @@ void write_output(const std::string& path, const std::string& content) {
   std::error_code ec;
   if (!parent.empty()) std::filesystem::create_directories(parent, ec);
   write_file_atomic(path, content);
+}
+
+std::string refuse_empty(const std::string& text) {
+  return text.empty() ? "the value is empty (leave the option out for its default)" : "";
+}
+
+OutputSet::Handle add_optional_output(OutputSet& outputs, const std::string& flag,
+                                      const std::string& path) {
+  return path.empty() ? kNoOutput : outputs.add(flag, path);
+}
+
+std::string json_text(const nlohmann::json& j) {
+  return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+}
+
+void check_memory(double bytes, double limit_gib, const std::string& what,
+                  const std::string& flag) {
+  constexpr double kGiB = 1024.0 * 1024.0 * 1024.0;
+  if (bytes <= limit_gib * kGiB) return;
+  std::ostringstream os;
+  os.precision(3);
+  os << what << " needs about " << bytes / kGiB << " GiB of memory, more than the limit of "
+     << limit_gib << " GiB (" << flag << " raises it)";
+  throw Error(os.str());
 }
 
 }  // namespace lookahead::cli

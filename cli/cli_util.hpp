@@ -1,9 +1,13 @@
 #pragma once
 // Small parsing and output helpers shared by the subcommands.
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
+#include <nlohmann/json_fwd.hpp>
+
+#include <lookahead/dynamics/output_set.hpp>
 #include <lookahead/dynamics/types.hpp>
 
 namespace lookahead::cli {
@@ -27,5 +31,31 @@ std::vector<std::string> split(const std::string& s, char sep);
 /// Writes `content` to stdout for "-", else atomically to the file (creating
 /// its parent directories).
 void write_output(const std::string& path, const std::string& content);
+
+/// A CLI11 check for text options: "" (a flag given an empty value) is an
+/// error rather than the option's default.
+std::string refuse_empty(const std::string& text);
+
+/// The handle add_optional_output gives for an output that was not asked for.
+inline constexpr OutputSet::Handle kNoOutput = static_cast<OutputSet::Handle>(-1);
+/// `outputs.add(flag, path)`, or kNoOutput when `path` is empty (the flag
+/// was not given).
+OutputSet::Handle add_optional_output(OutputSet& outputs, const std::string& flag,
+                                      const std::string& path);
+
+/// The largest --seed (2^32 - 1): every generator seeds from it exactly, and
+/// seed + i for the runs of a command stays far from wrapping.
+inline constexpr std::uint64_t kMaxFlagSeed = 4294967295ULL;
+
+/// `j` as indented JSON text with a final newline. Text that is not UTF-8
+/// (a path or command line in another encoding) is written with U+FFFD in
+/// place of the bad bytes instead of failing the run after its work.
+std::string json_text(const nlohmann::json& j);
+
+/// The pre-flight check of a run's memory: Error unless `bytes` (an estimate
+/// of what the run will hold at once) fits in `limit_gib` GiB. `what` names
+/// the sizes behind the estimate ("--samples 100000 x --horizon 1000"),
+/// `flag` the option that raises the limit.
+void check_memory(double bytes, double limit_gib, const std::string& what, const std::string& flag);
 
 }  // namespace lookahead::cli

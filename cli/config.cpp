@@ -1,10 +1,14 @@
 #include "config.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <map>
 #include <set>
 #include <sstream>
+
+#include <sys/stat.h>
 
 #include <toml++/toml.h>
 
@@ -233,7 +237,21 @@ ConfigFile ConfigFile::parse(const std::string& text, const std::string& source)
   return f;
 }
 
-ConfigFile ConfigFile::load(const std::string& path) {
+ConfigFile ConfigFile::load(const std::string& path, const std::string& flag) {
+  const std::string who = flag.empty() ? std::string() : flag + ": ";
+  if (path.empty()) throw make_error(who, "the path of the configuration file is empty");
+  // Checked before reading: a directory reads as empty text and a device
+  // never ends, and neither is a configuration.
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0)
+    throw make_error(who, "cannot read '", path, "': ", std::strerror(errno));
+  if (S_ISDIR(st.st_mode))
+    throw make_error(who, "'", path, "' is a directory, not a configuration file");
+  if (!S_ISREG(st.st_mode))
+    throw make_error(who, "'", path, "' is not a regular file (a device, FIFO or socket)");
+  if (st.st_size > kMaxBytes)
+    throw make_error(who, "'", path, "' has ", st.st_size, " bytes, more than a configuration (",
+                     kMaxBytes, " at most)");
   return parse(read_text_file(path), path);
 }
 

@@ -54,7 +54,14 @@ class ConfigSection {
 class ConfigFile {
  public:
   /// Parses a file; Error with the path, line and column of a syntax error.
-  static ConfigFile load(const std::string& path);
+  /// The path must name a regular file (or a link to one) of at most
+  /// kMaxBytes: a directory, a device or a FIFO is an Error, never an empty
+  /// configuration. `flag` (e.g. "--config") starts the message of such an
+  /// error when given; errors in the content name the file and the key.
+  static ConfigFile load(const std::string& path, const std::string& flag = "");
+  /// Larger than any configuration a person writes; keeps `--config
+  /// /dev/zero`-style mistakes from reading without end.
+  static constexpr long long kMaxBytes = 16LL << 20;
   /// Parses text; `source` names it in errors.
   static ConfigFile parse(const std::string& text, const std::string& source);
   /// An empty configuration (every read keeps its default).

@@ -20,6 +20,8 @@
 #include "cli_util.hpp"
 #include "commands.hpp"
 #include "experiment_output.hpp"
+#include "flags.hpp"
+#include "plot.hpp"
 
 namespace lookahead::cli {
 
@@ -76,9 +78,14 @@ std::map<std::string, std::vector<double>> parse_sets(const std::string& name,
     const std::string key = item.substr(0, eq);
     const std::string what = "--set " + name + "." + key;
     if (params.count(key)) throw make_error(what, ": given twice");
+    const std::string list = item.substr(eq + 1);
+    // split() drops a trailing empty item: "1,2," would silently be "1,2".
+    if (list.back() == ',') throw make_error(what, ": '", list, "' ends in ','");
     std::vector<double> values;
-    for (const std::string& v : split(item.substr(eq + 1), ','))
-      values.push_back(parse_number(v, what));
+    for (const std::string& v : split(list, ',')) values.push_back(parse_number(v, what));
+    if (values.size() > kMaxSettingValues)
+      throw make_error(what, ": ", values.size(), " values, more than ", kMaxSettingValues,
+                       " (each is a run of the sweep)");
     params[key] = values;
   }
   return params;
@@ -103,15 +110,22 @@ int run_experiment(const ExperimentArgs& a) {
   s.profile = lab::parse_experiment_profile(a.profile, "--profile");
   s.threads = a.threads;
   s.progress = progress_line(a);
-  if (a.threads < 1) throw make_error("--threads: ", a.threads, " must be at least 1");
   s.params = parse_sets(a.name, a.sets);
   try {
     lab::validate_params(a.name, s.params, spec.params);
   } catch (const Error& e) {
     throw make_error("--set ", e.what());
   }
+  // Everything the outputs need is checked before the experiment runs: a
+  // full-profile run is minutes of work that an unusable --out would lose.
+  const std::string png_dir = a.no_plot ? "" : a.out;
+  check_experiment_files(spec, a.out, png_dir);
+  if (!a.no_plot && !gnuplot_available())
+    throw Error(
+        "gnuplot is not installed: pass --no-plot for the CSV only, or run scripts/setup "
+        "(Debian package gnuplot-nox)");
   const lab::ExperimentResult e = lab::run_experiment(spec, s);
-  const auto files = write_experiment_files(spec, e, a.out, a.no_plot ? "" : a.out);
+  const auto files = write_experiment_files(spec, e, a.out, png_dir);
   if (!a.quiet) std::cout << describe_experiment(spec, e, files);
   return 0;
 }
@@ -133,8 +147,10 @@ Runner add_experiment_command(CLI::App& app) {
                   "(the task issues' settings; default)")
       ->check(CLI::IsMember({"tiny", "quick", "full"}));
   cmd->add_flag("--quick", args->quick, "The same as --profile quick");
-  cmd->add_option("--threads", args->threads,
-                  "Threads an experiment may use (across seeds, batches or solves; default 2)");
+  add_number(cmd, "--threads", args->threads,
+             "Threads an experiment may use (across seeds, batches or solves; default 2; the "
+             "range of a report config's [experiment.<name>] threads)",
+             1, kMaxThreads);
   cmd->add_flag("--no-plot", args->no_plot, "Write the CSV only");
   cmd->add_flag("--quiet", args->quiet, "No progress or summary");
   cmd->add_option("--set", args->sets,

@@ -1,9 +1,11 @@
 // `lookahead mpc`: receding-horizon control of Pendulum-v1 from a start state
 // with any trajectory solver; writes the closed-loop trajectory as CSV and a
 // JSON summary with the per-tick solve times.
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -11,11 +13,13 @@
 
 #include <lookahead/dynamics/csv.hpp>
 #include <lookahead/dynamics/error.hpp>
+#include <lookahead/dynamics/output_set.hpp>
 #include <lookahead/mpc/pendulum_mpc.hpp>
 #include <lookahead/mpc/terminal_value.hpp>
 
 #include "cli_util.hpp"
 #include "commands.hpp"
+#include "flags.hpp"
 
 namespace lookahead::cli {
 
@@ -25,9 +29,9 @@ struct MpcArgs {
   std::string solver = "ilqr";
   std::string algorithm = "LD_LBFGS";
   int horizon = 10;
-  int iterations = 0;
-  int samples = 0;
-  double eps = -1.0;
+  std::optional<int> iterations;
+  std::optional<int> samples;
+  std::optional<double> eps;
   std::uint64_t seed = 0;
   int threads = 1;
   int steps = 200;
@@ -40,31 +44,58 @@ struct MpcArgs {
   std::string fill = "repeat";
   int switch_restarts = 0;
   int batch = 1;
+  double max_memory_gib = 4.0;
   bool quiet = false;
 };
 
+// What the run holds at once, roughly and on the high side (measured: CEM
+// ~47 bytes per sample and step, single-shooting Ceres ~130 bytes per
+// horizon^2, ~120 bytes per recorded step of an episode): every solver that
+// works at the same time, plus every episode's record.
+void check_mpc_memory(const MpcArgs& a) {
+  const bool sampling = a.solver == "cem" || a.solver == "mppi" || a.solver == "random";
+  const double h = a.horizon;
+  const int workers = a.batch > 1 ? std::min(a.batch, a.threads) : 1;
+  std::ostringstream what;
+  double per_solver = 4096.0 * h;
+  if (sampling) {
+    const int samples = a.samples.value_or(1000);
+    per_solver = 64.0 * samples * h;
+    what << "--samples " << samples << " x --horizon " << a.horizon;
+  } else if (a.solver == "ceres") {
+    per_solver = 160.0 * h * h;
+    what << "--solver ceres (dense) at --horizon " << a.horizon;
+  } else {
+    what << "--horizon " << a.horizon;
+  }
+  if (workers > 1) what << " on " << workers << " parallel episodes";
+  what << ", with --batch " << a.batch << " x --steps " << a.steps << " recorded";
+  check_memory(workers * per_solver + 160.0 * a.batch * a.steps, a.max_memory_gib,
+               "mpc: " + what.str(), "--max-memory");
+}
+
 int run_mpc(const MpcArgs& a, const std::string& command_line) {
-  if (a.iterations < 0) throw make_error("--iterations: ", a.iterations, " must be >= 1");
-  if (a.samples < 0) throw make_error("--samples: ", a.samples, " must be >= 1");
+  // Every output target is checked before any work.
+  OutputSet outputs;
+  const auto csv_out = add_optional_output(outputs, "--csv", a.out);
+  const auto json_out = add_optional_output(outputs, "--json", a.json);
   const PendulumModel model = parse_pendulum_model(a.model, "--model");
   if (a.fill != "repeat" && a.fill != "zero")
     throw make_error("--fill: '", a.fill, "' is not one of repeat, zero");
-  if (a.horizon < 1) throw make_error("--horizon: ", a.horizon, " must be >= 1");
-  if (a.steps < 1) throw make_error("--steps: ", a.steps, " must be >= 1");
-  if (a.batch < 1) throw make_error("--batch: ", a.batch, " must be >= 1");
-  if (a.threads < 1) throw make_error("--threads: ", a.threads, " must be >= 1");
+  check_mpc_memory(a);
   PendulumMpcConfig c;
   c.solver.name = a.solver;
   c.solver.algorithm = a.algorithm;
-  if (a.iterations > 0) c.solver.iterations = a.iterations;
-  if (a.samples > 0) c.solver.samples = a.samples;
-  if (a.eps >= 0) c.solver.eps = a.eps;
+  c.solver.iterations = a.iterations;
+  c.solver.samples = a.samples;
+  c.solver.eps = a.eps;
   c.solver.seed = a.seed;
   c.horizon = a.horizon;
   c.steps = a.steps;
   c.init = parse_vector(a.init, "--init");
   if (c.init.size() != 2)
-    throw make_error("--init: ", c.init.size(), " entries, expected 2 (theta, thetadot)");
+    throw make_error("--init: '", a.init, "' has ", c.init.size(),
+                     " entries, expected 2 (theta, thetadot)");
   c.model = model;
   c.plant = parse_pendulum_plant(a.plant, "--plant");
   if (!a.terminal_value.empty())
@@ -79,7 +110,7 @@ int run_mpc(const MpcArgs& a, const std::string& command_line) {
   const ClosedLoopResult& r = run.episodes.front();
   const EpisodeMetrics& m = run.metrics;
 
-  if (!a.out.empty()) {
+  if (csv_out != kNoOutput) {
     CsvTable table;
     table.header = {"step",   "theta",         "thetadot",   "action",
                     "reward", "solve_seconds", "iterations", "converged"};
@@ -89,9 +120,9 @@ int run_mpc(const MpcArgs& a, const std::string& command_line) {
       table.rows.push_back({double(k + 1), r.states[k + 1](0), r.states[k + 1](1), r.actions[k](0),
                             r.rewards[k], r.solve_seconds[k], double(r.iterations[k]),
                             r.statuses[k] == SolveStatus::Converged ? 1.0 : 0.0});
-    write_output(a.out, to_csv(table));
+    outputs.set(csv_out, to_csv(table));
   }
-  if (!a.json.empty()) {
+  if (json_out != kNoOutput) {
     nlohmann::json j;
     j["command"] = command_line;
     j["version"] = LOOKAHEAD_VERSION;
@@ -115,9 +146,10 @@ int run_mpc(const MpcArgs& a, const std::string& command_line) {
       }
     }
     j["horizon"] = a.horizon;
-    j["lqr_iter"] = a.iterations > 0 ? nlohmann::json(a.iterations) : nlohmann::json(nullptr);
-    j["eps"] = a.eps >= 0 ? nlohmann::json(a.eps) : nlohmann::json(nullptr);
-    j["samples"] = a.samples;
+    // null: the solver's own default was used.
+    j["lqr_iter"] = a.iterations ? nlohmann::json(*a.iterations) : nlohmann::json(nullptr);
+    j["eps"] = a.eps ? nlohmann::json(*a.eps) : nlohmann::json(nullptr);
+    j["samples"] = a.samples ? nlohmann::json(*a.samples) : nlohmann::json(nullptr);
     j["seed"] = a.seed;
     j["fill"] = a.fill;
     j["switch_restarts"] = a.switch_restarts;
@@ -140,8 +172,9 @@ int run_mpc(const MpcArgs& a, const std::string& command_line) {
     j["problems_per_second"] = run.problems_per_second;
     j["machine"] = {{"hardware_threads", std::thread::hardware_concurrency()}};
     j["wall_seconds"] = run.wall_seconds;
-    write_output(a.json, j.dump(2) + "\n");
+    outputs.set(json_out, json_text(j));
   }
+  outputs.commit();
   if (!a.quiet) {
     std::ostringstream os;
     os.precision(6);
@@ -188,48 +221,71 @@ Runner add_mpc_command(CLI::App& app, const std::string& command_line) {
   cmd->add_option("--solver", args->solver,
                   "Trajectory solver: ilqr (default), ceres (single shooting), ceres-ms (multiple "
                   "shooting), cem, mppi, random, nlopt:<ALGORITHM> (e.g. "
-                  "nlopt:LD_LBFGS, nlopt:LN_BOBYQA, nlopt:GN_CRS2_LM)");
-  cmd->add_option("--algorithm", args->algorithm, "NLopt algorithm for plain --solver nlopt");
-  cmd->add_option("--horizon", args->horizon, "Planning horizon T in steps (default 10)");
-  cmd->add_option("--iterations,--lqr-iter", args->iterations,
-                  "Per-tick budget: iLQR iterations (lqr_iter), CEM/MPPI iterations or NLopt "
-                  "evaluations (default: the solver's)");
-  cmd->add_option("--samples", args->samples, "Samples per iteration for cem, mppi, random");
-  cmd->add_option("--eps", args->eps,
-                  "ilqr: converged when the control step is below eps (default 1e-6; the "
-                  "homework's mpc.pytorch setting is 1e-2)");
-  cmd->add_option("--seed", args->seed, "Seed of the sampling planners (default 0)");
-  cmd->add_option("--threads", args->threads,
-                  "Threads: across the batch when --batch > 1, else inside the sampling planners "
-                  "(default 1)");
-  cmd->add_option("--steps", args->steps, "Closed-loop steps (default 200, Pendulum-v1's limit)");
+                  "nlopt:LD_LBFGS, nlopt:LN_BOBYQA, nlopt:GN_CRS2_LM)")
+      ->check(refuse_empty);
+  cmd->add_option("--algorithm", args->algorithm, "NLopt algorithm for plain --solver nlopt")
+      ->check(refuse_empty);
+  add_number(cmd, "--horizon", args->horizon, "Planning horizon T in steps (default 10)", 1, 10000);
+  add_number(cmd, "--iterations,--lqr-iter", args->iterations,
+             "Per-tick budget: iLQR iterations (lqr_iter), CEM/MPPI iterations or NLopt "
+             "evaluations (default: the solver's)",
+             1, 1000000);
+  add_number(cmd, "--samples", args->samples,
+             "Samples per iteration for cem, mppi, random (default: the solver's, 500 or 1000)", 1,
+             1000000);
+  add_number(cmd, "--eps", args->eps,
+             "ilqr: converged when the control step is below eps (default 1e-6; the "
+             "homework's mpc.pytorch setting is 1e-2)",
+             0.0, 10.0);
+  add_number(cmd, "--seed", args->seed, "Seed of the sampling planners (default 0)",
+             std::uint64_t{0}, kMaxFlagSeed);
+  add_number(cmd, "--threads", args->threads,
+             "Threads: across the batch when --batch > 1, else inside the sampling planners "
+             "(default 1)",
+             1, 256);
+  add_number(cmd, "--steps", args->steps, "Closed-loop steps (default 200, Pendulum-v1's limit)", 1,
+             1000000);
   cmd->add_option("--init", args->init,
-                  "Start state theta,thetadot (default 3.141592653589793,0: hanging down)");
+                  "Start state theta,thetadot (default 3.141592653589793,0: hanging down)")
+      ->check(refuse_empty);
   cmd->add_option("--out,--csv", args->out,
-                  "Write the closed-loop trajectory CSV here (episode 0 of a batch)");
+                  "Write the closed-loop trajectory CSV here (episode 0 of a batch)")
+      ->check(refuse_empty);
   cmd->add_option("--model", args->model,
                   "Model inside the controller: true (the Gym step, default), cvode (the "
                   "continuous pendulum integrated by CVODE: no speed clip, exact integration), "
                   "learned-params (the Gym step with g and l fitted by Ceres to 2000 random-torque "
                   "transitions of the plant) or learned / learned-features (a quadratic feature "
-                  "model fitted to the same data)");
+                  "model fitted to the same data)")
+      ->check(refuse_empty);
   cmd->add_option("--plant", args->plant,
                   "The plant: gym (Pendulum-v1, default) or cvode (its continuous-time ODE "
                   "integrated by CVODE, same reward and torque box, no speed clip)")
-      ->check(CLI::IsMember({"gym", "cvode"}));
+      ->check(CLI::IsMember({"gym", "cvode"}))
+      ->check(refuse_empty);
   cmd->add_option("--terminal-value", args->terminal_value,
                   "Value file from `lookahead value-fit`: its V becomes the terminal cost of every "
-                  "tick's problem");
+                  "tick's problem")
+      ->check(refuse_empty);
   cmd->add_option("--fill", args->fill,
                   "Warm start: the shifted plan's last control repeats the previous one (repeat, "
-                  "default) or is zero (zero, as the homework)");
-  cmd->add_option("--switch-restarts", args->switch_restarts,
-                  "Each tick, also solve from the cheapest of 2R one-switch bang-bang plans and "
-                  "keep the better plan (escapes plans stuck on a torque limit; default 0 = off)");
-  cmd->add_option("--batch", args->batch,
-                  "Closed-loop episodes run in parallel (N_BATCH); episode 0 starts at --init, "
-                  "episode i at reset(seed + i)");
-  cmd->add_option("--json", args->json, "Write a JSON summary (timings, settings) here");
+                  "default) or is zero (zero, as the homework)")
+      ->check(refuse_empty);
+  add_number(cmd, "--switch-restarts", args->switch_restarts,
+             "Each tick, also solve from the cheapest of 2R one-switch bang-bang plans and "
+             "keep the better plan (escapes plans stuck on a torque limit; default 0 = off)",
+             0, 1000);
+  add_number(cmd, "--batch", args->batch,
+             "Closed-loop episodes run in parallel (N_BATCH); episode 0 starts at --init, "
+             "episode i at reset(seed + i)",
+             1, 100000);
+  add_number(cmd, "--max-memory", args->max_memory_gib,
+             "GiB the run may hold by its pre-flight estimate (solvers at work x their "
+             "samples and horizon, plus every episode's record); a larger run is refused "
+             "before it starts (default 4)",
+             0.001, 1024.0);
+  cmd->add_option("--json", args->json, "Write a JSON summary (timings, settings) here")
+      ->check(refuse_empty);
   cmd->add_flag("--quiet", args->quiet, "Do not print the summary");
   return [args, command_line] { return run_mpc(*args, command_line); };
 }

@@ -1,12 +1,14 @@
 // `lookahead muzero train|eval`: the MuZero learning loop (rl/muzero) on a
 // discrete world, configured by a TOML file, with checkpoints, resume and a
 // JSON summary; and the greedy evaluation of a checkpoint by any search.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -16,6 +18,7 @@
 
 #include <lookahead/dynamics/csv.hpp>
 #include <lookahead/dynamics/error.hpp>
+#include <lookahead/dynamics/output_set.hpp>
 #include <lookahead/dynamics/registry.hpp>
 #include <lookahead/lab/experiment.hpp>
 #include <lookahead/rl/muzero/trainer.hpp>
@@ -23,6 +26,7 @@
 #include "cli_util.hpp"
 #include "commands.hpp"
 #include "config.hpp"
+#include "flags.hpp"
 
 namespace lookahead::cli {
 
@@ -31,18 +35,42 @@ namespace {
 const std::vector<std::string> kEnvNames = {"cartpole", "cartpole-v0", "frozenlake",
                                             "frozenlake8x8"};
 
+// Ranges a flag and a configuration key share: the same value is accepted
+// or refused wherever it is given.
+// seed and --seed: the program's seed range (cli_util.hpp).
+constexpr long long kMaxRunSeed = static_cast<long long>(kMaxFlagSeed);
+constexpr int kMaxSimulations = 100000;   // agent.[gumbel_]simulations, eval --simulations
+constexpr int kMaxEvalEpisodes = 100000;  // eval.episodes, eval --episodes
+// --max-memory: the GiB a run may hold by its pre-flight estimate, as the
+// other commands' (the built-in CartPole configuration needs about 0.03).
+constexpr double kDefaultMaxMemoryGib = 4.0;
+// eval: episodes x steps x simulations, about a day at a few microseconds each.
+constexpr double kMaxEvalSimulations = 1e10;
+
+// What `muzero train` writes into its --out directory. The marker says the
+// directory is a run of this program: train refuses any other non-empty
+// directory, so a user's files are never replaced.
+constexpr const char* kRunMarker = ".lookahead-run";
+constexpr const char* kRunMarkerText = "kind = \"lookahead muzero train\"\nformat = 1\n";
+// checkpoint.bin and log.csv are the trainer's (rl/muzero checkpoint.cpp),
+// config.toml and run.toml what eval rebuilds the run from.
+const std::vector<std::string> kRunFiles = {"checkpoint.bin", "log.csv", "config.toml", "run.toml"};
+
 void read_ints(ConfigSection& s, const std::string& key, std::vector<int>& v, int lo, int hi) {
   if (s.has(key)) s.read(key, v, lo, hi);
 }
 
 // Reads every key of a MuZero configuration file into options that start
 // from muzero::default_trainer_options(env); unknown keys are errors.
-muzero::TrainerOptions load_config(const std::string& path, const std::string& env) {
+// `path` empty: the built-in configuration; `flag` names the file's origin
+// in errors about the file itself (a directory, a device).
+muzero::TrainerOptions load_config(const std::string& path, const std::string& env,
+                                   const std::string& flag, bool use_file) {
   muzero::TrainerOptions o = muzero::default_trainer_options(env);
-  ConfigFile file = path.empty() ? ConfigFile() : ConfigFile::load(path);
+  ConfigFile file = use_file ? ConfigFile::load(path, flag) : ConfigFile();
   ConfigSection root = file.root();
   long long seed = static_cast<long long>(o.seed);
-  root.read("seed", seed, 0, std::numeric_limits<long long>::max());
+  root.read("seed", seed, 0, kMaxRunSeed);
   o.seed = static_cast<std::uint64_t>(seed);
 
   ConfigSection net = root.section("network");
@@ -115,12 +143,12 @@ muzero::TrainerOptions load_config(const std::string& path, const std::string& e
   std::string search = muzero::acting_mode_name(o.agent.mode);
   ag.read("search", search, {"mcts", "gumbel", "naive", "policy"});
   o.agent.mode = muzero::parse_acting_mode(search);
-  ag.read("simulations", o.agent.puct.simulations, 1, 100000);
+  ag.read("simulations", o.agent.puct.simulations, 1, kMaxSimulations);
   ag.read("c1", o.agent.puct.c1, 1e-9, 1e6);
   ag.read("c2", o.agent.puct.c2, 1e-9, 1e12);
   ag.read("dirichlet_alpha", o.agent.puct.dirichlet_alpha, 1e-9, 1e6);
   ag.read("dirichlet_fraction", o.agent.puct.dirichlet_fraction, 0.0, 1.0);
-  ag.read("gumbel_simulations", o.agent.gumbel.simulations, 1, 100000);
+  ag.read("gumbel_simulations", o.agent.gumbel.simulations, 1, kMaxSimulations);
   ag.read("gumbel_considered", o.agent.gumbel.max_considered_actions, 1, 1000);
   ag.read("gumbel_scale", o.agent.gumbel.gumbel_scale, 0.0, 1e6);
   ag.read("naive_depth", o.agent.depth.depth, 1, 30);
@@ -153,12 +181,16 @@ muzero::TrainerOptions load_config(const std::string& path, const std::string& e
   bu.read("max_wall_seconds", o.max_wall_seconds, 0.0, 1e9);
   o.max_env_steps = max_steps;
   o.max_episodes = max_episodes;
+  if (max_steps == 0 && max_episodes == 0)
+    throw make_error(file.source(),
+                     ": budget.max_env_steps and budget.max_episodes are both 0: training would "
+                     "never end (give one of them a limit)");
 
   ConfigSection ev = root.section("eval");
   long long interval = o.eval_interval_steps;
   ev.read("interval_steps", interval, 0, 1'000'000'000);
   o.eval_interval_steps = interval;
-  ev.read("episodes", o.eval_episodes, 1, 100000);
+  ev.read("episodes", o.eval_episodes, 1, kMaxEvalEpisodes);
   if (ev.has("solve_threshold")) {
     double threshold = 0.0;
     ev.read("solve_threshold", threshold, -1e12, 1e12);
@@ -221,24 +253,200 @@ nlohmann::json summary_json(const std::string& env, std::uint64_t seed,
   return j;
 }
 
+// ------------------------------------------------------------ pre-flight
+
+// What a run of `o` on `env` holds in memory at its peak, roughly and from
+// below: the networks with gradients and Adam moments, one training batch
+// unrolled (activations and their gradients), the replay buffer when full and
+// the log, the last two twice at a checkpoint (the state and its serialised
+// copy). The parts name the settings they grow with.
+struct MemoryEstimate {
+  double networks = 0, batch = 0, replay = 0, log = 0;
+  double total() const { return networks + batch + replay + log; }
+};
+
+MemoryEstimate estimate_memory(const muzero::TrainerOptions& o, const Environment& env,
+                               int time_limit) {
+  const auto& n = o.networks;
+  const double obs = env.observation_dim(), actions = env.action_space().n;
+  double params = 0, widths = 0;
+  const auto mlp = [&](double in, const std::vector<int>& hidden, double out) {
+    double from = in;
+    for (const int h : hidden) {
+      params += from * h + h + (n.layer_norm ? 2.0 * h : 0.0);
+      widths += h;
+      from = h;
+    }
+    params += from * out + out;
+    widths += out;
+  };
+  const auto head = [](int support) { return support == 0 ? 1.0 : 2.0 * support + 1; };
+  mlp(obs * o.replay.stack_frames, n.representation_hidden, n.latent_size);
+  mlp(n.latent_size + actions, n.dynamics_hidden, n.latent_size + head(n.reward_support));
+  mlp(n.latent_size, n.prediction_hidden, actions + head(n.value_support));
+  MemoryEstimate m;
+  m.networks = params * 8.0 * 4;  // parameters, gradients, two Adam moments
+  m.batch = static_cast<double>(o.batch_size) * (o.replay.unroll_steps + 1) * widths * 8.0 * 2;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const double steps_budget =
+      std::min(o.max_env_steps > 0 ? static_cast<double>(o.max_env_steps) : kInf,
+               o.max_episodes > 0 ? static_cast<double>(o.max_episodes) * time_limit : kInf);
+  double held = std::min(static_cast<double>(o.replay.capacity_steps), steps_budget);
+  if (o.replay.capacity_trajectories > 0)
+    held = std::min(held, static_cast<double>(o.replay.capacity_trajectories) * time_limit);
+  // A step: its observation and search policy (two heap vectors), action,
+  // reward, root value and priority.
+  m.replay = held * (8.0 * (obs + actions) + 96) * 2;
+  // A log row per episode, and an episode is at least one step.
+  const double episodes =
+      std::min(o.max_episodes > 0 ? static_cast<double>(o.max_episodes) : kInf,
+               o.max_env_steps > 0 ? static_cast<double>(o.max_env_steps) : kInf);
+  m.log = episodes * 13 * 8 * 2;
+  return m;
+}
+
+// Error naming the settings of the largest part when the run's estimate
+// exceeds --max-memory: better now than as bad_alloc hours into training.
+void check_run_memory(const muzero::TrainerOptions& o, const Environment& env, int time_limit,
+                      const std::string& source, double max_memory_gib) {
+  const MemoryEstimate m = estimate_memory(o, env, time_limit);
+  const std::pair<double, const char*> parts[] = {
+      {m.replay,
+       "the replay buffer (replay.capacity_steps, capacity_trajectories, and the budget)"},
+      {m.networks, "the networks ([network] latent_size and the hidden layers)"},
+      {m.batch, "a training batch (train.batch_size x replay.unroll_steps x the layer widths)"},
+      {m.log, "the log, a row per episode (budget.max_env_steps without budget.max_episodes)"}};
+  const auto* largest = &parts[0];
+  for (const auto& p : parts)
+    if (p.first > largest->first) largest = &p;
+  check_memory(m.total(), max_memory_gib,
+               source + ": this run, most of it for " + largest->second + ",", "--max-memory");
+}
+
+// -------------------------------------------------------- run directories
+
+// Error unless `out` may be a MuZero run directory: absent, empty, or marked
+// by an earlier `muzero train` (.lookahead-run). A directory written before
+// the marker existed (nothing but the run's own files, a checkpoint among
+// them) is a run too: --resume continues it, and without --resume its
+// checkpoint is refused as any run's is. Anything else is someone's
+// directory: it is refused, naming its first file, so nothing of theirs is
+// replaced.
+void check_run_directory(const std::string& out) {
+  namespace fs = std::filesystem;
+  check_output_directory("--out", out);
+  std::error_code ec;
+  if (!fs::exists(out, ec)) return;
+  std::vector<std::string> names;
+  fs::directory_iterator it(out, ec), end;
+  for (; !ec && it != end; it.increment(ec)) names.push_back(it->path().filename().string());
+  if (ec) throw make_error("--out: cannot list '", out, "': ", ec.message());
+  std::sort(names.begin(), names.end());
+  if (names.empty()) return;
+  if (std::find(names.begin(), names.end(), kRunMarker) != names.end()) {
+    const std::string marker = (fs::path(out) / kRunMarker).string();
+    std::string text;
+    std::error_code kind;
+    if (fs::is_regular_file(fs::symlink_status(marker, kind))) {
+      try {
+        text = read_text_file(marker);
+      } catch (const Error& e) {
+        throw make_error("--out: ", e.what());
+      }
+    }
+    if (text != kRunMarkerText)
+      throw make_error("--out: '", marker,
+                       "' is not the marker of a MuZero run of this format (expected: ",
+                       "kind = \"lookahead muzero train\", format = 1)");
+    return;
+  }
+  // A run's own file, or the temporary of one that a killed write left.
+  const auto own = [](const std::string& name) {
+    for (const std::string& f : kRunFiles)
+      if (name == f || name.rfind("." + f + ".tmp.", 0) == 0) return true;
+    return false;
+  };
+  const bool legacy = std::all_of(names.begin(), names.end(), own) &&
+                      std::find(names.begin(), names.end(), "checkpoint.bin") != names.end();
+  if (legacy) return;
+  throw make_error("--out: '", out, "' is not a MuZero run directory (it holds '", names.front(),
+                   "' and no ", kRunMarker,
+                   " marker); give a new or empty directory so nothing of yours is replaced");
+}
+
+// Error when the output `resolved` (of `flag`) is one of the run's files in
+// `dir`: a summary must never replace the checkpoint it describes.
+void refuse_run_file(const std::string& flag, const std::string& path, const std::string& resolved,
+                     const std::string& dir, const std::string& dir_flag) {
+  namespace fs = std::filesystem;
+  std::vector<std::string> files = kRunFiles;
+  files.push_back(kRunMarker);
+  for (const std::string& f : files) {
+    std::error_code ec;
+    const fs::path p = fs::weakly_canonical(fs::absolute(fs::path(dir) / f), ec);
+    if (!ec && p.string() == resolved)
+      throw make_error(flag, ": '", path, "' is the run's ", f, " (", dir_flag, " '", dir,
+                       "'): give the summary a file of its own");
+  }
+}
+
+// The canonical form of an input file, to compare with an output's.
+std::string canonical_input(const std::string& path) {
+  std::error_code ec;
+  const auto p = std::filesystem::weakly_canonical(std::filesystem::absolute(path, ec), ec);
+  return ec ? std::string() : p.string();
+}
+
+std::string dump(const nlohmann::json& j) {
+  // The command line and paths may hold bytes that are not UTF-8: shown as
+  // U+FFFD rather than failing after the work.
+  return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+}
+
+// ------------------------------------------------------------------ train
+
 struct TrainArgs {
   std::string env = "cartpole";
   std::string config;
+  bool config_set = false;
   std::string out;
   bool resume = false;
   bool stop_when_solved = false;
-  long long seed = -1;
+  std::optional<long long> seed;
   std::string json;
+  bool json_set = false;
   bool quiet = false;
+  double max_memory_gib = kDefaultMaxMemoryGib;
 };
 
 int run_train(const TrainArgs& a, const std::string& command_line) {
-  if (a.out.empty()) throw make_error("--out: a directory is required");
-  muzero::TrainerOptions o = load_config(a.config, a.env);
-  if (a.seed >= 0) o.seed = static_cast<std::uint64_t>(a.seed);
+  namespace fs = std::filesystem;
+  muzero::TrainerOptions o = load_config(a.config, a.env, "--config", a.config_set);
+  if (a.seed) o.seed = static_cast<std::uint64_t>(*a.seed);
   if (a.stop_when_solved) o.stop_when_solved = true;
   o.checkpoint_dir = a.out;
   const auto env = build_env(a.env);
+  check_run_memory(o, *env, registered_time_limit(a.env), a.config_set ? a.config : "(defaults)",
+                   a.max_memory_gib);
+
+  // Every output is checked before training starts: the run directory, each
+  // file in it, and --json (which must be none of them, nor the config).
+  check_run_directory(a.out);
+  OutputSet start;
+  const auto marker = start.add("--out", (fs::path(a.out) / kRunMarker).string());
+  const auto config_copy = start.add("--out", (fs::path(a.out) / "config.toml").string());
+  const auto run_file = start.add("--out", (fs::path(a.out) / "run.toml").string());
+  for (const char* f : {"checkpoint.bin", "log.csv"})
+    start.add("--out", (fs::path(a.out) / f).string());  // checked, written by the trainer
+  OutputSet finish;
+  std::optional<OutputSet::Handle> json;
+  if (a.json_set) {
+    start.add("--json", a.json);  // two outputs on one file: an error now
+    json = finish.add("--json", a.json);
+    if (a.config_set && finish.resolved(*json) == canonical_input(a.config))
+      throw make_error("--json: '", a.json, "' is the --config file: give the summary its own");
+  }
+
   muzero::Trainer trainer(*env, o);
   if (a.resume) {
     if (!muzero::Trainer::has_checkpoint(a.out))
@@ -250,12 +458,12 @@ int run_train(const TrainArgs& a, const std::string& command_line) {
                      "directory");
   }
   // What eval needs to rebuild the run: the environment, the seed and the configuration.
-  std::filesystem::create_directories(a.out);
-  const std::string config_text = a.config.empty() ? std::string() : read_text_file(a.config);
   std::ostringstream run;
   run << "env = \"" << a.env << "\"\nseed = " << o.seed << "\n";
-  write_output(a.out + "/config.toml", config_text);
-  write_output(a.out + "/run.toml", run.str());
+  start.set(marker, kRunMarkerText);
+  start.set(config_copy, a.config_set ? read_text_file(a.config) : std::string());
+  start.set(run_file, run.str());
+  start.commit();
 
   const bool tty = ::isatty(2) == 1;
   if (!a.quiet)
@@ -276,8 +484,10 @@ int run_train(const TrainArgs& a, const std::string& command_line) {
     });
   const muzero::TrainerSummary s = trainer.run();
   if (!a.quiet && tty) std::cerr << "\n";
-  if (!a.json.empty())
-    write_output(a.json, summary_json(env->name(), o.seed, s, command_line).dump(2) + "\n");
+  if (json) {
+    finish.set(*json, dump(summary_json(env->name(), o.seed, s, command_line)));
+    finish.commit();
+  }
   if (!a.quiet) {
     std::ostringstream os;
     os << "muzero train on " << env->name() << " (seed " << o.seed
@@ -294,39 +504,80 @@ int run_train(const TrainArgs& a, const std::string& command_line) {
   return s.status == muzero::TrainerStatus::NonFiniteLoss ? 1 : 0;
 }
 
+// ------------------------------------------------------------------- eval
+
 struct EvalArgs {
   std::string checkpoint;
   int episodes = 20;
   std::string search = "mcts";
-  int simulations = 0;
+  std::optional<int> simulations;
   std::string json;
+  bool json_set = false;
   bool quiet = false;
+  double max_memory_gib = kDefaultMaxMemoryGib;
 };
 
 int run_eval(const EvalArgs& a, const std::string& command_line) {
-  if (a.episodes < 1) throw make_error("--episodes: ", a.episodes, " must be >= 1");
-  const std::string run_path = a.checkpoint + "/run.toml";
-  if (!std::filesystem::exists(run_path))
+  namespace fs = std::filesystem;
+  const muzero::ActingMode mode = muzero::parse_acting_mode(a.search);
+  if (a.simulations && mode != muzero::ActingMode::Mcts && mode != muzero::ActingMode::Gumbel)
+    throw make_error("--simulations: --search ", a.search,
+                     " runs no simulations (only mcts and gumbel do)");
+  if (a.checkpoint.empty()) throw Error("--checkpoint: the path is empty");
+  std::error_code ec;
+  const auto kind = fs::status(a.checkpoint, ec).type();
+  if (kind != fs::file_type::not_found) {
+    if (ec) throw make_error("--checkpoint: cannot use '", a.checkpoint, "': ", ec.message());
+    if (kind != fs::file_type::directory)
+      throw make_error("--checkpoint: '", a.checkpoint,
+                       "' is not a directory (give a `muzero train --out` directory)");
+  }
+  const std::string run_path = (fs::path(a.checkpoint) / "run.toml").string();
+  if (fs::symlink_status(run_path, ec).type() == fs::file_type::not_found)
     throw make_error("--checkpoint '", a.checkpoint, "': no run.toml (not a muzero train --out)");
-  ConfigFile run = ConfigFile::load(run_path);
+  // The summary is checked before the work, and must not be one of the run's files.
+  OutputSet outputs;
+  std::optional<OutputSet::Handle> json;
+  if (a.json_set) {
+    json = outputs.add("--json", a.json);
+    refuse_run_file("--json", a.json, outputs.resolved(*json), a.checkpoint, "--checkpoint");
+  }
+  ConfigFile run = ConfigFile::load(run_path, "--checkpoint");
   std::string env_name;
   long long seed = 0;
   run.root().read("env", env_name, kEnvNames);
+  // Whatever seed an earlier version wrote.
   run.root().read("seed", seed, 0, std::numeric_limits<long long>::max());
   run.finish();
-  const std::string config_path = a.checkpoint + "/config.toml";
-  muzero::TrainerOptions o = load_config(
-      std::filesystem::exists(config_path) && std::filesystem::file_size(config_path) > 0
-          ? config_path
-          : std::string(),
-      env_name);
+  const std::string config_path = (fs::path(a.checkpoint) / "config.toml").string();
+  // An empty config.toml is a run on the built-in configuration; anything
+  // else there (a link loop, a directory) is loaded and refused by name.
+  const auto config_kind = fs::symlink_status(config_path, ec).type();
+  const bool has_config =
+      config_kind != fs::file_type::not_found &&
+      !(config_kind == fs::file_type::regular && fs::file_size(config_path, ec) == 0);
+  muzero::TrainerOptions o = load_config(config_path, env_name, "--checkpoint", has_config);
   o.seed = static_cast<std::uint64_t>(seed);
   const auto env = build_env(env_name);
+  check_run_memory(o, *env, registered_time_limit(env_name), has_config ? config_path : run_path,
+                   a.max_memory_gib);
   muzero::Trainer trainer(*env, o);
   trainer.load_checkpoint(a.checkpoint);
   muzero::AgentOptions agent = o.agent;
-  agent.mode = muzero::parse_acting_mode(a.search);
-  if (a.simulations > 0) agent.puct.simulations = agent.gumbel.simulations = a.simulations;
+  agent.mode = mode;
+  if (a.simulations) agent.puct.simulations = agent.gumbel.simulations = *a.simulations;
+  // Evaluation keeps no checkpoint: work that would take days is refused
+  // rather than started (a simulation costs microseconds).
+  const double simulations = mode == muzero::ActingMode::Mcts     ? agent.puct.simulations
+                             : mode == muzero::ActingMode::Gumbel ? agent.gumbel.simulations
+                                                                  : 1.0;
+  const double work = double(a.episodes) * registered_time_limit(env_name) * simulations;
+  if (work > kMaxEvalSimulations)
+    throw make_error("--episodes ", a.episodes, " x ", registered_time_limit(env_name), " steps x ",
+                     simulations,
+                     " simulations (--simulations or the config's) = ", lab::format_quoted(work),
+                     " simulations, more than an evaluation may run (",
+                     lab::format_quoted(kMaxEvalSimulations), ": days of work)");
   const auto start = std::chrono::steady_clock::now();
   const muzero::EvaluationResult e =
       muzero::evaluate(trainer.networks(), *env, agent, a.episodes, o.replay.stack_frames,
@@ -334,15 +585,20 @@ int run_eval(const EvalArgs& a, const std::string& command_line) {
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const muzero::TrainerSummary& s = trainer.summary();
-  if (!a.json.empty()) {
+  if (json) {
     nlohmann::json j = summary_json(env->name(), o.seed, s, command_line);
     j["search"] = muzero::acting_mode_name(agent.mode);
     j["eval_episodes"] = a.episodes;
+    j["eval_simulations"] =
+        agent.mode == muzero::ActingMode::Gumbel ? nlohmann::json(agent.gumbel.simulations)
+        : agent.mode == muzero::ActingMode::Mcts ? nlohmann::json(agent.puct.simulations)
+                                                 : nlohmann::json(nullptr);
     j["eval_mean_return"] = e.mean_return;
     j["eval_std_return"] = e.std_return;
     j["eval_returns"] = e.returns;
     j["eval_wall_seconds"] = seconds;
-    write_output(a.json, j.dump(2) + "\n");
+    outputs.set(*json, dump(j));
+    outputs.commit();
   }
   if (!a.quiet) {
     std::ostringstream os;
@@ -368,29 +624,45 @@ Runner add_muzero_command(CLI::App& app, const std::string& command_line) {
       "train", "Self-play and training interleaved, periodic greedy evaluation, checkpoints");
   t->add_option("--env", train->env, "World: cartpole (default), cartpole-v0, frozenlake")
       ->check(CLI::IsMember(kEnvNames));
-  t->add_option("--config", train->config,
-                "TOML configuration (default: the built-in CartPole configuration, as "
-                "examples/configs/muzero_cartpole.toml)");
-  t->add_option("--out", train->out, "Directory of the checkpoint, log.csv and run files")
+  auto* config = t->add_option("--config", train->config,
+                               "TOML configuration (default: the built-in CartPole configuration, "
+                               "as examples/configs/muzero_cartpole.toml)");
+  t->add_option("--out", train->out,
+                "Directory of the checkpoint, log.csv and run files: new, empty, or an earlier "
+                "run's (marked by its .lookahead-run)")
       ->required();
   t->add_flag("--resume", train->resume, "Continue the checkpoint in --out exactly");
-  t->add_option("--seed", train->seed, "Seed (overrides the file's)");
+  add_number(t, "--seed", train->seed, "Seed (overrides the file's)", 0LL, kMaxRunSeed);
   t->add_flag(
       "--stop-when-solved", train->stop_when_solved,
       "Stop at the first evaluation at or above the solve threshold (as eval.stop_when_solved)");
-  t->add_option("--json", train->json, "Write a JSON summary here");
+  auto* train_json = t->add_option("--json", train->json, "Write a JSON summary here");
   t->add_flag("--quiet", train->quiet, "No progress or summary");
+  add_number(t, "--max-memory", train->max_memory_gib,
+             "GiB the run may hold by its pre-flight estimate (networks, a training batch, the "
+             "replay buffer and the log); a larger one is refused before it starts (default 4)",
+             0.001, 1024.0);
   auto eval = std::make_shared<EvalArgs>();
   auto* e = cmd->add_subcommand("eval", "Greedy evaluation of a checkpoint by any search");
   e->add_option("--checkpoint", eval->checkpoint, "A `muzero train --out` directory")->required();
-  e->add_option("--episodes", eval->episodes, "Evaluation episodes (default 20)");
+  add_number(e, "--episodes", eval->episodes, "Evaluation episodes (default 20)", 1,
+             kMaxEvalEpisodes);
   e->add_option("--search", eval->search, "mcts (default), gumbel, naive or policy")
       ->check(CLI::IsMember(muzero::acting_mode_names()));
-  e->add_option("--simulations", eval->simulations,
-                "Simulations of mcts / gumbel (default: the configuration's)");
-  e->add_option("--json", eval->json, "Write a JSON summary here");
+  add_number(e, "--simulations", eval->simulations,
+             "Simulations of mcts / gumbel (default: the configuration's agent.simulations or "
+             "agent.gumbel_simulations)",
+             1, kMaxSimulations);
+  auto* eval_json = e->add_option("--json", eval->json, "Write a JSON summary here");
   e->add_flag("--quiet", eval->quiet, "No summary");
-  return [train, eval, t, command_line] {
+  add_number(e, "--max-memory", eval->max_memory_gib,
+             "GiB the run may hold by its pre-flight estimate (networks, a training batch, the "
+             "replay buffer and the log); a larger one is refused before it starts (default 4)",
+             0.001, 1024.0);
+  return [train, eval, t, config, train_json, eval_json, command_line] {
+    train->config_set = config->count() > 0;
+    train->json_set = train_json->count() > 0;
+    eval->json_set = eval_json->count() > 0;
     if (t->parsed()) return run_train(*train, command_line);
     return run_eval(*eval, command_line);
   };

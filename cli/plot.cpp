@@ -1,6 +1,8 @@
 #include "plot.hpp"
 
+#include <cerrno>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <sstream>
 
@@ -108,29 +110,54 @@ bool gnuplot_available() {
   return std::system("command -v gnuplot >/dev/null 2>&1") == 0;
 }
 
-void plot_png(const lab::Figure& f, const CsvTable& table, const std::string& csv_path,
-              const std::string& png_path) {
+namespace {
+
+// A private directory for gnuplot's files, removed with everything in it
+// when the figure is done (or failed).
+class ScratchDirectory {
+ public:
+  explicit ScratchDirectory(const std::string& where) {
+    std::error_code ec;
+    const std::filesystem::path base = std::filesystem::temp_directory_path(ec);
+    std::string pattern =
+        (ec ? std::filesystem::path("/tmp") : base).string() + "/lookahead-plot-XXXXXX";
+    if (::mkdtemp(pattern.data()) == nullptr)
+      throw make_error("cannot draw ", where, ": no temporary directory for gnuplot ('", pattern,
+                       "': ", std::strerror(errno), ")");
+    path_ = pattern;
+  }
+  ~ScratchDirectory() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  ScratchDirectory(const ScratchDirectory&) = delete;
+  ScratchDirectory& operator=(const ScratchDirectory&) = delete;
+  std::filesystem::path operator/(const std::string& name) const { return path_ / name; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+}  // namespace
+
+std::string render_png(const lab::Figure& f, const CsvTable& table, const std::string& where) {
   namespace fs = std::filesystem;
   if (!gnuplot_available())
     throw Error("gnuplot is not installed: run scripts/setup (Debian package gnuplot-nox)");
-  const fs::path png(png_path);
-  const std::string stem = png.stem().string();
-  const fs::path dir = png.has_parent_path() ? png.parent_path() : fs::path(".");
-  const std::string tag = ".tmp." + std::to_string(::getpid());
-  const fs::path tmp_png = dir / ("." + stem + tag + ".png");
-  const fs::path script = dir / ("." + stem + tag + ".gp");
-  const fs::path log = dir / ("." + stem + tag + ".log");
   const int n = static_cast<int>(f.panels.size());
   std::vector<std::vector<std::string>> clauses;
-  for (const lab::Panel& p : f.panels) clauses.push_back(plot_clauses(p, table, png_path));
+  for (const lab::Panel& p : f.panels) clauses.push_back(plot_clauses(p, table, where));
+  const ScratchDirectory scratch(where);
+  const fs::path csv = scratch / "data.csv", png = scratch / "figure.png",
+                 script = scratch / "figure.gp", log = scratch / "gnuplot.log";
   std::ostringstream gp;
   gp << "set terminal pngcairo size 900," << 280 * n + 40 << " font 'Sans,10'\n"
-     << "set output " << gp_string(tmp_png.string()) << "\n"
+     << "set output " << gp_string(png.string()) << "\n"
      << "set datafile separator ','\n"
      << "set datafile missing 'nan'\n"
      << "set termoption noenhanced\nset grid\nset key outside right top\n"
      << "set offsets graph 0.03, graph 0.03, graph 0.05, graph 0.05\n"
-     << "DATA = " << gp_string(csv_path) << "\n"
+     << "DATA = " << gp_string(csv.string()) << "\n"
      << "set multiplot layout " << n << ",1 title " << gp_string(f.title) << "\n";
   for (std::size_t k = 0; k < f.panels.size(); ++k) {
     const lab::Panel& p = f.panels[k];
@@ -142,29 +169,28 @@ void plot_png(const lab::Figure& f, const CsvTable& table, const std::string& cs
     gp << "\n";
   }
   gp << "unset multiplot\n";
-  write_file_atomic(script.string(), gp.str());
+  try {
+    write_file_atomic(csv.string(), to_csv(table));
+    write_file_atomic(script.string(), gp.str());
+  } catch (const Error& e) {
+    throw make_error("cannot draw ", where, ": ", e.what());
+  }
   const std::string cmd =
       "gnuplot " + quoted(script.string()) + " >" + quoted(log.string()) + " 2>&1";
   const int rc = std::system(cmd.c_str());
   std::error_code ec;
-  if (rc != 0 || !fs::exists(tmp_png)) {
+  if (rc != 0 || !fs::is_regular_file(png, ec)) {
     std::string why;
     try {
       why = read_text_file(log.string());
     } catch (const Error&) {
     }
-    fs::remove(tmp_png, ec);
-    fs::remove(script, ec);
-    fs::remove(log, ec);
     while (!why.empty() && why.back() == '\n') why.pop_back();
     const auto last = why.rfind('\n');
-    throw make_error("gnuplot failed for ", png_path, ": ",
+    throw make_error("gnuplot failed for ", where, ": ",
                      last == std::string::npos ? why : why.substr(last + 1));
   }
-  fs::rename(tmp_png, png, ec);
-  fs::remove(script, ec);
-  fs::remove(log, ec);
-  if (ec) throw make_error("cannot write ", png_path, ": ", ec.message());
+  return read_text_file(png.string());
 }
 
 }  // namespace lookahead::cli

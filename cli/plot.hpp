@@ -1,7 +1,7 @@
 #pragma once
 // PNG figures with gnuplot: an experiment's Figure (lab/experiment.hpp: panels
-// of series over the columns of one CSV table) rendered from the table's CSV
-// file. Written to a temporary file and renamed, like every output.
+// of series over the columns of one CSV table) rendered into bytes, which the
+// caller writes through its OutputSet with the command's other outputs.
 
 #include <string>
 
@@ -19,10 +19,10 @@ bool gnuplot_available();
 std::vector<std::string> plot_clauses(const lab::Panel& panel, const CsvTable& table,
                                       const std::string& where);
 
-/// Renders `figure` of `table` (already written to `csv_path`) into
-/// `png_path` (atomically). Throws Error naming gnuplot's complaint when it
-/// fails, or saying how to install it.
-void plot_png(const lab::Figure& figure, const CsvTable& table, const std::string& csv_path,
-              const std::string& png_path);
+/// The PNG of `figure` drawn from `table`. gnuplot works in a private
+/// temporary directory (removed afterwards), so nothing is written next to
+/// any output. Throws Error naming `where` (the figure's output path) and
+/// gnuplot's complaint when it fails, or saying how to install it.
+std::string render_png(const lab::Figure& figure, const CsvTable& table, const std::string& where);
 
 }  // namespace lookahead::cli

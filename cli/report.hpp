@@ -8,6 +8,7 @@
 
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -15,12 +16,22 @@
 
 #include <lookahead/lab/experiment.hpp>
 
+#include "cli_util.hpp"
 #include "experiment_output.hpp"
 #include "report_document.hpp"
 
 namespace lookahead::cli::report {
 
 inline constexpr const char* kSchema = "lookahead-report/1";
+/// The report's own file in its directory: the first line names the format,
+/// every further line a file the report wrote (relative). What it lists is
+/// all a later report may replace there.
+inline constexpr const char* kManifestName = ".lookahead-report";
+inline constexpr const char* kManifestFormat = "lookahead-report-manifest/1";
+/// `--jobs` and a config's `jobs`: experiments side by side.
+inline constexpr int kMaxJobs = 64;
+/// `--seed` and a config's `seed`: the base seed, in the program's seed range.
+inline constexpr long long kMaxReportSeed = static_cast<long long>(kMaxFlagSeed);
 
 struct ReportArgs {
   std::string profile = "quick";
@@ -32,8 +43,10 @@ struct ReportArgs {
   std::string only;
   bool quiet = false;
   bool latex = false;
-  // Which flags were given (they override the config file).
+  // Which flags were given (they override the config file; a given --only or
+  // --config must not be empty).
   bool profile_set = false, seeds_set = false, jobs_set = false, seed_set = false;
+  bool only_set = false, config_set = false;
 };
 
 struct Planned {
@@ -93,14 +106,26 @@ nlohmann::json machine_json();
 /// Everything the report states, machine-readable.
 nlohmann::json summary_json(const ReportInputs& in);
 
-/// Error unless `dir` may be replaced: absent, empty, or an earlier report.
-void check_replaceable(const std::filesystem::path& dir);
+/// The directory `out` (--out) names, checked before any experiment runs:
+/// not empty, not a file, device or loop of links, its parent writable (the
+/// report is written next to it and swapped in). A symbolic link is followed:
+/// the report replaces the directory it points to and the link stays.
+std::filesystem::path report_directory(const std::string& out);
+/// Error naming `given` (the --out text) unless `dir` may be replaced:
+/// absent, empty, or an earlier report holding nothing but the files its
+/// manifest lists (the first other file is named).
+void check_replaceable(const std::filesystem::path& dir, const std::string& given);
+/// Writes the manifest of the finished report at `tmp`: every file in it.
+void write_manifest(const std::filesystem::path& tmp);
 /// The temporary directory of this process for the report at `dir`.
 std::filesystem::path temporary_for(const std::filesystem::path& dir);
 /// Removes what a killed earlier run for `dir` left behind; returns how many.
 int remove_stale_temporaries(const std::filesystem::path& dir);
 /// Moves the finished report at `tmp` to `dir`, atomically replacing an
-/// earlier one.
-void install_report(const std::filesystem::path& tmp, const std::filesystem::path& dir);
+/// earlier one, and removes the files the earlier one's manifest lists.
+/// Returns where anything else found in it was kept (a file added during the
+/// run), nullopt when there was nothing.
+std::optional<std::filesystem::path> install_report(const std::filesystem::path& tmp,
+                                                    const std::filesystem::path& dir);
 
 }  // namespace lookahead::cli::report

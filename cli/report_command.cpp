@@ -13,9 +13,11 @@
 
 #include <lookahead/dynamics/csv.hpp>
 #include <lookahead/dynamics/error.hpp>
+#include <lookahead/dynamics/output_set.hpp>
 
 #include "cli_util.hpp"
 #include "commands.hpp"
+#include "flags.hpp"
 #include "plot.hpp"
 #include "report.hpp"
 
@@ -40,15 +42,45 @@ bool have_program(const std::string& name) {
   return std::system(("command -v " + name + " >/dev/null 2>&1").c_str()) == 0;
 }
 
+// Writes the finished report into the fresh temporary directory `tmp`.
+// Returns the note on report.tex / report.pdf ("" without --latex).
+std::string write_report(const ReportArgs& a, const ReportInputs& in, const fs::path& tmp) {
+  const ReportDocument doc = build_document(in);
+  OutputSet files;
+  const auto md = files.add("--out", (tmp / "index.md").string());
+  const auto html = files.add("--out", (tmp / "index.html").string());
+  const auto summary = files.add("--out", (tmp / "summary.json").string());
+  files.set(md, render_markdown(doc));
+  files.set(html, render_html(doc, tmp.string()));
+  // Paths and the command line may hold bytes that are not UTF-8: JSON
+  // shows them as U+FFFD instead of failing.
+  files.set(summary,
+            summary_json(in).dump(1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+  if (a.latex) files.set(files.add("--out", (tmp / "report.tex").string()), render_latex(doc));
+  files.commit();
+  if (!a.latex) return "";
+  if (!have_program("pdflatex"))
+    return "report.tex written; install pdflatex (Debian: texlive-latex-recommended) for "
+           "report.pdf";
+  const std::string cmd = "cd '" + tmp.string() +
+                          "' && pdflatex -interaction=nonstopmode -halt-on-error report.tex "
+                          ">pdflatex.log 2>&1 && pdflatex -interaction=nonstopmode "
+                          "-halt-on-error report.tex >>pdflatex.log 2>&1";
+  return std::system(cmd.c_str()) == 0
+             ? "report.pdf written"
+             : "pdflatex failed (see pdflatex.log); report.tex is complete";
+}
+
 int run_report(const ReportArgs& a, const std::string& command_line) {
   ReportConfig rc = load_report_config(a);
-  const fs::path out = fs::absolute(a.out);
-  check_replaceable(out);
+  // Every check of the output comes before the first experiment.
+  const fs::path out = report_directory(a.out);
+  check_replaceable(out, a.out);
+  if (!gnuplot_available())
+    throw Error("report: gnuplot is not installed (run scripts/setup; Debian package gnuplot-nox)");
   if (const int stale = remove_stale_temporaries(out); stale > 0 && !a.quiet)
     std::cerr << "report: removed " << stale << " temporary director" << (stale == 1 ? "y" : "ies")
               << " left by an interrupted run\n";
-  if (!gnuplot_available())
-    throw Error("report: gnuplot is not installed (run scripts/setup; Debian package gnuplot-nox)");
   const std::string started = utc_now();
   const auto t0 = Clock::now();
   if (!a.quiet)
@@ -64,11 +96,17 @@ int run_report(const ReportArgs& a, const std::string& command_line) {
     throw make_error("report: ", failed.size(), " experiment(s) failed, no report written (",
                      join(failed, "; "), ")");
 
-  fs::create_directories(out.parent_path());
+  std::error_code ec;
+  fs::create_directories(out.parent_path(), ec);
+  if (ec)
+    throw make_error("--out: cannot create '", out.parent_path().string(), "': ", ec.message());
   const fs::path tmp = temporary_for(out);
-  fs::remove_all(tmp);
-  fs::create_directories(tmp / "figures");
-  fs::create_directories(tmp / "data");
+  fs::remove_all(tmp, ec);
+  fs::create_directories(tmp / "figures", ec);
+  if (!ec) fs::create_directories(tmp / "data", ec);
+  if (ec)
+    throw make_error("--out: cannot create the temporary report '", tmp.string(),
+                     "': ", ec.message());
   try {
     ReportInputs in;
     in.config = &rc;
@@ -88,36 +126,23 @@ int run_report(const ReportArgs& a, const std::string& command_line) {
       in.files[o.result.name] = files;
     }
     in.wall_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
-    const ReportDocument doc = build_document(in);
-    write_file_atomic((tmp / "index.md").string(), render_markdown(doc));
-    write_file_atomic((tmp / "index.html").string(), render_html(doc, tmp.string()));
-    write_file_atomic((tmp / "summary.json").string(), summary_json(in).dump(1) + "\n");
-    std::string latex_note;
-    if (a.latex) {
-      write_file_atomic((tmp / "report.tex").string(), render_latex(doc));
-      if (have_program("pdflatex")) {
-        const std::string cmd = "cd '" + tmp.string() +
-                                "' && pdflatex -interaction=nonstopmode -halt-on-error report.tex "
-                                ">pdflatex.log 2>&1 && pdflatex -interaction=nonstopmode "
-                                "-halt-on-error report.tex >>pdflatex.log 2>&1";
-        latex_note = std::system(cmd.c_str()) == 0
-                         ? "report.pdf written"
-                         : "pdflatex failed (see pdflatex.log); report.tex is complete";
-      } else {
-        latex_note =
-            "report.tex written; install pdflatex (Debian: texlive-latex-recommended) for "
-            "report.pdf";
-      }
-    }
-    install_report(tmp, out);
+    const std::string latex_note = write_report(a, in, tmp);
+    write_manifest(tmp);
+    const auto kept = install_report(tmp, out);
+    if (kept)
+      std::cerr << "report: files that the earlier report did not write were added to '" << a.out
+                << "' while this one ran; they are kept in '" << kept->string() << "'\n";
     if (!a.quiet) {
-      std::cout << "report: " << (out / "index.md").string() << "\n"
-                << "        " << (out / "index.html").string() << " (self-contained)\n"
-                << "        " << (out / "summary.json").string() << "\n";
+      const fs::path shown = fs::absolute(a.out, ec);
+      std::cout << "report: " << (shown / "index.md").string() << "\n"
+                << "        " << (shown / "index.html").string() << " (self-contained)\n"
+                << "        " << (shown / "summary.json").string() << "\n";
       if (!latex_note.empty()) std::cout << "        " << latex_note << "\n";
     }
+  } catch (const fs::filesystem_error& e) {
+    fs::remove_all(tmp, ec);
+    throw make_error("--out: cannot write the report at '", a.out, "': ", e.code().message());
   } catch (...) {
-    std::error_code ec;
     fs::remove_all(tmp, ec);
     throw;
   }
@@ -137,23 +162,31 @@ Runner add_report_command(CLI::App& app, const std::string& command_line) {
                                   "tiny (seconds, for tests), quick (under 10 minutes on two "
                                   "cores; default) or full (the task issues' settings)")
                       ->check(CLI::IsMember({"tiny", "quick", "full"}));
-  cmd->add_option("--out", a->out, "Report directory (default results/report)");
-  auto* seeds = cmd->add_option("--seeds", a->seeds,
-                                "Seeds per experiment where it averages (default: the profile's)");
-  auto* jobs = cmd->add_option("--jobs", a->jobs, "Experiments run in parallel (default 2)");
-  auto* seed = cmd->add_option("--seed", a->seed, "Base seed (default 0)");
-  cmd->add_option("--config", a->config,
-                  "TOML file of settings (see examples/configs/report.toml); unknown keys are "
-                  "errors");
-  cmd->add_option("--only", a->only,
-                  "Comma-separated experiments or families (mpc, dyna, search, muzero) to run");
+  cmd->add_option("--out", a->out,
+                  "Report directory (default results/report): absent, empty or an earlier "
+                  "report holding only its own files; a link to one is written through");
+  auto* seeds = add_number(cmd, "--seeds", a->seeds,
+                           "Seeds per experiment where it averages (0, the default: the "
+                           "profile's)",
+                           0, kMaxSeeds);
+  auto* jobs =
+      add_number(cmd, "--jobs", a->jobs, "Experiments run in parallel (default 2)", 1, kMaxJobs);
+  auto* seed = add_number(cmd, "--seed", a->seed, "Base seed (default 0)", 0LL, kMaxReportSeed);
+  auto* config = cmd->add_option("--config", a->config,
+                                 "TOML file of settings (see examples/configs/report.toml); "
+                                 "unknown keys are errors");
+  auto* only =
+      cmd->add_option("--only", a->only,
+                      "Comma-separated experiments or families (mpc, dyna, search, muzero) to run");
   cmd->add_flag("--latex", a->latex, "Also write report.tex (and report.pdf with pdflatex)");
   cmd->add_flag("--quiet", a->quiet, "No progress and no summary");
-  return [a, profile, seeds, jobs, seed, command_line] {
+  return [a, profile, seeds, jobs, seed, config, only, command_line] {
     a->profile_set = profile->count() > 0;
     a->seeds_set = seeds->count() > 0;
     a->jobs_set = jobs->count() > 0;
     a->seed_set = seed->count() > 0;
+    a->config_set = config->count() > 0;
+    a->only_set = only->count() > 0;
     return run_report(*a, command_line);
   };
 }

@@ -13,28 +13,33 @@ namespace lookahead::cli::report {
 
 ReportConfig load_report_config(const ReportArgs& a) {
   ReportConfig rc;
-  ConfigFile file = a.config.empty() ? ConfigFile() : ConfigFile::load(a.config);
+  ConfigFile file = a.config_set ? ConfigFile::load(a.config, "--config") : ConfigFile();
   rc.source = file.source();
   ConfigSection root = file.root();
   std::string profile = "quick";
   root.read("profile", profile, {"tiny", "quick", "full"});
-  root.read("seeds", rc.seeds, 0, 1000);
-  root.read("jobs", rc.jobs, 1, 64);
-  root.read("seed", rc.seed, 0, (1LL << 62));
+  // The same ranges as --seeds, --jobs and --seed (report_command.cpp).
+  root.read("seeds", rc.seeds, 0, kMaxSeeds);
+  root.read("jobs", rc.jobs, 1, kMaxJobs);
+  root.read("seed", rc.seed, 0, kMaxReportSeed);
   const std::vector<std::string> names_all = lab::experiment_names();
   if (a.profile_set) profile = a.profile;
   if (a.seeds_set) rc.seeds = a.seeds;
   if (a.jobs_set) rc.jobs = a.jobs;
   if (a.seed_set) rc.seed = a.seed;
   rc.profile = lab::parse_experiment_profile(profile, "--profile");
-  if (rc.jobs < 1) throw make_error("--jobs: ", rc.jobs, " must be at least 1");
-  if (rc.seeds < 0) throw make_error("--seeds: ", rc.seeds, " must be 0 (the default) or more");
 
-  // --only: experiment or family names, comma separated.
+  // --only: experiment or family names, comma separated. Given, it must name
+  // something: an empty list is a mistake, not "everything".
   const auto& fams = lab::families();
   std::set<std::string> only;
-  if (!a.only.empty()) {
-    for (const auto& item : split(a.only, ',')) {
+  if (a.only_set) {
+    if (a.only.empty())
+      throw Error("--only: the list is empty (name experiments or families, or leave --only out)");
+    const std::vector<std::string> items = split(a.only, ',');
+    if (a.only.back() == ',' || std::find(items.begin(), items.end(), "") != items.end())
+      throw make_error("--only: '", a.only, "' has an empty name");
+    for (const auto& item : items) {
       const bool known = std::find(names_all.begin(), names_all.end(), item) != names_all.end() ||
                          std::find(fams.begin(), fams.end(), item) != fams.end();
       if (!known) {
@@ -65,8 +70,8 @@ ReportConfig load_report_config(const ReportArgs& a) {
     p.settings.seeds = rc.seeds;
     p.settings.seed = static_cast<std::uint64_t>(rc.seed);
     p.settings.threads = spec->default_threads;
-    sec.read("threads", p.settings.threads, 1, 64);
-    sec.read("seeds", p.settings.seeds, 0, 1000);
+    sec.read("threads", p.settings.threads, 1, kMaxThreads);
+    sec.read("seeds", p.settings.seeds, 0, kMaxSeeds);
     // Every other key is one of the experiment's own settings.
     for (const auto& key : sec.keys()) {
       if (key == "enabled" || key == "threads" || key == "seeds") continue;
@@ -80,6 +85,9 @@ ReportConfig load_report_config(const ReportArgs& a) {
       }
       std::vector<double> values;
       sec.read_numbers(key, values);
+      if (values.size() > kMaxSettingValues)
+        throw make_error(rc.source, ": ", sec.path(key), " has ", values.size(),
+                         " values, more than ", kMaxSettingValues, " (each is a run of the sweep)");
       p.settings.params[key] = values;
     }
     try {

@@ -6,12 +6,14 @@
 #include <chrono>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <thread>
 
 #include <nlohmann/json.hpp>
 
 #include <lookahead/dynamics/error.hpp>
+#include <lookahead/dynamics/output_set.hpp>
 #include <lookahead/dynamics/pendulum.hpp>
 #include <lookahead/dynamics/registry.hpp>
 #include <lookahead/dynamics/statistics.hpp>
@@ -22,10 +24,15 @@
 
 #include "cli_util.hpp"
 #include "commands.hpp"
+#include "flags.hpp"
 
 namespace lookahead::cli {
 
 namespace {
+
+// The most simulator steps a run may take by its pre-flight estimate (a few
+// million a second here): about an hour.
+constexpr double kMaxSearchSteps = 1e10;
 
 struct SearchArgs {
   std::string env = "cartpole";
@@ -35,7 +42,7 @@ struct SearchArgs {
   int simulations = 100;
   int depth = 3;
   int rollout_depth = 50;
-  double exploration = -1.0;
+  std::optional<double> exploration;
   double discount = 1.0;
   int episodes = 3;
   int max_steps = 500;
@@ -50,11 +57,32 @@ struct SearchArgs {
   std::string init;   // start state after reset, e.g. "3.14159,0"
 };
 
+// Refuses a run that cannot end in reasonable time: every move runs
+// --simulations simulations, each a tree step plus (without a value file)
+// --rollouts-per-leaf rollouts of up to --rollout-depth steps.
+void check_search_size(const SearchArgs& a) {
+  const double rollout = a.value.empty() ? static_cast<double>(a.rollouts_per_leaf) *
+                                               std::min(a.rollout_depth, a.max_steps)
+                                         : 0.0;
+  const double steps =
+      static_cast<double>(a.episodes) * a.max_steps * a.simulations * (1.0 + rollout);
+  if (steps <= kMaxSearchSteps) return;
+  std::ostringstream os;
+  os.precision(3);
+  os << "search: up to " << steps << " simulator steps (--episodes " << a.episodes
+     << " x --max-steps " << a.max_steps << " x --simulations " << a.simulations;
+  if (a.value.empty())
+    os << " x --rollouts-per-leaf " << a.rollouts_per_leaf << " x --rollout-depth "
+       << std::min(a.rollout_depth, a.max_steps);
+  os << "), more than the limit of " << kMaxSearchSteps << " (about an hour)";
+  throw Error(os.str());
+}
+
 int run_search(const SearchArgs& a, const std::string& command_line) {
-  if (a.episodes < 1) throw make_error("--episodes: ", a.episodes, " must be >= 1");
-  if (a.max_steps < 1) throw make_error("--max-steps: ", a.max_steps, " must be >= 1");
-  if (a.rollouts_per_leaf < 1)
-    throw make_error("--rollouts-per-leaf: ", a.rollouts_per_leaf, " must be >= 1");
+  // The output target is checked before any work.
+  OutputSet outputs;
+  const auto json_out = add_optional_output(outputs, "--json", a.json);
+  check_search_size(a);
   const bool pendulum = a.env == "pendulum";
   if (pendulum && a.value.empty())
     throw make_error(
@@ -83,7 +111,7 @@ int run_search(const SearchArgs& a, const std::string& command_line) {
   config.uct.simulations = config.puct.simulations = config.gumbel.simulations = a.simulations;
   config.uct.seed = config.puct.seed = config.gumbel.seed = a.seed;
   config.uct.discount = config.puct.discount = config.gumbel.discount = a.discount;
-  if (a.exploration >= 0) config.uct.exploration = a.exploration;
+  if (a.exploration) config.uct.exploration = *a.exploration;
   config.puct.reuse_tree = a.reuse_tree;
   config.puct.c1 = config.gumbel.c1 = a.c1;
   if (pendulum) config.puct.dirichlet_fraction = 0.0;  // a deterministic control task
@@ -131,7 +159,7 @@ int run_search(const SearchArgs& a, const std::string& command_line) {
   for (const double t : move_seconds) search_seconds += t;
   const double us_median = 1e6 * median(move_seconds);
   const double sims_per_second = search_seconds > 0 ? total_simulations / search_seconds : 0.0;
-  if (!a.json.empty()) {
+  if (json_out != kNoOutput) {
     nlohmann::json j;
     j["command"] = command_line;
     j["version"] = LOOKAHEAD_VERSION;
@@ -151,8 +179,9 @@ int run_search(const SearchArgs& a, const std::string& command_line) {
     if (pendulum) j["torques"] = a.torques;
     j["machine"] = {{"hardware_threads", std::thread::hardware_concurrency()}};
     j["wall_seconds"] = seconds;
-    write_output(a.json, j.dump(2) + "\n");
+    outputs.set(json_out, json_text(j));
   }
+  outputs.commit();
   if (!a.quiet) {
     std::ostringstream os;
     os << "search " << search::search_algorithm_name(config.algorithm) << " on " << env->name()
@@ -176,31 +205,42 @@ Runner add_search_command(CLI::App& app, const std::string& command_line) {
       "from random rollouts) and report the returns and the time per move");
   cmd->add_option("--env", args->env,
                   "World: cartpole (default), cartpole-v0, frozenlake, frozenlake8x8, pendulum "
-                  "(needs --value)");
+                  "(needs --value)")
+      ->check(refuse_empty);
   cmd->add_option("--value", args->value,
-                  "pendulum: value file from `lookahead value-fit`; its -V is the leaf value");
-  cmd->add_option("--torques", args->torques, "pendulum: torques spread over [-2, 2] (default 5)");
+                  "pendulum: value file from `lookahead value-fit`; its -V is the leaf value")
+      ->check(refuse_empty);
+  add_number(cmd, "--torques", args->torques, "pendulum: torques spread over [-2, 2] (default 5)",
+             2, 1000);
   cmd->add_option("--init", args->init,
                   "Start state after each reset, e.g. 3.141592653589793,0 (pendulum: theta, "
-                  "thetadot)");
-  cmd->add_option("--rollouts-per-leaf", args->rollouts_per_leaf,
-                  "Random rollouts averaged per leaf (default 1)");
-  cmd->add_option("--c1", args->c1, "pUCT's c1 (default 1.25)");
-  cmd->add_option("--map", args->map, "FrozenLake map: 4x4, 8x8 or a file");
+                  "thetadot)")
+      ->check(refuse_empty);
+  add_number(cmd, "--rollouts-per-leaf", args->rollouts_per_leaf,
+             "Random rollouts averaged per leaf (default 1)", 1, 10000);
+  add_number(cmd, "--c1", args->c1, "pUCT's c1 (default 1.25)", 1e-9, 1e6);
+  cmd->add_option("--map", args->map, "FrozenLake map: 4x4, 8x8 or a file")->check(refuse_empty);
   cmd->add_flag("--slippery", args->slippery, "FrozenLake: slippery ice");
   cmd->add_option("--algorithm", args->algorithm,
-                  "uct, puct (default), gumbel, depth (naive full-width search) or prior");
-  cmd->add_option("--simulations", args->simulations, "Simulations per move (default 100)");
-  cmd->add_option("--depth", args->depth, "Depth of --algorithm depth (default 3)");
-  cmd->add_option("--rollout-depth", args->rollout_depth,
-                  "Steps of each random rollout at a leaf (default 50)");
-  cmd->add_option("--exploration", args->exploration,
-                  "UCT's c (default sqrt 2; scale with the return range, e.g. 20 for CartPole)");
-  cmd->add_option("--discount", args->discount, "Discount of backups and rollouts (default 1)");
-  cmd->add_option("--episodes", args->episodes, "Episodes, from reset(seed + i) (default 3)");
-  cmd->add_option("--max-steps", args->max_steps, "Steps per episode at most (default 500)");
-  cmd->add_option("--seed", args->seed, "Seed of resets, searches and rollouts (default 0)");
-  cmd->add_option("--json", args->json, "Write a JSON summary here");
+                  "uct, puct (default), gumbel, depth (naive full-width search) or prior")
+      ->check(refuse_empty);
+  add_number(cmd, "--simulations", args->simulations, "Simulations per move (default 100)", 1,
+             1000000);
+  add_number(cmd, "--depth", args->depth, "Depth of --algorithm depth (default 3)", 1, 100);
+  add_number(cmd, "--rollout-depth", args->rollout_depth,
+             "Steps of each random rollout at a leaf (default 50)", 1, 1000000);
+  add_number(cmd, "--exploration", args->exploration,
+             "UCT's c (default sqrt 2; scale with the return range, e.g. 20 for CartPole)", 0.0,
+             1e6);
+  add_number(cmd, "--discount", args->discount, "Discount of backups and rollouts (default 1)", 0.0,
+             1.0);
+  add_number(cmd, "--episodes", args->episodes, "Episodes, from reset(seed + i) (default 3)", 1,
+             10000);
+  add_number(cmd, "--max-steps", args->max_steps, "Steps per episode at most (default 500)", 1,
+             1000000);
+  add_number(cmd, "--seed", args->seed, "Seed of resets, searches and rollouts (default 0)",
+             std::uint64_t{0}, kMaxFlagSeed);
+  cmd->add_option("--json", args->json, "Write a JSON summary here")->check(refuse_empty);
   cmd->add_flag("--reuse-tree,!--no-reuse-tree", args->reuse_tree,
                 "puct: keep the chosen child's subtree as the next root (default off)");
   cmd->add_flag("--quiet", args->quiet, "No progress or summary");

@@ -332,6 +332,16 @@ void CvodeDynamics::Workspace::run(const Vec& x, const Vec& u_in, double dt, boo
   CVodeGetNumSteps(mem.get(), &r.steps);
   CVodeGetNumRhsEvals(mem.get(), &r.rhs_evals);
   if (flag < 0) return fail(flag);
+  // A right-hand side so large that the first step size underflows to 0
+  // ("t + h = t") lets CVODE report success at t = 0 with the state
+  // untouched; an interval it did not cross is a failure, not a result.
+  sunrealtype reached = 0.0;
+  if (CVodeGetCurrentTime(mem.get(), &reached) == CV_SUCCESS && !(reached >= dt * (1.0 - 1e-9))) {
+    fail(CV_TOO_CLOSE);
+    r.message = "CVODE stopped at t = " + shortest(reached) + " short of dt = " + shortest(dt) +
+                ": its step size underflowed (a finite but huge right-hand side?)";
+    return;
+  }
 
   const double* yd = N_VGetArrayPointer(y.get());
   if (!all_finite(yd, nx)) {

@@ -3,12 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
-#include <fstream>
 #include <limits>
 #include <queue>
 #include <sstream>
 #include <utility>
 
+#include <lookahead/dynamics/csv.hpp>
 #include <lookahead/dynamics/error.hpp>
 
 namespace lookahead {
@@ -56,6 +56,9 @@ FrozenLakeMap FrozenLakeMap::from_text(const std::string& text) {
   std::vector<std::string> rows;
   std::size_t begin = 0;
   while (begin < text.size()) {
+    if (rows.size() == static_cast<std::size_t>(kMaxSide))
+      throw make_error("FrozenLakeMap: more than ", kMaxSide, " rows (the limit is ", kMaxSide,
+                       " x ", kMaxSide, ")");
     std::size_t end = text.find('\n', begin);
     if (end == std::string::npos) end = text.size();
     std::string line = text.substr(begin, end - begin);
@@ -73,13 +76,15 @@ FrozenLakeMap FrozenLakeMap::from_text(const std::string& text) {
     if (rows[r].size() != width)
       throw make_error("FrozenLakeMap: the map is not rectangular: row ", r, " has ",
                        rows[r].size(), " cells but row 0 has ", width);
-  if (width > static_cast<std::size_t>(std::numeric_limits<int>::max()) / rows.size())
-    throw make_error("FrozenLakeMap: ", rows.size(), " x ", width, " cells are too many");
+  if (width > static_cast<std::size_t>(kMaxSide))
+    throw make_error("FrozenLakeMap: rows of ", width, " cells, more than ", kMaxSide,
+                     " (the limit is ", kMaxSide, " x ", kMaxSide, ")");
 
   FrozenLakeMap map;
   map.rows_ = static_cast<int>(rows.size());
   map.cols_ = static_cast<int>(width);
-  map.cells_.reserve(rows.size() * width);
+  std::string cells;
+  cells.reserve(rows.size() * width);
   int starts = 0;
   int goals = 0;
   for (std::size_t r = 0; r < rows.size(); ++r) {
@@ -90,12 +95,13 @@ FrozenLakeMap FrozenLakeMap::from_text(const std::string& text) {
                          ", col ", c, " (allowed: S, F, H, G)");
       if (ch == 'S') {
         ++starts;
-        map.start_ = static_cast<int>(map.cells_.size());
+        map.start_ = static_cast<int>(cells.size());
       }
       if (ch == 'G') ++goals;
-      map.cells_.push_back(ch);
+      cells.push_back(ch);
     }
   }
+  map.cells_ = std::make_shared<const std::string>(std::move(cells));
   if (starts != 1)
     throw make_error("FrozenLakeMap: the map has ", starts, " start cells 'S', expected exactly 1");
   if (goals == 0) throw Error("FrozenLakeMap: the map has no goal cell 'G'");
@@ -103,13 +109,8 @@ FrozenLakeMap FrozenLakeMap::from_text(const std::string& text) {
 }
 
 FrozenLakeMap FrozenLakeMap::from_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw make_error("FrozenLakeMap: cannot open map file '", path, "'");
-  std::ostringstream contents;
-  contents << in.rdbuf();
-  if (in.bad()) throw make_error("FrozenLakeMap: cannot read map file '", path, "'");
   try {
-    return from_text(contents.str());
+    return from_text(read_text_file(path, kMaxFileBytes));
   } catch (const Error& e) {
     throw make_error("map file '", path, "': ", e.what());
   }
@@ -124,9 +125,8 @@ FrozenLakeMap FrozenLakeMap::named(const std::string& name) {
 }
 
 FrozenLakeMap FrozenLakeMap::random(int size, double p, std::uint64_t seed) {
-  // 46340^2 is the largest square that fits in an int state index.
-  if (size < 2 || size > 46340)
-    throw make_error("FrozenLakeMap::random: size = ", size, " must be in [2, 46340]");
+  if (size < 2 || size > kMaxSide)
+    throw make_error("FrozenLakeMap::random: size = ", size, " must be in [2, ", kMaxSide, "]");
   if (!(p >= 0.0 && p <= 1.0))
     throw make_error("FrozenLakeMap::random: p = ", p, " must be in [0, 1]");
 
@@ -141,11 +141,12 @@ FrozenLakeMap FrozenLakeMap::random(int size, double p, std::uint64_t seed) {
   map.cols_ = size;
   map.start_ = 0;
   const std::size_t n = static_cast<std::size_t>(size) * static_cast<std::size_t>(size);
-  map.cells_.assign(n, 'F');
+  std::string cells(n, 'F');
   for (int attempt = 0; attempt < attempts; ++attempt) {
-    for (auto& cell : map.cells_) cell = rng.uniform() < p ? 'F' : 'H';
-    map.cells_.front() = 'S';
-    map.cells_.back() = 'G';
+    for (auto& cell : cells) cell = rng.uniform() < p ? 'F' : 'H';
+    cells.front() = 'S';
+    cells.back() = 'G';
+    map.cells_ = std::make_shared<const std::string>(cells);
     if (map.has_path()) return map;
   }
   throw make_error("FrozenLakeMap::random: no map of size ", size, " with a path from S to G in ",
@@ -161,14 +162,14 @@ std::vector<std::string> FrozenLakeMap::lines() const {
   std::vector<std::string> out;
   out.reserve(static_cast<std::size_t>(rows_));
   for (int r = 0; r < rows_; ++r)
-    out.push_back(cells_.substr(static_cast<std::size_t>(r) * static_cast<std::size_t>(cols_),
-                                static_cast<std::size_t>(cols_)));
+    out.push_back(cells_->substr(static_cast<std::size_t>(r) * static_cast<std::size_t>(cols_),
+                                 static_cast<std::size_t>(cols_)));
   return out;
 }
 
 std::string FrozenLakeMap::text() const {
   std::string out;
-  out.reserve(cells_.size() + static_cast<std::size_t>(rows_));
+  out.reserve(cells_->size() + static_cast<std::size_t>(rows_));
   for (const auto& line : lines()) {
     out += line;
     out += '\n';
@@ -179,7 +180,7 @@ std::string FrozenLakeMap::text() const {
 bool FrozenLakeMap::has_path() const {
   // Breadth-first search over non-hole cells, as Gymnasium's is_valid does
   // (it uses a depth-first search; reachability is the same).
-  std::vector<bool> seen(cells_.size(), false);
+  std::vector<bool> seen(cells_->size(), false);
   std::queue<int> frontier;
   frontier.push(start_);
   seen[static_cast<std::size_t>(start_)] = true;

@@ -255,10 +255,16 @@ GridMazeEnv make_maze(const std::string& name) {
     const std::string digits = name.substr(prefix.size());
     bool ok = digits[0] != '0';
     for (const char c : digits) ok = ok && c >= '0' && c <= '9';
-    if (ok) return GridMazeEnv(GridMaze::dyna_maze().scaled(std::stoi(digits)), std::nullopt, name);
+    if (ok) {
+      const int k = std::stoi(digits);
+      if (k > kMaxMazeScale)
+        throw make_error("maze '", name, "': k = ", k, " is more than ", kMaxMazeScale, " (", 6 * k,
+                         " x ", 9 * k, " cells; the limit keeps a maze within 256 x 256)");
+      return GridMazeEnv(GridMaze::dyna_maze().scaled(k), std::nullopt, name);
+    }
   }
   const std::string valid = join(maze_names());
-  throw make_error("unknown maze '", name, "' (valid: ", valid, ", k in 1..999)");
+  throw make_error("unknown maze '", name, "' (valid: ", valid, ", k in 1..", kMaxMazeScale, ")");
 }
 
 }  // namespace lookahead

@@ -4,6 +4,7 @@
 #include <functional>
 #include <limits>
 #include <memory>
+#include <sstream>
 
 #include <lookahead/dynamics/error.hpp>
 #include <lookahead/dynamics/frozen_lake.hpp>
@@ -22,6 +23,18 @@ void check_actions(const std::vector<double>& actions) {
   for (std::size_t i = 0; i < actions.size(); ++i)
     if (!std::isfinite(actions[i]))
       throw make_error("action ", i + 1, " = ", actions[i], " is not finite");
+}
+
+// A state or a derived number that overflowed is an Error naming the step,
+// never an `inf` in the table.
+void check_finite(const std::string& world, std::size_t step, double action, const Vec& state,
+                  double value, const char* what) {
+  if (state.allFinite() && std::isfinite(value)) return;
+  std::ostringstream os;
+  os.precision(17);
+  for (Eigen::Index i = 0; i < state.size(); ++i) os << (i ? ", " : "") << state(i);
+  throw make_error(world, ": action ", step, " = ", action, " leads to the state (", os.str(),
+                   ") with ", what, " ", value, ": not finite (an overflow)");
 }
 
 RolloutResult rollout_ode(const RolloutSpec& spec) {
@@ -73,10 +86,21 @@ RolloutResult rollout_ode(const RolloutSpec& spec) {
   };
   RolloutResult r;
   r.table.header = {"t", "theta", "thetadot", "energy"};
+  if (!std::isfinite(energy(x)))
+    throw make_error(name, ": the start state (", x(0), ", ", x(1), ") has energy ", energy(x),
+                     ": not finite (an overflow)");
   r.table.rows.push_back({0.0, x(0), x(1), energy(x)});
   for (std::size_t i = 0; i < spec.actions.size(); ++i) {
-    x = f.step(x, Vec::Constant(1, spec.actions[i]));
-    r.table.rows.push_back({time_of(i + 1), x(0), x(1), energy(x)});
+    const double u = spec.actions[i];
+    try {
+      x = f.step(x, Vec::Constant(1, u));
+    } catch (const IntegrationError& e) {
+      throw IntegrationError(make_error(name, ": action ", i + 1, " = ", u, ": ", e.what()).what(),
+                             e.flag(), e.flag_name());
+    }
+    const double e = energy(x);
+    check_finite(name, i + 1, u, x, e, "energy");
+    r.table.rows.push_back({time_of(i + 1), x(0), x(1), e});
   }
   r.steps = static_cast<int>(spec.actions.size());
   r.final_state = x;
@@ -141,6 +165,7 @@ RolloutResult rollout(const RolloutSpec& spec) {
     const double a = spec.actions[k];
     const Step st = env->step(Vec::Constant(1, a));
     const Vec s = env->state();
+    check_finite(name, k + 1, a, s, st.reward, "reward");
     const double step_no = static_cast<double>(k + 1);
     r.total_reward += st.reward;
     if (name == "pendulum") {

@@ -1,6 +1,7 @@
 #include <lookahead/solvers/value_function.hpp>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <sstream>
@@ -25,6 +26,14 @@ std::uint64_t fnv1a(const std::string& s) {
     h *= 0x100000001b3ULL;
   }
   return h;
+}
+
+// The whole text as a finite decimal number (the %.17g the file is written in).
+bool parse_finite(const std::string& text, double& v) {
+  const char* first = text.data();
+  const char* last = first + text.size();
+  const auto [end, ec] = std::from_chars(first, last, v, std::chars_format::general);
+  return first != last && ec == std::errc() && end == last && std::isfinite(v);
 }
 
 }  // namespace
@@ -241,7 +250,7 @@ void PeriodicValueFunction::derivatives(const Vec& x, TerminalDerivatives& d) co
   d.lxx = eig.eigenvectors() * lambda.asDiagonal() * eig.eigenvectors().transpose();
 }
 
-void PeriodicValueFunction::save(const std::string& path) const {
+std::string PeriodicValueFunction::to_text() const {
   const bool spline = basis_.kind == ValueBasisKind::BSpline;
   std::ostringstream body;
   body << kMagic << " " << kFormatVersion << "\n"
@@ -253,15 +262,24 @@ void PeriodicValueFunction::save(const std::string& path) const {
        << "weights " << w_.size() << "\n";
   for (Eigen::Index i = 0; i < w_.size(); ++i) body << format_number(w_(i)) << "\n";
   const std::string text = body.str();
-  write_file_atomic(path, text + "checksum " + std::to_string(fnv1a(text)) + "\n");
+  return text + "checksum " + std::to_string(fnv1a(text)) + "\n";
+}
+
+void PeriodicValueFunction::save(const std::string& path) const {
+  write_file_atomic(path, to_text());
 }
 
 PeriodicValueFunction PeriodicValueFunction::load(const std::string& path,
                                                   const std::string& expected_tag) {
-  const std::string text = read_text_file(path);
   const auto fail = [&path](const std::string& why) {
     return make_error("value file '", path, "': ", why);
   };
+  std::string text;
+  try {
+    text = read_text_file(path, kMaxValueFileBytes);
+  } catch (const Error& e) {
+    throw fail(e.what());
+  }
   const auto at = text.rfind("checksum ");
   if (at == std::string::npos) throw fail("truncated (no checksum line)");
   const std::string body = text.substr(0, at);
@@ -297,7 +315,8 @@ PeriodicValueFunction PeriodicValueFunction::load(const std::string& path,
   const bool spline = b.kind == ValueBasisKind::BSpline;
   (spline ? b.theta_cells : b.fourier_order) = n1;
   (spline ? b.speed_cells : b.poly_degree) = n2;
-  b.speed_scale = std::stod(scale);
+  if (!parse_finite(scale, b.speed_scale))
+    throw fail("bad basis line: speed scale '" + scale + "' is not a finite number");
   try {
     b.validate();
   } catch (const Error& e) {
@@ -310,7 +329,8 @@ PeriodicValueFunction PeriodicValueFunction::load(const std::string& path,
   for (Eigen::Index i = 0; i < n; ++i) {
     std::string v;
     if (!(in >> v)) throw fail("truncated weights");
-    w(i) = std::stod(v);
+    if (!parse_finite(v, w(i)))
+      throw fail("weight " + std::to_string(i + 1) + " '" + v + "' is not a finite number");
   }
   return PeriodicValueFunction(b, w, tag);
 }

@@ -120,6 +120,7 @@ BOOST_AUTO_TEST_CASE(every_key_of_the_shipped_config_is_valid) {
   BOOST_TEST(uncommented > 30);
   const fs::path dir = cli_tmp_dir("experiment");
   const fs::path cfg = dir / "every_key.toml";
+  fs::remove_all(dir / "every_key");
   write_file_atomic(cfg.string(), text);
   const auto r = run_cli("report --config '" + cfg.string() +
                              "' --profile tiny --quiet --only mpc-init --out '" +

@@ -69,6 +69,9 @@ BOOST_AUTO_TEST_CASE(train_resume_and_eval_on_a_tiny_budget) {
   BOOST_TEST_REQUIRE(r.code == 0, r.err);
   BOOST_TEST(fs::exists(out / "checkpoint.bin"));
   BOOST_TEST(fs::exists(out / "log.csv"));
+  // The marker that makes the directory a run (train refuses any other).
+  BOOST_TEST(read_text_file((out / ".lookahead-run").string()).find("lookahead muzero train") !=
+             std::string::npos);
   const nlohmann::json j = read_json(json);
   for (const char* key : {"env", "seed", "env_steps", "episodes", "training_steps", "wall_seconds",
                           "eval_mean_return", "env_steps_to_solve", "wall_seconds_to_solve"})
@@ -182,6 +185,30 @@ BOOST_AUTO_TEST_CASE(bad_checkpoints_exit_2) {
       "muzero eval --checkpoint " + test::quote((out / "nowhere").string()), "nowhere", "muzero");
   BOOST_TEST(n.code == 2);
   BOOST_TEST(n.err.find("run.toml") != std::string::npos, n.err);
+}
+
+BOOST_AUTO_TEST_CASE(a_run_written_before_the_marker_still_resumes) {
+  const fs::path out = test::cli_tmp_dir("muzero") / "legacy";
+  fs::remove_all(out);
+  const std::string config = write_config("tiny_legacy.toml", kTinyConfig);
+  const std::string train = "muzero train --quiet --config " + test::quote(config) + " --out " +
+                            test::quote(out.string());
+  BOOST_TEST_REQUIRE(test::run_cli(train, "legacy_first", "muzero").code == 0);
+  // What an earlier version left: the run's files without the marker.
+  fs::remove(out / ".lookahead-run");
+  const test::CliRun again = test::run_cli(train, "legacy_again", "muzero");
+  BOOST_TEST(again.code == 2);
+  BOOST_TEST(again.err.find("--resume") != std::string::npos, again.err);
+  const test::CliRun resumed = test::run_cli(train + " --resume", "legacy_resume", "muzero");
+  BOOST_TEST(resumed.code == 0, resumed.err);
+  BOOST_TEST(fs::exists(out / ".lookahead-run"));
+  // One file of someone else's beside them, and it is no longer a run.
+  fs::remove(out / ".lookahead-run");
+  write_file_atomic((out / "notes.txt").string(), "mine");
+  const test::CliRun foreign = test::run_cli(train + " --resume", "legacy_foreign", "muzero");
+  BOOST_TEST(foreign.code == 2);
+  BOOST_TEST(foreign.err.find("not a MuZero run directory") != std::string::npos, foreign.err);
+  BOOST_TEST(read_text_file((out / "notes.txt").string()) == "mine");
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -4,6 +4,7 @@
 // interrupted run that leaves the earlier report intact.
 #include <filesystem>
 #include <set>
+#include <sstream>
 
 #include <unistd.h>
 
@@ -44,6 +45,20 @@ BOOST_AUTO_TEST_CASE(tiny_report_has_every_file_and_consistent_numbers) {
   BOOST_TEST(contains(r.err, "experiments"));  // progress lines
   for (const char* f : {"index.md", "index.html", "summary.json", "report.tex"})
     BOOST_TEST(fs::exists(dir / f), f);
+  // The manifest lists every file of the report, and only those: what a
+  // later report may replace.
+  std::set<std::string> listed, present;
+  {
+    std::istringstream manifest(read_text_file((dir / ".lookahead-report").string()));
+    std::string line;
+    std::getline(manifest, line);
+    BOOST_TEST(line == "lookahead-report-manifest/1");
+    while (std::getline(manifest, line)) listed.insert(line);
+  }
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.is_regular_file() && e.path().filename() != ".lookahead-report")
+      present.insert(fs::relative(e.path(), dir).generic_string());
+  BOOST_TEST(listed == present, boost::test_tools::per_element());
   // Without pdflatex the command says how to get the PDF instead of failing.
   BOOST_TEST((fs::exists(dir / "report.pdf") || contains(r.out, "install pdflatex")), r.out);
   BOOST_TEST(contains(read_text_file((dir / "report.tex").string()), "\\begin{document}"));
@@ -111,6 +126,8 @@ BOOST_AUTO_TEST_CASE(tiny_report_has_every_file_and_consistent_numbers) {
 
 BOOST_AUTO_TEST_CASE(results_do_not_depend_on_jobs) {
   const fs::path a = cli_tmp_dir("report") / "serial", b = cli_tmp_dir("report") / "parallel";
+  fs::remove_all(a);  // a fresh start, whatever an earlier build left
+  fs::remove_all(b);
   const std::string only = " --profile tiny --quiet --only mpc-lqr-iter,mpc-init,mpc-episode";
   BOOST_REQUIRE(run_cli("report --jobs 1 --out '" + a.string() + "'" + only, "j1", "report").code ==
                 0);
@@ -158,6 +175,7 @@ BOOST_AUTO_TEST_CASE(the_shipped_config_is_valid) {
   const char* src = std::getenv("LOOKAHEAD_SOURCE_DIR");
   BOOST_REQUIRE(src);
   const fs::path dir = cli_tmp_dir("report") / "shipped";
+  fs::remove_all(dir);
   const auto r = run_cli("report --config '" + std::string(src) +
                              "/examples/configs/report.toml' --profile tiny --quiet --only "
                              "mpc-init --out '" +

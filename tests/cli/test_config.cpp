@@ -64,6 +64,13 @@ BOOST_AUTO_TEST_CASE(errors_name_the_file_and_the_key) {
                       "m.toml: mode (line 1) = 'fast' is not valid (valid: quick, full)"));
   BOOST_TEST(
       contains(error_of([] { ConfigFile::load("/nonexistent/x.toml"); }), "/nonexistent/x.toml"));
+  // Only a regular file is a configuration: a directory read as empty text
+  // and a device never ends.
+  BOOST_TEST(contains(error_of([] { ConfigFile::load("/tmp", "--config"); }),
+                      "--config: '/tmp' is a directory, not a configuration file"));
+  BOOST_TEST(contains(error_of([] { ConfigFile::load("/dev/zero", "--config"); }),
+                      "--config: '/dev/zero' is not a regular file"));
+  BOOST_TEST(contains(error_of([] { ConfigFile::load("", "--config"); }), "--config: the path"));
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -81,6 +81,59 @@ BOOST_AUTO_TEST_CASE(label_column_round_trips) {
   BOOST_CHECK_THROW(to_csv(t), Error);
 }
 
+BOOST_AUTO_TEST_CASE(strict_numbers_repeated_columns_and_binary_are_refused) {
+  BOOST_TEST(error_of([] { parse_csv("a,b,a\n1,2,3\n", "f.csv"); }) ==
+             "f.csv line 1: column 'a' appears twice in the header");
+  BOOST_TEST(contains(error_of([] { parse_csv("a\n0x10\n", "f.csv"); }), "'0x10' is not a number"));
+  BOOST_TEST(contains(error_of([] { parse_csv("a\n 1\n", "f.csv"); }), "' 1' is not a number"));
+  BOOST_TEST(contains(error_of([] { parse_csv("a\n1e400\n", "f.csv"); }), "'1e400'"));
+  BOOST_TEST(contains(error_of([] { parse_csv(std::string("a\n1\0\n", 6), "f.csv"); }),
+                      "f.csv line 2: a NUL byte"));
+  const CsvTable t = parse_csv("a,b\n+1,-2.5e-3\nnan,1e-320\n", "f.csv");
+  BOOST_TEST(t.rows[0][0] == 1.0);
+  BOOST_TEST(t.rows[0][1] == -2.5e-3);
+  BOOST_TEST(std::isnan(t.rows[1][0]));
+  BOOST_TEST(t.rows[1][1] > 0.0);  // a subnormal is a number
+}
+
+BOOST_AUTO_TEST_CASE(read_csv_streams_the_columns_asked_for_within_limits) {
+  const fs::path dir = fresh_dir("stream");
+  const std::string path = (dir / "t.csv").string();
+  std::ofstream(path) << "x,action,y\n1,2,3\n4,5,6\n";
+  CsvReadOptions o;
+  o.required = {"action"};
+  o.optional = {"y", "missing"};
+  const CsvTable t = read_csv(path, o);
+  BOOST_TEST(t.header == (std::vector<std::string>{"action", "y"}),
+             boost::test_tools::per_element());
+  BOOST_TEST(t.rows[1] == (std::vector<double>{5, 6}), boost::test_tools::per_element());
+  // Every field is still checked, kept or not.
+  std::ofstream(path) << "x,action\nabc,2\n";
+  BOOST_TEST(contains(error_of([&] { read_csv(path, o); }), "column 'x': 'abc'"));
+  // A missing column is found at the header, before a malformed row.
+  std::ofstream(path) << "torque\n1\n1,2\n";
+  BOOST_TEST(
+      contains(error_of([&] { read_csv(path, o); }), "no column 'action' (columns: torque)"));
+  std::ofstream(path) << "action\n1\n2\n3\n";
+  o.max_rows = 2;
+  BOOST_TEST(contains(error_of([&] { read_csv(path, o); }), "line 4: more than 2 data rows"));
+  o.max_rows = 3;
+  BOOST_TEST(read_csv(path, o).rows.size() == 3u);
+  o.max_bytes = 10;
+  BOOST_TEST(contains(error_of([&] { read_csv(path, o); }), "more than the limit of 10 bytes"));
+  std::ofstream(path) << "action\n" << std::string(kMaxCsvLineBytes + 1, '1') << "\n";
+  BOOST_TEST(contains(error_of([&] { read_csv(path); }), "line 2: longer than 1 MiB"));
+  // A directory is a directory, not "an empty file"; an endless device stops at the limit.
+  BOOST_TEST(contains(error_of([&] { read_csv(dir.string()); }), "is a directory"));
+  BOOST_TEST(contains(error_of([&] { read_text_file(dir.string()); }), "is a directory"));
+  BOOST_TEST(contains(error_of([] { read_csv("/dev/zero"); }), "/dev/zero line 1: a NUL byte"));
+  BOOST_TEST(contains(error_of([] { read_text_file("/dev/zero", 1000); }),
+                      "more than the limit of 1000 bytes"));
+  BOOST_TEST(
+      contains(error_of([&] { read_text_file(path, 5); }), "more than the limit of 5 bytes"));
+  fs::remove_all(dir);
+}
+
 BOOST_AUTO_TEST_CASE(atomic_write_replaces_or_keeps) {
   const fs::path dir = fresh_dir("atomic");
   const std::string path = (dir / "out.csv").string();

@@ -585,6 +585,18 @@ BOOST_AUTO_TEST_CASE(nan_rhs_is_a_failure_not_a_nan_state) {
   BOOST_TEST(fine.x(0) == 0.5, boost::test_tools::tolerance(1e-9));
 }
 
+// A torque of 1e300 makes the first step size underflow to 0; CVODE then
+// reports success at t = 0 with the state untouched. That must be a failure.
+BOOST_AUTO_TEST_CASE(an_interval_cvode_does_not_cross_is_a_failure) {
+  const CvodeDynamics f(std::make_shared<const PendulumOde>(), 0.01);
+  const IntegrationResult r = f.integrate(vec2(0.0, 0.0), vec1(1e300), false);
+  BOOST_TEST(!r.ok);
+  BOOST_TEST(r.flag_name == "CV_TOO_CLOSE");
+  BOOST_TEST(contains(r.message, "stopped at t = 0"), r.message);
+  BOOST_CHECK_THROW(f.step(vec2(0.0, 0.0), vec1(1e300)), IntegrationError);
+  BOOST_TEST(f.integrate(vec2(0.0, 0.0), vec1(1e100), false).ok);  // huge but integrable
+}
+
 BOOST_AUTO_TEST_CASE(throwing_rhs_is_reported_with_its_message) {
   const CvodeDynamics f(std::make_shared<const ThrowingRhs>(), 0.01);
   const IntegrationResult r = f.integrate(vec2(0.1, 0.0), vec1(0.0), false);

@@ -214,6 +214,29 @@ BOOST_AUTO_TEST_CASE(from_file_and_named_errors) {
   BOOST_CHECK_EXCEPTION(FrozenLakeMap::from_file(bad_file), Error,
                         message_has({bad_file, "rectangular"}));
   BOOST_CHECK_EXCEPTION(FrozenLakeMap::named("16x16"), Error, message_has({"16x16", "4x4", "8x8"}));
+  BOOST_CHECK_EXCEPTION(FrozenLakeMap::from_file(kRef), Error,
+                        message_has({kRef, "is a directory"}));
+}
+
+BOOST_AUTO_TEST_CASE(maps_have_a_size_limit) {
+  const int n = FrozenLakeMap::kMaxSide;
+  auto square = [](int rows, int cols) {
+    std::string text = "S" + std::string(static_cast<std::size_t>(cols - 1), 'F') + "\n";
+    for (int r = 1; r < rows; ++r)
+      text +=
+          std::string(static_cast<std::size_t>(cols - 1), 'F') + (r == rows - 1 ? "G\n" : "F\n");
+    return text;
+  };
+  BOOST_TEST(FrozenLakeMap::from_text(square(n, n)).num_states() == n * n);
+  BOOST_CHECK_EXCEPTION(FrozenLakeMap::from_text(square(n + 1, 4)), Error,
+                        message_has({"more than 256 rows"}));
+  BOOST_CHECK_EXCEPTION(FrozenLakeMap::from_text(square(4, n + 1)), Error,
+                        message_has({"257 cells", "256"}));
+  BOOST_CHECK_EXCEPTION(FrozenLakeMap::random(n + 1, 0.8, 1), Error, message_has({"size = 257"}));
+  // A clone (one per node of a tree search) has the same grid.
+  const FrozenLakeEnv env(FrozenLakeMap::from_text(square(n, n)));
+  const auto clone = env.clone();
+  BOOST_TEST(static_cast<const FrozenLakeEnv&>(*clone).map().text() == env.map().text());
 }
 
 BOOST_AUTO_TEST_CASE(has_path_detects_blocked_maps) {

@@ -7,6 +7,8 @@
 #include <lookahead/dynamics/error.hpp>
 #include <lookahead/dynamics/maze.hpp>
 
+#include "../test_support.hpp"
+
 using lookahead::Error;
 using lookahead::GridMaze;
 using lookahead::GridMazeEnv;
@@ -141,6 +143,10 @@ BOOST_AUTO_TEST_CASE(bad_mazes_and_states_are_errors) {
       GridMazeEnv(GridMaze::from_text("S.G"), MazeWallChange{10, GridMaze::from_text(".SG")}),
       Error);  // another start
   BOOST_CHECK_THROW(make_maze("dyna-maze-k0"), Error);
+  // Scaled mazes stay within a lake's 256 x 256: k up to kMaxMazeScale.
+  BOOST_TEST(make_maze("dyna-maze-k28").num_states() == 168 * 252);
+  BOOST_TEST(lookahead::test::contains(
+      lookahead::test::error_of([] { make_maze("dyna-maze-k29"); }), "k = 29 is more than 28"));
   BOOST_CHECK_THROW(make_maze("maze"), Error);
   BOOST_TEST(make_maze("dyna-maze-k3").num_states() == 18 * 27);
   GridMazeEnv env = make_maze("dyna-maze");

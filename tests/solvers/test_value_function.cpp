@@ -3,6 +3,7 @@
 #include <boost/test/unit_test.hpp>
 
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
@@ -167,6 +168,26 @@ BOOST_AUTO_TEST_CASE(value_file_round_trip_and_damage) {
   BOOST_TEST(error_of([&] {
                PeriodicValueFunction::load((dir / "missing").string());
              }).find("missing") != std::string::npos);
+  // A weight that is not a number, under a checksum that matches: an Error
+  // naming the weight, not stod's exception.
+  const auto checksummed = [](const std::string& body) {
+    std::uint64_t h = 0xcbf29ce484222325ULL;
+    for (const unsigned char c : body) h = (h ^ c) * 0x100000001b3ULL;
+    return body + "checksum " + std::to_string(h) + "\n";
+  };
+  std::string body = text.substr(0, text.rfind("checksum "));
+  const auto first = body.find('\n', body.find("weights")) + 1;
+  std::string bad = body;
+  bad.replace(first, bad.find('\n', first) - first, "abc");
+  BOOST_TEST(damaged(checksummed(bad)).find("weight 1 'abc' is not a finite number") !=
+             std::string::npos);
+  bad = body;
+  bad.replace(first, bad.find('\n', first) - first, "inf");
+  BOOST_TEST(damaged(checksummed(bad)).find("weight 1 'inf'") != std::string::npos);
+  BOOST_TEST(damaged(checksummed(body)).find("no error") != std::string::npos);  // intact
+  BOOST_TEST(v.to_text() == text);
+  BOOST_TEST(error_of([&] { PeriodicValueFunction::load(dir.string()); }).find("is a directory") !=
+             std::string::npos);
   fs::remove_all(dir);
   BOOST_CHECK_THROW(PeriodicValueFunction(ValueBasis{}, Vec::Zero(3), "t"), Error);
   BOOST_CHECK_THROW(v.value(Vec::Zero(3)), Error);

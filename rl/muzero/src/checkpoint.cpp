@@ -13,12 +13,16 @@
 #include <lookahead/rl/muzero/trainer.hpp>
 
 #include <algorithm>
+#include <cerrno>
 #include <cstring>
 #include <filesystem>
 #include <utility>
 
+#include <sys/stat.h>
+
 #include <lookahead/dynamics/csv.hpp>
 #include <lookahead/dynamics/error.hpp>
+#include <lookahead/dynamics/output_set.hpp>
 #include <lookahead/rl/nn/binary_io.hpp>
 #include <lookahead/rl/nn/serialization.hpp>
 
@@ -256,7 +260,12 @@ void check_frame(std::string_view bytes, const std::string& path) {
 }  // namespace
 
 bool Trainer::has_checkpoint(const std::string& dir) {
-  return std::filesystem::exists(std::filesystem::path(dir) / kCheckpointFile);
+  // Anything of that name counts, a dangling or looping link too: loading it
+  // is what says what is wrong with it, and never an exception of the file
+  // system.
+  std::error_code ec;
+  return std::filesystem::symlink_status(std::filesystem::path(dir) / kCheckpointFile, ec).type() !=
+         std::filesystem::file_type::not_found;
 }
 
 void Trainer::save_checkpoint(const std::string& dir) const {
@@ -284,16 +293,28 @@ void Trainer::save_checkpoint(const std::string& dir) const {
   write_log(w, log_);
   w.set_u64_at(kLengthOffset, w.size() + kChecksumBytes);
   w.append_checksum();
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) throw make_error("cannot create checkpoint directory '", dir, "': ", ec.message());
-  write_file_atomic((std::filesystem::path(dir) / kCheckpointFile).string(), w.bytes());
-  write_file_atomic((std::filesystem::path(dir) / "log.csv").string(), to_csv(log_table(log_)));
+  // The checkpoint and its log replace their predecessors together, or
+  // neither does (a full disk is an Error naming the reason).
+  OutputSet out;
+  const auto checkpoint =
+      out.add("checkpoint", (std::filesystem::path(dir) / kCheckpointFile).string());
+  const auto log = out.add("checkpoint log", (std::filesystem::path(dir) / "log.csv").string());
+  out.set(checkpoint, w.bytes());
+  out.set(log, to_csv(log_table(log_)));
+  out.commit();
 }
 
 void Trainer::load_checkpoint(const std::string& dir) {
   const std::string path = (std::filesystem::path(dir) / kCheckpointFile).string();
-  if (!std::filesystem::exists(path)) throw make_error("no checkpoint at '", path, "'");
+  // Examined before reading: a loop of links or a device is an Error naming
+  // the file, never an exception of the file system or a read without end.
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) {
+    if (errno == ENOENT) throw make_error("no checkpoint at '", path, "'");
+    throw make_error("cannot read the checkpoint '", path, "': ", std::strerror(errno));
+  }
+  if (!S_ISREG(st.st_mode))
+    throw make_error("'", path, "' is not a regular file (not a checkpoint)");
   const std::string bytes = read_text_file(path);
   check_frame(bytes, path);
   BinaryReader r(std::string_view(bytes).substr(0, bytes.size() - kChecksumBytes), path, kWhat);

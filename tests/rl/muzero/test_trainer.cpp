@@ -308,6 +308,21 @@ BOOST_AUTO_TEST_CASE(damaged_and_mismatched_checkpoints_are_errors) {
                t1.load_checkpoint((dir / "nowhere").string());
              }).find("no checkpoint") != std::string::npos);
   BOOST_TEST(!Trainer::has_checkpoint((dir / "nowhere").string()));
+  // A loop of links and a device: Errors naming the file, never an exception
+  // of the file system or a read without end.
+  fs::remove(file);
+  fs::create_symlink("loop", file);
+  fs::create_symlink("checkpoint.bin", dir / "loop");
+  BOOST_TEST(Trainer::has_checkpoint(dir.string()));
+  const std::string loop = error_of([&] { t1.load_checkpoint(dir.string()); });
+  BOOST_TEST(loop.find("symbolic links") != std::string::npos, loop);
+  BOOST_TEST(loop.find("checkpoint.bin") != std::string::npos, loop);
+  const std::string save = error_of([&] { t1.save_checkpoint(dir.string()); });
+  BOOST_TEST(save.find("loop of symbolic links") != std::string::npos, save);
+  fs::remove(file);
+  fs::create_symlink("/dev/zero", file);
+  BOOST_TEST(error_of([&] { t1.load_checkpoint(dir.string()); }).find("not a regular file") !=
+             std::string::npos);
   fs::remove_all(dir);
 }
 

@@ -31,7 +31,9 @@ struct CvodeOptions {
 /// A right-hand side with a non-finite entry is a recoverable error for CVODE
 /// (it retries with smaller steps, then fails with its own flag). Should the
 /// final state or a sensitivity still come out non-finite, the result is
-/// ok = false with CV_RHSFUNC_FAIL.
+/// ok = false with CV_RHSFUNC_FAIL; should CVODE report success short of dt
+/// (a finite but huge right-hand side underflows its step size to 0), ok =
+/// false with CV_TOO_CLOSE.
 struct IntegrationResult {
   bool ok = false;
   int flag = 0;           ///< on success CV_SUCCESS or CV_TSTOP_RETURN

@@ -31,26 +31,35 @@ struct FrozenLakeTransition {
 /// state = row * cols + col, top row first.
 class FrozenLakeMap {
  public:
+  /// The most rows, and the most columns, of a map (so at most 65536 states):
+  /// far beyond the lakes anyone trains on, and small enough that a P table,
+  /// a tabular agent or an exact evaluation always fits in memory.
+  static constexpr int kMaxSide = 256;
+  /// The largest map file from_file reads (a kMaxSide map is about 66 KB).
+  static constexpr std::size_t kMaxFileBytes = std::size_t{4} << 20;
+
   /// Rows separated by '\n' (a final '\n' is allowed, and so is "\r\n"). Validated:
-  /// non-empty, rectangular, exactly one S, at least one G, only S/F/H/G. Throws
-  /// Error naming the problem; rows and columns in messages count from 0.
+  /// non-empty, rectangular, at most kMaxSide rows and columns, exactly one S,
+  /// at least one G, only S/F/H/G. Throws Error naming the problem; rows and
+  /// columns in messages count from 0.
   static FrozenLakeMap from_text(const std::string& text);
-  /// Reads a map file and parses it with from_text; every Error names the path.
+  /// Reads a map file (at most kMaxFileBytes; not a directory) and parses it
+  /// with from_text; every Error names the path.
   static FrozenLakeMap from_file(const std::string& path);
   /// Gymnasium's MAPS["4x4"] or MAPS["8x8"].
   static FrozenLakeMap named(const std::string& name);
   /// S at the top left, G at the bottom right, each other cell frozen with
   /// probability p, redrawn until a path from S to G exists (our own seeded
   /// generator, so maps differ from Gymnasium's for the same seed). Throws Error
-  /// for size outside [2, 46340], p outside [0, 1], or when 10000 draws give no
-  /// path (p too low).
+  /// for size outside [2, kMaxSide], p outside [0, 1], or when 10000 draws give
+  /// no path (p too low).
   static FrozenLakeMap random(int size, double p, std::uint64_t seed);
 
   int rows() const { return rows_; }
   int cols() const { return cols_; }
   int num_states() const { return rows_ * cols_; }
-  char at(int row, int col) const { return cells_[static_cast<std::size_t>(row * cols_ + col)]; }
-  char at_state(int s) const { return cells_[static_cast<std::size_t>(s)]; }
+  char at(int row, int col) const { return (*cells_)[static_cast<std::size_t>(row * cols_ + col)]; }
+  char at_state(int s) const { return (*cells_)[static_cast<std::size_t>(s)]; }
   int start_state() const { return start_; }
   bool is_terminal(int s) const;  ///< H or G
   std::vector<std::string> lines() const;
@@ -64,7 +73,9 @@ class FrozenLakeMap {
   int rows_ = 0;
   int cols_ = 0;
   int start_ = 0;
-  std::string cells_;
+  // Immutable once built and shared by copies: an environment clone (one per
+  // node of a tree search) does not copy the grid.
+  std::shared_ptr<const std::string> cells_ = std::make_shared<const std::string>();
 };
 
 struct FrozenLakeOptions {

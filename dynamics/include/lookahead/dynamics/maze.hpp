@@ -111,14 +111,18 @@ class GridMazeEnv final : public Environment {
   bool was_reset_ = false;
 };
 
+/// The largest k of "dyna-maze-k<k>": 168 x 252 cells, within the 256 x 256
+/// a FrozenLake map may have.
+inline constexpr int kMaxMazeScale = 28;
+
 /// "dyna-maze", "blocking-maze", "shortcut-maze", and "dyna-maze-k<k>"
-/// (k >= 1, the Example 8.4 scaling; dyna-maze-k1 is dyna-maze).
+/// (k in 1..kMaxMazeScale, the Example 8.4 scaling; dyna-maze-k1 is dyna-maze).
 std::vector<std::string> maze_names();
 /// dyna-maze: Figure 8.2. blocking-maze: Example 8.2 (6x9, start at the
 /// bottom, a wall across row 3 open at the right end; after 1000 steps it is
 /// open at the left end instead). shortcut-maze: Example 8.3 (open at the left
-/// end; after 3000 steps also at the right end). Unknown names throw Error
-/// listing the valid ones.
+/// end; after 3000 steps also at the right end). Unknown names, and k beyond
+/// kMaxMazeScale, throw Error listing the valid ones.
 GridMazeEnv make_maze(const std::string& name);
 
 }  // namespace lookahead

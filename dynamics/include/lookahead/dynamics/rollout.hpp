@@ -52,8 +52,9 @@ std::vector<std::string> rollout_world_names();
 /// Replays spec.actions from the start state until they run out or the
 /// episode terminates or is truncated. Throws Error on bad input (unknown
 /// world, bad parameter, wrong-size init, NaN action, uniforms given for a
-/// world other than FrozenLake or fewer uniforms than actions) and
-/// IntegrationError when CVODE fails.
+/// world other than FrozenLake or fewer uniforms than actions, a step whose
+/// state, reward or energy overflows to a non-finite number) and
+/// IntegrationError naming the action when CVODE fails.
 RolloutResult rollout(const RolloutSpec& spec);
 
 }  // namespace lookahead

@@ -20,6 +20,7 @@
 /// semidefinite, which iLQR needs), and saved in a versioned file that
 /// records which dynamics it was fitted for.
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -68,10 +69,16 @@ class PeriodicValueFunction final : public TerminalCost {
   const Vec& weights() const { return w_; }
   const std::string& dynamics_tag() const { return tag_; }
 
-  /// Versioned text file (%.17g numbers, FNV-1a checksum), written atomically.
+  /// The largest value file load reads (a 512 x 512-cell B-spline, the
+  /// biggest basis, is about 6 MB).
+  static constexpr std::size_t kMaxValueFileBytes = std::size_t{64} << 20;
+  /// The value file's text: versioned, %.17g numbers, FNV-1a checksum.
+  std::string to_text() const;
+  /// to_text() written atomically.
   void save(const std::string& path) const;
-  /// Throws Error naming the file when it is missing, damaged (checksum,
-  /// truncation, bad numbers), of another format version, or fitted for
+  /// Throws Error naming the file when it is missing, a directory, larger
+  /// than kMaxValueFileBytes, damaged (checksum, truncation, a number that is
+  /// not finite decimal text), of another format version, or fitted for
   /// other dynamics than `expected_tag` (empty: accept any).
   static PeriodicValueFunction load(const std::string& path, const std::string& expected_tag = "");
 
