@@ -40,6 +40,26 @@ T parse_as(const std::string& text, const std::string& what, T lo, T hi) {
   }
 }
 
+// The option: CLI11 hands over the text, parse_as checks it, and the value
+// lands in `target` (a T, or a std::optional<T>).
+template <class T, class Target>
+CLI::Option* add_checked(CLI::App* cmd, const std::string& names, Target& target,
+                         const std::string& description, T lo, T hi) {
+  const std::string flag = flag_name(names);
+  return cmd
+      ->add_option_function<std::string>(
+          names,
+          [&target, flag, lo, hi](const std::string& text) {
+            try {
+              target = parse_as<T>(text, flag, lo, hi);
+            } catch (const std::exception& e) {
+              throw CLI::ValidationError(e.what());
+            }
+          },
+          description + range_text(lo, hi))
+      ->type_name(std::is_integral_v<T> ? "INT" : "NUMBER");
+}
+
 }  // namespace detail
 
 /// A numeric option whose value must lie in [lo, hi]; the range is added to
@@ -49,19 +69,7 @@ T parse_as(const std::string& text, const std::string& what, T lo, T hi) {
 template <class T>
 CLI::Option* add_number(CLI::App* cmd, const std::string& names, T& target,
                         const std::string& description, T lo, T hi) {
-  const std::string flag = detail::flag_name(names);
-  return cmd
-      ->add_option_function<std::string>(
-          names,
-          [&target, flag, lo, hi](const std::string& text) {
-            try {
-              target = detail::parse_as<T>(text, flag, lo, hi);
-            } catch (const std::exception& e) {
-              throw CLI::ValidationError(e.what());
-            }
-          },
-          description + detail::range_text(lo, hi))
-      ->type_name(std::is_integral_v<T> ? "INT" : "NUMBER");
+  return detail::add_checked<T>(cmd, names, target, description, lo, hi);
 }
 
 /// The same for an optional setting: unset keeps nullopt (the library's
@@ -69,19 +77,7 @@ CLI::Option* add_number(CLI::App* cmd, const std::string& names, T& target,
 template <class T>
 CLI::Option* add_number(CLI::App* cmd, const std::string& names, std::optional<T>& target,
                         const std::string& description, T lo, T hi) {
-  const std::string flag = detail::flag_name(names);
-  return cmd
-      ->add_option_function<std::string>(
-          names,
-          [&target, flag, lo, hi](const std::string& text) {
-            try {
-              target = detail::parse_as<T>(text, flag, lo, hi);
-            } catch (const std::exception& e) {
-              throw CLI::ValidationError(e.what());
-            }
-          },
-          description + detail::range_text(lo, hi))
-      ->type_name(std::is_integral_v<T> ? "INT" : "NUMBER");
+  return detail::add_checked<T>(cmd, names, target, description, lo, hi);
 }
 
 }  // namespace lookahead::cli

@@ -51,4 +51,29 @@ inline CliRun run_cli(const std::string& args, const std::string& tag,
   return r;
 }
 
+/// A `muzero train` config of a few hundred steps of small networks: a
+/// second or two.
+inline const char* const kTinyMuzeroConfig = R"(seed = 2
+[network]
+latent_size = 8
+representation_hidden = [16]
+dynamics_hidden = [16]
+prediction_hidden = [16]
+value_support = 5
+reward_support = 2
+[replay]
+unroll_steps = 3
+td_steps = 5
+[train]
+batch_size = 8
+training_ratio = 0.5
+[agent]
+simulations = 6
+[budget]
+max_env_steps = 200
+[eval]
+interval_steps = 100
+episodes = 2
+)";
+
 }  // namespace lookahead::test

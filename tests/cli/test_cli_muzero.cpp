@@ -19,30 +19,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// A few hundred steps of small networks: a second or two.
-const char* const kTinyConfig = R"(seed = 2
-[network]
-latent_size = 8
-representation_hidden = [16]
-dynamics_hidden = [16]
-prediction_hidden = [16]
-value_support = 5
-reward_support = 2
-[replay]
-unroll_steps = 3
-td_steps = 5
-[train]
-batch_size = 8
-training_ratio = 0.5
-[agent]
-simulations = 6
-[budget]
-max_env_steps = 200
-[eval]
-interval_steps = 100
-episodes = 2
-)";
-
 std::string write_config(const std::string& name, const std::string& text) {
   const fs::path p = test::cli_tmp_dir("muzero") / name;
   write_file_atomic(p.string(), text);
@@ -60,7 +36,7 @@ BOOST_AUTO_TEST_SUITE(cli_muzero)
 BOOST_AUTO_TEST_CASE(train_resume_and_eval_on_a_tiny_budget) {
   const fs::path out = test::cli_tmp_dir("muzero") / "run";
   fs::remove_all(out);
-  const std::string config = write_config("tiny.toml", kTinyConfig);
+  const std::string config = write_config("tiny.toml", lookahead::test::kTinyMuzeroConfig);
   const std::string json = (test::cli_tmp_dir("muzero") / "train.json").string();
   const test::CliRun r =
       test::run_cli("muzero train --env cartpole --config " + test::quote(config) + " --out " +
@@ -95,7 +71,8 @@ BOOST_AUTO_TEST_CASE(train_resume_and_eval_on_a_tiny_budget) {
   // Resume with a larger budget (the config's budget may change).
   const std::string bigger = write_config(
       "tiny_bigger.toml",
-      std::string(kTinyConfig).replace(std::string(kTinyConfig).find("200"), 3, "400"));
+      std::string(lookahead::test::kTinyMuzeroConfig)
+          .replace(std::string(lookahead::test::kTinyMuzeroConfig).find("200"), 3, "400"));
   const std::string json2 = (test::cli_tmp_dir("muzero") / "resume.json").string();
   const test::CliRun resumed =
       test::run_cli("muzero train --config " + test::quote(bigger) + " --out " +
@@ -157,14 +134,15 @@ BOOST_AUTO_TEST_CASE(unknown_or_out_of_range_config_keys_are_named) {
 BOOST_AUTO_TEST_CASE(bad_checkpoints_exit_2) {
   const fs::path out = test::cli_tmp_dir("muzero") / "damaged";
   fs::remove_all(out);
-  const std::string config = write_config("tiny_damaged.toml", kTinyConfig);
+  const std::string config = write_config("tiny_damaged.toml", lookahead::test::kTinyMuzeroConfig);
   const test::CliRun r = test::run_cli("muzero train --config " + test::quote(config) + " --out " +
                                            test::quote(out.string()) + " --quiet",
                                        "train_damaged", "muzero");
   BOOST_TEST_REQUIRE(r.code == 0, r.err);
   // Resuming with another configuration names the field that differs.
   const std::string other =
-      write_config("tiny_other.toml", std::string(kTinyConfig) + "[temperature]\ninitial = 0.5\n");
+      write_config("tiny_other.toml", std::string(lookahead::test::kTinyMuzeroConfig) +
+                                          "[temperature]\ninitial = 0.5\n");
   const test::CliRun m = test::run_cli("muzero train --config " + test::quote(other) + " --out " +
                                            test::quote(out.string()) + " --resume --quiet",
                                        "mismatch", "muzero");
@@ -190,7 +168,7 @@ BOOST_AUTO_TEST_CASE(bad_checkpoints_exit_2) {
 BOOST_AUTO_TEST_CASE(a_run_written_before_the_marker_still_resumes) {
   const fs::path out = test::cli_tmp_dir("muzero") / "legacy";
   fs::remove_all(out);
-  const std::string config = write_config("tiny_legacy.toml", kTinyConfig);
+  const std::string config = write_config("tiny_legacy.toml", lookahead::test::kTinyMuzeroConfig);
   const std::string train = "muzero train --quiet --config " + test::quote(config) + " --out " +
                             test::quote(out.string());
   BOOST_TEST_REQUIRE(test::run_cli(train, "legacy_first", "muzero").code == 0);

@@ -88,33 +88,9 @@ test::CliRun ok(const std::string& args, const std::string& tag) {
   return r;
 }
 
-// A few hundred steps of small networks: about a second.
-const char* const kTinyMuzero = R"(seed = 2
-[network]
-latent_size = 8
-representation_hidden = [16]
-dynamics_hidden = [16]
-prediction_hidden = [16]
-value_support = 5
-reward_support = 2
-[replay]
-unroll_steps = 3
-td_steps = 5
-[train]
-batch_size = 8
-training_ratio = 0.5
-[agent]
-simulations = 6
-[budget]
-max_env_steps = 200
-[eval]
-interval_steps = 100
-episodes = 2
-)";
-
 std::string tiny_config() {
   const fs::path p = test::cli_tmp_dir(kSubdir) / "tiny_muzero.toml";
-  if (!fs::exists(p)) put(p, kTinyMuzero);
+  if (!fs::exists(p)) put(p, lookahead::test::kTinyMuzeroConfig);
   return p.string();
 }
 
@@ -242,11 +218,11 @@ BOOST_AUTO_TEST_CASE(class4_an_output_never_replaces_a_run_file_or_an_input) {
               " --resume --json " + q(run / "checkpoint.bin"),
           "train_json_checkpoint", {"--json", "--out", "checkpoint.bin"});
   const fs::path d = scratch("json_is_config");
-  put(d / "config.toml", kTinyMuzero);
+  put(d / "config.toml", lookahead::test::kTinyMuzeroConfig);
   refused("muzero train --quiet --config " + q(d / "config.toml") + " --out " + q(d / "run") +
               " --json " + q(d / "config.toml"),
           "train_json_config", {"--json", "--config"});
-  BOOST_TEST(bytes(d / "config.toml") == kTinyMuzero);
+  BOOST_TEST(bytes(d / "config.toml") == lookahead::test::kTinyMuzeroConfig);
   BOOST_TEST((snapshot(run) == before));
 }
 
