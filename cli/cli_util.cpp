@@ -80,18 +80,6 @@ Vec parse_vector(const std::string& text, const std::string& what) {
   return v;
 }
 
-void write_output(const std::string& path, const std::string& content) {
-  if (path == "-") {
-    std::cout << content;
-    std::cout.flush();
-    return;
-  }
-  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
-  std::error_code ec;
-  if (!parent.empty()) std::filesystem::create_directories(parent, ec);
-  write_file_atomic(path, content);
-}
-
 std::string refuse_empty(const std::string& text) {
   return text.empty() ? "the value is empty (leave the option out for its default)" : "";
 }

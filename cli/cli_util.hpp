@@ -28,9 +28,6 @@ std::string number_text(double v);
 /// Comma-separated numbers, e.g. "3.14,0"; `what` names the flag in errors.
 Vec parse_vector(const std::string& text, const std::string& what);
 std::vector<std::string> split(const std::string& s, char sep);
-/// Writes `content` to stdout for "-", else atomically to the file (creating
-/// its parent directories).
-void write_output(const std::string& path, const std::string& content);
 
 /// A CLI11 check for text options: "" (a flag given an empty value) is an
 /// error rather than the option's default.

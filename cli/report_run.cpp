@@ -6,7 +6,6 @@
 #include <cmath>
 #include <condition_variable>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <memory>
 #include <mutex>
@@ -32,14 +31,6 @@ std::string clock_text(double seconds) {
   else
     std::snprintf(buf, sizeof buf, "%ld:%02ld", s / 60, s % 60);
   return buf;
-}
-
-// The 1-minute load average, or -1 when it cannot be read.
-double load_average() {
-  std::ifstream f("/proc/loadavg");
-  double v = -1.0;
-  if (!(f >> v)) return -1.0;
-  return v;
 }
 
 }  // namespace
@@ -106,7 +97,7 @@ std::vector<Outcome> run_plan(std::vector<Planned>& plan, int jobs, bool quiet) 
       exclusive = alone;
       outcomes[i].others_at_start = running++;
       lock.unlock();
-      outcomes[i].load_at_start = load_average();
+      outcomes[i].load_at_start = lab::machine_load().load_average;
       state[i] = 1;
       const auto t0 = Clock::now();
       try {
@@ -115,7 +106,7 @@ std::vector<Outcome> run_plan(std::vector<Planned>& plan, int jobs, bool quiet) 
         outcomes[i].error = e.what();
       }
       outcomes[i].wall_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
-      outcomes[i].load_at_end = load_average();
+      outcomes[i].load_at_end = lab::machine_load().load_average;
       fraction[i] = 1.0;
       state[i] = 2;
       lock.lock();

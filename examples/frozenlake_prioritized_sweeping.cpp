@@ -72,8 +72,8 @@ int main() {
   st.gamma = 0.995;
   st.initial_q = 0.5;
   st.exploration = tabular::ExplorationOptions::epsilon_greedy(0.1);
-  tabular::PrioritizedSweepingAgent stochastic(slippery.mdp.num_states(), slippery.mdp.num_actions(), st,
-                                          1);
+  tabular::PrioritizedSweepingAgent stochastic(slippery.mdp.num_states(),
+                                               slippery.mdp.num_actions(), st, 1);
   tabular::TrainOptions ts;
   ts.episodes = 1000;
   ts.seed = 1;
