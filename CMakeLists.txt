@@ -18,6 +18,7 @@ option(LOOKAHEAD_BUILD_RL "Build the rl/ libraries (tabular, nn)" ON)
 # The Python package: ON by default when Debian's interpreter, headers and
 # pybind11 are found (python/CMakeLists.txt finds them; OFF skips the folder).
 option(LOOKAHEAD_PYTHON "Build the Python package (pybind11) when its dependencies are found" ON)
+option(LOOKAHEAD_MPI "Run cells across MPI ranks (dist/) when an MPI library is found" ON)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -49,6 +50,7 @@ if(LOOKAHEAD_BUILD_RL)
   add_subdirectory(rl)
 endif()
 add_subdirectory(lab)
+add_subdirectory(dist)
 if(LOOKAHEAD_PYTHON)
   add_subdirectory(python)
 endif()

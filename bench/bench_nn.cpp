@@ -16,7 +16,7 @@ namespace {
 Mat random_batch(Eigen::Index rows, Eigen::Index cols, std::uint64_t seed) {
   Rng rng(seed);
   Mat m(rows, cols);
-  for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = standard_normal(rng);
+  for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = rng.normal();
   return m;
 }
 

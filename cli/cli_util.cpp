@@ -2,8 +2,10 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <sstream>
 
@@ -102,6 +104,27 @@ void check_memory(double bytes, double limit_gib, const std::string& what,
   os << what << " needs about " << bytes / kGiB << " GiB of memory, more than the limit of "
      << limit_gib << " GiB (" << flag << " raises it)";
   throw Error(os.str());
+}
+
+const std::string& program_identity() {
+  static const std::string identity = [] {
+    std::string id = LOOKAHEAD_VERSION;
+    std::ifstream exe("/proc/self/exe", std::ios::binary);
+    if (!exe) return id;
+    std::uint64_t h = 0xcbf29ce484222325ULL;  // FNV-1a over the bytes
+    char buf[1 << 16];
+    while (exe.read(buf, sizeof buf) || exe.gcount() > 0) {
+      for (std::streamsize i = 0; i < exe.gcount(); ++i) {
+        h ^= static_cast<unsigned char>(buf[i]);
+        h *= 0x100000001b3ULL;
+      }
+      if (!exe) break;
+    }
+    char hex[24];
+    std::snprintf(hex, sizeof hex, "+%016llx", static_cast<unsigned long long>(h));
+    return id + hex;
+  }();
+  return identity;
 }
 
 }  // namespace lookahead::cli

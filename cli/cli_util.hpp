@@ -55,4 +55,10 @@ std::string json_text(const nlohmann::json& j);
 /// `flag` the option that raises the limit.
 void check_memory(double bytes, double limit_gib, const std::string& what, const std::string& flag);
 
+/// What identifies this program's numbers: the version and a hash of the
+/// executable itself ("0.1.0+3f2a..."), so that cells stored by another build
+/// are never mixed into a result. The version alone when the executable
+/// cannot be read.
+const std::string& program_identity();
+
 }  // namespace lookahead::cli

@@ -66,7 +66,8 @@ int world_states(const tabular::DynaRunConfig& c) {
 // Refuses a run whose records or work cannot fit: every episode ends with
 // an exact evaluation of the greedy policy (states x the time limit sweeps;
 // without a limit, counted as 10 x states) and takes up to a time limit of
-// real steps, each with 1 + --planning updates.
+// real steps, each with 1 + --planning updates; the time-aware agent instead
+// plans over every (state, action, steps left) once per episode.
 void check_dyna_size(const tabular::DynaRunConfig& c) {
   const double episodes = static_cast<double>(c.seeds) * c.episodes;
   if (episodes > kMaxEpisodeRecords)
@@ -77,7 +78,9 @@ void check_dyna_size(const tabular::DynaRunConfig& c) {
   const double horizon = !c.time_limit       ? 10.0 * states
                          : *c.time_limit > 0 ? static_cast<double>(*c.time_limit)
                                              : registered;
-  const double work = episodes * (states * horizon + horizon * (1.0 + c.planning));
+  const bool time_aware = c.agent == tabular::DynaAgent::TimeAware;
+  const double per_step = time_aware ? 1.0 + 4.0 * states : 1.0 + c.planning;
+  const double work = episodes * (states * horizon + horizon * per_step);
   if (work > kMaxDynaWork) {
     std::ostringstream os;
     os.precision(3);
@@ -200,7 +203,9 @@ int run_dyna_command(DynaArgs a, const std::string& command_line) {
        << "  first optimal episode  median " << text_or_never(m.first_optimal_episode_median)
        << " (" << m.optimal_reached << " of " << m.seeds << " seeds; optimal = "
        << (m.shortest_path ? std::to_string(*m.shortest_path) + "-step path"
-                           : std::string("best success probability without a limit"))
+           : c.agent == tabular::DynaAgent::TimeAware
+               ? std::string("the best success probability within the limit")
+               : std::string("best success probability without a limit"))
        << ")\n"
        << "  updates to optimal     median " << text_or_never(m.updates_to_optimal_median) << "\n"
        << "  final greedy success   median " << m.final_success_probability_median
@@ -223,7 +228,8 @@ Runner add_dyna_command(CLI::App& app, const std::string& command_line) {
   c.episodes = 500;
   auto* cmd = app.add_subcommand(
       "dyna",
-      "Train a tabular agent (Q-learning, Dyna-Q, Dyna-Q+, prioritized sweeping) on FrozenLake "
+      "Train a tabular agent (Q-learning, Dyna-Q, Dyna-Q+, prioritized sweeping, a time-aware "
+      "planner over the steps left) on FrozenLake "
       "over several seeds; success is always measured on the true reward, exactly (the greedy "
       "policy's success probability within the time limit, from the P table).");
   cmd->add_option("--map", c.map, "4x4, 8x8 (default) or a map file (rows of S F H G)")
@@ -237,7 +243,7 @@ Runner add_dyna_command(CLI::App& app, const std::string& command_line) {
                   "Agent: " + join(tabular::dyna_agent_names()) + " (default dyna)")
       ->check(refuse_empty);
   add_number(cmd, "--planning,-n", c.planning,
-             "Planning budget n per real step (default 10; q ignores it)", 0, 100000);
+             "Planning budget n per real step (default 10; q and time-aware ignore it)", 0, 100000);
   cmd->add_option("--planning-schedule", args->planning_schedule,
                   "Change n over episodes: linear, exp or inverse from --planning to "
                   "--planning-end (grow or shrink)")
@@ -264,7 +270,9 @@ Runner add_dyna_command(CLI::App& app, const std::string& command_line) {
              1e6);
   add_number(cmd, "--bonus", c.bonus, "ucb: bonus scale c (default 0.1)", 0.0, 1e6);
   add_number(cmd, "--q0", c.initial_q,
-             "Q baseline: initial Q of every pair (default 0; optimistic: 1)", -1e6, 1e6);
+             "Q baseline: initial Q of every pair (default 0; optimistic: 1); time-aware: the "
+             "value of a pair not yet tried",
+             -1e6, 1e6);
   cmd->add_option("--shaping", args->shaping,
                   "Reward shaping: " + join(tabular::shaping_names()) +
                       " (potential keeps the optimal policy; the others change the task)")
@@ -274,7 +282,9 @@ Runner add_dyna_command(CLI::App& app, const std::string& command_line) {
                   "200 else)")
       ->check(refuse_empty);
   add_number(cmd, "--alpha", c.alpha, "Step size (default 0.1)", 1e-9, 1.0);
-  add_number(cmd, "--gamma", c.gamma, "Discount (default 0.95)", 0.0, 1.0);
+  add_number(cmd, "--gamma", c.gamma,
+             "Discount (default 0.95; time-aware plans undiscounted within the time limit)", 0.0,
+             1.0);
   add_number(cmd, "--kappa", c.kappa, "dyna-plus: bonus kappa (default 0.001)", 0.0, 1e3);
   add_number(cmd, "--theta", c.theta, "ps: priority threshold (default 1e-4)", 0.0, 1e3);
   cmd->add_flag("--run-to-empty", c.run_to_empty,

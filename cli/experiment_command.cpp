@@ -10,10 +10,12 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include <unistd.h>
 
+#include <lookahead/dist/ranks.hpp>
 #include <lookahead/dynamics/error.hpp>
 #include <lookahead/lab/experiment.hpp>
 
@@ -22,6 +24,7 @@
 #include "experiment_output.hpp"
 #include "flags.hpp"
 #include "plot.hpp"
+#include "report.hpp"
 
 namespace lookahead::cli {
 
@@ -116,6 +119,15 @@ int run_experiment(const ExperimentArgs& a) {
   } catch (const Error& e) {
     throw make_error("--set ", e.what());
   }
+  // Under mpirun the other ranks run the cells rank 0 sends them.
+  const dist::World& world = dist::world();
+  std::vector<report::Planned> plan{{&spec, s}};
+  if (!world.root()) {
+    report::serve_plan(plan);
+    return 0;
+  }
+  std::optional<dist::Scheduler> remote;
+  if (world.size > 1) remote.emplace();  // stops the workers on every way out
   // Everything the outputs need is checked before the experiment runs: a
   // full-profile run is minutes of work that an unusable --out would lose.
   const std::string png_dir = a.no_plot ? "" : a.out;
@@ -124,7 +136,16 @@ int run_experiment(const ExperimentArgs& a) {
     throw Error(
         "gnuplot is not installed: pass --no-plot for the CSV only, or run scripts/setup "
         "(Debian package gnuplot-nox)");
-  const lab::ExperimentResult e = lab::run_experiment(spec, s);
+  lab::ExperimentResult e;
+  if (remote) {
+    const std::vector<report::Outcome> outcomes =
+        report::run_plan(plan, 1, true, nullptr, &*remote);
+    remote->stop();
+    if (!outcomes[0].error.empty()) throw Error(outcomes[0].error);
+    e = outcomes[0].result;
+  } else {
+    e = lab::run_experiment(spec, s);
+  }
   const auto files = write_experiment_files(spec, e, a.out, png_dir);
   if (!a.quiet) std::cout << describe_experiment(spec, e, files);
   return 0;

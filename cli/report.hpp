@@ -14,11 +14,16 @@
 
 #include <nlohmann/json.hpp>
 
+#include <lookahead/lab/cells.hpp>
 #include <lookahead/lab/experiment.hpp>
 
 #include "cli_util.hpp"
 #include "experiment_output.hpp"
 #include "report_document.hpp"
+
+namespace lookahead::dist {
+class Scheduler;
+}
 
 namespace lookahead::cli::report {
 
@@ -85,7 +90,30 @@ std::vector<std::size_t> start_order(const std::vector<double>& weight);
 /// Runs the plan on `jobs` workers, longest expected first; an experiment
 /// whose spec measures time runs with no other beside it. The results do not
 /// depend on the order or the workers (timing columns aside).
-std::vector<Outcome> run_plan(std::vector<Planned>& plan, int jobs, bool quiet);
+/// One cell of one planned experiment, with its store key.
+struct PlanCell {
+  std::size_t experiment = 0;
+  lab::Cell cell;
+  std::string key;
+};
+/// Every planned experiment's cells, in plan order; errors[i] is the message
+/// of experiment i when its settings are refused (its cells are left out).
+/// The same plan gives the same list on every rank.
+std::vector<PlanCell> plan_cells(const std::vector<Planned>& plan,
+                                 std::vector<std::string>& errors);
+/// An MPI worker rank's part of a report: runs the cells rank 0 sends (by
+/// their index in plan_cells) until it says stop; returns how many.
+std::size_t serve_plan(const std::vector<Planned>& plan);
+
+/// Every experiment runs as its cells (lab/cells.hpp). With a store, a cell
+/// it holds for the same key is reused and every cell run is put there as
+/// soon as it finishes, so a killed report rerun with the same command only
+/// runs what is left.
+/// With `remote` (rank 0 of an MPI run) the cells run on the worker ranks,
+/// one at a time each, in place of `jobs` local threads.
+std::vector<Outcome> run_plan(std::vector<Planned>& plan, int jobs, bool quiet,
+                              const lab::CellStore* store = nullptr,
+                              dist::Scheduler* remote = nullptr);
 
 struct ReportInputs {
   const ReportConfig* config = nullptr;
@@ -117,6 +145,9 @@ std::filesystem::path report_directory(const std::string& out);
 void check_replaceable(const std::filesystem::path& dir, const std::string& given);
 /// Writes the manifest of the finished report at `tmp`: every file in it.
 void write_manifest(const std::filesystem::path& tmp);
+/// Where the finished cells of the report at `dir` are kept until it is
+/// installed: the sibling directory ".<name>.cells".
+std::filesystem::path cells_directory_for(const std::filesystem::path& dir);
 /// The temporary directory of this process for the report at `dir`.
 std::filesystem::path temporary_for(const std::filesystem::path& dir);
 /// Removes what a killed earlier run for `dir` left behind; returns how many.

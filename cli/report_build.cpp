@@ -33,7 +33,17 @@ std::string verdict_mark(const std::string& v) {
   if (v == "confirms") return "**confirmed**";
   if (v == "refutes") return "**refuted**";
   if (v == "partly") return "**partly confirmed**";
+  if (v == "inconclusive") return "**inconclusive**";
   return "";
+}
+
+// The smallest n the verdict rests on ("det." for deterministic runs only).
+std::string evidence_n(const lab::Finding& f) {
+  int n = -1;
+  for (const auto& e : f.evidence)
+    if (!e.deterministic) n = n < 0 ? e.n : std::min(n, e.n);
+  if (n >= 0) return std::to_string(n);
+  return f.evidence.empty() ? "—" : "det.";
 }
 
 std::string finding_item(const lab::Finding& f) {
@@ -85,7 +95,7 @@ ReportDocument build_document(const ReportInputs& in) {
   // Verdicts at a glance: every finding that tests a claim, under the first
   // question of its spec that asks the claim.
   std::vector<std::vector<std::string>> glance;
-  int confirms = 0, refutes = 0, partly = 0;
+  int confirms = 0, refutes = 0, partly = 0, inconclusive = 0;
   std::set<const lab::Finding*> counted;
   for (const auto& q : lab::questions()) {
     for (const auto& claim : q.claims) {
@@ -96,19 +106,26 @@ ReportDocument build_document(const ReportInputs& in) {
           confirms += f.verdict == "confirms";
           refutes += f.verdict == "refutes";
           partly += f.verdict == "partly";
-          glance.push_back(
-              {q.id, lab::find_claim(claim).text, verdict_mark(f.verdict), plan[i].spec->name});
+          inconclusive += f.verdict == "inconclusive";
+          glance.push_back({q.id, lab::find_claim(claim).text, verdict_mark(f.verdict),
+                            evidence_n(f), plan[i].spec->name});
         }
       }
     }
   }
   doc.heading(2, "Claims at a glance", "glance");
   std::ostringstream g;
-  g << "Of the " << confirms + refutes + partly << " textbook claims tested, " << confirms
-    << " were confirmed, " << refutes << " refuted and " << partly
-    << " partly confirmed by this run.";
+  g << "Of the " << confirms + refutes + partly + inconclusive << " textbook claims tested, "
+    << confirms << " were confirmed, " << refutes << " refuted, " << partly
+    << " partly confirmed and " << inconclusive
+    << " inconclusive by this run. A claim is confirmed or refuted only when its effect clears "
+       "its uncertainty (2 standard errors over at least "
+    << lab::kMinSeeds
+    << " seeds, or a stated tolerance for a deterministic run); n is the fewest independent "
+       "runs (seeds, rollouts or timed steps) behind the verdict, \"det.\" a deterministic "
+       "run.";
   doc.paragraph(g.str());
-  if (!glance.empty()) doc.table({"question", "claim", "verdict", "experiment"}, glance);
+  if (!glance.empty()) doc.table({"question", "claim", "verdict", "n", "experiment"}, glance);
 
   std::set<std::string> shown;  // experiments whose figures are already in the report
   int task = 0;

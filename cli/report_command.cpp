@@ -10,7 +10,9 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 
+#include <lookahead/dist/ranks.hpp>
 #include <lookahead/dynamics/csv.hpp>
 #include <lookahead/dynamics/error.hpp>
 #include <lookahead/dynamics/output_set.hpp>
@@ -73,6 +75,15 @@ std::string write_report(const ReportArgs& a, const ReportInputs& in, const fs::
 
 int run_report(const ReportArgs& a, const std::string& command_line) {
   ReportConfig rc = load_report_config(a);
+  // Under mpirun every rank reads the same plan; rank 0 checks the output,
+  // schedules the cells on the other ranks and writes the report.
+  const dist::World& world = dist::world();
+  if (!world.root()) {
+    serve_plan(rc.plan);
+    return 0;
+  }
+  std::optional<dist::Scheduler> remote;
+  if (world.size > 1) remote.emplace();  // stops the workers on every way out
   // Every check of the output comes before the first experiment.
   const fs::path out = report_directory(a.out);
   check_replaceable(out, a.out);
@@ -85,21 +96,29 @@ int run_report(const ReportArgs& a, const std::string& command_line) {
   const auto t0 = Clock::now();
   if (!a.quiet)
     std::cerr << "report: " << rc.plan.size() << " experiments, profile "
-              << lab::to_string(rc.profile) << ", " << rc.jobs << " in parallel -> " << a.out
-              << "\n";
-  const std::vector<Outcome> outcomes = run_plan(rc.plan, rc.jobs, a.quiet);
+              << lab::to_string(rc.profile) << ", "
+              << (remote ? std::to_string(remote->workers()) + " MPI worker ranks"
+                         : std::to_string(rc.jobs) + " in parallel")
+              << " -> " << a.out << "\n";
+  std::error_code ec;
+  fs::create_directories(out.parent_path(), ec);
+  if (ec)
+    throw make_error("--out: cannot create '", out.parent_path().string(), "': ", ec.message());
+  // Finished cells are kept beside the report until it is installed: a
+  // killed run, rerun with the same command, runs only what is left.
+  const fs::path cells_dir = cells_directory_for(out);
+  const lab::CellStore store(cells_dir.string(), program_identity());
+  const std::vector<Outcome> outcomes =
+      run_plan(rc.plan, rc.jobs, a.quiet, &store, remote ? &*remote : nullptr);
+  if (remote) remote->stop();
   std::vector<std::string> failed;
   for (std::size_t i = 0; i < outcomes.size(); ++i)
     if (!outcomes[i].error.empty())
       failed.push_back(rc.plan[i].spec->name + ": " + outcomes[i].error);
   if (!failed.empty())
     throw make_error("report: ", failed.size(), " experiment(s) failed, no report written (",
-                     join(failed, "; "), ")");
-
-  std::error_code ec;
-  fs::create_directories(out.parent_path(), ec);
-  if (ec)
-    throw make_error("--out: cannot create '", out.parent_path().string(), "': ", ec.message());
+                     join(failed, "; "), "); the finished cells are kept in '", cells_dir.string(),
+                     "' for a rerun");
   const fs::path tmp = temporary_for(out);
   fs::remove_all(tmp, ec);
   fs::create_directories(tmp / "figures", ec);
@@ -129,6 +148,7 @@ int run_report(const ReportArgs& a, const std::string& command_line) {
     const std::string latex_note = write_report(a, in, tmp);
     write_manifest(tmp);
     const auto kept = install_report(tmp, out);
+    fs::remove_all(cells_dir, ec);  // the report holds every cell's numbers now
     if (kept)
       std::cerr << "report: files that the earlier report did not write were added to '" << a.out
                 << "' while this one ran; they are kept in '" << kept->string() << "'\n";

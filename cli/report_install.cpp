@@ -200,6 +200,10 @@ std::optional<fs::path> install_report(const fs::path& tmp, const fs::path& dir)
 }
 
 // The temporary directory of this process for the report at `dir`.
+fs::path cells_directory_for(const fs::path& dir) {
+  return dir.parent_path() / ("." + dir.filename().string() + ".cells");
+}
+
 fs::path temporary_for(const fs::path& dir) {
   return dir.parent_path() / ("." + dir.filename().string() + ".tmp-" + std::to_string(::getpid()));
 }

@@ -14,6 +14,9 @@
 
 #include <unistd.h>
 
+#include <lookahead/dist/ranks.hpp>
+#include <lookahead/dynamics/error.hpp>
+
 #include "report.hpp"
 
 namespace lookahead::cli::report {
@@ -43,76 +46,210 @@ std::vector<std::size_t> start_order(const std::vector<double>& weight) {
   return order;
 }
 
-std::vector<Outcome> run_plan(std::vector<Planned>& plan, int jobs, bool quiet) {
+std::vector<PlanCell> plan_cells(const std::vector<Planned>& plan,
+                                 std::vector<std::string>& errors) {
+  std::vector<PlanCell> items;
+  errors.assign(plan.size(), "");
+  for (std::size_t i = 0; i < plan.size(); ++i) {
+    try {
+      for (const lab::Cell& c : lab::experiment_cells(*plan[i].spec, plan[i].settings))
+        items.push_back({i, c, lab::cell_key(*plan[i].spec, plan[i].settings, c)});
+    } catch (const std::exception& e) {
+      errors[i] = e.what();
+    }
+  }
+  return items;
+}
+
+std::size_t serve_plan(const std::vector<Planned>& plan) {
+  std::vector<std::string> errors;
+  const std::vector<PlanCell> items = plan_cells(plan, errors);
+  return dist::serve([&](std::uint64_t k) {
+    if (k >= items.size())
+      throw make_error("task ", k, " is past this rank's ", items.size(), " cells");
+    const PlanCell& it = items[k];
+    return lab::encode_result(
+        lab::run_cell(*plan[it.experiment].spec, plan[it.experiment].settings, it.cell));
+  });
+}
+
+namespace {
+
+using Item = PlanCell;
+
+// What is known of one experiment while its cells run.
+struct Progress {
+  std::vector<lab::ExperimentResult> parts;
+  std::size_t remaining = 0;
+  bool started = false;
+  Clock::time_point first_start;
+};
+
+}  // namespace
+
+std::vector<Outcome> run_plan(std::vector<Planned>& plan, int jobs, bool quiet,
+                              const lab::CellStore* store, dist::Scheduler* remote) {
   const std::size_t n = plan.size();
   std::vector<Outcome> outcomes(n);
+  std::vector<Progress> progress(n);
   auto fraction = std::make_unique<std::atomic<double>[]>(n);
   auto state = std::make_unique<std::atomic<int>[]>(n);  // 0 waiting, 1 running, 2 done
+  std::mutex m;  // guards outcomes, progress, the schedule below
+  // The cells of every experiment; one whose settings are refused fails here.
+  std::vector<std::string> errors;
+  const std::vector<Item> items = plan_cells(plan, errors);
+  std::vector<double> weight(n, 0.0);
+  for (const Item& it : items) {
+    weight[it.experiment] += std::max(0.1, it.cell.expected_seconds);
+    ++progress[it.experiment].remaining;
+  }
   for (std::size_t i = 0; i < n; ++i) {
     fraction[i] = 0.0;
     state[i] = 0;
+    outcomes[i].error = errors[i];
+    if (!errors[i].empty()) weight[i] = 0.1;
+    progress[i].parts.resize(progress[i].remaining);
+    // A whole experiment reports its runs; a split one's finished cells are
+    // counted by the scheduler.
     plan[i].settings.progress = [&fraction, i](int done, int total) {
       if (total > 0) fraction[i] = std::clamp(double(done) / total, 0.0, 1.0);
     };
   }
-  // Expected times order the start and weigh each experiment's progress in the ETA.
-  std::vector<double> weight(n);
   double total_weight = 0.0;
-  for (std::size_t i = 0; i < n; ++i)
-    total_weight += weight[i] =
-        std::max(0.1, plan[i].spec->expected_seconds.at(plan[i].settings.profile));
-  const std::vector<std::size_t> order = start_order(weight);
+  for (double w : weight) total_weight += w;
+  // The longest cells first, so that the last to finish is a short one.
+  std::vector<double> item_weight;
+  for (const Item& it : items) item_weight.push_back(it.cell.expected_seconds);
+  const std::vector<std::size_t> order = start_order(item_weight);
 
-  // The scheduler: a worker takes the first waiting experiment in `order` it
-  // may start. One that measures time starts only when nothing else runs,
-  // and nothing starts beside it; the others fill the cores meanwhile.
-  std::mutex m;
   std::condition_variable cv;
-  std::vector<bool> taken(n, false);
+  std::vector<bool> taken(items.size(), false);
+  std::atomic<int> finished{0};
+  int reused = 0;
+  const auto finish = [&](std::size_t i) {  // under m
+    state[i] = 2;
+    fraction[i] = 1.0;
+    ++finished;
+  };
+  // Cells a killed earlier run finished are not run again.
+  for (std::size_t k = 0; k < items.size(); ++k) {
+    const Item& it = items[k];
+    Progress& p = progress[it.experiment];
+    if (!store || !outcomes[it.experiment].error.empty()) continue;
+    try {
+      if (auto found = store->find(it.key)) {
+        p.parts[it.cell.index] = std::move(*found);
+        taken[k] = true;
+        ++reused;
+        --p.remaining;
+      }
+    } catch (const std::exception& e) {
+      outcomes[it.experiment].error = e.what();
+    }
+  }
+  const auto combine = [&](std::size_t i) {  // under m, when no cell is left
+    try {
+      outcomes[i].result = lab::combine_cells(*plan[i].spec, plan[i].settings, progress[i].parts);
+      progress[i].parts.clear();
+    } catch (const std::exception& e) {
+      outcomes[i].error = e.what();
+    }
+    finish(i);
+  };
+  for (std::size_t i = 0; i < n; ++i)
+    if (!outcomes[i].error.empty() || progress[i].remaining == 0) {
+      if (outcomes[i].error.empty())
+        combine(i);
+      else
+        finish(i);
+    }
+  if (!quiet && reused > 0)
+    std::cerr << "report: " << reused << " of " << items.size()
+              << " cells were finished by an earlier run and are reused from " << store->directory()
+              << "\n";
+
+  // The scheduler: a worker takes the first waiting cell in `order` it may
+  // start. The cells of an experiment that measures time start only when
+  // nothing else runs, and nothing starts beside them; the others fill the
+  // cores meanwhile.
+  std::vector<int> running_of(n, 0);
   int running = 0;
   bool exclusive = false;
-  std::atomic<int> finished{0};
   auto pick = [&]() -> std::ptrdiff_t {  // under m; -1 none now, -2 none left
     bool left = false;
-    for (const std::size_t i : order) {
-      if (taken[i]) continue;
+    for (const std::size_t k : order) {
+      if (taken[k]) continue;
+      const std::size_t i = items[k].experiment;
+      if (!outcomes[i].error.empty()) {  // a failed experiment runs no more cells
+        taken[k] = true;
+        continue;
+      }
       left = true;
       if (exclusive) break;
-      if (!plan[i].spec->measures_time || running == 0) return static_cast<std::ptrdiff_t>(i);
+      if (!plan[i].spec->measures_time || running == 0) return static_cast<std::ptrdiff_t>(k);
     }
     return left ? -1 : -2;
   };
   std::mutex monitor_mutex;
   std::condition_variable monitor_cv;
   const auto start = Clock::now();
-  auto worker = [&] {
+  auto worker = [&](int job) {
     for (;;) {
       std::unique_lock<std::mutex> lock(m);
-      std::ptrdiff_t k;
-      cv.wait(lock, [&] { return (k = pick()) != -1; });
-      if (k == -2) return;
-      const auto i = static_cast<std::size_t>(k);
+      std::ptrdiff_t picked;
+      cv.wait(lock, [&] { return (picked = pick()) != -1; });
+      if (picked == -2) return;
+      const auto k = static_cast<std::size_t>(picked);
+      const Item& it = items[k];
+      const std::size_t i = it.experiment;
       const bool alone = plan[i].spec->measures_time;
-      taken[i] = true;
+      taken[k] = true;
       exclusive = alone;
-      outcomes[i].others_at_start = running++;
-      lock.unlock();
-      outcomes[i].load_at_start = lab::machine_load().load_average;
-      state[i] = 1;
-      const auto t0 = Clock::now();
-      try {
-        outcomes[i].result = lab::run_experiment(*plan[i].spec, plan[i].settings);
-      } catch (const std::exception& e) {
-        outcomes[i].error = e.what();
+      Progress& p = progress[i];
+      if (!p.started) {
+        p.started = true;
+        p.first_start = Clock::now();
+        outcomes[i].others_at_start = running - running_of[i];
+        outcomes[i].load_at_start = lab::machine_load().load_average;
+        state[i] = 1;
       }
-      outcomes[i].wall_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
-      outcomes[i].load_at_end = lab::machine_load().load_average;
-      fraction[i] = 1.0;
-      state[i] = 2;
+      ++running;
+      ++running_of[i];
+      lock.unlock();
+      lab::ExperimentResult part;
+      std::string error;
+      try {
+        // On its own thread here, or on MPI rank job + 1 (the same cell of
+        // the same plan there) with its output sent back as exact text.
+        part = remote ? lab::decode_result(remote->run(job + 1, k),
+                                           "rank " + std::to_string(job + 1) + " cell " +
+                                               plan[i].spec->name + "/" + it.cell.id)
+                      : lab::run_cell(*plan[i].spec, plan[i].settings, it.cell);
+        if (store) store->put(it.key, part);
+      } catch (const std::exception& e) {
+        error = e.what();
+      }
       lock.lock();
-      outcomes[i].others_at_end = --running;
+      --running;
+      --running_of[i];
       if (alone) exclusive = false;
-      ++finished;
+      if (!error.empty()) {
+        if (outcomes[i].error.empty()) outcomes[i].error = error;
+      } else if (outcomes[i].error.empty()) {
+        p.parts[it.cell.index] = std::move(part);
+        --p.remaining;
+        if (p.parts.size() > 1) fraction[i] = 1.0 - double(p.remaining) / double(p.parts.size());
+      }
+      if (running_of[i] == 0 && (p.remaining == 0 || !outcomes[i].error.empty()) && state[i] != 2) {
+        outcomes[i].wall_seconds =
+            std::chrono::duration<double>(Clock::now() - p.first_start).count();
+        outcomes[i].load_at_end = lab::machine_load().load_average;
+        outcomes[i].others_at_end = running;
+        if (outcomes[i].error.empty())
+          combine(i);
+        else
+          finish(i);
+      }
       lock.unlock();
       cv.notify_all();
       monitor_cv.notify_all();
@@ -163,7 +300,9 @@ std::vector<Outcome> run_plan(std::vector<Planned>& plan, int jobs, bool quiet) 
     });
   }
   std::vector<std::thread> workers;
-  for (int j = 0; j < std::min<int>(jobs, static_cast<int>(n)); ++j) workers.emplace_back(worker);
+  if (remote) jobs = remote->workers();
+  for (int j = 0; j < std::min<int>(jobs, static_cast<int>(items.size())); ++j)
+    workers.emplace_back(worker, j);
   for (auto& w : workers) w.join();
   monitor_cv.notify_all();
   if (monitor.joinable()) monitor.join();

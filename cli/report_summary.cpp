@@ -80,12 +80,27 @@ nlohmann::json summary_json(const ReportInputs& in) {
       nlohmann::json nums = nlohmann::json::array();
       for (const auto& [name, value] : f.numbers)
         nums.push_back({{"name", name}, {"value", value}, {"quoted", lab::format_quoted(value)}});
+      nlohmann::json evidence = nlohmann::json::array();
+      for (const auto& ev : f.evidence)
+        evidence.push_back({{"name", ev.name},
+                            {"what", ev.what},
+                            {"effect", ev.effect},
+                            {"standard_error", ev.standard_error},
+                            {"tolerance", ev.tolerance},
+                            {"n", ev.n},
+                            {"deterministic", ev.deterministic},
+                            {"ceiling", ev.ceiling},
+                            {"predicts", ev.predicts == lab::Evidence::Predicts::Higher  ? "higher"
+                                         : ev.predicts == lab::Evidence::Predicts::Lower ? "lower"
+                                                                                         : "same"},
+                            {"verdict", lab::judge(ev)}});
       findings.push_back({{"text", f.text},
                           {"verdict", f.verdict},
                           {"claim", f.claim},
                           {"claim_text", f.claim.empty() ? "" : lab::find_claim(f.claim).text},
                           {"question", f.claim.empty() ? lab::finding_question(spec, f) : ""},
-                          {"numbers", nums}});
+                          {"numbers", nums},
+                          {"evidence", evidence}});
     }
     x["findings"] = findings;
     exps.push_back(x);

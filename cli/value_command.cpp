@@ -31,6 +31,15 @@ constexpr long long kMaxStarts = 10000;
 constexpr long long kMaxStartSteps = 1000000;
 
 struct ValueFitArgs {
+  std::string targets = "solves";
+  std::string dp_grid = "512x321";
+  int dp_torques = 5;
+  double expectile = 0.5;
+  double upright_weight = 10.0;
+  // Which basis flags were given: with --targets dp the others take
+  // PendulumTerminalValueOptions' defaults.
+  bool basis_given = false, theta_given = false, speed_given = false, ridge_given = false,
+       expectile_given = false;
   std::string grid = "16x9";
   int horizon = 100;
   int tail_stride = 5;
@@ -47,17 +56,36 @@ struct ValueFitArgs {
   bool quiet = false;
 };
 
-// ANGLESxSPEEDS, each a whole number, their product within kMaxStarts.
-std::pair<int, int> parse_grid(const std::string& grid) {
+// The most DP nodes x torques: one sweep over them takes about a second here.
+constexpr long long kMaxDpNodeTorques = 50000000;
+
+// ANGLESxSPEEDS, each a whole number in [lo, hi], their product within `most`.
+std::pair<int, int> parse_grid(const std::string& grid, const std::string& flag, long long lo = 1,
+                               long long hi = kMaxStarts, long long most = kMaxStarts,
+                               const char* what = "start states") {
   const auto x = grid.find('x');
   if (x == std::string::npos)
-    throw make_error("--grid: '", grid, "' is not ANGLESxSPEEDS, e.g. 16x9");
-  const auto n_theta = parse_integer(grid.substr(0, x), "--grid angles", 1, kMaxStarts);
-  const auto n_speed = parse_integer(grid.substr(x + 1), "--grid speeds", 1, kMaxStarts);
-  if (n_theta * n_speed > kMaxStarts)
-    throw make_error("--grid: '", grid, "' is ", n_theta * n_speed,
-                     " start states, more than the limit of ", kMaxStarts);
+    throw make_error(flag, ": '", grid, "' is not ANGLESxSPEEDS, e.g. 16x9");
+  const auto n_theta = parse_integer(grid.substr(0, x), flag + " angles", lo, hi);
+  const auto n_speed = parse_integer(grid.substr(x + 1), flag + " speeds", lo, hi);
+  if (n_theta * n_speed > most)
+    throw make_error(flag, ": '", grid, "' is ", n_theta * n_speed, " ", what,
+                     ", more than the limit of ", most);
   return {static_cast<int>(n_theta), static_cast<int>(n_speed)};
+}
+
+// What the sparse fit holds: the features (16 entries a row for B-splines,
+// every weight for Fourier-Legendre) and the factor of the normal equations
+// (banded over a few angle rows of weights for B-splines, dense otherwise).
+void check_fit_memory(double samples, const ValueBasis& basis, double limit_gib) {
+  const double weights = basis.size();
+  const bool spline = basis.kind == ValueBasisKind::BSpline;
+  const double per_row = spline ? 16.0 : weights;
+  const double factor = spline ? weights * 10.0 * (basis.speed_cells + 3) : weights * weights;
+  std::ostringstream what;
+  what << "value-fit: " << basis.size() << " weights x " << samples << " samples (sparse features "
+       << "and the factor of the normal equations)";
+  check_memory(48.0 * samples * per_row + 16.0 * factor, limit_gib, what.str(), "--max-memory");
 }
 
 // Every problem the fit would meet after the solves, found before them: too
@@ -76,17 +104,22 @@ void check_value_fit(const ValueFitArgs& a, long long starts, const ValueBasis& 
     throw make_error("value-fit: at most ", samples, " cost-to-go samples (--grid ", a.grid,
                      ", --horizon ", a.horizon, ", --tail-stride ", a.tail_stride, ") for ",
                      basis.size(), " weights: use more starts or a smaller basis");
-  // The fit holds the features (samples x weights), the penalty rows and the
-  // Jacobian Ceres factorises densely (rows x weights, twice over).
-  const double penalty_rows =
-      basis.kind == ValueBasisKind::BSpline
-          ? static_cast<double>(basis.theta_cells) * (2.0 * basis.speed_cells + 4.0)
-          : weights;
-  std::ostringstream what;
-  what << "value-fit: " << basis.size() << " weights x " << samples + penalty_rows
-       << " rows (samples and penalty)";
-  check_memory(32.0 * weights * (samples + penalty_rows), a.max_memory_gib, what.str(),
-               "--max-memory");
+  check_fit_memory(samples, basis, a.max_memory_gib);
+}
+
+// The same for DP targets: one sample per node.
+void check_dp_fit(const ValueFitArgs& a, const PendulumDpOptions& dp, const ValueBasis& basis) {
+  // The DP's own nodes are the samples; the upright ones are few.
+  const long long nodes = static_cast<long long>(dp.angles) * dp.speeds;
+  if (nodes * dp.torques > kMaxDpNodeTorques)
+    throw make_error("value-fit: --dp-grid ", a.dp_grid, " (", nodes, " nodes) x --dp-torques ",
+                     dp.torques, " is ", nodes * dp.torques,
+                     " node-torques per sweep, more than the limit of ", kMaxDpNodeTorques);
+  if (nodes < basis.size())
+    throw make_error("value-fit: --dp-grid ", a.dp_grid, " gives ", nodes,
+                     " cost-to-go samples for ", basis.size(),
+                     " weights: use a finer grid or a smaller basis");
+  check_fit_memory(static_cast<double>(nodes), basis, a.max_memory_gib);
 }
 
 int run_value_fit(const ValueFitArgs& a) {
@@ -95,7 +128,8 @@ int run_value_fit(const ValueFitArgs& a) {
   const auto out = outputs.add("--out", a.out);
   if (a.folds == 1)
     throw make_error("--folds: 1 fold is no cross-validation; give 0 for none or 2 to 100");
-  const auto [n_theta, n_speed] = parse_grid(a.grid);
+  const bool dp_targets = a.targets == "dp";
+  const auto [n_theta, n_speed] = parse_grid(a.grid, "--grid");
   ValueBasis basis;
   basis.fourier_order = a.fourier;
   basis.poly_degree = a.degree;
@@ -103,13 +137,49 @@ int run_value_fit(const ValueFitArgs& a) {
   basis.theta_cells = a.theta_cells;
   basis.speed_cells = a.speed_cells;
   basis.validate();
-  check_value_fit(a, static_cast<long long>(n_theta) * n_speed, basis);
+  PendulumTerminalValueOptions tv;
+  if (dp_targets) {
+    if (a.basis_given && basis.kind != ValueBasisKind::BSpline)
+      throw make_error("--targets dp: --basis ", a.basis, " is not supported (bspline only)");
+    const auto [dp_angles, dp_speeds] =
+        parse_grid(a.dp_grid, "--dp-grid", 8, 4096, 4096LL * 4096, "nodes");
+    if (dp_speeds < 3) throw make_error("--dp-grid: ", dp_speeds, " speeds, at least 3");
+    tv.dp.angles = dp_angles;
+    tv.dp.speeds = dp_speeds;
+    tv.dp.torques = a.dp_torques;
+    tv.dp.threads = a.threads;
+    if (a.theta_given) tv.basis.theta_cells = a.theta_cells;
+    if (a.speed_given) tv.basis.speed_cells = a.speed_cells;
+    if (a.ridge_given) tv.fit.ridge = a.ridge;
+    if (a.expectile_given) tv.fit.expectile = a.expectile;
+    tv.fit.folds = a.folds;
+    tv.upright_weight = a.upright_weight;
+    tv.validate();
+    basis = tv.basis;
+    check_dp_fit(a, tv.dp, basis);
+  } else {
+    if (a.expectile_given) throw make_error("--expectile: only with --targets dp");
+    check_value_fit(a, static_cast<long long>(n_theta) * n_speed, basis);
+  }
   const auto start = std::chrono::steady_clock::now();
-  const std::vector<ValueSample> samples = pendulum_value_targets(
-      pendulum_value_grid(n_theta, n_speed), a.horizon, a.tail_stride, a.threads);
+  std::string source;
   ValueFitReport report;
-  const PeriodicValueFunction v =
-      fit_value_function(samples, basis, pendulum_dynamics_tag(), a.ridge, a.folds, &report);
+  const PeriodicValueFunction v = [&] {
+    if (dp_targets) {
+      PendulumDpValue dp;
+      PeriodicValueFunction fitted = fit_pendulum_terminal_value(tv, &report, &dp);
+      std::ostringstream os;
+      os << a.dp_grid << " DP nodes, " << tv.dp.torques << " torques, " << dp.sweeps
+         << " sweeps; upright LQR samples weight " << tv.upright_weight << "; expectile "
+         << tv.fit.expectile << ", ridge " << tv.fit.ridge;
+      source = os.str();
+      return fitted;
+    }
+    source = a.grid + " grid, " + std::to_string(a.horizon) + "-step solves";
+    const std::vector<ValueSample> samples = pendulum_value_targets(
+        pendulum_value_grid(n_theta, n_speed), a.horizon, a.tail_stride, a.threads);
+    return fit_value_function(samples, basis, pendulum_dynamics_tag(), a.ridge, a.folds, &report);
+  }();
   if (!v.weights().allFinite())
     throw make_error("value-fit: the fit gave non-finite weights (", report.samples,
                      " samples); nothing was written");
@@ -119,12 +189,12 @@ int run_value_fit(const ValueFitArgs& a) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!a.quiet) {
     std::ostringstream os;
-    os << "value-fit: " << report.samples << " cost-to-go samples (" << a.grid << " grid, "
-       << a.horizon << "-step solves) in " << seconds << " s\n"
+    os << "value-fit: " << report.samples << " cost-to-go samples (" << source << ") in " << seconds
+       << " s\n"
        << "  basis   "
        << (basis.kind == ValueBasisKind::BSpline
-               ? "cubic B-splines, " + std::to_string(a.theta_cells) + " angle x " +
-                     std::to_string(a.speed_cells) + " speed cells"
+               ? "cubic B-splines, " + std::to_string(basis.theta_cells) + " angle x " +
+                     std::to_string(basis.speed_cells) + " speed cells"
                : "Fourier order " + std::to_string(a.fourier) + " x Legendre degree " +
                      std::to_string(a.degree))
        << " (" << basis.size() << " weights)\n"
@@ -148,6 +218,21 @@ Runner add_value_fit_command(CLI::App& app) {
       "Fit a terminal cost-to-go V(theta, thetadot) for Pendulum-v1 MPC by Ceres least squares "
       "to the costs of long-horizon BoxIlqr solves from a grid of start states, and save it for "
       "`lookahead mpc --terminal-value`");
+  cmd->add_option("--targets", args->targets,
+                  "solves (long-horizon BoxIlqr solves from --grid starts, default) or dp (value "
+                  "iteration on a --dp-grid of states: every node a sample, cliffs included)")
+      ->check(CLI::IsMember({"solves", "dp"}));
+  cmd->add_option("--dp-grid", args->dp_grid,
+                  "dp: ANGLESxSPEEDS nodes (default 512x321; each 8 to 4096, speeds >= 3)")
+      ->check(refuse_empty);
+  add_number(cmd, "--dp-torques", args->dp_torques, "dp: torques evenly over [-2, 2] (default 5)",
+             2, 1001);
+  add_number(cmd, "--expectile", args->expectile,
+             "dp: weight of samples the fit passes below (those above weigh 1 - it); 0.5 is "
+             "least squares (default with dp 0.2)",
+             0.001, 0.5);
+  add_number(cmd, "--upright-weight", args->upright_weight,
+             "dp: weight of the upright LQR samples (0: none; default 10)", 0.0, 1e6);
   cmd->add_option("--grid", args->grid,
                   "Start states: ANGLESxSPEEDS (default 16x9; at most 10000 starts, and starts x "
                   "--horizon at most 1000000)")
@@ -166,10 +251,10 @@ Runner add_value_fit_command(CLI::App& app) {
   add_number(cmd, "--theta-cells", args->theta_cells, "bspline: cells over 2 pi (default 24)", 4,
              512);
   add_number(cmd, "--speed-cells", args->speed_cells,
-             "bspline: cells over [-8, 8] rad/s (default 16)", 1, 512);
+             "bspline: cells over [-8, 8] rad/s (default 16; with --targets dp 64)", 1, 512);
   add_number(cmd, "--ridge", args->ridge,
              "Penalty per sample: on the weights (fourier-legendre) or on their second "
-             "differences (bspline); default 1e-6",
+             "differences (bspline); default 1e-6, with --targets dp 1e-5",
              0.0, 1e6);
   add_number(cmd, "--folds", args->folds,
              "Cross-validation folds (default 5; 0 = none; 1 is refused)", 0, 100);
@@ -178,7 +263,14 @@ Runner add_value_fit_command(CLI::App& app) {
              "GiB the fit may hold by its pre-flight estimate (default 4)", 0.001, 1024.0);
   cmd->add_option("--out", args->out, "Value file to write")->required()->check(refuse_empty);
   cmd->add_flag("--quiet", args->quiet, "No summary");
-  return [args] { return run_value_fit(*args); };
+  return [args, cmd] {
+    args->basis_given = cmd->count("--basis") > 0;
+    args->theta_given = cmd->count("--theta-cells") > 0;
+    args->speed_given = cmd->count("--speed-cells") > 0;
+    args->ridge_given = cmd->count("--ridge") > 0;
+    args->expectile_given = cmd->count("--expectile") > 0;
+    return run_value_fit(*args);
+  };
 }
 
 }  // namespace lookahead::cli

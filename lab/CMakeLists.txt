@@ -5,7 +5,7 @@
 #
 # Each experiment registers its spec at static initialisation, so consumers
 # link the family archives whole: target lookahead::lab_all.
-add_library(lookahead_lab STATIC src/experiment.cpp src/questions.cpp)
+add_library(lookahead_lab STATIC src/experiment.cpp src/cells.cpp src/questions.cpp)
 add_library(lookahead::lab ALIAS lookahead_lab)
 target_include_directories(lookahead_lab PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(lookahead_lab PUBLIC lookahead::dynamics)

@@ -20,7 +20,8 @@ endif()
 message(STATUS "lookahead: Python package for ${Python3_EXECUTABLE} (${Python3_VERSION}), pybind11 ${pybind11_VERSION}")
 
 # The extension is a shared object that links the static library modules.
-set_target_properties(lookahead_dynamics PROPERTIES POSITION_INDEPENDENT_CODE ON)
+set_target_properties(lookahead_dynamics lookahead_solvers lookahead_mpc PROPERTIES
+  POSITION_INDEPENDENT_CODE ON)
 
 set(LOOKAHEAD_PYTHON_PACKAGE_DIR "${CMAKE_BINARY_DIR}/python/lookahead")
 set(LOOKAHEAD_PYTHON_INSTALL_DIR "lib/python3/dist-packages" CACHE STRING
@@ -29,11 +30,12 @@ set(LOOKAHEAD_PYTHON_INSTALL_DIR "lib/python3/dist-packages" CACHE STRING
 pybind11_add_module(lookahead_python MODULE
   src/module.cpp
   src/errors.cpp
+  src/mpc.cpp
   src/worlds.cpp)
 set_target_properties(lookahead_python PROPERTIES
   OUTPUT_NAME _lookahead
   LIBRARY_OUTPUT_DIRECTORY "${LOOKAHEAD_PYTHON_PACKAGE_DIR}")
-target_link_libraries(lookahead_python PRIVATE lookahead::dynamics)
+target_link_libraries(lookahead_python PRIVATE lookahead::dynamics lookahead::mpc)
 lookahead_project_options(lookahead_python)
 
 # The package's Python files are copied next to the extension on every build

@@ -14,6 +14,7 @@ lookahead_add_module(solvers
   src/pendulum_value_targets.cpp
   src/sampling.cpp
   src/ceres_shooting.cpp
+  src/tabular_dp.cpp
   PUBLIC lookahead::dynamics
   PRIVATE NLopt::nlopt Ceres::ceres
 )

@@ -41,6 +41,7 @@ lookahead_add_test(test_nlopt_shooting SOURCES solvers/test_nlopt_shooting.cpp L
 lookahead_add_test(test_mpc SOURCES mpc/test_mpc.cpp mpc/test_learned_model.cpp LIBS lookahead::mpc)
 lookahead_add_test(test_sampling SOURCES solvers/test_sampling.cpp LIBS lookahead::solvers)
 lookahead_add_test(test_ceres_shooting SOURCES solvers/test_ceres_shooting.cpp LIBS lookahead::solvers)
+lookahead_add_test(test_tabular_dp SOURCES solvers/test_tabular_dp.cpp LIBS lookahead::solvers)
 
 if(LOOKAHEAD_BUILD_RL)
   add_subdirectory(rl)
@@ -116,6 +117,14 @@ lookahead_add_test(test_cli_report SOURCES cli/test_cli_report.cpp
   LIBS lookahead::lab nlohmann_json::nlohmann_json LABELS integration)
 set_tests_properties(test_cli_report PROPERTIES TIMEOUT 900
   ENVIRONMENT "LOOKAHEAD_CLI=$<TARGET_FILE:lookahead>;LOOKAHEAD_TMP=${CMAKE_CURRENT_BINARY_DIR}/cli_tmp;LOOKAHEAD_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+# The report on two MPI ranks equals the single-process one (dist/; only
+# when the build has MPI). Root may run mpirun only with OpenMPI's consent.
+if(LOOKAHEAD_HAVE_MPI AND MPIEXEC_EXECUTABLE)
+  lookahead_add_test(test_cli_mpi SOURCES cli/test_cli_mpi.cpp LIBS lookahead::dynamics
+    LABELS integration)
+  set_tests_properties(test_cli_mpi PROPERTIES TIMEOUT 600
+    ENVIRONMENT "LOOKAHEAD_CLI=$<TARGET_FILE:lookahead>;LOOKAHEAD_MPIEXEC=${MPIEXEC_EXECUTABLE};LOOKAHEAD_TMP=${CMAKE_CURRENT_BINARY_DIR}/cli_tmp;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+endif()
 # The HTML report in a real browser (Debian's chromium, headless; scripts/setup
 # installs it, and the test fails without it): figures decode, nothing is
 # wider than a 1280 px viewport, the claims table and the contents are there.

@@ -9,6 +9,7 @@
 #include <thread>
 
 #include <lookahead/dynamics/error.hpp>
+#include <lookahead/lab/cells.hpp>
 #include <lookahead/lab/questions.hpp>
 
 namespace lookahead::lab {
@@ -104,6 +105,81 @@ void validate_params(const std::string& experiment,
   }
 }
 
+std::string judge(const Evidence& e) {
+  if (!std::isfinite(e.effect) || !std::isfinite(e.standard_error) || !std::isfinite(e.tolerance))
+    return "inconclusive";
+  if (e.ceiling) return "inconclusive";
+  if (!e.deterministic && e.n < kMinSeeds) return "inconclusive";
+  const double se2 = 2.0 * e.standard_error;
+  if (e.predicts == Evidence::Predicts::Same) {
+    const double gap = std::fabs(e.effect);
+    if (gap + se2 <= e.tolerance) return "confirms";
+    if (gap - se2 > e.tolerance) return "refutes";
+    return "inconclusive";
+  }
+  const double margin = se2 + e.tolerance;
+  const double x = e.predicts == Evidence::Predicts::Higher ? e.effect : -e.effect;
+  if (x > margin) return "confirms";
+  if (x < -margin) return "refutes";
+  return "inconclusive";
+}
+
+std::string judge(const std::vector<Evidence>& parts) {
+  if (parts.empty()) throw make_error("judge: a verdict needs at least one piece of evidence");
+  int confirms = 0, refutes = 0;
+  for (const Evidence& e : parts) {
+    const std::string v = judge(e);
+    confirms += v == "confirms";
+    refutes += v == "refutes";
+  }
+  if (confirms == static_cast<int>(parts.size())) return "confirms";
+  if (refutes > 0) return confirms > 0 ? "partly" : "refutes";
+  return "inconclusive";
+}
+
+Evidence mean_difference(std::string name, std::string what, double mean_a, double sd_a, int n_a,
+                         double mean_b, double sd_b, int n_b) {
+  Evidence e;
+  e.name = std::move(name);
+  e.what = std::move(what);
+  e.effect = mean_a - mean_b;
+  const double va = n_a > 0 ? sd_a * sd_a / n_a : 0.0, vb = n_b > 0 ? sd_b * sd_b / n_b : 0.0;
+  e.standard_error = std::sqrt(va + vb);
+  e.n = std::min(n_a, n_b);
+  return e;
+}
+
+double median_standard_error(double q1, double q3, int n) {
+  return n > 0 ? 1.2533 * std::fabs(q3 - q1) / 1.349 / std::sqrt(static_cast<double>(n)) : 0.0;
+}
+
+double standard_error(const std::vector<double>& values) {
+  const std::size_t n = values.size();
+  if (n < 2) return 0.0;
+  double m = 0.0;
+  for (const double v : values) m += v;
+  m /= static_cast<double>(n);
+  double ss = 0.0;
+  for (const double v : values) ss += (v - m) * (v - m);
+  return std::sqrt(ss / static_cast<double>(n - 1) / static_cast<double>(n));
+}
+
+Evidence mean_difference(std::string name, std::string what, const std::vector<double>& a,
+                         const std::vector<double>& b) {
+  auto mean = [](const std::vector<double>& v) {
+    double m = 0.0;
+    for (const double x : v) m += x;
+    return v.empty() ? std::nan("") : m / static_cast<double>(v.size());
+  };
+  Evidence e;
+  e.name = std::move(name);
+  e.what = std::move(what);
+  e.effect = mean(a) - mean(b);
+  e.standard_error = std::hypot(standard_error(a), standard_error(b));
+  e.n = static_cast<int>(std::min(a.size(), b.size()));
+  return e;
+}
+
 std::string format_quoted(double v) {
   if (std::isnan(v)) return "nan";
   if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
@@ -131,14 +207,54 @@ std::string FindingBuilder::num(const std::string& name, double value) {
   return format_quoted(value);
 }
 
+void FindingBuilder::add(Evidence e) {
+  if (e.name.empty()) throw make_error("finding evidence: a name is needed");
+  finding_.evidence.push_back(std::move(e));
+}
+
+Finding FindingBuilder::judged(std::string claim) {
+  if (finding_.evidence.empty())
+    throw make_error("finding on '", claim, "': judged() needs evidence (add())");
+  // Every finding shows what its verdict rests on: effect, uncertainty, n,
+  // in a parenthesis closing its last sentence.
+  std::string s = " (evidence: ";
+  bool first = true;
+  for (const Evidence& e : finding_.evidence) {
+    s += first ? "" : "; ";
+    first = false;
+    if (!std::isfinite(e.effect)) {  // a side was not measured: nothing to quote
+      s += e.what + " not measured";
+      continue;
+    }
+    s += e.what + " " + num(e.name + "_effect", e.effect);
+    if (e.deterministic) {
+      s += " (deterministic, tolerance " + num(e.name + "_tolerance", e.tolerance) + ")";
+    } else {
+      s += " ± " + num(e.name + "_2se", 2.0 * e.standard_error) + " (2 s.e.";
+      if (e.tolerance > 0) s += ", tolerance " + num(e.name + "_tolerance", e.tolerance);
+      s += ")";
+    }
+    s += ", n = " + num(e.name + "_n", e.n);
+    if (e.ceiling) s += ", both at the ceiling";
+  }
+  std::string& text = finding_.text;
+  if (!text.empty() && text.back() == '.') text.pop_back();
+  text += s + ").";
+  return done(judge(finding_.evidence), std::move(claim));
+}
+
 Finding FindingBuilder::done(std::string verdict, std::string claim) {
-  if (!verdict.empty() && verdict != "confirms" && verdict != "refutes" && verdict != "partly")
+  if (!verdict.empty() && verdict != "confirms" && verdict != "refutes" && verdict != "partly" &&
+      verdict != "inconclusive")
     throw make_error("finding verdict: '", verdict,
-                     "' (valid: confirms, refutes, partly, or empty)");
+                     "' (valid: confirms, refutes, partly, inconclusive, or empty)");
   if (verdict.empty() != claim.empty())
     throw make_error("finding: a verdict ('", verdict, "') needs a claim id and a claim ('", claim,
                      "') a verdict");
   if (!claim.empty()) find_claim(claim);  // Error for an unknown id
+  if (!finding_.evidence.empty() && verdict != judge(finding_.evidence))
+    throw make_error("finding on '", claim, "': verdict '", verdict, "' but its evidence gives '",
+                     judge(finding_.evidence), "'");
   finding_.verdict = std::move(verdict);
   finding_.claim = std::move(claim);
   Finding out = std::move(finding_);
@@ -253,7 +369,13 @@ Registration::Registration(ExperimentSpec spec) {
                      "' (valid: ", join(families()), ")");
   if (spec.questions.empty()) throw make_error("experiment '", n, "' answers no question");
   for (const auto& q : spec.questions) find_question(q);
-  if (!spec.run) throw make_error("experiment '", n, "' has no run function");
+  const int split_parts =
+      int(bool(spec.cells)) + int(bool(spec.run_cell)) + int(bool(spec.combine));
+  if (split_parts != 0 && split_parts != 3)
+    throw make_error("experiment '", n, "' sets only some of cells, run_cell and combine");
+  if (!spec.run && split_parts == 0) throw make_error("experiment '", n, "' has no run function");
+  if (spec.run && split_parts == 3)
+    throw make_error("experiment '", n, "' has both a run function and cells");
   if (spec.default_threads < 1)
     throw make_error("experiment '", n, "': default_threads ", spec.default_threads);
   r.specs.push_back(std::make_unique<ExperimentSpec>(std::move(spec)));
@@ -335,6 +457,7 @@ void check_result(const ExperimentSpec& spec, const ExperimentResult& e) {
 ExperimentResult run_experiment(const ExperimentSpec& spec, const ExperimentSettings& settings) {
   settings.validate();
   validate_params(spec.name, settings.params, spec.params);
+  if (spec.splits()) return run_cells(spec, settings);
   ExperimentResult e = spec.run(settings);
   e.name = spec.name;
   check_result(spec, e);

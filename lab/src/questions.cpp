@@ -54,6 +54,9 @@ const std::vector<Claim>& claims() {
       {"slippery-target",
        "the issue's slippery 8x8 target: greedy success >= 0.89 within 2000 episodes (median of "
        "10 seeds)"},
+      {"slippery-time-aware",
+       "a policy that knows the steps left (finite-horizon DP on the learned model) passes every "
+       "stationary one: greedy success >= 0.905 within 2000 episodes (median of 10 seeds)"},
       {"improve-baseline", "a baseline added to the Q-values helps"},
       {"improve-epsilon", "changing epsilon over time or another policy helps"},
       {"improve-n-schedule", "changing n over time helps"},
@@ -150,7 +153,7 @@ const std::vector<Question>& questions() {
        "2",
        "What happens when training on the slippery lake with the deterministic algorithm "
        "unchanged?",
-       {"slippery-model-wrong", "slippery-shrink-n", "slippery-target"}},
+       {"slippery-model-wrong", "slippery-shrink-n", "slippery-target", "slippery-time-aware"}},
       {"2.3",
        2,
        "3",

@@ -5,7 +5,6 @@
 #include <cmath>
 #include <limits>
 #include <memory>
-#include <numbers>
 #include <utility>
 
 #include <lookahead/dynamics/cvode_dynamics.hpp>
@@ -126,15 +125,10 @@ std::shared_ptr<const DiscreteDynamics> fit_learned_model(const PendulumMpcConfi
   for (const auto& t : data) (t.episode + 1 < c.learn_episodes ? train : test).push_back(t);
   if (c.learn_noise > 0) {
     Rng noise(c.seed + 2000);
-    auto gauss = [&noise] {
-      // Box-Muller on our own generator, so the data are the same everywhere.
-      const double u1 = 1.0 - noise.uniform(), u2 = noise.uniform();
-      return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
-    };
     for (auto& t : train)
       for (int i = 0; i < 2; ++i) {
-        t.x(i) += c.learn_noise * gauss();
-        t.next(i) += c.learn_noise * gauss();
+        t.x(i) += c.learn_noise * noise.normal();
+        t.next(i) += c.learn_noise * noise.normal();
       }
   }
   if (c.model == PendulumModel::LearnedParams) {
@@ -164,16 +158,16 @@ std::shared_ptr<const DiscreteDynamics> fit_learned_model(const PendulumMpcConfi
 
 }  // namespace
 
-PendulumMpcRun run_pendulum_mpc(const PendulumMpcConfig& c) {
+std::unique_ptr<Environment> make_pendulum_plant(const PendulumMpcConfig& c) {
+  if (c.plant == PendulumPlant::Cvode) return make_cvode_pendulum_plant();
+  return std::make_unique<PendulumEnv>(PendulumParams{});
+}
+
+ShootingProblem pendulum_mpc_problem(const PendulumMpcConfig& c, ModelReport* report) {
   c.validate();
-  const auto start = std::chrono::steady_clock::now();
   const PendulumParams params;
-  const auto make_plant = [&c, &params]() -> std::unique_ptr<Environment> {
-    if (c.plant == PendulumPlant::Cvode) return make_cvode_pendulum_plant();
-    return std::make_unique<PendulumEnv>(params);
-  };
   std::shared_ptr<const DiscreteDynamics> model;
-  ModelReport report;
+  ModelReport fitted;
   switch (c.model) {
     case PendulumModel::GymStep:
       model = std::make_shared<GymPendulumDynamics>(params);
@@ -185,12 +179,21 @@ PendulumMpcRun run_pendulum_mpc(const PendulumMpcConfig& c) {
       break;
     case PendulumModel::LearnedParams:
     case PendulumModel::LearnedFeatures:
-      model = fit_learned_model(c, make_plant(), params, report);
+      model = fit_learned_model(c, make_pendulum_plant(c), params, fitted);
       break;
   }
-  const ShootingProblem problem(model, std::make_shared<QuadraticCost>(pendulum_swingup_cost()),
-                                c.terminal_value, c.horizon, Vec::Constant(1, -params.max_torque),
-                                Vec::Constant(1, params.max_torque));
+  if (report) *report = fitted;
+  return ShootingProblem(model, std::make_shared<QuadraticCost>(pendulum_swingup_cost()),
+                         c.terminal_value, c.horizon, Vec::Constant(1, -params.max_torque),
+                         Vec::Constant(1, params.max_torque));
+}
+
+PendulumMpcRun run_pendulum_mpc(const PendulumMpcConfig& c) {
+  c.validate();
+  const auto start = std::chrono::steady_clock::now();
+  const auto make_plant = [&c] { return make_pendulum_plant(c); };
+  ModelReport report;
+  const ShootingProblem problem = pendulum_mpc_problem(c, &report);
   SolverSpec per_episode = c.solver;
   per_episode.threads = c.batch > 1 ? 1 : c.threads;
   const SolverFactory make = [&per_episode](int i) {

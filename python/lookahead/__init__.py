@@ -1,9 +1,10 @@
 """lookahead: planning with models, from Python.
 
-This first part of the package binds the worlds: ``lookahead.make(id)``
-builds Pendulum-v1, CartPole-v1/v0, FrozenLake-v1 and FrozenLake8x8-v1 with
-Gymnasium's interface (``reset``, ``step``, spaces, ``spec``, ``render``),
-computed by lookahead's C++ worlds. See docs/python.md.
+The worlds: ``lookahead.make(id)`` builds Pendulum-v1, CartPole-v1/v0,
+FrozenLake-v1 and FrozenLake8x8-v1 with Gymnasium's interface (``reset``,
+``step``, spaces, ``spec``, ``render``), computed by lookahead's C++ worlds.
+MPC: ``lookahead.mpc.PendulumMpc`` is the pendulum swing-up controller of
+``lookahead mpc``. See docs/python.md.
 
 Errors: every misuse raises ``lookahead.Error``, a subclass of ``ValueError``,
 with the C++ library's one-line message; a value of the wrong type (a str
@@ -15,6 +16,7 @@ from . import spaces
 from .envs import CartPoleEnv, Env, FrozenLakeEnv, PendulumEnv
 from .registration import EnvSpec, generate_random_map, make, registry, spec
 from . import gym
+from . import mpc
 
 __version__ = "0.1.0"
 
@@ -31,4 +33,5 @@ __all__ = [
     "generate_random_map",
     "spaces",
     "gym",
+    "mpc",
 ]

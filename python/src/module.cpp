@@ -4,4 +4,5 @@ PYBIND11_MODULE(_lookahead, m) {
   m.doc() = "lookahead's C++ library; use the package `lookahead`, which wraps this module.";
   lookahead::python::bind_errors(m);
   lookahead::python::bind_worlds(m);
+  lookahead::python::bind_mpc(m);
 }

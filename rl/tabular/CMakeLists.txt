@@ -1,5 +1,5 @@
 # rl/tabular: tabular agents (Q-learning, Dyna-Q, prioritized sweeping) and the
-# exact oracles they are checked against. Depends on dynamics only.
+# exact oracles they are checked against. Plans with solvers' tabular DP.
 lookahead_add_module(rl_tabular
   SOURCES
   src/tabular_mdp.cpp
@@ -11,5 +11,6 @@ lookahead_add_module(rl_tabular
   src/exploration.cpp
   src/shaping.cpp
   src/dyna_runner.cpp
-  PUBLIC lookahead::dynamics
+  src/time_aware.cpp
+  PUBLIC lookahead::solvers lookahead::dynamics
 )

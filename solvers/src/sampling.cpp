@@ -23,34 +23,6 @@ double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-// Standard normal draws by the Marsaglia polar method on Rng::uniform, so the
-// stream is the same on every platform (std::normal_distribution is not).
-class Gaussian {
- public:
-  explicit Gaussian(Rng& rng) : rng_(rng) {}
-  double operator()() {
-    if (has_spare_) {
-      has_spare_ = false;
-      return spare_;
-    }
-    double a = 0.0, b = 0.0, s = 0.0;
-    do {
-      a = 2.0 * rng_.uniform() - 1.0;
-      b = 2.0 * rng_.uniform() - 1.0;
-      s = a * a + b * b;
-    } while (s >= 1.0 || s == 0.0);
-    const double f = std::sqrt(-2.0 * std::log(s) / s);
-    spare_ = b * f;
-    has_spare_ = true;
-    return a * f;
-  }
-
- private:
-  Rng& rng_;
-  bool has_spare_ = false;
-  double spare_ = 0.0;
-};
-
 void require_count(const char* who, const char* field, int value) {
   if (value < 1) throw make_error(who, ": ", field, " = ", value, " must be >= 1");
 }
@@ -198,13 +170,12 @@ SolveResult RandomShooting::solve(const ShootingProblem& problem, const Vec& x0,
   const std::size_t samples = static_cast<std::size_t>(options_.samples);
   shape_candidates(candidates_, samples + (warm_start ? 1 : 0), horizon, nu);
 
-  Gaussian gauss(rng_);
   for (std::size_t i = 0; i < samples; ++i)
     for (int k = 0; k < horizon; ++k) {
       Vec& u = candidates_[i][k];
       for (Eigen::Index d = 0; d < nu; ++d)
         u(d) = finite_box(problem, d) ? rng_.uniform(problem.u_min()(d), problem.u_max()(d))
-                                      : nominal[k](d) + options_.sigma_unbounded * gauss();
+                                      : nominal[k](d) + options_.sigma_unbounded * rng_.normal();
       u = problem.clamp(u);
     }
   if (warm_start) candidates_[samples] = nominal;
@@ -270,13 +241,12 @@ SolveResult Cem::solve(const ShootingProblem& problem, const Vec& x0,
   Controls best;
   double best_cost = kInf;
   bool failed = false;
-  Gaussian gauss(rng_);
   for (int it = 1; it <= options_.iterations; ++it) {
     candidates_[0] = mean;
     for (std::size_t i = 1; i <= samples; ++i)
       for (int k = 0; k < horizon; ++k) {
         Vec& u = candidates_[i][k];
-        for (Eigen::Index d = 0; d < nu; ++d) u(d) = mean[k](d) + stdev[k](d) * gauss();
+        for (Eigen::Index d = 0; d < nu; ++d) u(d) = mean[k](d) + stdev[k](d) * rng_.normal();
         u = problem.clamp(u);
       }
     evaluate(problem, x0, candidates_, costs_, scratch_, options_.threads);
@@ -377,12 +347,11 @@ SolveResult Mppi::solve(const ShootingProblem& problem, const Vec& x0,
   result.status = SolveStatus::MaxIterations;
   std::string failure;
   double previous_cost = kInf;
-  Gaussian gauss(rng_);
   for (int it = 1; it <= options_.iterations; ++it) {
     for (std::size_t i = 0; i < samples; ++i)
       for (int k = 0; k < horizon; ++k) {
         Vec& u = candidates_[i][k];
-        for (Eigen::Index d = 0; d < nu; ++d) u(d) = mean[k](d) + sigma(d) * gauss();
+        for (Eigen::Index d = 0; d < nu; ++d) u(d) = mean[k](d) + sigma(d) * rng_.normal();
         u = problem.clamp(u);
       }
     evaluate(problem, x0, candidates_, costs_, scratch_, options_.threads);

@@ -5,19 +5,33 @@
 #include <cmath>
 #include <cstdint>
 #include <sstream>
+#include <vector>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
 
 #include <lookahead/dynamics/csv.hpp>
 #include <lookahead/dynamics/error.hpp>
-#include <lookahead/solvers/least_squares.hpp>
 
 namespace lookahead {
 
 namespace {
 
 constexpr const char* kMagic = "lookahead-value-function";
-constexpr int kFormatVersion = 1;
+// 2 added the basis-version line; a version-1 file's basis is version 1.
+constexpr int kFormatVersion = 2;
+
+// The version of each basis' definition (knots, ranges, function order): a
+// file's weights mean something only for the definition they were fitted on.
+constexpr int kBasisVersion = 1;
+
+std::string basis_definition(ValueBasisKind kind) {
+  return kind == ValueBasisKind::BSpline
+             ? "uniform cubic B-splines, periodic over 2 pi in theta, over [-1, 1] in "
+               "thetadot / speed_scale"
+             : "Fourier series in theta times Legendre polynomials in thetadot / speed_scale";
+}
 
 std::uint64_t fnv1a(const std::string& s) {
   std::uint64_t h = 0xcbf29ce484222325ULL;
@@ -259,6 +273,7 @@ std::string PeriodicValueFunction::to_text() const {
        << (spline ? basis_.theta_cells : basis_.fourier_order) << " "
        << (spline ? basis_.speed_cells : basis_.poly_degree) << " "
        << format_number(basis_.speed_scale) << "\n"
+       << "basis-version " << kBasisVersion << "\n"
        << "weights " << w_.size() << "\n";
   for (Eigen::Index i = 0; i < w_.size(); ++i) body << format_number(w_(i)) << "\n";
   const std::string text = body.str();
@@ -294,8 +309,8 @@ PeriodicValueFunction PeriodicValueFunction::load(const std::string& path,
   std::string magic, word, tag_line;
   int version = 0;
   if (!(in >> magic >> version) || magic != kMagic) throw fail("not a lookahead value file");
-  if (version != kFormatVersion)
-    throw fail("format version " + std::to_string(version) + ", this build reads " +
+  if (version < 1 || version > kFormatVersion)
+    throw fail("format version " + std::to_string(version) + ", this build reads 1 to " +
                std::to_string(kFormatVersion));
   in >> word;
   std::getline(in, tag_line);
@@ -322,6 +337,13 @@ PeriodicValueFunction PeriodicValueFunction::load(const std::string& path,
   } catch (const Error& e) {
     throw fail(e.what());
   }
+  int basis_version = 1;
+  if (version >= 2 && (!(in >> word >> basis_version) || word != "basis-version"))
+    throw fail("missing the basis-version line");
+  if (basis_version != kBasisVersion)
+    throw fail(to_string(b.kind) + " basis version " + std::to_string(basis_version) +
+               ", this build evaluates version " + std::to_string(kBasisVersion) + " (" +
+               basis_definition(b.kind) + "); fit the value again with this build");
   Eigen::Index n = 0;
   if (!(in >> word >> n) || word != "weights" || n != b.size())
     throw fail("weight count does not match the basis");
@@ -335,73 +357,146 @@ PeriodicValueFunction PeriodicValueFunction::load(const std::string& path,
   return PeriodicValueFunction(b, w, tag);
 }
 
-PeriodicValueFunction fit_value_function(const std::vector<ValueSample>& samples,
-                                         const ValueBasis& basis, const std::string& tag,
-                                         double ridge, int folds, ValueFitReport* report) {
-  basis.validate();
-  if (!(ridge >= 0)) throw make_error("fit_value_function: ridge = ", ridge, " must be >= 0");
-  const int n = static_cast<int>(samples.size()), nf = basis.size();
-  if (n < nf) throw make_error("fit_value_function: ", n, " samples for ", nf, " basis functions");
-  const PeriodicValueFunction shape(basis, Vec::Zero(nf), tag);
-  Mat Phi(n, nf);
-  Vec y(n);
-  Vec phi;
-  for (int i = 0; i < n; ++i) {
-    shape.features(samples[i].x, phi);
-    Phi.row(i) = phi.transpose();
-    y(i) = samples[i].value;
-  }
-  // The penalty's rows: the identity (ridge) or, for B-splines, second
-  // differences along the angle (periodic) and along the speed.
-  Mat D;
+namespace {
+
+// The penalty's rows: the identity (ridge) or, for B-splines, second
+// differences along the angle (periodic) and along the speed.
+Eigen::SparseMatrix<double> penalty_rows(const ValueBasis& basis) {
+  std::vector<Eigen::Triplet<double>> t;
+  int row = 0;
   if (basis.kind == ValueBasisKind::BSpline) {
     const int nt = basis.theta_cells, nc = basis.speed_cells + 3;
-    D.setZero(nt * nc + nt * (nc - 2), nf);
-    int row = 0;
     for (int i = 0; i < nt; ++i)
       for (int j = 0; j < nc; ++j, ++row) {
-        D(row, ((i + nt - 1) % nt) * nc + j) += 1.0;
-        D(row, i * nc + j) -= 2.0;
-        D(row, ((i + 1) % nt) * nc + j) += 1.0;
+        t.emplace_back(row, ((i + nt - 1) % nt) * nc + j, 1.0);
+        t.emplace_back(row, i * nc + j, -2.0);
+        t.emplace_back(row, ((i + 1) % nt) * nc + j, 1.0);
       }
     for (int i = 0; i < nt; ++i)
       for (int j = 1; j + 1 < nc; ++j, ++row) {
-        D(row, i * nc + j - 1) += 1.0;
-        D(row, i * nc + j) -= 2.0;
-        D(row, i * nc + j + 1) += 1.0;
+        t.emplace_back(row, i * nc + j - 1, 1.0);
+        t.emplace_back(row, i * nc + j, -2.0);
+        t.emplace_back(row, i * nc + j + 1, 1.0);
       }
   } else {
-    D = Mat::Identity(nf, nf);
+    for (; row < basis.size(); ++row) t.emplace_back(row, row, 1.0);
   }
-  const int nd = static_cast<int>(D.rows());
-  // Penalised least squares on the rows `use`, by Ceres.
-  const auto solve = [&](const std::vector<int>& use, LeastSquaresResult* out) {
+  Eigen::SparseMatrix<double> D(row, basis.size());
+  D.setFromTriplets(t.begin(), t.end());  // sums duplicates (few angle cells)
+  return D;
+}
+
+}  // namespace
+
+void ValueFitOptions::validate() const {
+  if (!(ridge >= 0) || !std::isfinite(ridge))
+    throw make_error("ValueFitOptions: ridge = ", ridge, " must be >= 0");
+  if (folds < 0 || folds > 1000)
+    throw make_error("ValueFitOptions: folds = ", folds, " must be in [0, 1000]");
+  if (!(expectile > 0) || expectile > 0.5)
+    throw make_error("ValueFitOptions: expectile = ", expectile, " must be in (0, 0.5]");
+  if (expectile_rounds < 0 || expectile_rounds > 100)
+    throw make_error("ValueFitOptions: expectile_rounds = ", expectile_rounds,
+                     " must be in [0, 100]");
+}
+
+PeriodicValueFunction fit_value_function(const std::vector<ValueSample>& samples,
+                                         const ValueBasis& basis, const std::string& tag,
+                                         double ridge, int folds, ValueFitReport* report) {
+  ValueFitOptions o;
+  o.ridge = ridge;
+  o.folds = folds;
+  return fit_value_function(samples, basis, tag, o, report);
+}
+
+PeriodicValueFunction fit_value_function(const std::vector<ValueSample>& samples,
+                                         const ValueBasis& basis, const std::string& tag,
+                                         const ValueFitOptions& options, ValueFitReport* report) {
+  basis.validate();
+  options.validate();
+  const double ridge = options.ridge;
+  const int folds = options.folds;
+  const bool asymmetric = options.expectile < 0.5 && options.expectile_rounds > 0;
+  const int n = static_cast<int>(samples.size()), nf = basis.size();
+  if (n < nf) throw make_error("fit_value_function: ", n, " samples for ", nf, " basis functions");
+  for (int i = 0; i < n; ++i) {
+    const ValueSample& s = samples[static_cast<std::size_t>(i)];
+    if (!std::isfinite(s.value))
+      throw make_error("fit_value_function: sample ", i, " has value ", s.value,
+                       " (must be finite)");
+    if (!(s.weight > 0) || !std::isfinite(s.weight))
+      throw make_error("fit_value_function: sample ", i, " has weight ", s.weight,
+                       " (must be finite and > 0)");
+  }
+  const PeriodicValueFunction shape(basis, Vec::Zero(nf), tag);
+  // The features, sparse: a B-spline row has 16 non-zeros whatever the basis
+  // size, so the fit scales to fine grids (DP targets, thousands of weights).
+  std::vector<Eigen::Triplet<double>> entries;
+  Vec y(n);
+  Vec phi;
+  for (int i = 0; i < n; ++i) {
+    shape.features(samples[static_cast<std::size_t>(i)].x, phi);
+    for (int k = 0; k < nf; ++k)
+      if (phi(k) != 0.0) entries.emplace_back(i, k, phi(k));
+    y(i) = samples[static_cast<std::size_t>(i)].value;
+  }
+  Eigen::SparseMatrix<double> Phi(n, nf);
+  Phi.setFromTriplets(entries.begin(), entries.end());
+  const Eigen::SparseMatrix<double> D = penalty_rows(basis);
+  const Eigen::SparseMatrix<double> DtD = Eigen::SparseMatrix<double>(D.transpose()) * D;
+  // The fit is linear: min |Phi_use w - y_use|^2 + ridge m |D w|^2, solved by
+  // sparse Cholesky (LDL^T) of its normal equations.
+  // The expectile's factor per sample (1 for least squares).
+  std::vector<double> side(static_cast<std::size_t>(n), 1.0);
+  const auto solve = [&](const std::vector<int>& use, bool* ok) {
     const int m = static_cast<int>(use.size());
-    const double sr = std::sqrt(ridge * m);
-    LeastSquaresProblem p;
-    p.num_parameters = nf;
-    p.num_residuals = m + nd;
-    p.evaluate = [&](const Vec& w, Vec& r, Mat* J) {
-      r.resize(m + nd);
-      if (J) J->setZero(m + nd, nf);
-      for (int i = 0; i < m; ++i) {
-        r(i) = Phi.row(use[i]).dot(w) - y(use[i]);
-        if (J) J->row(i) = Phi.row(use[i]);
-      }
-      r.tail(nd) = sr * (D * w);
-      if (J) J->bottomRows(nd) = sr * D;
-      return true;
-    };
-    *out = solve_least_squares(p, Vec::Zero(nf));
-    return out->parameters;
+    // Rows `use`, each scaled by the square root of its sample's weight.
+    Eigen::SparseMatrix<double> select(m, n);
+    std::vector<Eigen::Triplet<double>> sel;
+    double total_weight = 0.0;
+    for (int i = 0; i < m; ++i) {
+      const auto k = static_cast<std::size_t>(use[static_cast<std::size_t>(i)]);
+      const double wi = samples[k].weight * side[k];
+      sel.emplace_back(i, use[static_cast<std::size_t>(i)], std::sqrt(wi));
+      total_weight += wi;
+    }
+    select.setFromTriplets(sel.begin(), sel.end());
+    const Eigen::SparseMatrix<double> A = select * Phi;
+    const Eigen::SparseMatrix<double> At = A.transpose();
+    Eigen::SparseMatrix<double> N = At * A;
+    if (ridge > 0) N += (ridge * total_weight) * DtD;
+    const Vec b = At * (select * y);
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(N);
+    Vec w = ldlt.info() == Eigen::Success ? Vec(ldlt.solve(b)) : Vec::Zero(nf);
+    *ok = ldlt.info() == Eigen::Success && w.allFinite();
+    if (!*ok) w.setZero();
+    return w;
   };
   std::vector<int> all(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) all[static_cast<std::size_t>(i)] = i;
-  LeastSquaresResult fit;
-  const Vec w = solve(all, &fit);
+  // An expectile by reweighting: each round weighs every sample by the side
+  // of the previous fit it lies on.
+  const auto fit = [&](const std::vector<int>& use, bool* ok) {
+    std::fill(side.begin(), side.end(), 1.0);
+    Vec w = solve(use, ok);
+    for (int r = 0; asymmetric && *ok && r < options.expectile_rounds; ++r) {
+      const Vec predicted = Phi * w;
+      for (int i : use)
+        side[static_cast<std::size_t>(i)] =
+            predicted(i) > y(i) ? 1.0 - options.expectile : options.expectile;
+      w = solve(use, ok);
+    }
+    return w;
+  };
+  bool ok = false;
+  const Vec w = fit(all, &ok);
+  if (!ok)
+    throw make_error("fit_value_function: the least-squares problem is singular (", n,
+                     " samples for ", nf, " weights, ridge ", ridge,
+                     "): samples leave weights undetermined; use a ridge > 0 or more samples");
   if (report) {
     report->samples = n;
-    report->converged = fit.converged;
+    report->converged = ok;
     report->train_rmse = std::sqrt((Phi * w - y).squaredNorm() / n);
     report->folds = folds > 1 ? folds : 0;
     if (folds > 1) {
@@ -409,9 +504,10 @@ PeriodicValueFunction fit_value_function(const std::vector<ValueSample>& samples
       for (int f = 0; f < folds; ++f) {
         std::vector<int> train, test;
         for (int i = 0; i < n; ++i) (i % folds == f ? test : train).push_back(i);
-        LeastSquaresResult r;
-        const Vec wf = solve(train, &r);
-        for (int i : test) sq += std::pow(Phi.row(i).dot(wf) - y(i), 2);
+        bool fold_ok = false;
+        const Vec wf = fit(train, &fold_ok);
+        const Vec predicted = Phi * wf;
+        for (int i : test) sq += std::pow(predicted(i) - y(i), 2);
       }
       report->cv_rmse = std::sqrt(sq / n);
     }

@@ -34,15 +34,16 @@ inline std::string quote(const std::string& s) {
   return "'" + s + "'";
 }
 
-/// Runs `lookahead <args>`; stdout and stderr go through files named by `tag`.
+/// Runs `<launcher> lookahead <args>` (`launcher` e.g. "mpirun -n 2", or
+/// nothing); stdout and stderr go through files named by `tag`.
 inline CliRun run_cli(const std::string& args, const std::string& tag,
-                      const std::string& subdir = "") {
+                      const std::string& subdir = "", const std::string& launcher = "") {
   const char* cli = std::getenv("LOOKAHEAD_CLI");
   BOOST_REQUIRE_MESSAGE(cli, "LOOKAHEAD_CLI is not set (ctest sets it)");
   const std::filesystem::path out = cli_tmp_dir(subdir) / (tag + ".stdout");
   const std::filesystem::path err = cli_tmp_dir(subdir) / (tag + ".stderr");
-  const std::string cmd =
-      quote(cli) + " " + args + " >" + quote(out.string()) + " 2>" + quote(err.string());
+  const std::string cmd = (launcher.empty() ? "" : launcher + " ") + quote(cli) + " " + args +
+                          " >" + quote(out.string()) + " 2>" + quote(err.string());
   const int status = std::system(cmd.c_str());
   CliRun r;
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

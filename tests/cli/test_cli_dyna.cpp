@@ -100,6 +100,26 @@ BOOST_AUTO_TEST_CASE(never_is_null_and_no_limit_is_accepted) {
   BOOST_TEST(j["updates_to_optimal_median"].is_null());
 }
 
+BOOST_AUTO_TEST_CASE(time_aware_agent_reports_the_optimum_within_the_limit) {
+  const std::string json = path("time_aware.json");
+  const Run r = run_cli(
+      "dyna --map 4x4 --slippery --agent time-aware --episodes 200 --seeds 3 "
+      "--json " +
+          quote(json),
+      "time_aware");
+  BOOST_TEST_REQUIRE(r.code == 0, r.err);
+  BOOST_TEST(r.out.find("optimal = the best success probability within the limit") !=
+             std::string::npos);
+  const auto j = nlohmann::json::parse(read_text_file(json));
+  BOOST_TEST(j["agent"] == "time-aware");
+  BOOST_TEST(j["time_limit"] == 100);
+  const double best = j["optimal_success_probability"].get<double>();
+  BOOST_TEST(best == 0.744190, boost::test_tools::tolerance(1e-6 / 0.744190));
+  const double got = j["final_success_probability_median"].get<double>();
+  BOOST_TEST(got > 0.7);
+  BOOST_TEST(got <= best + 1e-12);
+}
+
 BOOST_AUTO_TEST_CASE(bad_input_is_one_line_and_exit_2) {
   const std::string json = path("bad.json");
   fs::remove(json);
@@ -120,6 +140,8 @@ BOOST_AUTO_TEST_CASE(bad_input_is_one_line_and_exit_2) {
       {"--agent ps --planning-confidence 3", "needs a dyna agent, not ps"},
       {"--run-to-empty", "run_to_empty needs a prioritized-sweeping agent, not dyna"},
       {"--agent ps --run-to-empty --theta 0", "theta = 0 must be > 0 with run_to_empty"},
+      {"--agent time-aware --time-limit none", "agent time-aware plans over the steps left"},
+      {"--agent time --map 4x4", "ps-stoch, time-aware)"},
   };
   int i = 0;
   for (const auto& [flags, text] : cases) {

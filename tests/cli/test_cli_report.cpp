@@ -2,6 +2,8 @@
 // figure the Markdown references, the summary's schema, findings that quote
 // the numbers they record, results independent of --jobs, bad input, and an
 // interrupted run that leaves the earlier report intact.
+#include <cmath>
+#include <csignal>
 #include <filesystem>
 #include <set>
 #include <sstream>
@@ -225,6 +227,58 @@ BOOST_AUTO_TEST_CASE(a_run_removes_what_a_killed_run_left_and_nothing_else) {
   BOOST_TEST(fs::exists(alive), "a live process's directory is kept");
   BOOST_TEST(fs::exists(other), "another report's directory is kept");
   for (const auto& p : {alive, other}) fs::remove_all(p);
+}
+
+BOOST_AUTO_TEST_CASE(a_killed_run_rerun_skips_its_finished_cells_and_gives_the_same_report) {
+  const fs::path base = cli_tmp_dir("report");
+  const fs::path fresh = base / "resume-fresh", dir = base / "resume";
+  const fs::path cells = base / ".resume.cells";
+  for (const auto& p : {fresh, dir, cells}) fs::remove_all(p);
+  const std::string args = "report --profile tiny --jobs 1 --only muzero-ablation --out ";
+  const auto whole = run_cli(args + "'" + fresh.string() + "'", "resume-fresh", "report");
+  BOOST_REQUIRE_MESSAGE(whole.code == 0, whole.err);
+  BOOST_TEST(!fs::exists(base / ".resume-fresh.cells"), "an installed report keeps no cells");
+
+  // Start the same report in the background and SIGKILL it once it has
+  // stored three cells (of more than ten).
+  const char* cli = std::getenv("LOOKAHEAD_CLI");
+  const fs::path pid_file = base / "resume.pid";
+  fs::remove(pid_file);
+  const std::string cmd = "'" + std::string(cli) + "' " + args + "'" + dir.string() +
+                          "' >/dev/null 2>&1 & echo $! >'" + pid_file.string() + "'";
+  BOOST_REQUIRE(std::system(cmd.c_str()) == 0);
+  const pid_t pid = static_cast<pid_t>(std::stol(read_text_file(pid_file.string())));
+  const auto stored = [&] {
+    std::size_t n = 0;
+    std::error_code ec;
+    for (fs::directory_iterator it(cells, ec), end; !ec && it != end; it.increment(ec))
+      n += it->path().extension() == ".cell";
+    return n;
+  };
+  for (int i = 0; i < 600 && stored() < 3; ++i) ::usleep(50000);
+  BOOST_REQUIRE(::kill(pid, SIGKILL) == 0);
+  for (int i = 0; i < 100 && fs::exists("/proc/" + std::to_string(pid) + "/exe"); ++i)
+    ::usleep(50000);
+  const std::size_t kept = stored();
+  BOOST_TEST(kept >= 3u);
+  BOOST_TEST(!fs::exists(dir / "summary.json"), "the killed run wrote no report");
+
+  const auto rerun = run_cli(args + "'" + dir.string() + "'", "resume", "report");
+  BOOST_REQUIRE_MESSAGE(rerun.code == 0, rerun.err);
+  BOOST_TEST(contains(rerun.err, std::to_string(kept) + " of "), rerun.err);
+  BOOST_TEST(contains(rerun.err, "cells were finished by an earlier run"), rerun.err);
+  BOOST_TEST(!fs::exists(cells));
+  const CsvTable a = read_csv((fresh / "data" / "muzero-ablation.csv").string());
+  const CsvTable b = read_csv((dir / "data" / "muzero-ablation.csv").string());
+  BOOST_TEST(a.header == b.header, boost::test_tools::per_element());
+  BOOST_TEST(a.labels == b.labels, boost::test_tools::per_element());
+  BOOST_REQUIRE_EQUAL(a.rows.size(), b.rows.size());
+  for (std::size_t r = 0; r < a.rows.size(); ++r)
+    for (std::size_t c = 0; c < a.header.size(); ++c)
+      if (a.header[c].find("wall") == std::string::npos) {
+        const double x = a.rows[r][c], y = b.rows[r][c];
+        BOOST_TEST(((std::isnan(x) && std::isnan(y)) || x == y), a.header[c] << " row " << r);
+      }
 }
 
 BOOST_AUTO_TEST_SUITE_END()

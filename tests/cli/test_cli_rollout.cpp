@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <numbers>
@@ -301,6 +302,45 @@ BOOST_AUTO_TEST_CASE(value_fit_then_mpc_with_the_terminal_value) {
       run_cli("mpc --terminal-value " + quote((dir / "other.txt").string()), "value_foreign");
   BOOST_TEST(foreign.code == 2);
   BOOST_TEST(run_cli("value-fit --grid 4 --out " + quote(file), "value_badgrid").code == 2);
+}
+
+BOOST_AUTO_TEST_CASE(value_fit_from_the_grid_dp_and_a_foreign_basis_version) {
+  const fs::path dir = tmp_dir() / "value_dp";
+  fs::remove_all(dir);
+  const std::string file = (dir / "v.txt").string();
+  const Run fit = run_cli(
+      "value-fit --targets dp --dp-grid 64x41 --theta-cells 16 --speed-cells "
+      "12 --folds 0 --out " +
+          quote(file),
+      "value_fit_dp");
+  BOOST_TEST_REQUIRE(fit.code == 0, fit.err);
+  BOOST_TEST(fit.out.find("64x41 DP nodes") != std::string::npos, fit.out);
+  BOOST_TEST(fit.out.find("16 angle x 12 speed cells") != std::string::npos, fit.out);
+  const Run mpc =
+      run_cli("mpc --terminal-value " + quote(file) + " --steps 20 --quiet", "value_dp_mpc");
+  BOOST_TEST(mpc.code == 0, mpc.err);
+  // The same file claiming another basis version, under a valid checksum.
+  std::string body = read_text_file(file);
+  body = body.substr(0, body.rfind("checksum "));
+  body.replace(body.find("basis-version 1"), 15, "basis-version 7");
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (const unsigned char c : body) h = (h ^ c) * 0x100000001b3ULL;
+  const std::string other = (dir / "other-basis.txt").string();
+  write_file_atomic(other, body + "checksum " + std::to_string(h) + "\n");
+  const Run refused = run_cli("mpc --terminal-value " + quote(other), "value_dp_basis");
+  BOOST_TEST(refused.code == 2);
+  BOOST_TEST(refused.err.find("other-basis.txt") != std::string::npos, refused.err);
+  BOOST_TEST(
+      refused.err.find("basis version 7, this build evaluates version 1") != std::string::npos,
+      refused.err);
+  // Options of the other target source are refused, not ignored.
+  BOOST_TEST(run_cli("value-fit --expectile 0.2 --out " + quote(file), "value_exp").code == 2);
+  BOOST_TEST(
+      run_cli("value-fit --targets dp --basis fourier-legendre --out " + quote(file), "value_dp_fl")
+          .code == 2);
+  BOOST_TEST(
+      run_cli("value-fit --targets dp --dp-grid 4x41 --out " + quote(file), "value_dp_g").code ==
+      2);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -190,4 +190,31 @@ BOOST_AUTO_TEST_CASE(rng_is_deterministic_and_uniform) {
   BOOST_TEST(r() == next);
 }
 
+BOOST_AUTO_TEST_CASE(rng_normal_has_unit_moments_and_replays_from_a_state) {
+  Rng rng(11);
+  const int n = 200000;
+  double sum = 0, sum2 = 0, sum4 = 0;
+  int beyond_2 = 0;
+  for (int i = 0; i < n; ++i) {
+    const double x = rng.normal();
+    sum += x;
+    sum2 += x * x;
+    sum4 += x * x * x * x;
+    if (std::abs(x) > 2.0) ++beyond_2;
+  }
+  // Standard errors: 1/sqrt(n) = 0.0022 for the mean, sqrt(2/n) = 0.0032 for
+  // the variance, sqrt(96/n) = 0.022 for the fourth moment (3 for a normal).
+  BOOST_TEST(std::abs(sum / n) < 0.01);
+  BOOST_TEST(std::abs(sum2 / n - 1.0) < 0.015);
+  BOOST_TEST(std::abs(sum4 / n - 3.0) < 0.1);
+  // P(|x| > 2) = 0.0455 for a standard normal; standard error 0.00047.
+  BOOST_TEST(std::abs(beyond_2 / double(n) - 0.0455) < 0.002);
+  // No hidden spare: a restored state replays the same normals.
+  const Rng::State st = rng.state();
+  const double a = rng.normal(), b = rng.normal(3.0, 0.5);
+  rng.set_state(st);
+  BOOST_TEST(rng.normal() == a);
+  BOOST_TEST(rng.normal(3.0, 0.5) == b);
+}
+
 BOOST_AUTO_TEST_SUITE_END()

@@ -1,6 +1,6 @@
 # The lab: the framework and the question list (unit), and each family's
 # experiments at the tiny profile against their specs (tests/lab/<family>/).
-lookahead_add_test(test_lab SOURCES test_experiment.cpp test_questions.cpp
+lookahead_add_test(test_lab SOURCES test_cells.cpp test_experiment.cpp test_questions.cpp
   LIBS lookahead::lab)
 
 # lab_family_test(<family> <labels>): every .cpp of tests/lab/<family>/ in one
@@ -24,3 +24,14 @@ lab_family_test(mpc unit)
 lab_family_test(dyna slow)
 lab_family_test(search slow)
 lab_family_test(muzero integration)
+
+# Every registered experiment at the tiny profile: each verdict is judge()
+# of the evidence its finding carries (tests/lab/test_verdicts.cpp).
+set(lab_families_whole)
+foreach(family mpc dyna search muzero)
+  if(TARGET lookahead_lab_${family})
+    list(APPEND lab_families_whole "$<LINK_LIBRARY:WHOLE_ARCHIVE,lookahead_lab_${family}>")
+  endif()
+endforeach()
+lookahead_add_test(test_lab_verdicts SOURCES test_verdicts.cpp LIBS ${lab_families_whole}
+  LABELS slow)

@@ -30,6 +30,82 @@ BOOST_AUTO_TEST_CASE(format_quoted_keeps_four_significant_digits) {
   BOOST_TEST(format_quoted(std::nan("")) == "nan");
 }
 
+BOOST_AUTO_TEST_CASE(judge_confirms_or_refutes_only_beyond_the_uncertainty) {
+  const auto seeded = [](double effect, double se, int n) {
+    return Evidence{.name = "x", .what = "x", .effect = effect, .standard_error = se, .n = n};
+  };
+  BOOST_TEST(judge(seeded(1.0, 0.4, 5)) == "confirms");      // 1 > 2 * 0.4
+  BOOST_TEST(judge(seeded(1.0, 0.5, 5)) == "inconclusive");  // within 2 s.e.
+  BOOST_TEST(judge(seeded(-1.0, 0.4, 5)) == "refutes");
+  BOOST_TEST(judge(seeded(1.0, 0.0, 2)) == "inconclusive");   // too few seeds
+  BOOST_TEST(judge(seeded(0.0, 0.0, 10)) == "inconclusive");  // an exact tie
+  Evidence lower = seeded(-1.0, 0.1, 5);
+  lower.predicts = Evidence::Predicts::Lower;
+  BOOST_TEST(judge(lower) == "confirms");
+  Evidence ceiling = seeded(0.0, 0.0, 5);
+  ceiling.ceiling = true;
+  BOOST_TEST(judge(ceiling) == "inconclusive");
+  // Deterministic: the stated tolerance is the uncertainty, n does not matter.
+  Evidence det{.name = "d", .what = "d", .effect = 0.02, .tolerance = 0.01, .deterministic = true};
+  BOOST_TEST(judge(det) == "confirms");
+  det.effect = 0.005;
+  BOOST_TEST(judge(det) == "inconclusive");
+  det.effect = -0.02;
+  BOOST_TEST(judge(det) == "refutes");
+  // No difference claimed: inside the band with its noise, or clearly outside.
+  Evidence same = seeded(0.1, 0.05, 5);
+  same.predicts = Evidence::Predicts::Same;
+  same.tolerance = 0.25;
+  BOOST_TEST(judge(same) == "confirms");  // 0.1 + 0.1 <= 0.25
+  same.effect = 0.2;
+  BOOST_TEST(judge(same) == "inconclusive");
+  same.effect = -0.5;
+  BOOST_TEST(judge(same) == "refutes");  // 0.5 - 0.1 > 0.25
+  same.effect = std::nan("");
+  BOOST_TEST(judge(same) == "inconclusive");
+  // Parts: all confirm, some refute, the rest.
+  BOOST_TEST(judge({seeded(1, 0, 5), seeded(1, 0, 5)}) == "confirms");
+  BOOST_TEST(judge({seeded(1, 0, 5), seeded(-1, 0, 5)}) == "partly");
+  BOOST_TEST(judge({seeded(0, 0, 5), seeded(-1, 0, 5)}) == "refutes");
+  BOOST_TEST(judge({seeded(1, 0, 5), seeded(0, 0, 5)}) == "inconclusive");
+  BOOST_TEST(contains(error_of([] { judge(std::vector<Evidence>{}); }), "at least one"));
+}
+
+BOOST_AUTO_TEST_CASE(finding_builder_shows_and_checks_its_evidence) {
+  FindingBuilder f;
+  f << "Success 1 against 1.";
+  f.add({.name = "gap", .what = "the gap", .effect = 0.0, .n = 5, .ceiling = true});
+  const Finding x = f.judged("ucb-sqrt2-lake");
+  BOOST_TEST(x.verdict == "inconclusive");
+  BOOST_TEST(x.evidence.size() == 1u);
+  BOOST_TEST(x.text ==
+             "Success 1 against 1 (evidence: the gap 0 ± 0 (2 s.e.), n = 5, both at the ceiling).");
+  for (const auto& [key, value] : x.numbers) BOOST_TEST(contains(x.text, format_quoted(value)));
+  // A verdict typed by hand must agree with the evidence.
+  BOOST_TEST(contains(error_of([] {
+                        FindingBuilder g;
+                        g.add(
+                            {.name = "gap", .what = "gap", .effect = 0.0, .n = 5, .ceiling = true});
+                        g.done("confirms", "ucb-sqrt2-lake");
+                      }),
+                      "evidence gives 'inconclusive'"));
+  BOOST_TEST(
+      contains(error_of([] { FindingBuilder().judged("ucb-sqrt2-lake"); }), "needs evidence"));
+  FindingBuilder h;
+  h << "x";
+  BOOST_TEST(h.done("inconclusive", "ucb-sqrt2-lake").verdict == "inconclusive");
+}
+
+BOOST_AUTO_TEST_CASE(mean_difference_combines_standard_errors) {
+  const Evidence e = mean_difference("d", "d", {1, 2, 3}, {0, 0, 0, 0});
+  BOOST_TEST(e.effect == 2.0);
+  BOOST_TEST(e.n == 3);
+  BOOST_TEST(e.standard_error == standard_error({1, 2, 3}), boost::test_tools::tolerance(1e-12));
+  BOOST_TEST(standard_error({1, 2, 3}) == 1.0 / std::sqrt(3.0),
+             boost::test_tools::tolerance(1e-12));
+  BOOST_TEST(standard_error({4}) == 0.0);
+}
+
 BOOST_AUTO_TEST_CASE(finding_builder_records_every_quoted_number) {
   FindingBuilder f;
   f << "1 iteration gives " << f.num("r1", -412.302) << " and 5 give " << f.num("r5", -373.56)

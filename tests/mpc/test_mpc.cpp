@@ -5,6 +5,7 @@
 #include <cmath>
 #include <memory>
 #include <numbers>
+#include <utility>
 
 #include <lookahead/dynamics/error.hpp>
 #include <lookahead/dynamics/linear_dynamics.hpp>
@@ -353,4 +354,41 @@ BOOST_AUTO_TEST_CASE(bang_bang_restarts_leave_the_torque_limit_optimum) {
       nullptr, 5);
   BOOST_TEST(contains(error_of([&] { MpcController m(unbounded, std::make_unique<BoxIlqr>(), o); }),
                       "needs a control box"));
+}
+
+BOOST_AUTO_TEST_CASE(a_terminal_value_on_a_small_grid_closes_half_the_gap_at_t10) {
+  // The terminal-value recipe on a small DP (128 x 81 nodes, 32 x 24 cells,
+  // about a second): with it T = 10 MPC (3 iterations per tick) must close at
+  // least half the gap to the optimum that plain T = 10 leaves, from both
+  // starts (measured: 418.5 -> 346.8 of 295.3; 377.8 -> 293.5 of 280.9).
+  PendulumTerminalValueOptions o;
+  o.dp.angles = 128;
+  o.dp.speeds = 81;
+  o.dp.threads = 2;
+  o.basis.theta_cells = 32;
+  o.basis.speed_cells = 24;
+  const auto value = std::make_shared<PeriodicValueFunction>(fit_pendulum_terminal_value(o));
+  for (const auto& [speed, steps] : {std::pair{0.0, 200}, std::pair{1.0, 500}}) {
+    const Vec init{{std::numbers::pi, speed}};
+    PendulumMpcConfig c;
+    c.horizon = 10;
+    c.solver.iterations = 3;
+    c.init = init;
+    c.steps = steps;
+    const double plain = -run_pendulum_mpc(c).metrics.total_reward;
+    c.terminal_value = value;
+    const EpisodeMetrics with = run_pendulum_mpc(c).metrics;
+    const SwingupValueCheck check = check_value_along_swingup(*value, init, steps);
+    const double optimum = check.optimal_cost;
+    BOOST_TEST_MESSAGE("from (pi, " << speed << "): plain " << plain << ", with V "
+                                    << -with.total_reward << ", optimum " << optimum
+                                    << "; V along the optimum: RMSE " << check.rmse);
+    BOOST_TEST(-with.total_reward - optimum <= 0.5 * (plain - optimum));
+    BOOST_TEST(-with.total_reward >= optimum - 1e-6);  // nothing beats the optimum
+    BOOST_TEST(check.states == steps / 2 + 1);
+  }
+  BOOST_TEST(contains(error_of([&] { check_value_along_swingup(*value, Vec::Zero(3), 200); }),
+                      "init has 3 entries"));
+  BOOST_TEST(
+      contains(error_of([&] { check_value_along_swingup(*value, Vec::Zero(2), 1); }), "steps = 1"));
 }

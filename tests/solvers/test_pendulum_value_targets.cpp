@@ -1,8 +1,11 @@
 // pendulum_value_grid and pendulum_value_targets: the grid's order and
 // bounds, the remaining costs along a solved trajectory against sums of its
-// stages, starts without a solution, the thread count, and bad inputs.
+// stages, starts without a solution, the thread count, and bad inputs; the
+// grid DP (Bellman's equation at its nodes, thread count, the optimum), the
+// upright LQR samples and the terminal-value recipe.
 #include <boost/test/unit_test.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -123,6 +126,123 @@ BOOST_AUTO_TEST_CASE(bad_inputs_are_errors_naming_them) {
   // A trajectory of the wrong length.
   BOOST_TEST(
       contains(error_of([&] { pendulum_value_targets(starts, 12, 5, 1, solve); }), "expected 12"));
+}
+
+BOOST_AUTO_TEST_CASE(the_grid_dp_satisfies_bellman_at_its_nodes) {
+  PendulumDpOptions o;
+  o.angles = 64;
+  o.speeds = 41;
+  o.torques = 5;
+  const PendulumDpValue dp = pendulum_dp_value(o);
+  BOOST_TEST(dp.converged);
+  BOOST_TEST(dp.sweeps < o.max_sweeps);
+  BOOST_REQUIRE_EQUAL(dp.values.size(), 64u * 41u);
+  // Upright at rest is node (32, 20): it costs nothing and keeps itself.
+  BOOST_TEST((dp.node(32, 20) == Vec::Zero(2)));
+  BOOST_TEST(dp.values[32 * 41 + 20] == 0.0);
+  const GymPendulumDynamics f;
+  const QuadraticCost cost = pendulum_swingup_cost();
+  for (int i = 0; i < 64; i += 7)
+    for (int j = 0; j < 41; j += 5) {
+      const Vec x = dp.node(i, j);
+      const double v = dp.values[static_cast<std::size_t>(i) * 41 + j];
+      BOOST_TEST(v >= 0.0);
+      BOOST_TEST(std::abs(dp.value(x) - v) < 1e-9 * (1 + v), "a node's interpolation is its value");
+      double best = std::numeric_limits<double>::infinity();
+      for (int k = 0; k < 5; ++k) {
+        const Vec u = Vec::Constant(1, -2.0 + k);
+        best = std::min(best, cost.value(0, x, u) + dp.value(f.step(x, u)));
+      }
+      BOOST_TEST(std::abs(best - v) <= 1e-4, "node (" << i << ", " << j << ")");
+    }
+  // Angles are periodic.
+  BOOST_TEST(dp.value(Vec{{1.0, 2.0}}) == dp.value(Vec{{1.0 + 2 * std::numbers::pi, 2.0}}),
+             boost::test_tools::tolerance(1e-9));
+  o.threads = 3;
+  BOOST_TEST(pendulum_dp_value(o).values == dp.values, boost::test_tools::per_element());
+  const std::vector<ValueSample> samples = pendulum_dp_value_targets(dp);
+  BOOST_REQUIRE_EQUAL(samples.size(), dp.values.size());
+  BOOST_TEST((samples[41 * 5 + 3].x == dp.node(5, 3)));
+  BOOST_TEST(samples[41 * 5 + 3].value == dp.values[41 * 5 + 3]);
+}
+
+BOOST_AUTO_TEST_CASE(the_grid_dp_finds_the_optimum_hanging_down) {
+  // Cubic interpolation keeps the cliffs: on 256 x 161 nodes V(pi, 0) is
+  // within 0.3 of the 295.30 that long-horizon solves find; bilinear
+  // interpolation smears them and lands 10 above it.
+  PendulumDpOptions o;
+  o.angles = 256;
+  o.speeds = 161;
+  o.torques = 5;
+  o.threads = 2;
+  const double cubic = pendulum_dp_value(o).value(Vec{{std::numbers::pi, 0.0}});
+  o.cubic = false;
+  const double linear = pendulum_dp_value(o).value(Vec{{std::numbers::pi, 0.0}});
+  BOOST_TEST_MESSAGE("V(pi, 0): cubic " << cubic << ", bilinear " << linear);
+  BOOST_TEST(std::abs(cubic - 295.30) < 0.3);
+  BOOST_TEST(linear > 300.0);
+}
+
+BOOST_AUTO_TEST_CASE(upright_samples_are_lqr_costs_inside_the_box) {
+  const std::vector<ValueSample> up = pendulum_upright_targets(11, 0.4, 1.5, 200, 7.0);
+  BOOST_REQUIRE(up.size() > 10u);
+  BOOST_TEST(up.size() < 121u);  // the far corners saturate the torque
+  const GymPendulumDynamics f;
+  const QuadraticCost cost = pendulum_swingup_cost();
+  bool origin = false;
+  for (const ValueSample& s : up) {
+    BOOST_TEST(s.weight == 7.0);
+    BOOST_TEST(s.value >= 0.0);
+    BOOST_TEST(s.value >= cost.value(0, s.x, Vec::Zero(1)) - 1e-12);  // at least the first stage
+    if (s.x.norm() < 1e-12) {
+      origin = true;
+      BOOST_TEST(s.value == 0.0);
+    }
+    // The law is symmetric: -x is a sample with the same cost.
+    bool mirrored = false;
+    for (const ValueSample& t : up)
+      if ((t.x + s.x).norm() < 1e-12) mirrored = std::abs(t.value - s.value) < 1e-9 * (1 + s.value);
+    BOOST_TEST(mirrored);
+  }
+  BOOST_TEST(origin);
+  // Near the top the LQR cost is far below what any swing costs.
+  for (const ValueSample& s : up) BOOST_TEST(s.value < 10.0);
+}
+
+BOOST_AUTO_TEST_CASE(the_terminal_value_recipe_and_its_bad_inputs) {
+  PendulumTerminalValueOptions o;
+  o.dp.angles = 64;
+  o.dp.speeds = 41;
+  o.basis.theta_cells = 16;
+  o.basis.speed_cells = 12;
+  ValueFitReport report;
+  PendulumDpValue dp;
+  const PeriodicValueFunction v = fit_pendulum_terminal_value(o, &report, &dp);
+  BOOST_TEST(v.dynamics_tag() == pendulum_dynamics_tag());
+  BOOST_TEST(
+      report.samples ==
+      static_cast<int>(dp.values.size() + pendulum_upright_targets(25, 0.4, 1.5, 200, 1).size()));
+  BOOST_TEST(v.value(Vec::Zero(2)) < 1.0);
+  BOOST_TEST(v.value(Vec{{std::numbers::pi, 0.0}}) > 200.0);
+  o.dp.max_sweeps = 3;
+  BOOST_TEST(contains(error_of([&] { fit_pendulum_terminal_value(o); }), "did not converge in 3"));
+  o = PendulumTerminalValueOptions{};
+  o.upright_weight = -1;
+  BOOST_TEST(contains(error_of([&] { fit_pendulum_terminal_value(o); }), "upright_weight = -1"));
+  PendulumDpOptions d;
+  d.angles = 4;
+  BOOST_TEST(contains(error_of([&] { pendulum_dp_value(d); }), "angles = 4"));
+  d = PendulumDpOptions{};
+  d.torques = 1;
+  BOOST_TEST(contains(error_of([&] { pendulum_dp_value(d); }), "torques = 1"));
+  d = PendulumDpOptions{};
+  d.tolerance = 0;
+  BOOST_TEST(contains(error_of([&] { pendulum_dp_value(d); }), "tolerance = 0"));
+  BOOST_TEST(contains(error_of([] { pendulum_upright_targets(1); }), "n = 1"));
+  BOOST_TEST(
+      contains(error_of([] { pendulum_upright_targets(5, 0.4, 1.5, 200, 0.0); }), "weight = 0"));
+  PendulumDpValue empty;
+  BOOST_TEST(contains(error_of([&] { empty.value(Vec::Zero(2)); }), "values for"));
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -2,6 +2,7 @@
 // basis, the value file (round trip and every damage case).
 #include <boost/test/unit_test.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -191,6 +192,101 @@ BOOST_AUTO_TEST_CASE(value_file_round_trip_and_damage) {
   fs::remove_all(dir);
   BOOST_CHECK_THROW(PeriodicValueFunction(ValueBasis{}, Vec::Zero(3), "t"), Error);
   BOOST_CHECK_THROW(v.value(Vec::Zero(3)), Error);
+}
+
+BOOST_AUTO_TEST_CASE(weights_count_as_repeats_and_a_low_expectile_fits_from_below) {
+  // A kinked target, the minimum of two smooth branches, as the cost-to-go is.
+  ValueBasis b;
+  b.kind = ValueBasisKind::BSpline;
+  b.theta_cells = 8;
+  b.speed_cells = 4;
+  const auto target = [](const Vec& x) {
+    return std::min(10 + 8 * std::cos(x(0)), 12 - 6 * std::cos(x(0) - 1.0)) + 0.5 * x(1);
+  };
+  std::vector<ValueSample> samples, doubled;
+  for (int i = 0; i < 40; ++i)
+    for (int j = 0; j < 9; ++j) {
+      const Vec x{{-std::numbers::pi + 2 * std::numbers::pi * i / 40, -8.0 + 2.0 * j}};
+      samples.push_back({x, target(x), i % 3 == 0 ? 2.0 : 1.0});
+      doubled.push_back({x, target(x), 1.0});
+      if (i % 3 == 0) doubled.push_back({x, target(x), 1.0});
+    }
+  const PeriodicValueFunction w = fit_value_function(samples, b, "t", 1e-4, 0, nullptr);
+  const PeriodicValueFunction d = fit_value_function(doubled, b, "t", 0.0, 0, nullptr);
+  // The penalty counts weight as samples too, so only the ridge-free fits compare exactly.
+  const PeriodicValueFunction w0 = fit_value_function(samples, b, "t", 0.0, 0, nullptr);
+  BOOST_TEST((w0.weights() - d.weights()).norm() < 1e-8 * (1 + d.weights().norm()));
+  BOOST_TEST((w.weights() - w0.weights()).norm() > 0.0);
+  ValueFitOptions o;
+  o.ridge = 1e-4;
+  const PeriodicValueFunction ls = fit_value_function(samples, b, "t", o, nullptr);
+  o.expectile = 0.1;
+  ValueFitReport report;
+  const PeriodicValueFunction low = fit_value_function(samples, b, "t", o, &report);
+  double above_ls = 0, above_low = 0;
+  for (const ValueSample& s : samples) {
+    above_ls += std::max(0.0, ls.value(s.x) - s.value);
+    above_low += std::max(0.0, low.value(s.x) - s.value);
+  }
+  BOOST_TEST_MESSAGE("overshoot: least squares " << above_ls << ", expectile 0.1 " << above_low);
+  BOOST_TEST(above_low < 0.5 * above_ls);
+  BOOST_TEST(report.train_rmse > 0.0);
+  samples.front().weight = 0.0;
+  BOOST_TEST(contains(error_of([&] { fit_value_function(samples, b, "t", o, nullptr); }),
+                      "sample 0 has weight 0"));
+  samples.front().weight = 1.0;
+  o.expectile = 0.75;
+  {
+    const std::string m = error_of([&] { fit_value_function(samples, b, "t", o, nullptr); });
+    BOOST_TEST(contains(m, "expectile = 0.75"), m);
+  }
+  o.expectile = 0.2;
+  o.ridge = -1;
+  BOOST_TEST(
+      contains(error_of([&] { fit_value_function(samples, b, "t", o, nullptr); }), "ridge = -1"));
+}
+
+BOOST_AUTO_TEST_CASE(a_file_of_another_basis_version_is_refused_naming_both) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("lookahead_value_bv_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string path = (dir / "v.txt").string();
+  const PeriodicValueFunction v = random_value(3, "bspline");
+  const std::string text = v.to_text();
+  BOOST_TEST(contains(text, "lookahead-value-function 2\n"));
+  BOOST_TEST(contains(text, "\nbasis-version 1\n"));
+  const auto checksummed = [](const std::string& body) {
+    std::uint64_t h = 0xcbf29ce484222325ULL;
+    for (const unsigned char c : body) h = (h ^ c) * 0x100000001b3ULL;
+    return body + "checksum " + std::to_string(h) + "\n";
+  };
+  const std::string body = text.substr(0, text.rfind("checksum "));
+  const auto replaced = [&](const std::string& from, const std::string& to) {
+    std::string b = body;
+    b.replace(b.find(from), from.size(), to);
+    return checksummed(b);
+  };
+  write_file_atomic(path, replaced("basis-version 1", "basis-version 2"));
+  const std::string e = error_of([&] { PeriodicValueFunction::load(path); });
+  BOOST_TEST(contains(e, path), e);
+  BOOST_TEST(contains(e, "bspline basis version 2, this build evaluates version 1"), e);
+  BOOST_TEST(contains(e, "uniform cubic B-splines"), e);
+  // A version-1 file (before the basis-version line) holds version-1 weights.
+  std::string old = replaced("lookahead-value-function 2", "lookahead-value-function 1");
+  old = checksummed([&] {
+    std::string b = old.substr(0, old.rfind("checksum "));
+    b.erase(b.find("basis-version 1\n"), std::string("basis-version 1\n").size());
+    return b;
+  }());
+  write_file_atomic(path, old);
+  BOOST_TEST(PeriodicValueFunction::load(path).weights() == v.weights());
+  write_file_atomic(path, replaced("lookahead-value-function 2", "lookahead-value-function 3"));
+  BOOST_TEST(contains(error_of([&] { PeriodicValueFunction::load(path); }),
+                      "format version 3, this build reads 1 to 2"));
+  write_file_atomic(path, replaced("basis-version 1\n", ""));
+  BOOST_TEST(contains(error_of([&] { PeriodicValueFunction::load(path); }),
+                      "missing the basis-version line"));
+  fs::remove_all(dir);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

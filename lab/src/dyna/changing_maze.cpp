@@ -73,6 +73,8 @@ struct Setup {
 struct Outcome {
   int change = 0;
   std::vector<double> at_change, final_reward, on_new, adapted;
+  /// Per agent and run: rewards collected after the change.
+  std::vector<std::vector<double>> after_runs;
 };
 
 Finding maze_finding(const Setup& setup, const Outcome& o, int runs) {
@@ -89,10 +91,9 @@ Finding maze_finding(const Setup& setup, const Outcome& o, int runs) {
       << " ahead; " << f.num("adapted_plus_percent_" + m, 100 * o.adapted[1])
       << "% of its runs and " << f.num("adapted_q_percent_" + m, 100 * o.adapted[0])
       << "% of Dyna-Q's completed the new path.";
-    return f.done(after_plus > 1.05 * after_q ? "confirms"
-                  : after_plus >= after_q     ? "partly"
-                                              : "refutes",
-                  "dyna-plus-blocking");
+    f.add(mean_difference("after_lead", "rewards after the change, Dyna-Q+ minus Dyna-Q",
+                          o.after_runs[1], o.after_runs[0]));
+    return f.judged("dyna-plus-blocking");
   }
   f << "Shortcut maze: at the end " << f.num("plus_greedy_percent_" + m, 100 * o.on_new[1])
     << "% of the Dyna-Q+ runs have a greedy policy through the shortcut, against "
@@ -100,12 +101,17 @@ Finding maze_finding(const Setup& setup, const Outcome& o, int runs) {
     << "opens at step " << f.num("change_" + m, o.change) << " Dyna-Q+ collects "
     << f.num("after_plus_" + m, after_plus) << " rewards against " << f.num("after_q_" + m, after_q)
     << " and ends " << f.num("lead_" + m, o.final_reward[1] - o.final_reward[0]) << " ahead.";
-  const bool found = o.on_new[1] >= 0.5;
-  const bool q_misses = o.on_new[0] <= 0.2;
-  return f.done(found && q_misses && after_plus > after_q ? "confirms"
-                : o.on_new[1] > o.on_new[0]               ? "partly"
-                                                          : "refutes",
-                "dyna-plus-shortcut");
+  // Dyna-Q+ takes the shortcut more often (proportions over the runs) and
+  // collects more after it opens.
+  const auto pse = [runs](double p) { return std::sqrt(std::max(0.0, p * (1 - p)) / runs); };
+  f.add({.name = "shortcut_share_lead",
+         .what = "the share of runs through the shortcut, Dyna-Q+ minus Dyna-Q",
+         .effect = o.on_new[1] - o.on_new[0],
+         .standard_error = std::hypot(pse(o.on_new[1]), pse(o.on_new[0])),
+         .n = runs});
+  f.add(mean_difference("after_lead", "rewards after the change, Dyna-Q+ minus Dyna-Q",
+                        o.after_runs[1], o.after_runs[0]));
+  return f.judged("dyna-plus-shortcut");
 }
 
 ExperimentResult run(const ExperimentSettings& s) {
@@ -161,6 +167,10 @@ ExperimentResult run(const ExperimentSettings& s) {
         steps.push_back(r.adapted_step);
       }
       o.at_change.push_back(mean[p][std::size_t(o.change - 1)]);
+      o.after_runs.emplace_back();
+      for (const StepRun& r : results[p])
+        o.after_runs.back().push_back(r.cumulative.back() -
+                                      r.cumulative[std::size_t(o.change - 1)]);
       o.final_reward.push_back(mean[p].back());
       o.on_new.push_back(on / runs);
       o.adapted.push_back(ad / runs);

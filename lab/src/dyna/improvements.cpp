@@ -33,14 +33,6 @@ double val(const std::optional<double>& v) {
   return v.value_or(inf);
 }
 
-// "Better" by the first optimal episode, a seed that never gets there as +inf.
-const char* verdict_by(double ours, double reference) {
-  if (ours == inf) return "refutes";  // never optimal (in more than half the seeds)
-  if (reference == inf || ours <= 0.8 * reference) return "confirms";
-  if (ours <= 1.05 * reference) return "partly";
-  return "refutes";
-}
-
 std::vector<dyna_common::Variant> variants() {
   tabular::Schedule grow;
   grow.shape = tabular::ScheduleShape::Linear;
@@ -90,6 +82,27 @@ struct Compared {
   double plain_first, plain_updates;
   int seeds;
   std::string n_text;
+  /// Per variant and seed: ln(first optimal episode), a seed that never got
+  /// there at ln(episodes + 1); ln(updates to optimal), NaN when never.
+  std::map<std::string, std::vector<double>> log_first, log_updates;
+  /// Evidence that `ours` is optimal earlier than plain Dyna-Q: the mean
+  /// over seeds of ln(plain's first optimal episode) minus of ours.
+  Evidence earlier(const std::string& name, const std::string& what,
+                   const std::string& ours) const {
+    return mean_difference(name, what, log_first.at("dyna (plain)"), log_first.at(ours));
+  }
+  /// The same for the updates to optimal, over the seeds that got there.
+  Evidence fewer_updates(const std::string& name, const std::string& what,
+                         const std::string& ours) const {
+    const auto got = [](const std::vector<double>& v) {
+      std::vector<double> out;
+      for (const double x : v)
+        if (!std::isnan(x)) out.push_back(x);
+      return out;
+    };
+    return mean_difference(name, what, got(log_updates.at("dyna (plain)")),
+                           got(log_updates.at(ours)));
+  }
   Compared(std::map<std::string, tabular::DynaSummary> summaries, int seeds_, std::string n)
       : by(std::move(summaries)),
         plain(by.at("dyna (plain)")),
@@ -111,7 +124,9 @@ Finding baseline(const Compared& c) {
     << num_or_never(f, "first_optimal_baseline", b.first_optimal_episode_median)
     << "; greedy with Q0 = 1 gets N1 = " << num_or_never(f, "n1_optimistic", o.n1_median)
     << ". It works as optimism: planning spreads the baseline through the model.";
-  return f.done(verdict_by(val(b.first_optimal_episode_median), c.plain_first), "improve-baseline");
+  f.add(c.earlier("log_first_gain", "ln(first optimal episode), plain minus baseline (seed mean)",
+                  "baseline Q0 = 0.5"));
+  return f.judged("improve-baseline");
 }
 
 Finding exploration(const Compared& c) {
@@ -141,7 +156,9 @@ Finding exploration(const Compared& c) {
                     optional_of(best_first == inf ? std::nan("") : best_first))
     << " against " << num_or_never(f, "first_optimal_plain", c.plain.first_optimal_episode_median)
     << ".";
-  return f.done(verdict_by(best_first, c.plain_first), "improve-epsilon");
+  f.add(c.earlier("log_first_gain",
+                  "ln(first optimal episode), plain minus " + best + " (seed mean)", best));
+  return f.judged("improve-epsilon");
 }
 
 Finding n_over_time(const Compared& c) {
@@ -172,18 +189,16 @@ Finding n_over_time(const Compared& c) {
     << ". N1 stays between " << num_or_never(f, "n1_min", lo_n1) << " and "
     << num_or_never(f, "n1_max", hi_n1)
     << ": n over time can only trade updates against the episodes after the first goal.";
-  bool fewer_updates = false, earlier = false;
-  for (const tabular::DynaSummary* m : {&g, &sh, &conf}) {
-    const double u = val(m->updates_to_optimal_median);
-    const double fo = val(m->first_optimal_episode_median);
-    fewer_updates =
-        fewer_updates || (u < inf && (c.plain_updates == inf || u <= 0.8 * c.plain_updates));
-    earlier = earlier || (fo < inf && (c.plain_first == inf || fo <= 0.8 * c.plain_first));
-  }
-  return f.done(fewer_updates && earlier   ? "confirms"
-                : fewer_updates || earlier ? "partly"
-                                           : "refutes",
-                "improve-n-schedule");
+  // The schedule with the fewest median updates, against plain Dyna-Q on
+  // updates and on the first optimal episode.
+  std::string pick = "n grows 0 to 50";
+  for (const char* name : {"n shrinks 50 to 5", "n by model confidence 0 to 10"})
+    if (val(c.by.at(name).updates_to_optimal_median) < val(c.by.at(pick).updates_to_optimal_median))
+      pick = name;
+  f.add(c.fewer_updates("log_updates_gain",
+                        "ln(updates to optimal), plain minus " + pick + " (seed mean)", pick));
+  f.add(c.earlier("log_first_gain", "ln(first optimal episode), the same", pick));
+  return f.judged("improve-n-schedule");
 }
 
 Finding shaping(const Compared& c) {
@@ -197,7 +212,10 @@ Finding shaping(const Compared& c) {
     << "; the homework's step penalty changes the task (a quick hole beats a long walk): "
     << f.num("optimal_seeds_step_penalty", step.optimal_reached) << " of "
     << f.num("seeds", c.seeds) << " seeds end optimal.";
-  return f.done(verdict_by(val(p.first_optimal_episode_median), c.plain_first), "improve-shaping");
+  f.add(c.earlier("log_first_gain",
+                  "ln(first optimal episode), plain minus potential shaping (seed mean)",
+                  "potential shaping"));
+  return f.judged("improve-shaping");
 }
 
 Finding prioritized_sweeping(const Compared& c) {
@@ -218,11 +236,10 @@ Finding prioritized_sweeping(const Compared& c) {
       << num_or_never(f, "updates_plain", c.plain.updates_to_optimal_median)
       << " (more than half the seeds never optimal for one of them).";
   }
-  const std::string v = !(pu < inf)               ? "refutes"
-                        : plain_updates >= 5 * pu ? "confirms"
-                        : plain_updates > pu      ? "partly"
-                                                  : "refutes";
-  return f.done(v, "improve-ps");
+  f.add(c.fewer_updates("log_updates_gain",
+                        "ln(updates to optimal), Dyna-Q minus prioritized sweeping (seed mean)",
+                        "ps"));
+  return f.judged("improve-ps");
 }
 
 ExperimentResult run(const ExperimentSettings& s) {
@@ -252,7 +269,16 @@ ExperimentResult run(const ExperimentSettings& s) {
                       nan_if_never(m.updates_to_optimal_median), double(m.optimal_reached),
                       m.final_success_probability_median, m.wall_seconds});
   }
-  const Compared c(std::move(by), base.seeds, dyna_common::label_of(base.planning));
+  Compared c(std::move(by), base.seeds, dyna_common::label_of(base.planning));
+  for (std::size_t k = 0; k < vs.size(); ++k)
+    for (const tabular::TrainingResult& r : runs[k].results) {
+      c.log_first[vs[k].label].push_back(std::log(r.first_optimal_episode
+                                                      ? double(*r.first_optimal_episode)
+                                                      : double(base.episodes) + 1.0));
+      c.log_updates[vs[k].label].push_back(
+          r.updates_to_optimal ? std::log(double(std::max<std::int64_t>(1, *r.updates_to_optimal)))
+                               : std::nan(""));
+    }
   ExperimentResult e;
   e.findings = {baseline(c), exploration(c), n_over_time(c), shaping(c), prioritized_sweeping(c)};
   e.tables.push_back({"",

@@ -105,17 +105,19 @@ ExperimentResult run(const ExperimentSettings& s) {
       << num_or_never(f, "near_optimal_n5", optional_of(near_ep[1])) << " (n = 5) and "
       << num_or_never(f, "near_optimal_n50", optional_of(near_ep[2]))
       << " (n = 50); the book reads about 25, 5 and 3 off Figure 8.2.";
-    bool close = true;
-    for (std::size_t k = 0; k < budgets.size(); ++k)
-      close = close && !std::isnan(near_ep[k]) && near_ep[k] <= 2 * book[k] + 2 &&
-              near_ep[k] >= 0.5 * book[k] - 2;
-    const bool ordered = !std::isnan(near_ep[0]) && !std::isnan(near_ep[1]) &&
-                         !std::isnan(near_ep[2]) && near_ep[2] <= near_ep[1] &&
-                         near_ep[1] < near_ep[0];
-    e.findings.push_back(f.done(close     ? "confirms"
-                                : ordered ? "partly"
-                                          : "refutes",
-                                "maze-figure-8-2"));
+    // Read off a figure: a tie within a factor 2 (plus 2 episodes), on
+    // ln((episode + 2) / (book + 2)). The first episode of a mean curve has
+    // no per-run spread here: the tolerance is the whole uncertainty.
+    for (std::size_t k = 0; k < budgets.size(); ++k) {
+      const std::string n = std::to_string(budgets[k]);
+      f.add({.name = "log_ratio_near_n" + n,
+             .what = (k == 0 ? "ln((episode + 2) / (book's + 2)) at n = " : "at n = ") + n,
+             .effect = std::log((near_ep[k] + 2) / (book[k] + 2)),
+             .tolerance = std::log(2.0),
+             .n = runs,
+             .predicts = Evidence::Predicts::Same});
+    }
+    e.findings.push_back(f.judged("maze-figure-8-2"));
   }
   {
     FindingBuilder f;
@@ -125,11 +127,21 @@ ExperimentResult run(const ExperimentSettings& s) {
       << "second takes " << f.num("steps_ep2_n0", mean_steps[0][1]) << " against "
       << f.num("steps_ep2_n50", mean_steps[2][1]) << ", a factor "
       << f.num("episode2_ratio", mean_steps[0][1] / mean_steps[2][1]) << " where n + 1 = 51.";
-    const double ratio = mean_steps[0][1] / mean_steps[2][1];
-    e.findings.push_back(f.done(ratio >= 0.5 * 51 ? "confirms"
-                                : ratio > 2       ? "partly"
-                                                  : "refutes",
-                                "dyna-n-plus-1"));
+    // ln(ratio) against ln 51, a tie within a factor 2; the error of each
+    // mean from the runs' spread of episode 2.
+    const auto rel_se = [&](std::size_t k) {
+      std::vector<double> v;
+      for (const auto& r : results[k]) v.push_back(r.episodes[1].steps);
+      return standard_error(v) / mean_steps[k][1];
+    };
+    f.add({.name = "log_ratio_vs_51",
+           .what = "ln(episode-2 ratio / 51)",
+           .effect = std::log(mean_steps[0][1] / mean_steps[2][1] / 51.0),
+           .standard_error = std::hypot(rel_se(0), rel_se(2)),
+           .tolerance = std::log(2.0),
+           .n = runs,
+           .predicts = Evidence::Predicts::Same});
+    e.findings.push_back(f.judged("dyna-n-plus-1"));
   }
   e.tables.push_back({"",
                       "per episode: mean steps and the fraction of runs with a 14-step policy "

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include <lookahead/dynamics/error.hpp>
+#include <lookahead/dynamics/random.hpp>
 
 #include "common.hpp"
 
@@ -51,6 +52,9 @@ struct Sweep {
   std::vector<std::size_t> in_book;  // the budgets the claim names
   tabular::DynaRunConfig base;
   CsvTable per_n;
+  /// Per n: the standard error of ln(episodes to 80% greedy success), by a
+  /// bootstrap over the seeds.
+  std::vector<double> e80_log_se;
   std::vector<double> col(const std::string& name) const { return per_n.column_values(name); }
   std::size_t last() const { return budgets.size() - 1; }
 };
@@ -101,8 +105,22 @@ Finding sample_efficiency(const Sweep& w) {
       << (after_like ? "at least" : "below") << (budgets[0] == 0 ? " n + 1" : " the ratio of n + 1")
       << ": before the first goal Q is all 0 and planning has nothing to spread.";
   }
-  const std::string verdict = total_like ? "confirms" : after_like ? "partly" : "refutes";
-  return f.done(verdict, "dyna-n-plus-1");
+  // Per n beyond the first: ln(gain) against ln(ratio of n + 1), a tie
+  // within a factor 2 (the claim says "roughly"), the medians' errors from
+  // their quartiles.
+  const auto q1 = w.col("first_optimal_q1"), q3 = w.col("first_optimal_q3");
+  const auto rel_se = [&](std::size_t k) {
+    return median_standard_error(q1[k], q3[k], w.base.seeds) / first[k];
+  };
+  for (std::size_t k = 1; k < budgets.size(); ++k)
+    f.add({.name = "log_gain_vs_n_plus_1_n" + labels[k],
+           .what = (k == 1 ? "ln(gain / ratio of n + 1) at n = " : "at n = ") + labels[k],
+           .effect = std::log(first[0] / first[k]) - std::log((budgets[k] + 1.0) / base_np1),
+           .standard_error = std::hypot(rel_se(0), rel_se(k)),
+           .tolerance = std::log(2.0),
+           .n = w.base.seeds,
+           .predicts = Evidence::Predicts::Same});
+  return f.judged("dyna-n-plus-1");
 }
 
 Finding time_per_step(const Sweep& w) {
@@ -151,10 +169,21 @@ Finding time_per_step(const Sweep& w) {
   f << ". Per episode it is " << f.num("ms_per_episode_n" + lo_n, ms[0]) << " against "
     << f.num("ms_per_episode_n" + hi_n, ms[last]) << " ms: episode lengths change with n as well.";
   if (!fits) return f.done();  // two budgets: no test of linearity
-  return f.done(worst < 0.25                      ? "confirms"
-                : model_fit && worst_model < 0.25 ? "partly"
-                                                  : "refutes",
-                "dyna-time-linear");
+  // The fit's residuals, against a stated tolerance of 25%.
+  f.add({.name = "fit_residual",
+         .what = "the line's largest relative residual",
+         .effect = worst,
+         .tolerance = 0.25,
+         .deterministic = true,
+         .predicts = Evidence::Predicts::Same});
+  if (model_fit)
+    f.add({.name = "fit_residual_model",
+           .what = "over n > 0",
+           .effect = worst_model,
+           .tolerance = 0.25,
+           .deterministic = true,
+           .predicts = Evidence::Predicts::Same});
+  return f.judged("dyna-time-linear");
 }
 
 Finding final_performance(const Sweep& w) {
@@ -169,8 +198,25 @@ Finding final_performance(const Sweep& w) {
     << f.num("final_max", hi) << " for every n, and " << f.num("optimal_seeds_min", so_lo) << " to "
     << f.num("optimal_seeds_max", so_hi) << " of " << f.num("seeds", w.base.seeds)
     << " seeds have the 14-step policy.";
-  const bool same = hi - lo <= 0.05 && so_hi - so_lo <= 0.2 * w.base.seeds;
-  return f.done(same ? "confirms" : "refutes", "dyna-same-final");
+  // Equal within 0.05 of success, and within a fifth of the seeds having
+  // the optimal policy (its error that of a proportion).
+  const int n = w.base.seeds;
+  f.add({.name = "final_range",
+         .what = "the range of the median final success",
+         .effect = hi - lo,
+         .tolerance = 0.05,
+         .n = n,
+         .predicts = Evidence::Predicts::Same});
+  const double p_lo = so_lo / n, p_hi = so_hi / n;
+  f.add({.name = "optimal_share_range",
+         .what = "the range of the share of seeds with the 14-step policy",
+         .effect = p_hi - p_lo,
+         .standard_error =
+             std::hypot(std::sqrt(p_lo * (1 - p_lo) / n), std::sqrt(p_hi * (1 - p_hi) / n)),
+         .tolerance = 0.2,
+         .n = n,
+         .predicts = Evidence::Predicts::Same});
+  return f.judged("dyna-same-final");
 }
 
 Finding episodes_to_80(const Sweep& w) {
@@ -211,14 +257,24 @@ Finding episodes_to_80(const Sweep& w) {
   if (!std::isnan(n1[last]) && std::isfinite(fastest) && fastest >= n1[last])
     f << " No n gets below N1 = " << f.num("n1_n" + hi_n, n1[last])
       << ": exploration, not planning, bounds the first success.";
-  bool close = true;
-  bool decreasing = true;
-  for (const std::size_t k : w.in_book)
-    close = close && !std::isnan(e80[k]) && e80[k] <= 2 * w.book[k] && e80[k] >= 0.5 * w.book[k];
-  for (std::size_t k = 1; k < w.budgets.size(); ++k)
-    decreasing = decreasing && !std::isnan(e80[k]) && e80[k] <= e80[k - 1];
   if (w.in_book.empty()) return f.done();  // none of the claim's n was run: no verdict on it
-  return f.done(close ? "confirms" : decreasing ? "partly" : "refutes", "dyna-episodes-to-80");
+  // Per n the claim names: ln(measured / the book's), a tie within a factor
+  // 1.25, its error by a bootstrap over the seeds. Never reaching 80% is
+  // further than any factor: the run's length stands in for the episode.
+  bool first_part = true;
+  for (const std::size_t k : w.in_book) {
+    const double measured = std::isnan(e80[k]) ? w.base.episodes + 1.0 : e80[k];
+    f.add(
+        {.name = "log_ratio_80_n" + labels[k],
+         .what = (first_part ? "ln(episodes to 80% / the book's) at n = " : "at n = ") + labels[k],
+         .effect = std::log(measured / w.book[k]),
+         .standard_error = w.e80_log_se[k],
+         .tolerance = std::log(1.25),
+         .n = w.base.seeds,
+         .predicts = Evidence::Predicts::Same});
+    first_part = false;
+  }
+  return f.judged("dyna-episodes-to-80");
 }
 
 Finding n1_and_n2(const Sweep& w) {
@@ -243,12 +299,27 @@ Finding n1_and_n2(const Sweep& w) {
     << ") to " << num_or_never(f, "n2_n" + hi_n, optional_of(n2[w.last()])) << " (n = " << hi_n
     << "): planning helps only once there is a reward to propagate: the model carries "
        "the one success back along the path.";
-  const bool n1_flat = std::isfinite(n1_hi) && n1_hi <= 1.1 * n1_lo;
-  const bool n2_cut = !std::isnan(n2[0]) && !std::isnan(n2[w.last()]) && n2[w.last()] * 5 <= n2[0];
-  return f.done(n1_flat && n2_cut   ? "confirms"
-                : n1_flat || n2_cut ? "partly"
-                                    : "refutes",
-                "dyna-n1-n2");
+  // N1 flat: ln(N1 at the last n / at the first) within ln 1.1; N2 cut:
+  // ln(N2 first / N2 last) above ln 5. Medians' errors from their quartiles.
+  const int seeds = w.base.seeds;
+  const auto rel = [&](const char* q, std::size_t k, double median) {
+    const std::string c(q);
+    return median_standard_error(w.col(c + "_q1")[k], w.col(c + "_q3")[k], seeds) / median;
+  };
+  const std::size_t L = w.last();
+  f.add({.name = "log_n1_change",
+         .what = "ln(N1 at the largest n / at the smallest)",
+         .effect = std::log(n1[L] / n1[0]),
+         .standard_error = std::hypot(rel("n1", 0, n1[0]), rel("n1", L, n1[L])),
+         .tolerance = std::log(1.1),
+         .n = seeds,
+         .predicts = Evidence::Predicts::Same});
+  f.add({.name = "log_n2_cut_vs_5",
+         .what = "ln(N2 at the smallest n / at the largest) minus ln 5",
+         .effect = std::log(n2[0] / n2[L]) - std::log(5.0),
+         .standard_error = std::hypot(rel("n2", 0, n2[0]), rel("n2", L, n2[L])),
+         .n = seeds});
+  return f.judged("dyna-n1-n2");
 }
 
 ExperimentResult run(const ExperimentSettings& s) {
@@ -303,6 +374,30 @@ ExperimentResult run(const ExperimentSettings& s) {
       row.push_back(greedy_mean[k].back());
     }
     curves.rows.push_back(std::move(row));
+  }
+  // The bootstrap of episode_80_greedy: resample the seeds, redo the curve
+  // of mean greedy success and its first episode at 0.8 (never: the run's
+  // length + 1), and take the spread of the logarithm.
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    const auto& res = runs[k].results;
+    const std::size_t m = res.size();
+    Rng rng(s.seed * 1000003 + 91 + k);
+    std::vector<double> logs;
+    std::vector<std::size_t> pick(m);
+    for (int b = 0; b < 200; ++b) {
+      for (auto& i : pick) i = static_cast<std::size_t>(rng.uniform() * double(m)) % m;
+      double at = base.episodes + 1.0;
+      for (int ep = 0; ep < base.episodes; ++ep) {
+        double g = 0.0;
+        for (const std::size_t i : pick) g += res[i].episodes[std::size_t(ep)].greedy_success;
+        if (g >= 0.8 * double(m)) {
+          at = ep + 1.0;
+          break;
+        }
+      }
+      logs.push_back(std::log(at));
+    }
+    w.e80_log_se.push_back(standard_error(logs) * std::sqrt(double(logs.size())));
   }
   CsvTable& per_n = w.per_n;
   per_n.header = {"n",

@@ -53,7 +53,7 @@ std::vector<std::optional<double>> steps_to_optimal(
 }
 
 // One finding per alpha: the range of the ratio of medians over k.
-Finding finding_for(const CsvTable& t, double alpha, int max_k) {
+Finding finding_for(const CsvTable& t, double alpha, int max_k, int seeds) {
   const auto alpha_col = t.column_values("alpha");
   const auto ratio_col = t.column_values("ratio");
   const auto per_step_col = t.column_values("ps_updates_per_step");
@@ -61,14 +61,15 @@ Finding finding_for(const CsvTable& t, double alpha, int max_k) {
   const auto psteps = t.column_values("ps_steps_median");
   double lo = std::numeric_limits<double>::infinity(), hi = 0.0, used = 0.0, steps_ratio = 0.0;
   int rows = 0, missing = 0;
+  std::size_t lo_row = 0, hi_row = 0;
   for (std::size_t r = 0; r < t.rows.size(); ++r) {
     if (alpha_col[r] != alpha) continue;
     if (std::isnan(ratio_col[r])) {
       ++missing;
       continue;
     }
-    lo = std::min(lo, ratio_col[r]);
-    hi = std::max(hi, ratio_col[r]);
+    if (ratio_col[r] < lo) lo = ratio_col[r], lo_row = r;
+    if (ratio_col[r] > hi) hi = ratio_col[r], hi_row = r;
     used += per_step_col[r];
     steps_ratio += dsteps[r] / psteps[r];
     ++rows;
@@ -78,7 +79,11 @@ Finding finding_for(const CsvTable& t, double alpha, int max_k) {
   if (rows == 0) {
     f << "With alpha " << f.num("alpha", alpha)
       << " more than half the seeds never reached a near-shortest policy for one of the agents.";
-    return f.done("refutes", "ps-maze-fewer-updates");
+    f.add({.name = "log_ratio_min_vs_5",
+           .what = "ln(smallest ratio / 5)",
+           .effect = std::nan(""),
+           .n = seeds});
+    return f.judged("ps-maze-fewer-updates");
   }
   f << "With alpha " << f.num("alpha", alpha) << " Dyna-Q needs " << f.num("ratio_min_a" + a, lo)
     << " to " << f.num("ratio_max_a" + a, hi)
@@ -93,8 +98,27 @@ Finding finding_for(const CsvTable& t, double alpha, int max_k) {
          "them, while the frontier pairs that would turn the greedy policy wait at small "
          "priorities; uniform Dyna-Q extends the frontier regardless.";
   }
-  const std::string v = lo >= 5.0 ? "confirms" : hi > 1.0 ? "partly" : "refutes";
-  return f.done(v, "ps-maze-fewer-updates");
+  // The ratio of medians in logs, each median's error from its quartiles:
+  // the smallest ratio against 5 (the claim's "far fewer"), the largest against 1.
+  const auto log_se = [&](std::size_t r) {
+    const auto rel = [&](const std::string& agent) {
+      return median_standard_error(t.rows[r][t.column(agent + "_updates_q1")],
+                                   t.rows[r][t.column(agent + "_updates_q3")], seeds) /
+             t.rows[r][t.column(agent + "_updates_median")];
+    };
+    return std::hypot(rel("dyna"), rel("ps"));
+  };
+  f.add({.name = "log_ratio_min_vs_5_a" + a,
+         .what = "ln(smallest ratio / 5)",
+         .effect = std::log(lo / 5.0),
+         .standard_error = log_se(lo_row),
+         .n = seeds});
+  f.add({.name = "log_ratio_max_a" + a,
+         .what = "ln(largest ratio)",
+         .effect = std::log(hi),
+         .standard_error = log_se(hi_row),
+         .n = seeds});
+  return f.judged("ps-maze-fewer-updates");
 }
 
 ExperimentResult run(const ExperimentSettings& s) {
@@ -169,7 +193,7 @@ ExperimentResult run(const ExperimentSettings& s) {
            nan_if_never(median_or_never(pst)), nan_if_never(median_or_never(per_step))});
     }
   ExperimentResult e;
-  for (const double alpha : alphas) e.findings.push_back(finding_for(t, alpha, max_k));
+  for (const double alpha : alphas) e.findings.push_back(finding_for(t, alpha, max_k, seeds));
   e.tables.push_back({"",
                       "per (alpha, k): value updates and real steps to a near-shortest policy, "
                       "and the ratio (median over " +

@@ -3,7 +3,9 @@
 // model with sample (dyna-stoch) and expected updates (dyna-stoch-expected),
 // stochastic prioritized sweeping (ps-stoch), n by model confidence
 // (dyna-confidence) and the tuned agent (expected updates, gamma 0.995, Q0
-// 0.5, n 50), episodes (key episodes) x seeds 2000 x 10 / 2000 x 5 / 300 x 2
+// 0.5, n 50) and the time-aware agent (finite-horizon DP over (state, steps
+// left) on its count model after every episode, Q0 1), episodes (key
+// episodes) x seeds 2000 x 10 / 2000 x 5 / 300 x 2
 // (full / quick / tiny). Main table: the median exact greedy success per
 // episode; table "summary": per agent the final success (median, quartiles),
 // updates and wall time; table "gamma": the exact optimal policy's success
@@ -52,6 +54,13 @@ std::vector<dyna_common::Variant> agents(int planning) {
          c.gamma = 0.995;
          c.initial_q = 0.5;
          c.planning = 50;
+       }},
+      // The limit asks for a policy that knows the steps left: plan backwards
+      // over (state, steps left) on the learned counts; Q0 1 has every pair tried.
+      {"time-aware",
+       [](tabular::DynaRunConfig& c) {
+         c.agent = tabular::DynaAgent::TimeAware;
+         c.initial_q = 1.0;
        }},
   };
 }
@@ -125,6 +134,16 @@ ExperimentResult run(const ExperimentSettings& s) {
     sum.rows.push_back({med[k], q1[k], q3[k], nan_if_never(runs[k].summary.n1_median),
                         double(runs[k].summary.total_updates), runs[k].summary.wall_seconds});
   }
+  // Every seed's final exact greedy success, per agent: the evidence of the
+  // verdicts below.
+  std::vector<std::vector<double>> finals(nv);
+  for (std::size_t k = 0; k < nv; ++k)
+    for (const auto& t : runs[k].results) finals[k].push_back(t.episodes.back().greedy_success);
+  // Every seed's final success minus a fixed level.
+  const auto above = [&](std::size_t k, double level, std::string name, std::string what) {
+    return mean_difference(std::move(name), std::move(what), finals[k],
+                           std::vector<double>(finals[k].size(), level));
+  };
   Ceiling ceiling = ceilings();
   const std::vector<double>& ceil200 = ceiling.within_200;
   // The time-dependent optimum within the limit (finite-horizon DP of the
@@ -142,10 +161,11 @@ ExperimentResult run(const ExperimentSettings& s) {
       << (med[0] < med[2] ? "propagates moves that happen a third of the time"
                           : "does not suffer from the wrong model here")
       << ". Sampling successors from the counts gives " << f.num("sample_success", med[1]) << ".";
-    const std::string v = med[0] + 0.05 < med[2] ? "confirms"
-                          : med[0] < med[2]      ? "partly"
-                                                 : "refutes";
-    e.findings.push_back(f.done(v, "slippery-model-wrong"));
+    f.add(mean_difference("expected_vs_det",
+                          "final success, expected-update model minus "
+                          "deterministic model (seed mean)",
+                          finals[2], finals[0]));
+    e.findings.push_back(f.judged("slippery-model-wrong"));
   }
   {
     FindingBuilder f;
@@ -161,10 +181,10 @@ ExperimentResult run(const ExperimentSettings& s) {
           : med[4] >= med[0] - 0.02 ? "about the same success for fewer updates."
                                     : "planning less leaves the values less propagated, and "
                                       "that costs more than the wrong model does.");
-    e.findings.push_back(f.done(med[4] > med[0] + 0.02    ? "confirms"
-                                : med[4] >= med[0] - 0.02 ? "partly"
-                                                          : "refutes",
-                                "slippery-shrink-n"));
+    f.add(mean_difference("confidence_vs_det",
+                          "final success, n by model confidence minus n fixed (seed mean)",
+                          finals[4], finals[0]));
+    e.findings.push_back(f.judged("slippery-shrink-n"));
   }
   {
     const double du = double(runs[2].summary.total_updates);
@@ -187,7 +207,30 @@ ExperimentResult run(const ExperimentSettings& s) {
       << "); stochastic prioritized sweeping at gamma 0.99 reaches " << f.num("ps_success", med[3])
       << " with " << f.num("ps_update_share_percent", 100.0 * pu / du)
       << "% of the expected-update Dyna-Q's updates.";
-    e.findings.push_back(f.done(med[5] >= 0.89 ? "confirms" : "refutes", "slippery-target"));
+    f.add(above(5, 0.89, "tuned_vs_target",
+                "final success of the tuned agent minus the target 0.89 (seed mean)"));
+    e.findings.push_back(f.judged("slippery-target"));
+  }
+  {
+    const std::size_t best = static_cast<std::size_t>(
+        std::max_element(ceil200.begin(), ceil200.end()) - ceil200.begin());
+    FindingBuilder f;
+    f << "Planning backwards over (state, steps left) on the count model after every episode "
+         "(time-aware, Q0 = 1) gives a greedy policy that succeeds within the limit with "
+      << f.num("time_success", med[6]) << " (lowest seed " << f.num("time_lowest", lowest[6])
+      << "), against " << f.num("best_ceiling", ceil200[best])
+      << " for the best stationary policy (the exact optimal one at gamma "
+      << f.num("best_gamma", ceiling.gammas[best]) << ") and the optimum "
+      << f.num("optimum", optimum) << ". It pays with "
+      << f.num("time_update_ratio",
+               double(runs[6].summary.total_updates) / double(runs[5].summary.total_updates))
+      << " times the tuned agent's value updates: one sweep of every (state, action, steps "
+         "left) per episode.";
+    // Two parts: past the best stationary policy, and at the target 0.905.
+    f.add(above(6, ceil200[best], "time_vs_stationary",
+                "final success minus the best stationary policy's (seed mean)"));
+    f.add(above(6, 0.905, "time_vs_target", "final success minus the target 0.905 (seed mean)"));
+    e.findings.push_back(f.judged("slippery-time-aware"));
   }
   const std::string setup = std::to_string(base.seeds) + " seeds x " +
                             std::to_string(base.episodes) + " episodes, n = " + n_text;
@@ -215,7 +258,8 @@ ExperimentSpec make_spec() {
       "0.99, n = 10 unless set, epsilon 0.1, 10 seeds x 2000 episodes (quick 5 x 2000, tiny 2 x "
       "300); exact success probability of the greedy policy within 200 steps, against the "
       "time-dependent optimum and the exact optimal policies of the true lake per discount. "
-      "'tuned': expected updates with gamma 0.995, Q0 = 0.5, n = 50.";
+      "'tuned': expected updates with gamma 0.995, Q0 = 0.5, n = 50; 'time-aware': finite-horizon "
+      "DP over (state, steps left) on the count model after every episode, Q0 = 1.";
   s.questions = {"2.2"};
   s.params = {{"planning",
                "planning steps n of the Dyna-Q agents and prioritized sweeping (the top of the "
@@ -238,7 +282,7 @@ ExperimentSpec make_spec() {
                   "success probability",
                   {series("gamma", "exact_greedy_success_200", "within 200 steps"),
                    series("gamma", "exact_greedy_success_no_limit", "without a limit")}}}}};
-  s.expected_seconds = {1, 18, 62};
+  s.expected_seconds = {1, 22, 70};
   s.run = run;
   return s;
 }

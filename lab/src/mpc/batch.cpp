@@ -1,4 +1,7 @@
 // mpc-batch: problems per second against batch size and threads.
+#include <algorithm>
+#include <cmath>
+
 #include "common.hpp"
 
 namespace lookahead::lab {
@@ -17,6 +20,10 @@ ExperimentResult run(const ExperimentSettings& s) {
   if (s.threads > 1) threads.push_back(s.threads);
   const int total = static_cast<int>(bs.size() * threads.size());
   int done = 0;
+  // Per run, the relative standard error of its throughput, from the spread
+  // of its per-tick solve times (sd / mean / √ticks), and the ticks timed.
+  std::vector<double> rel_se;
+  std::vector<int> ticks;
   for (int b : bs)
     for (int th : threads) {
       PendulumMpcConfig c = base_config();
@@ -27,6 +34,14 @@ ExperimentResult run(const ExperimentSettings& s) {
       const PendulumMpcRun r = run_pendulum_mpc(c);
       t.rows.push_back(
           {double(b), double(th), r.problems_per_second, r.batch_reward_mean, r.wall_seconds});
+      std::vector<double> solve;
+      for (const auto& ep : r.episodes)
+        solve.insert(solve.end(), ep.solve_seconds.begin(), ep.solve_seconds.end());
+      double m = 0.0;
+      for (const double x : solve) m += x;
+      m /= std::max<std::size_t>(1, solve.size());
+      rel_se.push_back(m > 0 ? standard_error(solve) / m : 0.0);
+      ticks.push_back(static_cast<int>(solve.size()));
       s.report_progress(++done, total);
     }
   ExperimentResult e = single_table(
@@ -37,8 +52,10 @@ ExperimentResult run(const ExperimentSettings& s) {
                     PPS = t.column("problems_per_second");
   const double pps1 = t.rows.front()[PPS];
   double best = pps1, best_b = 1, best_th = 1;
-  for (const auto& row : t.rows)
-    if (row[PPS] > best) best = row[PPS], best_b = row[B], best_th = row[TH];
+  std::size_t best_i = 0;
+  for (std::size_t i = 0; i < t.rows.size(); ++i)
+    if (t.rows[i][PPS] > best)
+      best = t.rows[i][PPS], best_b = t.rows[i][B], best_th = t.rows[i][TH], best_i = i;
   FindingBuilder f;
   f << "One problem at a time ran " << f.num("pps_batch1", pps1)
     << " control steps per second; the best was " << f.num("pps_best", best) << " with batch "
@@ -46,7 +63,12 @@ ExperimentResult run(const ExperimentSettings& s) {
     << f.num("speedup", best / pps1)
     << ". A batch changes what is solved (more start states), not how well each is solved: "
        "its use is throughput on parallel hardware.";
-  e.findings.push_back(f.done(best / pps1 > 1.3 ? "confirms" : "refutes", "batch-parallel"));
+  f.add({.name = "log_speedup",
+         .what = "ln(best throughput / one problem's)",
+         .effect = std::log(best / pps1),
+         .standard_error = std::hypot(rel_se.front(), rel_se[best_i]),
+         .n = std::min(ticks.front(), ticks[best_i])});
+  e.findings.push_back(f.judged("batch-parallel"));
   add_load_note(e.findings.back(), load);
   return e;
 }

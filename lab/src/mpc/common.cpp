@@ -1,5 +1,8 @@
 #include "common.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 #include <utility>
 
 namespace lookahead::lab::mpc_common {
@@ -88,6 +91,21 @@ Series only(Series s, std::string where, double value, Series::Compare compare) 
   s.value = value;
   s.compare = compare;
   return s;
+}
+
+Evidence step_time_evidence(std::string name, std::string what, double median0, double p90_0,
+                            double median1, double p90_1, int steps, double factor) {
+  const auto relative_se = [steps](double median, double p90) {
+    const double sigma = std::max(0.0, p90 - median) / 1.2816;
+    return 1.2533 * sigma / std::sqrt(double(std::max(1, steps))) / median;
+  };
+  Evidence e;
+  e.name = std::move(name);
+  e.what = std::move(what);
+  e.effect = std::log(median1 / median0) - std::log(factor);
+  e.standard_error = std::hypot(relative_se(median0, p90_0), relative_se(median1, p90_1));
+  e.n = steps;
+  return e;
 }
 
 }  // namespace lookahead::lab::mpc_common

@@ -36,6 +36,14 @@ double last(const CsvTable& t, const std::string& col);
 /// The row index with the largest value of `col` (the first on ties).
 std::size_t argmax(const CsvTable& t, const std::string& col);
 
+/// Evidence that the median step time grew from run 0 to run 1 by more
+/// than `factor`: effect ln(median1 / median0) - ln(factor), with the
+/// standard error of each median from its run's spread (per step
+/// σ ≈ (p90 - median) / 1.2816; the median's standard error 1.2533 σ / √steps),
+/// relative, combined; n the steps timed per run.
+Evidence step_time_evidence(std::string name, std::string what, double median0, double p90_0,
+                            double median1, double p90_1, int steps, double factor = 1.0);
+
 /// A result with one (main) table.
 ExperimentResult single_table(std::string caption, CsvTable table);
 

@@ -59,9 +59,24 @@ ExperimentResult run(const ExperimentSettings& s) {
     << f.num("window", w) << " steps it was " << f.num("abs_u_late", u_late)
     << " N m, and the mean reward per step rose from " << f.num("reward_early", r_early) << " to "
     << f.num("reward_late", r_late) << ".";
-  const bool alternating = flips >= 2;
-  const bool confirms = alternating && u_early > 5 * u_late && r_late > r_early && r_late > -0.05;
-  e.findings.push_back(f.done(confirms ? "confirms" : "partly", "episode-actions-rewards"));
+  // One deterministic episode, each part with its stated threshold.
+  f.add({.name = "flips_margin",
+         .what = "sign changes before the swing-up minus 1.5",
+         .effect = flips - 1.5,
+         .deterministic = true});
+  f.add({.name = "torque_drop",
+         .what = "the early |torque| minus 5 times the late",
+         .effect = u_early - 5 * u_late,
+         .deterministic = true});
+  f.add({.name = "reward_rise",
+         .what = "the late reward minus the early",
+         .effect = r_late - r_early,
+         .deterministic = true});
+  f.add({.name = "late_reward_margin",
+         .what = "the late reward plus 0.05",
+         .effect = r_late + 0.05,
+         .deterministic = true});
+  e.findings.push_back(f.judged("episode-actions-rewards"));
   return e;
 }
 

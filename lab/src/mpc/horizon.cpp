@@ -25,7 +25,7 @@ CsvTable rows_where(const CsvTable& t, const std::string& col, double value) {
   return out;
 }
 
-std::vector<Finding> findings(const CsvTable& all, int restarts_count) {
+std::vector<Finding> findings(const CsvTable& all, int restarts_count, int steps) {
   const CsvTable t = rows_where(all, "switch_restarts", 0);
   const CsvTable restarts = rows_where(all, "switch_restarts", restarts_count);
   std::vector<Finding> out;
@@ -56,7 +56,20 @@ std::vector<Finding> findings(const CsvTable& all, int restarts_count) {
     if (worse > 0)
       f << " Longer was not always better: " << worse_text
         << " did worse than a shorter horizon (without restarts).";
-    out.push_back(f.done(worse == 0 ? "confirms" : "partly", "horizon-plans-better"));
+    // Deterministic episodes: the longest horizon beats the shortest (by
+    // more than 0.1% of the reward), and none is worse than a shorter one.
+    const double tol = 1e-3 * std::fabs(t.rows[b][R]);
+    f.add({.name = "longest_vs_shortest",
+           .what = "the reward at the longest horizon minus at the shortest",
+           .effect = t.rows.back()[R] - t.rows.front()[R],
+           .tolerance = tol,
+           .deterministic = true});
+    f.add({.name = "worse_horizons",
+           .what = "horizons worse than a shorter one",
+           .effect = double(worse),
+           .deterministic = true,
+           .predicts = Evidence::Predicts::Same});
+    out.push_back(f.judged("horizon-plans-better"));
   }
   if (!restarts.rows.empty()) {
     // The same horizons with bang-bang restarts: the failures above are local
@@ -80,8 +93,25 @@ std::vector<Finding> findings(const CsvTable& all, int restarts_count) {
       << f.num("held_plain", plain_held)
       << " without: the long-horizon failures are plans stuck with every torque on its limit "
          "(a local optimum of the box-constrained problem), which more iterations do not leave.";
-    const bool longest = t_best == restarts.rows.back()[T];
-    out.push_back(f.done(longest ? "confirms" : "partly", "horizon-plans-better"));
+    // The longest horizon is the best (beyond 0.1%) and beats the shortest.
+    double best_shorter = -1e300;
+    for (std::size_t i = 0; i + 1 < restarts.rows.size(); ++i)
+      best_shorter = std::max(best_shorter, restarts.rows[i][R]);
+    const double tol = 1e-3 * std::fabs(restarts.rows[br][R]);
+    if (restarts.rows.size() > 1) {
+      f.add(
+          {.name = "longest_vs_best_shorter_r",
+           .what = "with restarts, the reward at the longest horizon minus the best shorter one's",
+           .effect = restarts.rows.back()[R] - best_shorter,
+           .tolerance = tol,
+           .deterministic = true});
+      f.add({.name = "longest_vs_shortest_r",
+             .what = "minus the shortest's",
+             .effect = restarts.rows.back()[R] - restarts.rows.front()[R],
+             .tolerance = tol,
+             .deterministic = true});
+    }
+    out.push_back(restarts.rows.size() > 1 ? f.judged("horizon-plans-better") : f.done());
   }
   {
     FindingBuilder f;
@@ -91,7 +121,10 @@ std::vector<Finding> findings(const CsvTable& all, int restarts_count) {
     f << "The median solve time per step rose from " << f.num("step_us_t_min", t0) << " us to "
       << f.num("step_us_t_max", t1) << " us (x" << f.num("time_ratio", ratio) << ") for "
       << f.num("horizon_ratio", hratio) << " times the horizon.";
-    out.push_back(f.done(ratio > 1.5 ? "confirms" : "refutes", "horizon-costs-more"));
+    const std::size_t P = t.column("step_us_p90");
+    f.add(step_time_evidence("log_time_ratio", "ln(time ratio)", t0, t.rows.front()[P], t1,
+                             t.rows.back()[P], steps));
+    out.push_back(f.judged("horizon-costs-more"));
   }
   return out;
 }
@@ -124,7 +157,7 @@ ExperimentResult run(const ExperimentSettings& s) {
       "C = " +
           format_quoted(best),
       t);
-  e.findings = findings(e.tables[0].table, restarts);
+  e.findings = findings(e.tables[0].table, restarts, base_config().steps);
   for (Finding& f : e.findings)
     if (f.claim == "horizon-costs-more") add_load_note(f, load);
   return e;

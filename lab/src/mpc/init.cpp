@@ -40,8 +40,16 @@ ExperimentResult run(const ExperimentSettings& s) {
     << f.num("reward_up", t.rows[4][R])
     << ". Only the hanging start exercises both phases: energy pumping (the torque limit of 2 "
        "cannot lift the pendulum directly) and then balancing.";
-  const bool both = t.rows[0][S] > 0 && t.rows[0][t.column("held_upright")] > 0;
-  e.findings.push_back(f.done(both ? "confirms" : "refutes", "init-tests-both"));
+  // One deterministic episode: it must pump (a swing-up step after 0) and then hold.
+  f.add({.name = "swing_up",
+         .what = "the swing-up step from hanging down",
+         .effect = t.rows[0][S],
+         .deterministic = true});
+  f.add({.name = "held",
+         .what = "held upright (1) or not (0), minus ½",
+         .effect = t.rows[0][t.column("held_upright")] - 0.5,
+         .deterministic = true});
+  e.findings.push_back(f.judged("init-tests-both"));
   return e;
 }
 

@@ -73,16 +73,25 @@ ExperimentResult run(const ExperimentSettings& s) {
   for (std::size_t i = 1; i < t.rows.size(); ++i)
     if (t.rows[i][H] > 0 && (pick == t.rows.size() || t.rows[i][N] < t.rows[pick][N])) pick = i;
   FindingBuilder f;
+  // Deterministic episodes: some learned model swung up and held.
+  int held = 0;
+  for (std::size_t i = 1; i < t.rows.size(); ++i) held += t.rows[i][H] > 0;
+  const Evidence evidence{.name = "learned_held",
+                          .what = "learned models that swung up and held, minus ½",
+                          .effect = held - 0.5,
+                          .deterministic = true};
   if (pick < t.rows.size()) {
     f << "A " << t.labels[pick] << " model fitted to " << f.num("samples", t.rows[pick][N])
       << " transitions (state noise " << f.num("noise", t.rows[pick][t.column("noise")])
       << ") swung up and held with reward " << f.num("reward_learned", t.rows[pick][R])
       << ", against " << f.num("reward_true", t.rows[0][R]) << " with the true model.";
-    e.findings.push_back(f.done("confirms", "no-model-learned"));
+    f.add(evidence);
+    e.findings.push_back(f.judged("no-model-learned"));
   } else {
     f << "No learned model swung up and held; the true model's reward was "
       << f.num("reward_true", t.rows[0][R]) << ".";
-    e.findings.push_back(f.done("refutes", "no-model-learned"));
+    f.add(evidence);
+    e.findings.push_back(f.judged("no-model-learned"));
   }
   return e;
 }

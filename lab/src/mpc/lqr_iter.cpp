@@ -10,7 +10,7 @@ namespace {
 
 using namespace mpc_common;
 
-std::vector<Finding> findings(const CsvTable& t) {
+std::vector<Finding> findings(const CsvTable& t, int steps) {
   std::vector<Finding> out;
   const std::size_t b = argmax(t, "total_reward");
   const double best = t.rows[b][t.column("total_reward")];
@@ -32,12 +32,18 @@ std::vector<Finding> findings(const CsvTable& t) {
       << "); from K = " << f.num("k_enough", k_enough)
       << " on, more iterations changed the reward by less than 0.1% (K = " << f.num("k_max", k_hi)
       << ": " << f.num("reward_k_max", r_hi) << ").";
-    const bool few_suboptimal = gap > 0.005;
-    const bool balance_in_5_10 = k_enough <= 10;
-    out.push_back(f.done(few_suboptimal && balance_in_5_10   ? "confirms"
-                         : few_suboptimal || balance_in_5_10 ? "partly"
-                                                             : "refutes",
-                         "lqr-iter-balance"));
+    // Deterministic episodes: few iterations cost reward (beyond 0.5%),
+    // and the reward stops changing by K = 10 (whole numbers: 10.5 - K > 0).
+    f.add({.name = "gap_k_min",
+           .what = "the relative gap at the fewest iterations",
+           .effect = gap,
+           .tolerance = 0.005,
+           .deterministic = true});
+    f.add({.name = "k_enough_margin",
+           .what = "10.5 minus the K from which the reward holds",
+           .effect = 10.5 - k_enough,
+           .deterministic = true});
+    out.push_back(f.judged("lqr-iter-balance"));
   }
   {
     FindingBuilder f;
@@ -48,7 +54,11 @@ std::vector<Finding> findings(const CsvTable& t) {
       << f.num("iterations_max_uncapped", used_max) << " when allowed " << f.num("k_max", k_hi)
       << "; with a cap of " << f.num("k_min", k_lo) << ", "
       << f.num("unconverged_percent_k_min", 100 * unconv_1) << "% of the ticks stopped at the cap.";
-    out.push_back(f.done(used_max <= 10 ? "confirms" : "refutes", "lqr-converges-5-10"));
+    f.add({.name = "iterations_margin",
+           .what = "10.5 minus the most iterations a tick used",
+           .effect = 10.5 - used_max,
+           .deterministic = true});
+    out.push_back(f.judged("lqr-converges-5-10"));
   }
   {
     FindingBuilder f;
@@ -65,7 +75,11 @@ std::vector<Finding> findings(const CsvTable& t) {
       f << ": time follows the iterations actually used ("
         << f.num("iterations_used", last(t, "iterations_mean"))
         << " per tick on average), not the cap, because the warm-started solver stops at eps.";
-    out.push_back(f.done(linear ? "confirms" : "refutes", "lqr-time-linear"));
+    // Linear within a factor 2: the time ratio above half the cap's ratio.
+    f.add(step_time_evidence(
+        "log_time_ratio_vs_half_k", "ln(time ratio) minus ln(half the cap's ratio)", t_lo,
+        first(t, "step_us_p90"), t_hi, last(t, "step_us_p90"), steps, 0.5 * k_hi / k_lo));
+    out.push_back(f.judged("lqr-time-linear"));
   }
   return out;
 }
@@ -87,7 +101,7 @@ ExperimentResult run(const ExperimentSettings& s) {
   ExperimentResult e = single_table(
       "Closed-loop episode (T = 10, 200 steps from hanging down) per cap K on iterations per tick",
       t);
-  e.findings = findings(e.tables[0].table);
+  e.findings = findings(e.tables[0].table, base_config().steps);
   for (Finding& f : e.findings)
     if (f.claim == "lqr-time-linear") add_load_note(f, load);
   return e;

@@ -80,7 +80,11 @@ ExperimentResult run(const ExperimentSettings& s) {
       << "%) at " << f.num("best_free_step_us", t.rows[bf][U]) << " us per step against "
       << f.num("ilqr_step_us", t.rows[0][U]) << " us; " << f.num("held", held) << " of "
       << f.num("free", free) << " derivative-free planners swung up and held.";
-    e.findings.push_back(f.done(held > 0 ? "confirms" : "refutes", "no-model-sampling"));
+    f.add({.name = "free_held",
+           .what = "derivative-free planners that swung up and held, minus ½",
+           .effect = held - 0.5,
+           .deterministic = true});
+    e.findings.push_back(f.judged("no-model-sampling"));
   }
   return e;
 }

@@ -1,8 +1,12 @@
 // mpc-terminal-value: closed-loop cost against horizon with and without a
-// fitted terminal cost-to-go, from (pi, 0) over 200 steps and (pi, 1) over
-// 500, next to the reference optima.
+// fitted terminal cost-to-go (grid DP targets on cubic B-splines), from
+// (pi, 0) over 200 steps and (pi, 1) over 500, next to the reference optima,
+// with the gap to them per horizon and the fit checked on the held-out
+// states of the optimal swing-ups.
 #include <algorithm>
 #include <memory>
+#include <string>
+#include <tuple>
 
 #include <lookahead/dynamics/pendulum.hpp>
 #include <lookahead/mpc/terminal_value.hpp>
@@ -16,7 +20,18 @@ namespace {
 using namespace mpc_common;
 
 // Columns of the table, by name.
-enum Column { kHorizon, kWithValue, kCost0, kOptimum0, kCost1, kOptimum1, kStepUs, kFitRmse };
+enum Column {
+  kHorizon,
+  kWithValue,
+  kCost0,
+  kOptimum0,
+  kGap0,
+  kCost1,
+  kOptimum1,
+  kGap1,
+  kStepUs,
+  kFitRmse
+};
 
 std::vector<Finding> findings(const CsvTable& t, const std::vector<int>& ts, double best0,
                               double best1, const ValueFitReport& fit_report) {
@@ -38,6 +53,19 @@ std::vector<Finding> findings(const CsvTable& t, const std::vector<int>& ts, dou
     << f.num("fit_rmse", fit_report.folds > 0 ? fit_report.cv_rmse : fit_report.train_rmse)
     << " over " << f.num("samples", fit_report.samples) << " cost-to-go samples.";
   out.push_back(f.done());
+  // The gap to the optimum at every horizon, with the value.
+  FindingBuilder h;
+  h << "With the fitted value the gap to the optimum from (pi, 0) / (pi, 1) was";
+  bool first = true;
+  for (const auto& row : t.rows) {
+    if (row[kWithValue] <= 0) continue;
+    const std::string T = std::to_string(static_cast<int>(row[kHorizon]));
+    h << (first ? " " : "; ") << "T = " << h.num("gap_horizon_" + T, row[kHorizon]) << ": "
+      << h.num("gap_0_T" + T, row[kGap0]) << "% / " << h.num("gap_1_T" + T, row[kGap1]) << "%";
+    first = false;
+  }
+  h << ".";
+  out.push_back(h.done());
   // The shortest horizon at which V brings both starts within 5% of the
   // optimum, and what V costs in solve time at T = 10.
   FindingBuilder g;
@@ -63,26 +91,27 @@ std::vector<Finding> findings(const CsvTable& t, const std::vector<int>& ts, dou
 
 ExperimentResult run(const ExperimentSettings& s) {
   CsvTable t;
-  t.header = {"horizon",        "with_value",   "cost_from_pi_0", "optimum_pi_0",
-              "cost_from_pi_1", "optimum_pi_1", "step_us_median", "fit_cv_rmse"};
-  // The value: 100-step solves from a grid of starts (every state along each
-  // solution a sample), fitted by Ceres on periodic cubic B-splines.
-  const int n_theta = by_profile(s, 6, 16, 24), n_speed = by_profile(s, 3, 9, 13);
-  const std::vector<ValueSample> samples =
-      pendulum_value_targets(pendulum_value_grid(n_theta, n_speed), 100, 1, std::max(1, s.threads));
-  ValueBasis basis;
-  basis.kind = ValueBasisKind::BSpline;
-  basis.theta_cells = by_profile(s, 8, 32, 32);
-  basis.speed_cells = by_profile(s, 6, 24, 24);
+  t.header = {"horizon",          "with_value",     "cost_from_pi_0", "optimum_pi_0",
+              "gap_pi_0_percent", "cost_from_pi_1", "optimum_pi_1",   "gap_pi_1_percent",
+              "step_us_median",   "fit_rmse"};
+  // The value: every node of a grid DP of the cost-to-go (and LQR samples
+  // at the top), fitted on periodic cubic B-splines with a low expectile.
+  PendulumTerminalValueOptions vo;
+  vo.dp.angles = by_profile(s, 128, 256, 512);
+  vo.dp.speeds = by_profile(s, 81, 161, 321);
+  vo.dp.threads = std::max(1, s.threads);
+  vo.basis.theta_cells = by_profile(s, 32, 64, 96);
+  vo.basis.speed_cells = by_profile(s, 24, 48, 64);
   ValueFitReport fit_report;
-  const int folds = by_profile(s, 0, 5, 5);
-  const auto value = std::make_shared<PeriodicValueFunction>(
-      fit_value_function(samples, basis, pendulum_dynamics_tag(), 1e-5, folds, &fit_report));
+  const auto value =
+      std::make_shared<PeriodicValueFunction>(fit_pendulum_terminal_value(vo, &fit_report));
   const Vec hanging{{kPi, 0.0}}, pushed{{kPi, 1.0}};
-  const double best0 = reference_swingup_cost(hanging, 200);
-  const double best1 = reference_swingup_cost(pushed, 500);
-  const std::vector<int> ts =
-      s.int_list("horizon", by_profile<std::vector<int>>(s, {10}, {5, 10, 20}, {5, 10, 20, 30}));
+  // Held out: no state of the optimal swing-ups is a DP node.
+  const SwingupValueCheck check0 = check_value_along_swingup(*value, hanging, 200);
+  const SwingupValueCheck check1 = check_value_along_swingup(*value, pushed, 500);
+  const double best0 = check0.optimal_cost, best1 = check1.optimal_cost;
+  const std::vector<int> ts = s.int_list(
+      "horizon", by_profile<std::vector<int>>(s, {10}, {5, 10, 20}, {5, 10, 15, 20, 30}));
   // Three iterations per tick: with V the solver rarely meets eps (V's
   // kinks make it oscillate), so a larger cap buys time, not cost.
   const int iterations = static_cast<int>(s.number("lqr_iter", 3));
@@ -98,8 +127,10 @@ ExperimentResult run(const ExperimentSettings& s) {
       c.init = pushed;
       c.steps = 500;
       const EpisodeMetrics m1 = run_pendulum_mpc(c).metrics;
-      t.rows.push_back({double(T), double(with), -m0.total_reward, best0, -m1.total_reward, best1,
-                        m0.step_us_median, fit_report.cv_rmse});
+      t.rows.push_back({double(T), double(with), -m0.total_reward, best0,
+                        100.0 * (-m0.total_reward / best0 - 1.0), -m1.total_reward, best1,
+                        100.0 * (-m1.total_reward / best1 - 1.0), m0.step_us_median,
+                        fit_report.train_rmse});
       s.report_progress(++done, total);
     }
   ExperimentResult e = single_table(
@@ -108,6 +139,21 @@ ExperimentResult run(const ExperimentSettings& s) {
           "the reference optima",
       t);
   e.findings = findings(e.tables[0].table, ts, best0, best1, fit_report);
+  CsvTable held;
+  held.header = {"theta_dot0", "steps", "states", "rmse", "bias", "max_abs_error", "optimal_cost"};
+  for (const auto& [w0, steps, c] : {std::tuple{0.0, 200, check0}, std::tuple{1.0, 500, check1}})
+    held.rows.push_back(
+        {w0, double(steps), double(c.states), c.rmse, c.bias, c.max_abs_error, c.optimal_cost});
+  e.tables.push_back({"heldout",
+                      "The fitted V against the remaining cost along the optimal swing-ups from "
+                      "(pi, 0) and (pi, 1) (first half of each; no state is a DP node)",
+                      held});
+  FindingBuilder g;
+  g << "Along the optimal swing-ups, held out from the fit, V was off by "
+    << g.num("heldout_rmse_0", check0.rmse) << " RMS (bias " << g.num("heldout_bias_0", check0.bias)
+    << ") from (pi, 0) and " << g.num("heldout_rmse_1", check1.rmse) << " (bias "
+    << g.num("heldout_bias_1", check1.bias) << ") from (pi, 1).";
+  e.findings.push_back(g.done());
   return e;
 }
 
@@ -134,7 +180,7 @@ ExperimentSpec make_spec() {
         panel("cost_from_pi_1", "optimum_pi_1", "closed-loop cost from (pi, 1), 500 steps")}}};
   // The fit needs many long-horizon solves, spread over the threads.
   s.default_threads = 2;
-  s.expected_seconds = {2, 48, 142};
+  s.expected_seconds = {4, 20, 60};
   s.run = run;
   return s;
 }

@@ -13,6 +13,10 @@ namespace {
 using namespace muzero_common;
 using muzero::TrainerOptions;
 
+// Measured on the project's machine at the default 2 threads.
+constexpr ExpectedSeconds kExpected{2, 205, 3930};
+constexpr int kDefaultThreads = 2;
+
 struct Variant {
   std::string group;   // "simulations", "unroll_steps", ...
   std::string label;   // "sims=10"
@@ -111,8 +115,21 @@ std::vector<Variant> variants_for(const ExperimentSettings& s, const Budget& b, 
 }
 
 std::vector<Finding> findings(const std::vector<Variant>& variants,
-                              const std::vector<SettingStats>& st, const Defaults& d) {
+                              const std::vector<SettingStats>& st, const Defaults& d,
+                              const std::vector<Curve>& all, int seeds) {
   std::vector<Finding> out;
+  // Evidence of setting a's area under the curve against setting b's, over
+  // the seeds (means of the per-seed areas).
+  const auto aucs = [&](const SettingStats* x) {
+    std::vector<double> v;
+    for (const Curve& c : slice(all, static_cast<std::size_t>(x - st.data()), seeds))
+      v.push_back(c.auc);
+    return v;
+  };
+  const auto auc_gap = [&](std::string name, std::string what, const SettingStats* a,
+                           const SettingStats* b) {
+    return mean_difference(std::move(name), std::move(what), aucs(a), aucs(b));
+  };
   const SettingStats& def = st[0];
   // The default and a knob's variants (the schedule aside), sorted by value.
   const auto points = [&](const std::string& group, double default_value) {
@@ -136,11 +153,9 @@ std::vector<Finding> findings(const std::vector<Variant>& variants,
     if (p.size() < 2) {
       out.push_back(f.done());
     } else {
-      bool up = true;
-      for (std::size_t j = 1; j < p.size(); ++j)
-        up = up && p[j].stats->auc_median >= p[j - 1].stats->auc_median;
-      const bool down = p.back().stats->auc_median < p.front().stats->auc_median;
-      out.push_back(f.done(up ? "confirms" : (down ? "refutes" : "partly"), "muzero-simulations"));
+      f.add(auc_gap("auc_sims_gain", "mean area at the most simulations minus at the fewest",
+                    p.back().stats, p.front().stats));
+      out.push_back(f.judged("muzero-simulations"));
     }
   }
   {
@@ -182,55 +197,79 @@ std::vector<Finding> findings(const std::vector<Variant>& variants,
     f << "Self-play at temperature " << label_of(d.tau)
       << " throughout (default) gives an area under the curve of "
       << f.num("auc_t" + tag(d.tau), def.auc_median);
-    double best_const = def.auc_median, worst_const = def.auc_median;
+    const SettingStats* best_const = &def;
     for (std::size_t j = 1; j < t.size(); ++j) {
       f << ", " << (t[j].value == 0.0 ? "greedy moves" : label_of(t[j].value) + " throughout")
         << " " << f.num("auc_t" + tag(t[j].value), t[j].stats->auc_median);
-      best_const = std::max(best_const, t[j].stats->auc_median);
-      worst_const = std::min(worst_const, t[j].stats->auc_median);
+      if (t[j].stats->auc_median > best_const->auc_median) best_const = t[j].stats;
     }
     f << ", and lowering 1 to 0.25 over "
       << "training " << f.num("auc_sched", sched->auc_median) << ".";
-    const char* verdict = sched->auc_median >= best_const
-                              ? "confirms"
-                              : (sched->auc_median > worst_const ? "partly" : "refutes");
-    out.push_back(f.done(verdict, "muzero-temperature"));
+    f.add(auc_gap("auc_sched_gain", "mean area of the schedule minus the best constant's", sched,
+                  best_const));
+    out.push_back(f.judged("muzero-temperature"));
   }
   {
     const std::vector<Point> p = points("c1", d.c1);
     FindingBuilder f;
-    double best = p[0].stats->auc_median, worst = best;
+    const SettingStats *best = p[0].stats, *worst = best;
     each_point(f, p, [&](std::size_t j, const Point& x) {
       f << (j == 0 ? "With c1 = " : "with ") << label_of(x.value)
         << (x.is_default ? " (default)" : "") << (j == 0 ? " the area under the curve is " : " ")
         << f.num("auc_c1_" + role(p, j), x.stats->auc_median);
-      best = std::max(best, x.stats->auc_median);
-      worst = std::min(worst, x.stats->auc_median);
+      if (x.stats->auc_median > best->auc_median) best = x.stats;
+      if (x.stats->auc_median < worst->auc_median) worst = x.stats;
     });
     f << ".";
-    const bool matters = best > 0.0 && (best - worst) > 0.2 * best;
-    if (p.size() < 2)
+    if (p.size() < 2) {
       out.push_back(f.done());
-    else
-      out.push_back(f.done(matters ? "confirms" : "refutes", "muzero-c-puct"));
+    } else {
+      f.add(auc_gap("auc_c1_range", "mean area at the best c1 minus at the worst", best, worst));
+      out.push_back(f.judged("muzero-c-puct"));
+    }
   }
   return out;
 }
 
-ExperimentResult run(const ExperimentSettings& s) {
-  const Budget b = budget_for(s, true);
+Defaults defaults_of(const Budget& b) {
   const TrainerOptions defaults = base_options(b);
-  const Defaults d{double(b.simulations), double(defaults.replay.unroll_steps),
-                   double(defaults.replay.td_steps), defaults.agent.puct.c1,
-                   defaults.temperature.initial};
-  const std::vector<Variant> variants = variants_for(s, b, d);
+  return {double(b.simulations), double(defaults.replay.unroll_steps),
+          double(defaults.replay.td_steps), defaults.agent.puct.c1, defaults.temperature.initial};
+}
+
+std::vector<TrainerOptions> trainers(const std::vector<Variant>& variants, const Budget& b) {
   std::vector<TrainerOptions> settings;
   for (const Variant& v : variants) {
     TrainerOptions o = base_options(b);
     v.apply(o);
     settings.push_back(o);
   }
-  const std::vector<Curve> all = run_all(settings, b.seeds, s);
+  return settings;
+}
+
+// A variant's label as a cell id: "tau=1>0.25" becomes "tau=1-0.25".
+std::string cell_name(std::string label) {
+  std::replace(label.begin(), label.end(), '>', '-');
+  return label;
+}
+
+std::vector<Cell> cells(const ExperimentSettings& s) {
+  const Budget b = budget_for(s, true);
+  std::vector<std::string> names;
+  for (const Variant& v : variants_for(s, b, defaults_of(b))) names.push_back(cell_name(v.label));
+  return training_cells(names, b.seeds, kExpected.at(s.profile) * kDefaultThreads);
+}
+
+ExperimentResult run_cell(const ExperimentSettings& s, const Cell& cell) {
+  const Budget b = budget_for(s, true);
+  return run_training_cell(trainers(variants_for(s, b, defaults_of(b)), b), b.seeds, s, cell);
+}
+
+ExperimentResult combine(const ExperimentSettings& s, const std::vector<ExperimentResult>& parts) {
+  const Budget b = budget_for(s, true);
+  const Defaults d = defaults_of(b);
+  const std::vector<Variant> variants = variants_for(s, b, d);
+  const std::vector<Curve> all = curves_of(parts);
   std::vector<SettingStats> st;
   for (std::size_t i = 0; i < variants.size(); ++i) st.push_back(stats_of(slice(all, i, b.seeds)));
 
@@ -253,7 +292,7 @@ ExperimentResult run(const ExperimentSettings& s) {
   }
   ExperimentResult r;
   r.tables = {main};
-  r.findings = findings(variants, st, d);
+  r.findings = findings(variants, st, d, all, b.seeds);
   return r;
 }
 
@@ -284,9 +323,11 @@ ExperimentSpec make_spec() {
                 {labelled_panel("final_median", "final return (median)"),
                  labelled_panel("auc_median", "mean return over the run (median)")}}};
   // Independent training runs over (setting, seed): two leave no core idle.
-  s.default_threads = 2;
-  s.expected_seconds = {2, 205, 3930};
-  s.run = run;
+  s.default_threads = kDefaultThreads;
+  s.expected_seconds = kExpected;
+  s.cells = cells;
+  s.run_cell = run_cell;
+  s.combine = combine;
   return s;
 }
 

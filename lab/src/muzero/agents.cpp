@@ -14,6 +14,9 @@ using namespace muzero_common;
 using muzero::ActingMode;
 
 const std::vector<ActingMode> kModes = {ActingMode::Mcts, ActingMode::Naive, ActingMode::Policy};
+// Measured on the project's machine at the default 2 threads.
+constexpr ExpectedSeconds kExpected{1, 131, 2345};
+constexpr int kDefaultThreads = 2;
 
 std::vector<Finding> findings(const std::vector<SettingStats>& st, const Budget& b) {
   std::vector<Finding> out;
@@ -43,15 +46,32 @@ std::vector<Finding> findings(const std::vector<SettingStats>& st, const Budget&
   return out;
 }
 
-ExperimentResult run(const ExperimentSettings& s) {
-  const Budget b = budget_for(s, false);
+// One trainer per agent.
+std::vector<muzero::TrainerOptions> trainers(const Budget& b) {
   std::vector<muzero::TrainerOptions> settings;
   for (ActingMode mode : kModes) {
     muzero::TrainerOptions o = base_options(b);
     o.agent.mode = mode;
     settings.push_back(o);
   }
-  const std::vector<Curve> all = run_all(settings, b.seeds, s);
+  return settings;
+}
+
+std::vector<Cell> cells(const ExperimentSettings& s) {
+  const Budget b = budget_for(s, false);
+  std::vector<std::string> names;
+  for (ActingMode mode : kModes) names.push_back(muzero::acting_mode_name(mode));
+  return training_cells(names, b.seeds, kExpected.at(s.profile) * kDefaultThreads);
+}
+
+ExperimentResult run_cell(const ExperimentSettings& s, const Cell& cell) {
+  const Budget b = budget_for(s, false);
+  return run_training_cell(trainers(b), b.seeds, s, cell);
+}
+
+ExperimentResult combine(const ExperimentSettings& s, const std::vector<ExperimentResult>& parts) {
+  const Budget b = budget_for(s, false);
+  const std::vector<Curve> all = curves_of(parts);
 
   std::size_t evals = 0;
   for (const Curve& c : all) evals = std::max(evals, c.eval.size());
@@ -147,9 +167,11 @@ ExperimentSpec make_spec() {
        {labelled_panel("final_median", "final return (median)"),
         labelled_panel("auc_median", "mean return over the run")}}};
   // Independent training runs over (agent, seed): two leave no core idle.
-  s.default_threads = 2;
-  s.expected_seconds = {1, 131, 2345};
-  s.run = run;
+  s.default_threads = kDefaultThreads;
+  s.expected_seconds = kExpected;
+  s.cells = cells;
+  s.run_cell = run_cell;
+  s.combine = combine;
   return s;
 }
 

@@ -1,13 +1,10 @@
 #include "common.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdio>
-#include <mutex>
 
 #include <lookahead/dynamics/error.hpp>
-#include <lookahead/dynamics/parallel.hpp>
 #include <lookahead/dynamics/registry.hpp>
 
 namespace lookahead::lab::muzero_common {
@@ -93,21 +90,65 @@ Curve run_one(const TrainerOptions& o) {
 
 }  // namespace
 
-std::vector<Curve> run_all(const std::vector<TrainerOptions>& settings, int seeds,
-                           const ExperimentSettings& s) {
-  const int total = static_cast<int>(settings.size()) * seeds;
-  std::vector<Curve> curves(static_cast<std::size_t>(total));
-  std::atomic<int> done{0};
-  std::mutex m;
-  parallel_for(total, s.threads, [&](int i) {
-    TrainerOptions o = settings[static_cast<std::size_t>(i / seeds)];
-    o.seed = muzero::derive_seed(s.seed, 7, static_cast<std::uint64_t>(i % seeds));
-    curves[static_cast<std::size_t>(i)] = run_one(o);
-    const int d = ++done;
-    const std::lock_guard<std::mutex> lock(m);
-    s.report_progress(d, total);
-  });
-  return curves;
+std::vector<Cell> training_cells(const std::vector<std::string>& names, int seeds,
+                                 double cell_seconds) {
+  const double seconds_each =
+      cell_seconds / static_cast<double>(std::max<std::size_t>(1, names.size() * seeds));
+  std::vector<Cell> cells;
+  for (const std::string& name : names)
+    for (int k = 0; k < seeds; ++k)
+      cells.push_back({name + "/seed-" + std::to_string(k), seconds_each});
+  return cells;
+}
+
+ExperimentResult run_training_cell(const std::vector<TrainerOptions>& settings, int seeds,
+                                   const ExperimentSettings& s, const Cell& cell) {
+  const std::size_t setting = cell.index / static_cast<std::size_t>(seeds);
+  if (setting >= settings.size())
+    throw make_error("cell '", cell.id, "' (", cell.index, ") is past the ", settings.size(),
+                     " settings");
+  TrainerOptions o = settings[setting];
+  o.seed = muzero::derive_seed(s.seed, 7, cell.index % static_cast<std::size_t>(seeds));
+  const Curve c = run_one(o);
+  ExperimentTable evals{"evals", "greedy evaluations of one training run", {}};
+  evals.table.header = {"env_steps", "wall_s", "eval"};
+  for (std::size_t k = 0; k < c.eval.size(); ++k)
+    evals.table.rows.push_back({c.env_steps[k], c.wall[k], c.eval[k]});
+  ExperimentTable run{"run", "the training run's summary", {}};
+  run.table.header = {"final_eval", "auc", "steps_to_solve", "wall_seconds", "training_steps"};
+  run.table.rows.push_back({c.final_eval, c.auc,
+                            c.steps_to_solve ? static_cast<double>(*c.steps_to_solve) : kNaN,
+                            c.wall_seconds, static_cast<double>(c.training_steps)});
+  ExperimentResult r;
+  r.tables = {evals, run};
+  return r;
+}
+
+Curve curve_of(const ExperimentResult& part) {
+  const CsvTable& evals = part.table("evals").table;
+  const CsvTable& run = part.table("run").table;
+  if (run.rows.size() != 1)
+    throw make_error("a training cell's output has ", run.rows.size(), " summary rows");
+  Curve c;
+  for (const auto& row : evals.rows) {
+    c.env_steps.push_back(row.at(evals.column("env_steps")));
+    c.wall.push_back(row.at(evals.column("wall_s")));
+    c.eval.push_back(row.at(evals.column("eval")));
+  }
+  const auto& x = run.rows.front();
+  c.final_eval = x.at(run.column("final_eval"));
+  c.auc = x.at(run.column("auc"));
+  const double steps = x.at(run.column("steps_to_solve"));
+  if (!std::isnan(steps)) c.steps_to_solve = static_cast<std::int64_t>(steps);
+  c.wall_seconds = x.at(run.column("wall_seconds"));
+  c.training_steps = static_cast<std::int64_t>(x.at(run.column("training_steps")));
+  return c;
+}
+
+std::vector<Curve> curves_of(const std::vector<ExperimentResult>& parts) {
+  std::vector<Curve> out;
+  for (const ExperimentResult& p : parts) out.push_back(curve_of(p));
+  return out;
 }
 
 std::vector<Curve> slice(const std::vector<Curve>& all, std::size_t setting, int seeds) {

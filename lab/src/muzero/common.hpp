@@ -53,10 +53,21 @@ struct Curve {
   std::int64_t training_steps = 0;
 };
 
-/// Trains every (setting, seed) pair on CartPole-v1, setting i's seeds at
-/// [i * seeds, (i + 1) * seeds); results by index, so independent of threads.
-std::vector<Curve> run_all(const std::vector<muzero::TrainerOptions>& settings, int seeds,
-                           const ExperimentSettings& s);
+/// One cell per (setting, seed) training run on CartPole-v1, setting i's
+/// seeds at [i * seeds, (i + 1) * seeds), id "<names[i]>/seed-<k>", the
+/// experiment's `cell_seconds` (its expected seconds times the threads they
+/// were measured with) spread evenly over them.
+std::vector<Cell> training_cells(const std::vector<std::string>& names, int seeds,
+                                 double cell_seconds);
+/// Trains cell `cell` of training_cells: setting cell.index / seeds with the
+/// seed derived from (s.seed, cell.index % seeds). Its output is the run's
+/// Curve as two tables (curve_of reads them back).
+ExperimentResult run_training_cell(const std::vector<muzero::TrainerOptions>& settings, int seeds,
+                                   const ExperimentSettings& s, const Cell& cell);
+/// The Curve of a cell's output, exactly as run_training_cell measured it.
+Curve curve_of(const ExperimentResult& part);
+/// curve_of of every part, in cell order.
+std::vector<Curve> curves_of(const std::vector<ExperimentResult>& parts);
 /// The curves of setting `setting`.
 std::vector<Curve> slice(const std::vector<Curve>& all, std::size_t setting, int seeds);
 /// The k-th value of `field` of every run (NaN where a run had fewer).

@@ -106,7 +106,36 @@ EpisodeStats episodes(const ExperimentSettings& s, int seeds, const EpisodeRunne
     depth.push_back(e.max_depth);
     if (e.total_reward > 0) ++wins;
   }
-  return {mean(returns), stddev(returns), mean(steps), wins / seeds, mean(depth)};
+  return {mean(returns), stddev(returns), mean(steps), wins / seeds,
+          mean(depth),   stddev(steps),   seeds};
+}
+
+Evidence best_row_evidence(std::string name, std::string what, const std::vector<double>& values,
+                           const std::vector<double>& se, std::size_t candidate, int n,
+                           bool lower_is_better, double ceiling) {
+  std::size_t other = candidate;
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    if (i == candidate || std::isnan(values[i])) continue;
+    const bool better = lower_is_better ? values[i] < values[other] : values[i] > values[other];
+    if (other == candidate || better) other = i;
+  }
+  Evidence e;
+  e.name = std::move(name);
+  e.what = std::move(what);
+  e.n = n;
+  e.predicts = lower_is_better ? Evidence::Predicts::Lower : Evidence::Predicts::Higher;
+  if (other == candidate) {  // nothing to compare with
+    e.effect = std::nan("");
+    return e;
+  }
+  e.effect = values[candidate] - values[other];
+  e.standard_error = std::hypot(se[candidate], se[other]);
+  e.ceiling = values[candidate] == ceiling && values[other] == ceiling;
+  return e;
+}
+
+double proportion_se(double p, int n) {
+  return n > 0 ? std::sqrt(std::max(0.0, p * (1.0 - p)) / n) : 0.0;
 }
 
 EpisodeResult uct_cartpole(const CartPoleSearch& c, std::uint64_t seed) {

@@ -5,6 +5,7 @@
 // family's own, so that no helper meets another family's at link time.
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -54,7 +55,21 @@ struct EpisodeStats {
   double mean_steps = 0.0;
   double success = 0.0;  ///< fraction of episodes with a positive return (FrozenLake)
   double mean_max_depth = 0.0;
+  double std_steps = 0.0;
+  int n = 0;  ///< episodes (seeds)
 };
+
+/// Evidence that row `candidate` of `values` (one mean per row, over `n`
+/// seeds, standard errors `se`) is the best: its value minus the best other
+/// row's (Predicts::Higher; Lower when `lower_is_better`), flagged at the
+/// ceiling when both sit at `ceiling` (NaN: no ceiling). Rows holding NaN
+/// take no part; with no other row the effect is NaN.
+Evidence best_row_evidence(std::string name, std::string what, const std::vector<double>& values,
+                           const std::vector<double>& se, std::size_t candidate, int n,
+                           bool lower_is_better = false, double ceiling = std::nan(""));
+
+/// The standard error of a success rate p over n episodes, √(p(1-p)/n).
+double proportion_se(double p, int n);
 
 using EpisodeRunner = std::function<search::EpisodeResult(std::uint64_t seed)>;
 

@@ -1,6 +1,7 @@
 // search-pendulum: the Pendulum-v1 swing-up by pUCT over the true simulator
-// (a finite torque set) with a fitted cost-to-go at the leaves, against iLQR
-// MPC and the best open-loop cost of the same starts, both computed here.
+// (a finite torque set) with a fitted cost-to-go at the leaves — the terminal
+// value MPC uses (grid DP targets on cubic B-splines) — against iLQR MPC and
+// the best open-loop cost of the same starts, both computed here.
 #include <algorithm>
 #include <array>
 #include <numbers>
@@ -10,6 +11,7 @@
 #include <lookahead/dynamics/parallel.hpp>
 #include <lookahead/mpc/pendulum_mpc.hpp>
 #include <lookahead/rl/search/pendulum_search.hpp>
+#include <lookahead/solvers/pendulum_value_targets.hpp>
 
 #include "common.hpp"
 
@@ -20,7 +22,6 @@ namespace {
 using namespace search_common;
 using search::PendulumSearchEpisode;
 using search::PendulumSearchOptions;
-using search::PendulumValueFitOptions;
 
 // The two starts, hanging down at rest and moving, with their step counts.
 struct Start {
@@ -91,13 +92,15 @@ std::vector<Config> configs_of(const ExperimentSettings& s) {
 
 ExperimentResult run(const ExperimentSettings& s) {
   ExperimentResult out;
-  PendulumValueFitOptions fo;
-  fo.angles = int_number(s, "fit_angles", by_profile(s, 12, 16, 16));
-  fo.speeds = int_number(s, "fit_speeds", by_profile(s, 7, 9, 9));
-  fo.horizon = int_number(s, "fit_horizon", by_profile(s, 80, 100, 100));
-  fo.threads = s.threads;
+  // The leaf value is MPC's terminal value: a grid DP fitted on B-splines.
+  PendulumTerminalValueOptions vo;
+  vo.dp.angles = int_number(s, "dp_angles", by_profile(s, 128, 256, 512));
+  vo.dp.speeds = int_number(s, "dp_speeds", by_profile(s, 81, 161, 321));
+  vo.dp.threads = std::max(1, s.threads);
+  vo.basis.theta_cells = by_profile(s, 32, 64, 96);
+  vo.basis.speed_cells = by_profile(s, 24, 48, 64);
   ValueFitReport fit;
-  const PeriodicValueFunction value = search::fit_pendulum_value(fo, &fit);
+  const PeriodicValueFunction value = fit_pendulum_terminal_value(vo, &fit);
   s.report_progress(1, 2);
   const std::vector<Config> configs = configs_of(s);
   const std::array<Comparison, kStarts.size()> against = compare(s);
@@ -172,11 +175,17 @@ ExperimentResult run(const ExperimentSettings& s) {
     << f.num("reward_novalue", nv[5])
     << ": the tree is a few steps deep, the swing-up takes "
        "dozens, and only the cost-to-go sees past the tree.";
-  out.findings.push_back(f.done(held ? "confirms" : "refutes", "pendulum-fitted-value"));
+  // Each start is one deterministic episode; held_upright is 1 or 0.
+  for (const auto* row : {&r0, &r1})
+    f.add({.name = row == &r0 ? "held_pi" : "held_pi_1",
+           .what = row == &r0 ? "held upright (1) or not (0), minus ½, from (π, 0)" : "from (π, 1)",
+           .effect = (*row)[7] - 0.5,
+           .deterministic = true});
+  out.findings.push_back(f.judged("pendulum-fitted-value"));
   FindingBuilder g;
   g << "The value was fitted to " << g.num("samples", fit.samples)
-    << " cost-to-go samples of BoxIlqr solves (train RMSE " << g.num("rmse", fit.train_rmse)
-    << ").";
+    << " cost-to-go samples of a grid DP and of LQR at the top (train RMSE "
+    << g.num("rmse", fit.train_rmse) << ").";
   out.findings.push_back(g.done());
   // The fit's numbers live in a small table of their own.
   auto ft = make_table("fit", "The value fit", {"samples", "train_rmse"});
@@ -194,9 +203,8 @@ ExperimentSpec make_spec() {
       "fitted cost-to-go at the leaves, against MPC";
   s.questions = {"1.5"};
   s.params = {
-      {"fit_angles", "start angles of the value fit's grid", 4, 64, true, false},
-      {"fit_speeds", "start speeds of the value fit's grid", 3, 33, true, false},
-      {"fit_horizon", "steps of each iLQR solve behind the value fit", 10, 400, true, false},
+      {"dp_angles", "angle nodes of the value's grid DP", 8, 4096, true, false},
+      {"dp_speeds", "speed nodes of the value's grid DP", 3, 4096, true, false},
       {"torques",
        "torque-set sizes; with simulations, a grid of runs in place of the profile's hand-picked "
        "set",

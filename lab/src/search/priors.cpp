@@ -95,6 +95,7 @@ ExperimentResult run(const ExperimentSettings& s) {
       "root visits on optimal actions and closed-loop success, by prior",
       {"simulations", "uniform_optimal_share", "good_optimal_share", "misleading_optimal_share",
        "uniform_success", "good_success", "misleading_success"});
+  std::array<std::vector<double>, 3> first_share;  // per seed, at the fewest simulations
   int done = 0;
   for (const int n : counts) {
     std::array<std::vector<double>, 3> share, success;
@@ -128,6 +129,7 @@ ExperimentResult run(const ExperimentSettings& s) {
             ep.total_reward > 0 ? 1.0 : 0.0;
       }
     });
+    if (t.table.rows.empty()) first_share = share;
     t.table.rows.push_back({double(n), mean(share[0]), mean(share[1]), mean(share[2]),
                             mean(success[0]), mean(success[1]), mean(success[2])});
     s.report_progress(++done, static_cast<int>(counts.size()));
@@ -146,8 +148,13 @@ ExperimentResult run(const ExperimentSettings& s) {
        "visits grow. Closed loop the good prior succeeded "
     << f.num("good_success", hi[5]) << ", uniform " << f.num("uniform_success", hi[4])
     << ", misleading " << f.num("misleading_success", hi[6]) << " of the time.";
-  const bool steers = lo[2] > lo[1] && lo[1] >= lo[3];
-  out.findings.push_back(f.done(steers ? "confirms" : "partly", "priors-steer"));
+  // Columns 1..3 are the priors 0 (uniform), 1 (good), 2 (misleading).
+  f.add(mean_difference("good_vs_uniform",
+                        "share under the good prior minus the uniform, at the fewest simulations",
+                        first_share[1], first_share[0]));
+  f.add(mean_difference("uniform_vs_misleading", "under the uniform minus the misleading",
+                        first_share[0], first_share[2]));
+  out.findings.push_back(f.judged("priors-steer"));
   return out;
 }
 

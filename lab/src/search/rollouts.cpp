@@ -23,7 +23,6 @@ namespace {
 
 using namespace search_common;
 using search::Inference;
-using search::sample_standard_normal;
 using search::SimulatorModel;
 using search::SimulatorModelOptions;
 using search::Uct;
@@ -103,8 +102,7 @@ ExperimentTable root_values(const ExperimentSettings& s, const std::string& map,
           };
         if (kind == 2)
           mo.value_function = [&truth, noise](const Environment& x) {
-            return truth.optimal[static_cast<std::size_t>(x.state()(0))] +
-                   0.1 * sample_standard_normal(*noise);
+            return truth.optimal[static_cast<std::size_t>(x.state()(0))] + 0.1 * noise->normal();
           };
         SimulatorModel m(*e, mo);
         Uct uct({.simulations = n,
@@ -154,7 +152,22 @@ ExperimentResult run(const ExperimentSettings& s) {
       << f.num("start_rollout", (*start)[3])
       << " where V* = " << f.num("start_optimal", (*start)[1]) << ", with a spread of "
       << f.num("start_std", (*start)[4]) << " per rollout.";
-    out.findings.push_back(f.done("partly", "rollouts-unbiased"));
+    // At the start: the rollout mean matches the random policy's value
+    // (within 0.01 and its noise) and falls short of V*.
+    const double se = (*start)[4] / std::sqrt(double(rollouts));
+    f.add({.name = "start_bias_random",
+           .what = "the start's rollout mean minus the random policy's value",
+           .effect = (*start)[5],
+           .standard_error = se,
+           .tolerance = 0.01,
+           .n = rollouts,
+           .predicts = Evidence::Predicts::Same});
+    f.add({.name = "start_gap_optimal",
+           .what = "V* minus the start's rollout mean",
+           .effect = -(*start)[6],
+           .standard_error = se,
+           .n = rollouts});
+    out.findings.push_back(f.judged("rollouts-unbiased"));
   }
   const auto& r = out.tables[1].table.rows.back();
   FindingBuilder f;

@@ -73,8 +73,6 @@ ExperimentResult run(const ExperimentSettings& s) {
   std::size_t lowest = 0;
   for (std::size_t i = 1; i < r.size(); ++i)
     if (r[i][2] < r[lowest][2]) lowest = i;
-  bool falls = true;
-  for (std::size_t i = 1; i < r.size(); ++i) falls = falls && r[i][2] <= r[i - 1][2] * 1.05;
   FindingBuilder f;
   f << "Over " << f.num("seeds", seeds) << " seeds the root value's standard deviation was "
     << f.num("std_first", r.front()[2]) << " with " << f.num("sims_first", r.front()[0])
@@ -87,14 +85,26 @@ ExperimentResult run(const ExperimentSettings& s) {
     << f.num("mean_last", r.back()[1])
     << "): more simulations also grow the tree deeper, so the estimate changes what it "
        "estimates, not only its noise.";
-  out.findings.push_back(f.done(falls ? "confirms" : "partly", "sims-variance-falls"));
+  // The standard error of a sample standard deviation σ over n seeds is
+  // about σ / √(2 (n - 1)).
+  const double k = 1.0 / std::sqrt(2.0 * std::max(1, seeds - 1));
+  f.add({.name = "std_drop",
+         .what = "the spread at the fewest simulations minus at the most",
+         .effect = r.front()[2] - r.back()[2],
+         .standard_error = std::hypot(r.front()[2], r.back()[2]) * k,
+         .n = seeds});
+  out.findings.push_back(f.judged("sims-variance-falls"));
   const auto& e = ret.table.rows;
   FindingBuilder g;
   g << "Closed loop, the return rose from " << g.num("return_few", e.front()[1]) << " at "
     << g.num("sims_few", e.front()[0]) << " simulations per move to "
     << g.num("return_many", e.back()[1]) << " at " << g.num("sims_many", e.back()[0]) << ".";
-  out.findings.push_back(
-      g.done(e.back()[1] >= e.front()[1] ? "confirms" : "refutes", "sims-better-decisions"));
+  Evidence gain =
+      mean_difference("return_gain", "return at the most simulations minus at the fewest",
+                      e.back()[1], e.back()[2], ep_seeds, e.front()[1], e.front()[2], ep_seeds);
+  gain.ceiling = e.back()[1] == cp.max_steps && e.front()[1] == cp.max_steps;  // both at the cap
+  g.add(gain);
+  out.findings.push_back(g.judged("sims-better-decisions"));
   return out;
 }
 

@@ -83,8 +83,17 @@ ExperimentResult run(const ExperimentSettings& s) {
   at_each(f, "return_tau", 3);
   f << ": sampling spends moves on exploration, which data collection early in "
        "training wants and evaluation (or late training) does not — hence lowering τ.";
-  const bool holds = rows[0][3] >= rows.back()[3] && rows[0][2] <= rows.back()[2];
-  out.findings.push_back(f.done(holds ? "confirms" : "partly", "temperature-greedy-explores"));
+  Evidence gap =
+      mean_difference("return_gap", "return at the lowest τ minus at the highest", rows[0][3],
+                      rows[0][4], seeds, rows.back()[3], rows.back()[4], seeds);
+  gap.ceiling = rows[0][3] == cp.max_steps && rows.back()[3] == cp.max_steps;  // both at the cap
+  f.add(gap);
+  // The policy's entropy is computed from one set of visit counts: exact.
+  f.add({.name = "entropy_gap",
+         .what = "entropy at the highest τ minus at the lowest",
+         .effect = rows.back()[2] - rows[0][2],
+         .deterministic = true});
+  out.findings.push_back(f.judged("temperature-greedy-explores"));
   return out;
 }
 

@@ -156,6 +156,7 @@ ExperimentResult run(const ExperimentSettings& s) {
                  std::vector<int>{10, 100, 1000, 10000, 100000}),
       2);
   const int seeds = s.seeds_or(by_profile(s, 4, 10, 20));
+  std::vector<double> root_se;  // of the mean root value, per row
   for (std::size_t k = 0; k < counts.size(); ++k) {
     const int n = counts[k];
     std::vector<double> root(static_cast<std::size_t>(seeds)), a0(root.size()), a1(root.size()),
@@ -177,6 +178,7 @@ ExperimentResult run(const ExperimentSettings& s) {
     });
     agg.table.rows.push_back({static_cast<double>(n), mean(root), std::fabs(mean(root) - q0),
                               mean(a0), mean(a1), q0, q1, mean(best), mean(undiscounted), 0.9});
+    root_se.push_back(standard_error(root));
     s.report_progress(static_cast<int>(k) + 1, static_cast<int>(counts.size()));
   }
   out.tables.push_back(agg);
@@ -192,7 +194,12 @@ ExperimentResult run(const ExperimentSettings& s) {
     << "). Without discounting the same tree estimates " << f.num("undiscounted", hi[8])
     << " against the undiscounted " << f.num("undiscounted_exact", 0.9)
     << ": the discount is part of what is being averaged, and mixing it up changes the target.";
-  out.findings.push_back(f.done(hi[2] < lo[2] ? "confirms" : "refutes", "trace-incremental-means"));
+  f.add({.name = "error_drop",
+         .what = "the error at the fewest simulations minus at the most",
+         .effect = lo[2] - hi[2],
+         .standard_error = std::hypot(root_se.front(), root_se.back()),
+         .n = seeds});
+  out.findings.push_back(f.judged("trace-incremental-means"));
   return out;
 }
 

@@ -25,23 +25,6 @@ using search::Uct;
 
 constexpr double kSqrt2 = 1.4142135623730951;
 
-// Whether row `candidate` is the best of column `col`: "confirms" when it is
-// (within 1%) and some other row is clearly worse, "refutes" when another is
-// clearly better, "partly" when the column barely depends on the row.
-std::string verdict_best(const std::vector<std::vector<double>>& rows, std::size_t col,
-                         std::size_t candidate) {
-  double best = rows[0][col], worst = rows[0][col];
-  for (const auto& r : rows) {
-    best = std::max(best, r[col]);
-    worst = std::min(worst, r[col]);
-  }
-  const double x = rows[candidate][col];
-  const double tol = 0.01 * std::max(1.0, std::fabs(best));
-  if (best - worst <= tol) return "partly";
-  if (x >= best - tol) return "confirms";
-  return "refutes";
-}
-
 // The row with the largest value in column `col` (the first of equals).
 std::size_t best_row(const std::vector<std::vector<double>>& rows, std::size_t col) {
   std::size_t b = 0;
@@ -53,7 +36,18 @@ std::size_t best_row(const std::vector<std::vector<double>>& rows, std::size_t c
 // The findings on the UCT table: the best c per world against √2, and the
 // tree's shape at the ends of the sweep.
 void uct_findings(const std::vector<double>& cs, const std::vector<std::vector<double>>& rows,
+                  const std::vector<double>& lake_steps_se, int seeds, double max_steps,
                   ExperimentResult& out) {
+  auto column = [&](std::size_t col) {
+    std::vector<double> v;
+    for (const auto& r : rows) v.push_back(r[col]);
+    return v;
+  };
+  std::vector<double> cp_se, lake_se;
+  for (const auto& r : rows) {
+    cp_se.push_back(r[2] / std::sqrt(double(seeds)));
+    lake_se.push_back(proportion_se(r[5], seeds));
+  }
   const std::size_t bc = best_row(rows, 1);
   // √2 is what the claim is about; a sweep without it (1.414 counts) tests nothing.
   const std::size_t sqrt2 = find_value(cs, kSqrt2, 5e-4);
@@ -69,8 +63,10 @@ void uct_findings(const std::vector<double>& cs, const std::vector<std::vector<d
       << (has_sqrt2 ? "." : " (c = √2 was not in this sweep).")
       << " UCB1's √2 is the constant of rewards in [0, 1]; CartPole's returns are step counts "
          "in the tens, so c must scale with the return range.";
-    out.findings.push_back(has_sqrt2 ? f.done(verdict_best(rows, 1, sqrt2), "ucb-sqrt2-cartpole")
-                                     : f.done());
+    if (has_sqrt2)
+      f.add(best_row_evidence("cp_sqrt2_vs_best", "return at c = √2 minus the best other c's",
+                              column(1), cp_se, sqrt2, seeds, false, max_steps));
+    out.findings.push_back(has_sqrt2 ? f.judged("ucb-sqrt2-cartpole") : f.done());
   }
   {
     const std::size_t bl = best_row(rows, 5);
@@ -80,8 +76,28 @@ void uct_findings(const std::vector<double>& cs, const std::vector<std::vector<d
     f << f.num("lake_success_best", rows[bl][5])
       << " at the best c = " << f.num("lake_best_c", rows[bl][0])
       << (has_sqrt2 ? "." : " (c = √2 was not in this sweep).");
-    out.findings.push_back(has_sqrt2 ? f.done(verdict_best(rows, 5, sqrt2), "ucb-sqrt2-lake")
-                                     : f.done());
+    if (has_sqrt2) {
+      // √2 is the optimum if it succeeds most; at a tie in success, if it
+      // also gets there in fewer steps.
+      f.add(best_row_evidence("lake_sqrt2_vs_best", "success at c = √2 minus the best other c's",
+                              column(5), lake_se, sqrt2, seeds, false, 1.0));
+      // Among the c that succeed as often as √2 (an episode that falls in a
+      // hole is short), fewer steps is better.
+      std::vector<double> steps = column(6);
+      bool tied = false;
+      for (std::size_t i = 0; i < rows.size(); ++i) {
+        if (rows[i][5] != rows[sqrt2][5]) steps[i] = std::nan("");
+        tied = tied || (i != sqrt2 && rows[i][5] == rows[sqrt2][5]);
+      }
+      if (tied) {
+        f << " Among the c with that success rate the mean episode took "
+          << f.num("lake_steps_sqrt2", rows[sqrt2][6]) << " steps with c = √2.";
+        f.add(best_row_evidence("lake_steps_sqrt2_vs_best",
+                                "steps at c = √2 minus the fewest of another c as successful",
+                                steps, lake_steps_se, sqrt2, seeds, true));
+      }
+    }
+    out.findings.push_back(has_sqrt2 ? f.judged("ucb-sqrt2-lake") : f.done());
   }
   FindingBuilder f;
   f << "Small c exploits: on CartPole the most visited root action took "
@@ -90,8 +106,20 @@ void uct_findings(const std::vector<double>& cs, const std::vector<std::vector<d
     << ", and the tree reached depth " << f.num("depth_c" + c_lo, rows[0][3]) << " against "
     << f.num("depth_c" + c_hi, rows.back()[3])
     << ": larger c spreads the visits and keeps the tree shallow.";
-  const bool holds = rows[0][4] >= rows.back()[4] && rows[0][3] >= rows.back()[3];
-  out.findings.push_back(f.done(holds ? "confirms" : "partly", "ucb-c-explores"));
+  // One seeded search per c: deterministic, with a stated tolerance.
+  Evidence share{.name = "share_drop",
+                 .what = "visit share at the smallest c minus at the largest",
+                 .effect = rows[0][4] - rows.back()[4],
+                 .tolerance = 0.02,
+                 .deterministic = true};
+  Evidence depth{.name = "depth_drop",
+                 .what = "; depth at the smallest c minus at the largest",
+                 .effect = rows[0][3] - rows.back()[3],
+                 .tolerance = 0.0,
+                 .deterministic = true};
+  f.add(share);
+  f.add(depth);
+  out.findings.push_back(f.judged("ucb-c-explores"));
 }
 
 ExperimentResult run(const ExperimentSettings& s) {
@@ -110,6 +138,7 @@ ExperimentResult run(const ExperimentSettings& s) {
       "4x4 (rewards in [0, 1], γ = 0.95) against c; tree shape at the start",
       {"c", "cartpole_return", "cartpole_return_std", "cartpole_max_depth", "cartpole_best_share",
        "lake_success", "lake_steps", "lake_max_depth", "lake_best_share"});
+  std::vector<double> lake_steps_se;
   int done = 0;
   const int total = static_cast<int>(cs.size() + c1s.size());
   for (const double c : cs) {
@@ -134,6 +163,7 @@ ExperimentResult run(const ExperimentSettings& s) {
     uct.table.rows.push_back({c, e.mean_return, e.std_return, double(shape.max_depth),
                               shape.best_action_visit_share, l.success, l.mean_steps,
                               double(lshape.max_depth), lshape.best_action_visit_share});
+    lake_steps_se.push_back(l.std_steps / std::sqrt(double(seeds)));
     s.report_progress(++done, total);
   }
   out.tables.push_back(uct);
@@ -159,7 +189,7 @@ ExperimentResult run(const ExperimentSettings& s) {
   }
   out.tables.push_back(puct);
 
-  uct_findings(cs, uct.table.rows, out);
+  uct_findings(cs, uct.table.rows, lake_steps_se, seeds, cp.max_steps, out);
   const auto& pr = puct.table.rows;
   const std::size_t b = best_row(pr, 1);
   const std::size_t def = find_value(c1s, 1.25);

@@ -130,7 +130,12 @@ ExperimentResult run(const ExperimentSettings& s) {
     << f.num("full_width_depth", r[7]) << "). Returns: depth search with rollout leaves "
     << f.num("depth_rollout", r[2]) << ", with no evaluation (leaf value 0) "
     << f.num("depth_zero", r[3]) << ", UCT " << f.num("uct", r[4]) << ".";
-  out.findings.push_back(f.done(r[5] > r[0] ? "confirms" : "partly", "mcts-asymmetric"));
+  // One seeded search's tree: deterministic; depths are whole numbers.
+  f.add({.name = "depth_gain",
+         .what = "UCT's depth minus the full-width depth",
+         .effect = r[5] - r[0],
+         .deterministic = true});
+  out.findings.push_back(f.judged("mcts-asymmetric"));
   const auto& l0 = out.tables[1].table.rows.front();
   const auto& l = out.tables[1].table.rows.back();
   FindingBuilder g;
@@ -145,7 +150,14 @@ ExperimentResult run(const ExperimentSettings& s) {
     << g.num("uct_success", l[3])
     << "): it sees the goal only within d steps and wanders among equal zeros elsewhere, while "
        "rollouts carry the goal's reward back from beyond the tree.";
-  out.findings.push_back(g.done(l0[3] > l0[2] ? "confirms" : "partly", "mcts-no-evaluation"));
+  const int lake_seeds = s.seeds_or(by_profile(s, 2, 5, 8));
+  g.add({.name = "success_gain",
+         .what = "UCT's success minus depth search's at the shallowest depth",
+         .effect = l0[3] - l0[2],
+         .standard_error =
+             std::hypot(proportion_se(l0[3], lake_seeds), proportion_se(l0[2], lake_seeds)),
+         .n = lake_seeds});
+  out.findings.push_back(g.judged("mcts-no-evaluation"));
   return out;
 }
 

@@ -1,7 +1,6 @@
 #include <lookahead/rl/nn/layers.hpp>
 
 #include <cmath>
-#include <numbers>
 
 #include <lookahead/dynamics/error.hpp>
 
@@ -29,13 +28,6 @@ LayerKind layer_kind_from_name(std::string_view name) {
     if (layer_kind_name(k) == name) return k;
   }
   throw make_error("unknown layer kind '", name, "' (known: linear, relu, tanh, elu, layer_norm)");
-}
-
-double standard_normal(Rng& rng) {
-  // 1 - u lies in (0, 1], so the logarithm is finite.
-  const double u1 = 1.0 - rng.uniform();
-  const double u2 = rng.uniform();
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
 }
 
 void Layer::check_input(const Eigen::Ref<const Mat>& x) const {
@@ -68,7 +60,7 @@ void Linear::initialize(Rng& rng) {
   const double stddev =
       init_ == Init::He ? std::sqrt(2.0 / fan_in) : std::sqrt(2.0 / (fan_in + fan_out));
   const Eigen::Index nw = out_ * in_;
-  for (Eigen::Index i = 0; i < nw; ++i) params_[i] = stddev * standard_normal(rng);
+  for (Eigen::Index i = 0; i < nw; ++i) params_[i] = stddev * rng.normal();
   for (Eigen::Index i = 0; i < out_; ++i) params_[nw + i] = 0.0;
 }
 

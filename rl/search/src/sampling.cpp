@@ -8,17 +8,6 @@
 
 namespace lookahead::search {
 
-double sample_standard_normal(Rng& rng) {
-  // Polar method: a uniform point in the unit disc, radially rescaled. The
-  // second normal of the pair is dropped to keep the function stateless.
-  for (;;) {
-    const double u = rng.uniform(-1.0, 1.0);
-    const double v = rng.uniform(-1.0, 1.0);
-    const double s = u * u + v * v;
-    if (s > 0.0 && s < 1.0) return u * std::sqrt(-2.0 * std::log(s) / s);
-  }
-}
-
 namespace {
 
 // log of a Gamma(shape, 1) draw. Working in logs keeps the shape < 1 boost
@@ -33,7 +22,7 @@ double sample_log_gamma(double shape, Rng& rng) {
   const double d = shape - 1.0 / 3.0;
   const double c = 1.0 / std::sqrt(9.0 * d);
   for (;;) {
-    const double x = sample_standard_normal(rng);
+    const double x = rng.normal();
     const double t = 1.0 + c * x;
     if (t <= 0.0) continue;
     const double v = t * t * t;

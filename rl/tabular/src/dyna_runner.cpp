@@ -12,6 +12,7 @@
 #include <lookahead/dynamics/statistics.hpp>
 #include <lookahead/rl/tabular/dyna_q.hpp>
 #include <lookahead/rl/tabular/prioritized_sweeping.hpp>
+#include <lookahead/rl/tabular/time_aware.hpp>
 
 namespace lookahead::tabular {
 
@@ -29,7 +30,8 @@ constexpr DynaAgent kAgents[] = {DynaAgent::QLearning,
                                  DynaAgent::DynaStochasticExpected,
                                  DynaAgent::DynaPlus,
                                  DynaAgent::PrioritizedSweeping,
-                                 DynaAgent::PrioritizedSweepingStochastic};
+                                 DynaAgent::PrioritizedSweepingStochastic,
+                                 DynaAgent::TimeAware};
 
 bool is_sweeping(DynaAgent agent) {
   return agent == DynaAgent::PrioritizedSweeping ||
@@ -38,7 +40,7 @@ bool is_sweeping(DynaAgent agent) {
 
 // The Dyna-Q agents: those a planning schedule or confidence budget applies to.
 bool plans_by_dyna(DynaAgent agent) {
-  return agent != DynaAgent::QLearning && !is_sweeping(agent);
+  return agent != DynaAgent::QLearning && agent != DynaAgent::TimeAware && !is_sweeping(agent);
 }
 
 FrozenLakeMap load_map(const std::string& map) {
@@ -47,7 +49,7 @@ FrozenLakeMap load_map(const std::string& map) {
 }
 
 std::unique_ptr<TabularAgent> make_agent(const DynaRunConfig& c, int ns, int na,
-                                         std::uint64_t seed) {
+                                         std::optional<int> limit, std::uint64_t seed) {
   ExplorationPreset preset = exploration_preset(c.explore);
   ExplorationOptions ex = preset.options;
   if (c.epsilon) {
@@ -57,6 +59,13 @@ std::unique_ptr<TabularAgent> make_agent(const DynaRunConfig& c, int ns, int na,
   if (c.temperature) ex.temperature = *c.temperature;
   if (c.bonus) ex.bonus = *c.bonus;
   const double q0 = c.initial_q ? *c.initial_q : preset.initial_q.value_or(0.0);
+  if (c.agent == DynaAgent::TimeAware) {
+    TimeAwareOptions o;
+    o.horizon = *limit;  // validate() made sure there is one
+    o.exploration = ex;
+    o.initial_q = q0;
+    return std::make_unique<TimeAwareAgent>(ns, na, o, seed);
+  }
   if (is_sweeping(c.agent)) {
     PrioritizedSweepingOptions o;
     o.alpha = c.alpha;
@@ -104,6 +113,8 @@ std::string to_string(DynaAgent agent) {
       return "ps";
     case DynaAgent::PrioritizedSweepingStochastic:
       return "ps-stoch";
+    case DynaAgent::TimeAware:
+      return "time-aware";
   }
   return "unknown";
 }
@@ -145,6 +156,10 @@ void DynaRunConfig::validate() const {
     throw make_error("time_limit = ", *time_limit, " must be >= 1 (0: the registered limit)");
   }
   if (threads < 1) throw make_error("threads = ", threads, " must be >= 1");
+  if (agent == DynaAgent::TimeAware && (!time_limit || (*time_limit == 0 && !maze.empty())))
+    throw make_error("agent time-aware plans over the steps left: it needs a time limit (",
+                     maze.empty() ? "time_limit = none" : "a maze has none unless one is given",
+                     ")");
   if (!maze.empty()) {
     make_maze(maze);  // throws for an unknown name, listing the valid ones
     if (slippery) throw make_error("maze = ", maze, ": mazes are deterministic (no --slippery)");
@@ -207,11 +222,14 @@ DynaRun run_dyna(const DynaRunConfig& config) {
   // Optimal: on a deterministic lake the shortest path (success within its
   // length); on a slippery one the best success probability without a limit,
   // which a stationary greedy policy can reach (the time-dependent optimum
-  // within the limit cannot be).
+  // within the limit cannot be) - except for the time-aware agent, whose
+  // policy is time-dependent: for it, the optimum within the limit.
   std::optional<std::optional<int>> optimality_horizon;
   if (!config.slippery) {
     sum.shortest_path = shortest_success_steps(mdp, mdp.num_states() + 1);
     if (sum.shortest_path) optimality_horizon = sum.shortest_path;
+  } else if (config.agent == DynaAgent::TimeAware) {
+    optimality_horizon = limit;  // its goal: the optimum within the limit
   } else {
     optimality_horizon = std::optional<int>();
   }
@@ -222,7 +240,7 @@ DynaRun run_dyna(const DynaRunConfig& config) {
     const std::uint64_t seed = config.seed + static_cast<std::uint64_t>(i);
     std::unique_ptr<Environment> env = prototype->clone();
     if (limit) env = std::make_unique<TimeLimit>(std::move(env), *limit);
-    auto agent = make_agent(config, mdp.num_states(), mdp.num_actions(), seed);
+    auto agent = make_agent(config, mdp.num_states(), mdp.num_actions(), limit, seed);
     TrainOptions t;
     t.episodes = config.episodes;
     t.seed = seed;

@@ -1,5 +1,7 @@
 #include <lookahead/rl/tabular/learned_model.hpp>
 
+#include <utility>
+
 #include <lookahead/dynamics/error.hpp>
 
 namespace lookahead::tabular {
@@ -38,7 +40,8 @@ int DeterministicModel::sample_pair(Rng& rng) const {
   return observed_[rng.below(observed_.size())];
 }
 
-StochasticModel::StochasticModel(int num_states, int num_actions) : num_actions_(num_actions) {
+StochasticModel::StochasticModel(int num_states, int num_actions)
+    : num_states_(num_states), num_actions_(num_actions) {
   check_sizes("StochasticModel", num_states, num_actions);
   const auto n = static_cast<std::size_t>(num_states) * static_cast<std::size_t>(num_actions);
   succ_.resize(n);
@@ -75,6 +78,24 @@ const StochasticModel::Successor& StochasticModel::sample_successor(int s, int a
     r -= succ.count;
   }
   return succ_[i].back();  // unreachable: the counts sum to the total
+}
+
+TabularModel StochasticModel::to_tabular_model(std::int64_t min_visits) const {
+  if (min_visits < 1) {
+    throw make_error("StochasticModel::to_tabular_model: min_visits = ", min_visits,
+                     " must be >= 1");
+  }
+  std::vector<std::vector<TabularOutcome>> table(succ_.size());
+  for (std::size_t i = 0; i < succ_.size(); ++i) {
+    if (totals_[i] < min_visits) continue;
+    const auto total = static_cast<double>(totals_[i]);
+    table[i].reserve(succ_[i].size());
+    for (const Successor& succ : succ_[i]) {
+      table[i].push_back({static_cast<double>(succ.count) / total, succ.next_state,
+                          succ.mean_reward, succ.terminated});
+    }
+  }
+  return TabularModel(num_states_, num_actions_, std::move(table));
 }
 
 }  // namespace lookahead::tabular

@@ -16,26 +16,57 @@ std::size_t idx(int i) {
   return static_cast<std::size_t>(i);
 }
 
-// Q(s, a) of a backup where terminal outcomes stop and others continue with V.
-double backup(const TabularMdp& mdp, int s, int a, const std::vector<double>& V, double gamma) {
-  double q = 0.0;
-  for (const MdpOutcome& o : mdp.outcomes(s, a)) {
-    q += o.prob * (o.reward + (o.terminated ? 0.0 : gamma * V[idx(o.next_state)]));
+// TabularMdp's own checks, before the TabularModel checks each outcome: the
+// sizes, and no pair without outcomes (a true P table knows every pair).
+std::vector<std::vector<MdpOutcome>> checked_table(int num_states, int num_actions,
+                                                   std::vector<std::vector<MdpOutcome>> table,
+                                                   const std::vector<bool>& goal_states,
+                                                   int start_state) {
+  if (num_states <= 0) throw make_error("TabularMdp: num_states = ", num_states, " must be > 0");
+  if (num_actions <= 0) {
+    throw make_error("TabularMdp: num_actions = ", num_actions, " must be > 0");
   }
-  return q;
-}
-
-// Probability of success on this step or within the remaining steps (`later`).
-double success_backup(const TabularMdp& mdp, int s, int a, const std::vector<double>& later) {
-  double p = 0.0;
-  for (const MdpOutcome& o : mdp.outcomes(s, a)) {
-    if (o.terminated) {
-      if (mdp.is_goal(o.next_state)) p += o.prob;
-    } else {
-      p += o.prob * later[idx(o.next_state)];
+  const std::size_t expected = idx(num_states) * idx(num_actions);
+  if (table.size() != expected) {
+    throw make_error("TabularMdp: outcome table has ", table.size(), " entries, expected ",
+                     expected, " (num_states * num_actions)");
+  }
+  if (goal_states.size() != idx(num_states)) {
+    throw make_error("TabularMdp: goal_states has ", goal_states.size(), " entries, expected ",
+                     num_states);
+  }
+  if (start_state < 0 || start_state >= num_states) {
+    throw make_error("TabularMdp: start_state = ", start_state, " outside [0, ", num_states, ")");
+  }
+  for (int s = 0; s < num_states; ++s) {
+    for (int a = 0; a < num_actions; ++a) {
+      if (table[idx(s * num_actions + a)].empty()) {
+        throw make_error("TabularMdp: P[", s, "][", a, "] is empty");
+      }
     }
   }
-  return p;
+  return table;
+}
+
+// The success indicator as the reward (exactly 1 or 0): its undiscounted
+// backups are the success probabilities, bit for bit.
+TabularModel success_model_of(const TabularModel& m, const std::vector<bool>& goal) {
+  std::vector<std::vector<MdpOutcome>> table(idx(m.num_states()) * idx(m.num_actions()));
+  for (int s = 0; s < m.num_states(); ++s) {
+    for (int a = 0; a < m.num_actions(); ++a) {
+      auto& list = table[idx(s * m.num_actions() + a)];
+      for (MdpOutcome o : m.outcomes(s, a)) {
+        o.reward = o.terminated && goal[idx(o.next_state)] ? 1.0 : 0.0;
+        list.push_back(o);
+      }
+    }
+  }
+  return TabularModel(m.num_states(), m.num_actions(), std::move(table));
+}
+
+double success_value(const TabularMdp& mdp, const TabularDpOptions& options) {
+  const TabularDpResult r = TabularDp(options).solve(mdp.success_model());
+  return r.value_at(options.horizon.value_or(0), mdp.start_state());
 }
 
 }  // namespace
@@ -44,50 +75,11 @@ TabularMdp::TabularMdp(int num_states, int num_actions, std::vector<std::vector<
                        std::vector<bool> goal_states, int start_state)
     : num_states_(num_states),
       num_actions_(num_actions),
-      P_(std::move(table)),
+      model_(num_states, num_actions,
+             checked_table(num_states, num_actions, std::move(table), goal_states, start_state)),
       goal_(std::move(goal_states)),
-      start_(start_state) {
-  if (num_states_ <= 0) throw make_error("TabularMdp: num_states = ", num_states_, " must be > 0");
-  if (num_actions_ <= 0) {
-    throw make_error("TabularMdp: num_actions = ", num_actions_, " must be > 0");
-  }
-  const std::size_t expected = idx(num_states_) * idx(num_actions_);
-  if (P_.size() != expected) {
-    throw make_error("TabularMdp: outcome table has ", P_.size(), " entries, expected ", expected,
-                     " (num_states * num_actions)");
-  }
-  if (goal_.size() != idx(num_states_)) {
-    throw make_error("TabularMdp: goal_states has ", goal_.size(), " entries, expected ",
-                     num_states_);
-  }
-  if (start_ < 0 || start_ >= num_states_) {
-    throw make_error("TabularMdp: start_state = ", start_, " outside [0, ", num_states_, ")");
-  }
-  for (int s = 0; s < num_states_; ++s) {
-    for (int a = 0; a < num_actions_; ++a) {
-      const auto& list = outcomes(s, a);
-      if (list.empty()) throw make_error("TabularMdp: P[", s, "][", a, "] is empty");
-      double total = 0.0;
-      for (const MdpOutcome& o : list) {
-        if (!(o.prob >= 0.0 && o.prob <= 1.0)) {
-          throw make_error("TabularMdp: P[", s, "][", a, "] has prob = ", o.prob,
-                           " outside [0, 1]");
-        }
-        if (o.next_state < 0 || o.next_state >= num_states_) {
-          throw make_error("TabularMdp: P[", s, "][", a, "] has next_state = ", o.next_state,
-                           " outside [0, ", num_states_, ")");
-        }
-        if (!std::isfinite(o.reward)) {
-          throw make_error("TabularMdp: P[", s, "][", a, "] has reward = ", o.reward);
-        }
-        total += o.prob;
-      }
-      if (std::abs(total - 1.0) > 1e-9) {
-        throw make_error("TabularMdp: P[", s, "][", a, "] probabilities sum to ", total, ", not 1");
-      }
-    }
-  }
-}
+      start_(start_state),
+      success_(success_model_of(model_, goal_)) {}
 
 TabularMdp TabularMdp::from_frozen_lake(const FrozenLakeEnv& env) {
   const int ns = env.num_states();
@@ -171,84 +163,38 @@ void ValueIterationOptions::validate() const {
 
 ValueIterationResult value_iteration(const TabularMdp& mdp, const ValueIterationOptions& options) {
   options.validate();
-  const int ns = mdp.num_states();
-  const int na = mdp.num_actions();
+  TabularDpOptions dp;
+  dp.gamma = options.gamma;
+  dp.tolerance = options.tolerance;
+  dp.max_iterations = options.max_iterations;
+  TabularDpResult r = TabularDp(dp).solve(mdp.model());
   ValueIterationResult result;
-  result.V.assign(idx(ns), 0.0);
-  result.Q.assign(idx(ns) * idx(na), 0.0);
-  result.policy.assign(idx(ns), 0);
-  // In-place (Gauss-Seidel) sweeps: the same fixed point, reached in fewer sweeps.
-  while (result.iterations < options.max_iterations) {
-    ++result.iterations;
-    double change = 0.0;
-    for (int s = 0; s < ns; ++s) {
-      double best = backup(mdp, s, 0, result.V, options.gamma);
-      for (int a = 1; a < na; ++a)
-        best = std::max(best, backup(mdp, s, a, result.V, options.gamma));
-      change = std::max(change, std::abs(best - result.V[idx(s)]));
-      result.V[idx(s)] = best;
-    }
-    if (change < options.tolerance) {
-      result.status = OracleStatus::Converged;
-      break;
-    }
-  }
-  for (int s = 0; s < ns; ++s) {
-    for (int a = 0; a < na; ++a) {
-      const double q = backup(mdp, s, a, result.V, options.gamma);
-      result.Q[idx(s * na + a)] = q;
-      if (q > result.Q[idx(s * na + result.policy[idx(s)])]) result.policy[idx(s)] = a;
-    }
-  }
+  result.V = std::move(r.value[0]);
+  result.Q = std::move(r.q);
+  result.policy = std::move(r.policy[0]);
+  result.iterations = r.iterations;
+  result.status = r.status;
   return result;
 }
 
 FiniteHorizonResult finite_horizon_success(const TabularMdp& mdp, int horizon) {
   if (horizon < 0) throw make_error("finite_horizon_success: horizon = ", horizon, " must be >= 0");
-  const int ns = mdp.num_states();
-  const int na = mdp.num_actions();
+  TabularDpOptions dp;
+  dp.horizon = horizon;
+  TabularDpResult r = TabularDp(dp).solve(mdp.success_model());
   FiniteHorizonResult result;
   result.horizon = horizon;
-  result.value.assign(idx(horizon) + 1, std::vector<double>(idx(ns), 0.0));
-  result.policy.assign(idx(horizon) + 1, {});
-  for (int h = 1; h <= horizon; ++h) {
-    const auto& later = result.value[idx(h - 1)];
-    auto& value = result.value[idx(h)];
-    auto& policy = result.policy[idx(h)];
-    policy.assign(idx(ns), 0);
-    for (int s = 0; s < ns; ++s) {
-      double best = success_backup(mdp, s, 0, later);
-      for (int a = 1; a < na; ++a) {
-        const double p = success_backup(mdp, s, a, later);
-        if (p > best) {
-          best = p;
-          policy[idx(s)] = a;
-        }
-      }
-      value[idx(s)] = best;
-    }
-  }
+  result.value = std::move(r.value);
+  result.policy = std::move(r.policy);
   result.start_value = result.value[idx(horizon)][idx(mdp.start_state())];
   return result;
 }
 
 double optimal_success_probability(const TabularMdp& mdp, std::optional<int> horizon) {
   if (horizon) return finite_horizon_success(mdp, *horizon).start_value;
-  // Rewards are replaced by the success indicator so any reward schedule works.
-  const int ns = mdp.num_states();
-  const int na = mdp.num_actions();
-  std::vector<double> V(idx(ns), 0.0);
-  for (int it = 0; it < 1000000; ++it) {
-    double change = 0.0;
-    for (int s = 0; s < ns; ++s) {
-      double best = 0.0;
-      for (int a = 0; a < na; ++a) best = std::max(best, success_backup(mdp, s, a, V));
-      change = std::max(change, std::abs(best - V[idx(s)]));
-      V[idx(s)] = best;
-    }
-    if (change < 1e-14) break;
-  }
-  return V[idx(mdp.start_state())];
+  TabularDpOptions dp;
+  dp.tolerance = 1e-14;
+  return success_value(mdp, dp);
 }
 
 double policy_success_probability(const TabularMdp& mdp, const std::vector<int>& policy,
@@ -267,19 +213,20 @@ double policy_success_probability(const TabularMdp& mdp, const std::vector<int>&
   if (horizon && *horizon < 0) {
     throw make_error("policy_success_probability: horizon = ", *horizon, " must be >= 0");
   }
-  std::vector<double> V(idx(ns), 0.0);
-  std::vector<double> next(idx(ns), 0.0);
-  const int limit = horizon ? *horizon : 10000000;
-  for (int h = 1; h <= limit; ++h) {
-    double change = 0.0;
-    for (int s = 0; s < ns; ++s) {
-      next[idx(s)] = success_backup(mdp, s, policy[idx(s)], V);
-      change = std::max(change, std::abs(next[idx(s)] - V[idx(s)]));
-    }
-    V.swap(next);
-    if (!horizon && change < 1e-13) break;
+  return step_policy_success_probability(mdp, StepPolicy{policy}, horizon);
+}
+
+double step_policy_success_probability(const TabularMdp& mdp, const StepPolicy& step_policy,
+                                       std::optional<int> horizon) {
+  if (horizon && *horizon < 0) {
+    throw make_error("step_policy_success_probability: horizon = ", *horizon, " must be >= 0");
   }
-  return V[idx(mdp.start_state())];
+  TabularDpOptions dp;
+  dp.horizon = horizon;
+  dp.tolerance = 1e-13;
+  dp.max_iterations = 10000000;
+  const TabularDpResult r = TabularDp(dp).evaluate(mdp.success_model(), step_policy);
+  return r.value[0][idx(mdp.start_state())];
 }
 
 std::optional<int> shortest_success_steps(const TabularMdp& mdp, int max_steps) {
@@ -291,7 +238,7 @@ std::optional<int> shortest_success_steps(const TabularMdp& mdp, int max_steps) 
     for (int s = 0; s < ns; ++s) {
       double best = 0.0;
       for (int a = 0; a < mdp.num_actions(); ++a) {
-        best = std::max(best, success_backup(mdp, s, a, V));
+        best = std::max(best, tabular_backup(mdp.success_model(), s, a, V, 1.0, 0.0));
       }
       next[idx(s)] = best;
     }

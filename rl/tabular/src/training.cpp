@@ -53,7 +53,7 @@ TrainingResult train(TabularAgent& agent, Environment& env, const TrainOptions& 
   }
   // The greedy policy often stays the same for many episodes: evaluate it only
   // when it changes.
-  std::vector<int> last_policy;
+  StepPolicy last_policy;
   double last_success = 0.0;
   bool last_optimal = false;
   const int num_states = agent.q().num_states();
@@ -93,12 +93,13 @@ TrainingResult train(TabularAgent& agent, Environment& env, const TrainOptions& 
     record.cumulative_updates = agent.value_updates();
     if (options.oracle != nullptr) {
       const auto eval_start = Clock::now();
-      std::vector<int> policy = agent.greedy_policy();
+      StepPolicy policy = agent.greedy_step_policy();
       if (policy != last_policy) {
-        last_success = policy_success_probability(*options.oracle, policy, options.eval_horizon);
-        const double check =
-            separate_check ? policy_success_probability(*options.oracle, policy, optimality_horizon)
-                           : last_success;
+        last_success =
+            step_policy_success_probability(*options.oracle, policy, options.eval_horizon);
+        const double check = separate_check ? step_policy_success_probability(
+                                                  *options.oracle, policy, optimality_horizon)
+                                            : last_success;
         last_optimal = check >= result.optimal_value - options.optimality_tolerance;
         last_policy = std::move(policy);
       }

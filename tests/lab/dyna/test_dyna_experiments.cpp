@@ -48,7 +48,7 @@ void check_findings(const ExperimentResult& e) {
         BOOST_TEST(breaks <= 2);
         BOOST_TEST(f.text.back() == '.');
         BOOST_TEST((f.verdict.empty() || f.verdict == "confirms" || f.verdict == "refutes" ||
-                    f.verdict == "partly"));
+                    f.verdict == "partly" || f.verdict == "inconclusive"));
         BOOST_TEST(f.verdict.empty() == f.claim.empty());
       }
     }
@@ -144,6 +144,23 @@ BOOST_AUTO_TEST_CASE(the_discount_sets_the_slippery_ceiling) {
   BOOST_TEST(quoted("best_gamma") == 0.995);
   BOOST_TEST(quoted("best_ceiling") == at(0.995));
   BOOST_TEST(quoted("optimum") > at(0.995));
+  // The same run's time-aware agent (DP over the steps left on its counts)
+  // passes that ceiling even on the tiny profile (2 seeds x 300 episodes).
+  const auto& sum = table(e, "summary");
+  const auto labels = sum.labels;
+  const auto finals = sum.column_values("final_success_median");
+  const auto row =
+      std::size_t(std::find(labels.begin(), labels.end(), "time-aware") - labels.begin());
+  BOOST_TEST_REQUIRE(row < finals.size());
+  BOOST_TEST(finals[row] > at(0.995));
+  BOOST_TEST(finals[row] <= quoted("optimum"));
+  const auto& time_aware = e.findings.at(3);
+  BOOST_TEST(time_aware.claim == "slippery-time-aware");
+  // Two seeds are fewer than the verdict rule's three: no verdict either way.
+  BOOST_TEST(time_aware.verdict == "inconclusive");
+  BOOST_TEST(time_aware.evidence.size() == 2u);
+  for (const auto& [name, value] : time_aware.numbers)
+    if (name == "time_success") BOOST_TEST(value == finals[row]);
 }
 
 BOOST_AUTO_TEST_CASE(a_planning_sweep_without_the_claims_n_adapts_the_findings) {

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include <lookahead/dynamics/error.hpp>
+#include <lookahead/lab/cells.hpp>
 #include <lookahead/lab/experiment.hpp>
 
 #include "lab_test_support.hpp"
@@ -111,6 +112,44 @@ BOOST_AUTO_TEST_CASE(an_ablation_without_the_default_sweeps_adapts_the_findings)
   BOOST_TEST(r.findings[1].claim.empty());
   BOOST_TEST(r.findings[2].claim == "muzero-temperature");
   BOOST_TEST(r.findings[3].claim == "muzero-c-puct");
+}
+
+BOOST_AUTO_TEST_CASE(both_split_into_one_cell_per_setting_and_seed_combined_exactly) {
+  // Each cell run on its own, last first, and sent through text as another
+  // process would send it: the combined result equals run_experiment's.
+  for (const std::string& name : registered_muzero_experiments()) {
+    BOOST_TEST_CONTEXT(name) {
+      const lab::ExperimentSpec& spec = lab::find_experiment(name);
+      BOOST_REQUIRE(spec.splits());
+      lab::ExperimentSettings s;
+      s.profile = lab::ExperimentProfile::Tiny;
+      s.seeds = 2;
+      s.params["env_steps"] = {100};
+      s.params["eval_interval"] = {50};
+      const std::vector<lab::Cell> cells = lab::experiment_cells(spec, s);
+      BOOST_TEST(cells.size() % 2 == 0u);
+      BOOST_TEST(cells[1].id.find("/seed-1") != std::string::npos);
+      std::vector<lab::ExperimentResult> parts(cells.size());
+      for (std::size_t i = cells.size(); i-- > 0;)
+        parts[i] = lab::decode_result(lab::encode_result(lab::run_cell(spec, s, cells[i])), "cell");
+      const lab::ExperimentResult combined = lab::combine_cells(spec, s, parts);
+      s.threads = 2;
+      const lab::ExperimentResult direct = run_registered(name, s);
+      BOOST_REQUIRE_EQUAL(combined.tables.size(), direct.tables.size());
+      for (std::size_t t = 0; t < direct.tables.size(); ++t) {
+        const CsvTable& a = combined.tables[t].table;
+        const CsvTable& b = direct.tables[t].table;
+        BOOST_REQUIRE_EQUAL(a.rows.size(), b.rows.size());
+        BOOST_TEST(a.labels == b.labels, boost::test_tools::per_element());
+        for (std::size_t r = 0; r < a.rows.size(); ++r)
+          for (std::size_t c = 0; c < a.header.size(); ++c) {
+            if (is_wall_column(a.header[c])) continue;
+            const double x = a.rows[r][c], y = b.rows[r][c];
+            BOOST_TEST(((std::isnan(x) && std::isnan(y)) || x == y), a.header[c] << " row " << r);
+          }
+      }
+    }
+  }
 }
 
 BOOST_AUTO_TEST_CASE(bad_settings_are_errors_naming_the_key) {

@@ -5,6 +5,7 @@
 // by pUCT with a fitted value.
 #include <boost/test/unit_test.hpp>
 
+#include <algorithm>
 #include <numbers>
 #include <string>
 #include <tuple>
@@ -89,7 +90,11 @@ BOOST_AUTO_TEST_CASE(every_experiment_gives_tables_and_findings_from_them) {
         for (const auto& [key, value] : f.numbers) {
           BOOST_TEST_CONTEXT(key) {
             BOOST_TEST(f.text.find(format_quoted(value)) != std::string::npos);
-            BOOST_TEST(in_tables(r, value));
+            // A verdict's evidence (effect, spread, n) is derived from the tables.
+            const bool evidence = std::any_of(f.evidence.begin(), f.evidence.end(), [&](auto& e) {
+              return key.rfind(e.name + "_", 0) == 0;
+            });
+            BOOST_TEST((evidence || in_tables(r, value)));
           }
         }
         BOOST_TEST((f.verdict.empty() || !f.claim.empty()));
@@ -202,7 +207,7 @@ BOOST_AUTO_TEST_CASE(bad_settings_are_errors_naming_the_key) {
            {"search-ucb-c", "simulations", {10, 20}},
            {"search-temperature", "temperature", {0.5}},
            {"search-vs-exhaustive", "depth", {20}},
-           {"search-pendulum", "fit_angles", {12.5}}}) {
+           {"search-pendulum", "dp_angles", {12.5}}}) {
     const std::string m = message(name, key, values);
     BOOST_TEST(m.find(name + "." + key) != std::string::npos, m);
   }

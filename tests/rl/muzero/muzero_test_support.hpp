@@ -26,7 +26,7 @@ inline Vec numeric_gradient(const std::function<double()>& f, double* x, Eigen::
 
 inline Vec random_vector(Eigen::Index n, Rng& rng) {
   Vec v(n);
-  for (Eigen::Index i = 0; i < n; ++i) v(i) = nn::standard_normal(rng);
+  for (Eigen::Index i = 0; i < n; ++i) v(i) = rng.normal();
   return v;
 }
 

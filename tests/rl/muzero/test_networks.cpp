@@ -37,14 +37,14 @@ BOOST_AUTO_TEST_SUITE(rl_muzero_networks)
 BOOST_AUTO_TEST_CASE(min_max_scaling_and_its_gradient) {
   Rng rng(3);
   Mat x(5, 3);
-  for (Eigen::Index i = 0; i < x.size(); ++i) x.data()[i] = nn::standard_normal(rng);
+  for (Eigen::Index i = 0; i < x.size(); ++i) x.data()[i] = rng.normal();
   const Mat s = min_max_scale(x);
   for (Eigen::Index b = 0; b < 3; ++b) {
     BOOST_TEST(s.col(b).minCoeff() == 0.0);
     BOOST_TEST(std::fabs(s.col(b).maxCoeff() - 1.0) < 1e-15);
   }
   Mat r(5, 3);
-  for (Eigen::Index i = 0; i < r.size(); ++i) r.data()[i] = nn::standard_normal(rng);
+  for (Eigen::Index i = 0; i < r.size(); ++i) r.data()[i] = rng.normal();
   const auto loss = [&] { return r.cwiseProduct(min_max_scale(x)).sum(); };
   const Vec analytic = min_max_scale_backward(x, r).reshaped();
   const double err = relative_error(analytic, numeric_gradient(loss, x.data(), x.size()));
@@ -64,7 +64,7 @@ BOOST_AUTO_TEST_CASE(shapes_and_heads) {
     BOOST_TEST(net.value_outputs() == (support == 0 ? 1 : 11));
     Rng rng(1);
     Mat obs(4, 2);
-    for (Eigen::Index i = 0; i < obs.size(); ++i) obs.data()[i] = nn::standard_normal(rng);
+    for (Eigen::Index i = 0; i < obs.size(); ++i) obs.data()[i] = rng.normal();
     const Mat s = net.represent(obs);
     BOOST_TEST(s.rows() == 6);
     BOOST_TEST(s.minCoeff() >= 0.0);

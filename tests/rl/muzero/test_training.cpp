@@ -47,16 +47,15 @@ MuZeroNetworksOptions tiny_options(int support) {
   Rng rng(seed);
   Batch b;
   b.observations.resize(obs, batch);
-  for (Eigen::Index i = 0; i < b.observations.size(); ++i)
-    b.observations.data()[i] = nn::standard_normal(rng);
+  for (Eigen::Index i = 0; i < b.observations.size(); ++i) b.observations.data()[i] = rng.normal();
   b.actions.resize(k_steps, batch);
   for (Eigen::Index i = 0; i < b.actions.size(); ++i)
     b.actions.data()[i] = static_cast<int>(rng.below(static_cast<std::uint64_t>(actions)));
   b.target_values.resize(k_steps + 1, batch);
   b.target_rewards.resize(k_steps + 1, batch);
   for (Eigen::Index i = 0; i < b.target_values.size(); ++i) {
-    b.target_values.data()[i] = 2.0 * nn::standard_normal(rng);
-    b.target_rewards.data()[i] = nn::standard_normal(rng);
+    b.target_values.data()[i] = 2.0 * rng.normal();
+    b.target_rewards.data()[i] = rng.normal();
   }
   b.target_rewards.row(0).setZero();
   for (int k = 0; k <= k_steps; ++k) {

@@ -31,7 +31,7 @@ GradientErrors check_layer(Layer& layer, Mat x, std::uint64_t seed, bool randomi
   // Perturb away from the initial values (LayerNorm starts at gain 1, bias 0)
   // so every parameter's gradient is exercised generically.
   if (randomise_params)
-    for (Eigen::Index i = 0; i < params.size(); ++i) params(i) += 0.5 * standard_normal(rng);
+    for (Eigen::Index i = 0; i < params.size(); ++i) params(i) += 0.5 * rng.normal();
   const Mat r = random_matrix(layer.out_size(), x.cols(), rng);
   const auto loss = [&] { return r.cwiseProduct(layer.forward(x)).sum(); };
 

@@ -41,7 +41,7 @@ class BanditModel final : public SearchModel {
   }
   void recurrent_inference(StateHandle /*state*/, int action, Inference& out) override {
     out.state = 1 + action;
-    out.reward = kMeans[static_cast<std::size_t>(action)] + noise_ * sample_standard_normal(rng_);
+    out.reward = kMeans[static_cast<std::size_t>(action)] + noise_ * rng_.normal();
     out.terminal = true;
     out.value = 0.0;
     out.prior.assign(kMeans.size(), 1.0 / static_cast<double>(kMeans.size()));

@@ -17,20 +17,6 @@ using namespace lookahead::search;
 
 BOOST_AUTO_TEST_SUITE(rl_search_sampling)
 
-BOOST_AUTO_TEST_CASE(standard_normal_moments) {
-  Rng rng(11);
-  const int n = 200000;
-  double sum = 0, sum2 = 0;
-  for (int i = 0; i < n; ++i) {
-    const double x = sample_standard_normal(rng);
-    sum += x;
-    sum2 += x * x;
-  }
-  // Standard errors: 1/sqrt(n) ≈ 0.0022 for the mean, sqrt(2/n) ≈ 0.0032 for the variance.
-  BOOST_TEST(std::fabs(sum / n) < 0.01);
-  BOOST_TEST(std::fabs(sum2 / n - 1.0) < 0.015);
-}
-
 BOOST_AUTO_TEST_CASE(gamma_mean_and_variance_equal_the_shape) {
   for (const double shape : {0.03, 0.3, 1.0, 2.5, 10.0}) {
     Rng rng(5);

@@ -340,13 +340,13 @@ BOOST_AUTO_TEST_CASE(runs_over_seeds_do_not_depend_on_threads) {
 
 BOOST_AUTO_TEST_CASE(agent_names_round_trip_and_bad_ones_list_the_valid) {
   const std::vector<std::string> all = dyna_agent_names();
-  BOOST_TEST_REQUIRE(all.size() == 7u);
+  BOOST_TEST_REQUIRE(all.size() == 8u);
   for (const std::string& n : all) BOOST_TEST(to_string(parse_dyna_agent(n, "agent")) == n);
   BOOST_TEST((parse_dyna_agent("ps-stoch", "agent") == DynaAgent::PrioritizedSweepingStochastic));
   BOOST_CHECK_EXCEPTION(parse_dyna_agent("sarsa", "agent"), Error, [](const Error& e) {
     return std::string(e.what()) ==
            "unknown agent 'sarsa' (valid: q, dyna, dyna-stoch, dyna-stoch-expected, dyna-plus, ps, "
-           "ps-stoch)";
+           "ps-stoch, time-aware)";
   });
   BOOST_CHECK_EXCEPTION(shaping_from_string("bonus"), Error,
                         [](const Error& e) { return names(e, "'bonus'"); });

@@ -4,6 +4,7 @@
 /// the std distributions because their output is implementation-defined; with
 /// Rng the same seed gives the same numbers on every platform.
 
+#include <cmath>
 #include <cstdint>
 #include <limits>
 
@@ -41,6 +42,22 @@ class Rng {
 
   /// Uniform double in [lo, hi).
   double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
+
+  /// A standard normal draw: Marsaglia's polar method (a uniform point in the
+  /// unit disc, radially rescaled). The second normal of each accepted pair is
+  /// dropped, so the generator carries no hidden state beyond its four words
+  /// and a checkpointed state replays the same normals.
+  double normal() {
+    for (;;) {
+      const double u = uniform(-1.0, 1.0);
+      const double v = uniform(-1.0, 1.0);
+      const double s = u * u + v * v;
+      if (s > 0.0 && s < 1.0) return u * std::sqrt(-2.0 * std::log(s) / s);
+    }
+  }
+
+  /// A normal draw with the given mean and standard deviation.
+  double normal(double mean, double stddev) { return mean + stddev * normal(); }
 
   /// Uniform integer in [0, n), without modulo bias. n must be > 0.
   std::uint64_t below(std::uint64_t n) {

@@ -103,6 +103,66 @@ void validate_params(const std::string& experiment,
                      const std::map<std::string, std::vector<double>>& params,
                      const std::vector<ExperimentParam>& spec);
 
+// ----------------------------------------------------------------- verdicts
+//
+// The verdict rule (docs/report.md, "How a verdict is reached"): a claim is
+// confirmed or refuted only when the measured effect clears its uncertainty
+// — twice the standard error over at least kMinSeeds seeds, or a stated
+// tolerance for a deterministic run — and is inconclusive otherwise: a gap
+// within noise, a tie at a ceiling, too few seeds. judge() is the one place
+// that applies it; findings record their Evidence and call it.
+
+/// Seeds a seeded comparison needs before it can confirm or refute.
+inline constexpr int kMinSeeds = 3;
+
+/// What one comparison of a finding measured, with its uncertainty.
+struct Evidence {
+  /// What the claim predicts of `effect`: above zero, below zero, or zero
+  /// within `tolerance` (a claim of no difference).
+  enum class Predicts { Higher, Lower, Same };
+  std::string name;     ///< short, the prefix of its quoted numbers ("sqrt2_vs_best")
+  std::string what;     ///< what `effect` is, in words ("success at c = √2 minus the best other")
+  double effect = 0.0;  ///< the measured effect
+  double standard_error = 0.0;  ///< of `effect` over the seeds; 0 for a deterministic run
+  /// A gap within it is a tie: the stated tolerance of a deterministic run,
+  /// or the band of a claim of no difference.
+  double tolerance = 0.0;
+  int n = 1;  ///< independent runs (seeds, or timed repeats) behind `effect`
+  /// The runs are deterministic (the same settings give the same numbers),
+  /// so the uncertainty is `tolerance` and no minimum of seeds applies.
+  bool deterministic = false;
+  /// Both sides sit at the metric's bound (success 1, the step limit): a tie
+  /// that cannot show a difference.
+  bool ceiling = false;
+  Predicts predicts = Predicts::Higher;
+};
+
+/// "confirms", "refutes" or "inconclusive" by the rule: inconclusive at a
+/// ceiling or with fewer than kMinSeeds seeds (a seeded comparison);
+/// otherwise with m = 2 standard_error + tolerance, Higher confirms when
+/// effect > m and refutes when effect < -m (Lower mirrored), Same confirms
+/// when |effect| + 2 standard_error <= tolerance and refutes when
+/// |effect| - 2 standard_error > tolerance; anything else is inconclusive.
+std::string judge(const Evidence& e);
+/// A claim of several parts: "confirms" when every part confirms,
+/// "refutes" when at least one refutes and none confirms, "partly" when
+/// some confirm and some refute, else "inconclusive". Error when empty.
+std::string judge(const std::vector<Evidence>& parts);
+
+/// The standard error of the mean of `values`: the sample standard
+/// deviation over √n; 0 for fewer than 2 values.
+double standard_error(const std::vector<double>& values);
+/// The standard error of a median over n seeds from its quartiles: the
+/// spread σ ≈ (q3 - q1) / 1.349 of a normal, times 1.2533 / √n.
+double median_standard_error(double q1, double q3, int n);
+/// Evidence (Predicts::Higher) for mean(a) - mean(b) over independent
+/// seeds: standard error sqrt(se(a)² + se(b)²), n the smaller size.
+Evidence mean_difference(std::string name, std::string what, const std::vector<double>& a,
+                         const std::vector<double>& b);
+/// The same from summaries: means, sample standard deviations, seeds.
+Evidence mean_difference(std::string name, std::string what, double mean_a, double sd_a, int n_a,
+                         double mean_b, double sd_b, int n_b);
+
 /// One measured statement about an experiment, with the numbers it quotes.
 struct Finding {
   std::string text;  ///< one to three sentences built from the numbers
@@ -110,7 +170,7 @@ struct Finding {
   /// printed in the text by format_quoted.
   std::vector<std::pair<std::string, double>> numbers;
   /// What the measurement says about the claim it tests: "confirms",
-  /// "refutes", "partly", or "" when it tests no claim.
+  /// "refutes", "partly", "inconclusive", or "" when it tests no claim.
   std::string verdict;
   /// The id of the claim tested (questions.hpp), or "" when none.
   std::string claim;
@@ -118,6 +178,8 @@ struct Finding {
   /// first question of its experiment's spec. Empty when `claim` is set (the
   /// claim's questions show it).
   std::string question;
+  /// What the verdict rests on; verdict == judge(evidence) when not empty.
+  std::vector<Evidence> evidence;
 };
 
 struct ExperimentTable {
@@ -142,17 +204,27 @@ std::string format_quoted(double v);
 /// Builds a Finding's text and numbers together:
 ///   FindingBuilder f;
 ///   f << "1 iteration gives " << f.num("reward_k1", r1) << " ...";
-///   Finding x = f.done("confirms", "lqr-iter-balance");   // tests a claim
-///   Finding y = g.note("3.1");                             // answers a question
+///   f.add(evidence);                                     // what the verdict rests on
+///   Finding x = f.judged("lqr-iter-balance");            // verdict = judge(evidence)
+///   Finding y = g.note("3.1");                           // answers a question
 class FindingBuilder {
  public:
   FindingBuilder& operator<<(const std::string& text);
   /// The number as it will appear in the text (format_quoted), recorded.
   std::string num(const std::string& name, double value);
+  /// Records a comparison the verdict rests on; judged() shows it.
+  void add(Evidence e);
+  /// The finding, testing claim `claim` with the verdict judge() gives the
+  /// added evidence; closes the text's last sentence with a parenthesis
+  /// giving, per comparison, its effect, its uncertainty and n ("(evidence:
+  /// <what> 0.25 ± 0.1 (2 s.e.), n = 5)."), recorded as <name>_effect,
+  /// _2se or _tolerance, and _n. Error when no evidence was added.
+  Finding judged(std::string claim);
   /// The finding, testing claim `claim` (an id of claims()) with `verdict`;
   /// without arguments it tests nothing and answers the experiment's first
-  /// question. Error for a verdict other than confirms/refutes/partly/"",
-  /// or a verdict without a claim.
+  /// question. Error for a verdict other than confirms/refutes/partly/
+  /// inconclusive/"", a verdict without a claim, or a verdict other than
+  /// judge() of the added evidence.
   Finding done(std::string verdict = "", std::string claim = "");
   /// The finding, testing no claim, answering the question `question_id`.
   Finding note(std::string question_id);
@@ -233,6 +305,16 @@ struct ExpectedSeconds {
   }
 };
 
+/// One piece of an experiment's work that runs on its own — one training run
+/// at one setting and seed, say — on any thread, process or MPI rank. Its
+/// output is an ExperimentResult holding tables only; the experiment's
+/// `combine` turns every cell's output into the experiment's result.
+struct Cell {
+  std::string id;  ///< unique within the experiment ("mcts/seed-2"): [A-Za-z0-9=._/-]
+  double expected_seconds = 1.0;  ///< wall seconds on the project's machine, for scheduling
+  std::size_t index = 0;          ///< its place in the experiment's cells (set by experiment_cells)
+};
+
 /// Everything about one experiment but its results.
 struct ExperimentSpec {
   std::string name;    ///< "mpc-lqr-iter": lower case, words joined by '-'
@@ -248,7 +330,20 @@ struct ExperimentSpec {
   /// step): the report runs it with the machine to itself.
   bool measures_time = false;
   /// Runs it. Called by run_experiment after the settings are validated.
+  /// A spec that splits into cells leaves it empty: run_experiment then runs
+  /// the cells on settings.threads threads and combines them.
   std::function<ExperimentResult(const ExperimentSettings&)> run;
+  /// How it splits into cells (cells.hpp). All three set, or none: then the
+  /// experiment is one cell, run by `run`. The cells' outputs must not
+  /// depend on which thread or process ran them, so `combine` gives the same
+  /// result for any schedule.
+  std::function<std::vector<Cell>(const ExperimentSettings&)> cells;
+  /// Runs cell `cell` (one of cells(settings)), with settings.threads = 1.
+  std::function<ExperimentResult(const ExperimentSettings&, const Cell& cell)> run_cell;
+  /// The result from every cell's output, in cells() order.
+  std::function<ExperimentResult(const ExperimentSettings&, const std::vector<ExperimentResult>&)>
+      combine;
+  bool splits() const { return static_cast<bool>(cells); }
 };
 
 /// The families in the report's order.
@@ -256,7 +351,7 @@ const std::vector<std::string>& families();
 
 /// Adds a spec to the registry (at static initialisation). Error (at start
 /// up) for a repeated name, an unknown family or question id, or a spec
-/// without a run function.
+/// without a run function or with only some of cells, run_cell, combine.
 struct Registration {
   explicit Registration(ExperimentSpec spec);
 };

@@ -7,6 +7,7 @@
 /// metrics of each episode (reward, solve time per step, swing-up).
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -118,6 +119,16 @@ struct PendulumMpcRun {
 };
 
 PendulumMpcRun run_pendulum_mpc(const PendulumMpcConfig& config);
+
+/// The controller's problem for `config` (validated): its model — the Gym
+/// step, the CVODE pendulum, or one fitted to random-torque data of the plant
+/// (then described in `report` when given) — the swing-up cost, the terminal
+/// value and the torque box, over `config.horizon` steps.
+ShootingProblem pendulum_mpc_problem(const PendulumMpcConfig& config,
+                                     ModelReport* report = nullptr);
+/// A fresh plant of `config`: Pendulum-v1 or the CVODE pendulum, without a
+/// time limit.
+std::unique_ptr<Environment> make_pendulum_plant(const PendulumMpcConfig& config);
 
 /// The best open-loop cost of the `steps`-step swing-up from `init` that
 /// this library finds: closed loops at horizons 50, 55, 60 and 65 (which

@@ -6,6 +6,8 @@
 
 #include <vector>
 
+#include <lookahead/solvers/cost.hpp>
+
 #include <lookahead/dynamics/pendulum.hpp>               // pendulum_dynamics_tag
 #include <lookahead/solvers/pendulum_value_targets.hpp>  // pendulum_value_grid
 #include <lookahead/solvers/value_function.hpp>
@@ -20,5 +22,20 @@ namespace lookahead {
 /// result does not depend on the thread count.
 std::vector<ValueSample> pendulum_value_targets(const std::vector<Vec>& starts, int horizon,
                                                 int tail_stride, int threads);
+
+/// How a value predicts the cost still to pay along the best swing-up from
+/// one start (best_swingup_trajectory over `steps`): at every state of its
+/// first half, V against the trajectory's remaining cost. These are the
+/// states an optimal closed loop rides — on the cliffs of the cost-to-go —
+/// and none of them is a grid node or grid start, so it is a held-out check.
+struct SwingupValueCheck {
+  int states = 0;
+  double rmse = 0.0;
+  double bias = 0.0;  ///< mean of V - remaining cost
+  double max_abs_error = 0.0;
+  double optimal_cost = 0.0;  ///< of the trajectory checked against
+};
+/// Error for steps < 2 or an init that is not a finite (theta, thetadot).
+SwingupValueCheck check_value_along_swingup(const TerminalCost& value, const Vec& init, int steps);
 
 }  // namespace lookahead

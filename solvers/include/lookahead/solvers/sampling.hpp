@@ -10,8 +10,8 @@
 /// * Randomness comes from lookahead::Rng seeded with the options' `seed` at
 ///   construction; the generator advances across solves, so two solvers built
 ///   with the same options and called with the same sequence of problems give
-///   bit-identical results. Gaussian draws use the Marsaglia polar method on
-///   Rng::uniform (std::normal_distribution is implementation-defined).
+///   bit-identical results. Gaussian draws are Rng::normal (the polar method;
+///   std::normal_distribution is implementation-defined).
 /// * Samples are evaluated in batches: all noise of an iteration is drawn
 ///   first, sequentially, then the rollouts run in `threads` std::threads over
 ///   contiguous chunks. The result does not depend on `threads`.

@@ -98,6 +98,9 @@ class PeriodicValueFunction final : public TerminalCost {
 struct ValueSample {
   Vec x;
   double value = 0.0;
+  /// Its weight in the fit (> 0): exact costs along solved trajectories can
+  /// outweigh grid values that smear the cliffs.
+  double weight = 1.0;
 };
 
 struct ValueFitReport {
@@ -108,9 +111,35 @@ struct ValueFitReport {
   bool converged = false;
 };
 
-/// Least-squares weights with penalty `ridge` (per sample; for "bspline" on
-/// the second differences of the weights along both axes, else on the
-/// weights), plus `folds`-fold cross-validation (0 or 1: none) of the same fit.
+/// How fit_value_function fits.
+struct ValueFitOptions {
+  /// Penalty per unit of sample weight: for "bspline" on the second
+  /// differences of the weights along both axes, else on the weights.
+  double ridge = 1e-6;
+  int folds = 0;  ///< k-fold cross-validation of the same fit (0 or 1: none)
+  /// 0.5: least squares. Below 0.5, an expectile: a fit above a sample
+  /// weighs (1 - expectile), one below it `expectile` (iteratively
+  /// reweighted, `expectile_rounds` refits). The cost-to-go is a minimum of
+  /// smooth branches (swing one way, the other, once more); a smooth fit
+  /// rounds each concave kink from above — exactly where optimal swing-ups
+  /// ride — and a low expectile keeps it nearer the lower envelope.
+  double expectile = 0.5;
+  int expectile_rounds = 6;
+  /// Throws Error naming the field.
+  void validate() const;
+};
+
+/// Weights minimising the sum of each sample's weight times its squared
+/// error plus the penalty, solved as sparse normal equations (a B-spline row
+/// has 16 non-zeros whatever the basis size, so thousands of weights fit in
+/// seconds); the RMSEs in `report` (may be null) are unweighted. Error for a
+/// sample whose value or weight is not finite (or weight <= 0), fewer
+/// samples than weights, and a singular fit.
+PeriodicValueFunction fit_value_function(const std::vector<ValueSample>& samples,
+                                         const ValueBasis& basis, const std::string& dynamics_tag,
+                                         const ValueFitOptions& options, ValueFitReport* report);
+
+/// The same with least squares: penalty `ridge`, `folds`-fold cross-validation.
 PeriodicValueFunction fit_value_function(const std::vector<ValueSample>& samples,
                                          const ValueBasis& basis, const std::string& dynamics_tag,
                                          double ridge, int folds, ValueFitReport* report);

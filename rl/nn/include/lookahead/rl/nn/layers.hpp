@@ -37,10 +37,6 @@ LayerKind layer_kind_from_name(std::string_view name);
 /// (Glorot, for tanh and linear outputs). Biases start at zero.
 enum class Init { He, Glorot };
 
-/// A standard normal draw by Box–Muller on Rng::uniform (the std
-/// distributions are implementation-defined, so they are not used).
-double standard_normal(Rng& rng);
-
 /// One layer: forward caches what backward needs; backward accumulates
 /// parameter gradients into the bound gradient slice and returns dL/dx.
 class Layer {

@@ -1,7 +1,7 @@
 #pragma once
 /// \file
 /// The random draws searches need, on lookahead::Rng (the std distributions
-/// are implementation-defined): normal and Gamma variates, Dirichlet noise
+/// are implementation-defined; normal draws are Rng::normal): Gamma variates, Dirichlet noise
 /// for the root prior, and moves drawn from visit counts with a temperature.
 
 #include <span>
@@ -10,9 +10,6 @@
 #include <lookahead/dynamics/random.hpp>
 
 namespace lookahead::search {
-
-/// A standard normal draw (Marsaglia's polar method on Rng::uniform).
-double sample_standard_normal(Rng& rng);
 
 /// A Gamma(shape, 1) draw by Marsaglia & Tsang (2000); for shape < 1 the
 /// boost Gamma(shape + 1)·U^(1/shape). Throws Error unless shape > 0 and finite.

@@ -1,13 +1,15 @@
 #pragma once
 /// \file
 /// The face every tabular agent shows to the training loop: act, observe a
-/// real transition (learn and plan), and expose its Q table and update count.
+/// real transition (learn and plan), and expose its Q table, its greedy
+/// policy (stationary or per step) and update count.
 
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include <lookahead/rl/tabular/q_table.hpp>
+#include <lookahead/solvers/tabular_dp.hpp>
 
 namespace lookahead::tabular {
 
@@ -38,6 +40,10 @@ class TabularAgent {
   virtual std::int64_t value_updates() const = 0;
   /// Greedy policy with ties to the lowest index (deterministic, for evaluation).
   std::vector<int> greedy_policy() const { return q().greedy_policy(); }
+  /// The greedy policy per step of an episode (StepPolicy: entry t is the
+  /// policy at step t, the last entry beyond), for agents that know the steps
+  /// left; the default is the stationary greedy_policy() as a list of one.
+  virtual StepPolicy greedy_step_policy() const { return {greedy_policy()}; }
 };
 
 }  // namespace lookahead::tabular

@@ -27,8 +27,12 @@ enum class DynaAgent {
   DynaPlus,                       ///< "dyna-plus": Dyna-Q+ with bonus kappa
   PrioritizedSweeping,            ///< "ps": prioritized sweeping, deterministic model
   PrioritizedSweepingStochastic,  ///< "ps-stoch": prioritized sweeping, count model
+  /// "time-aware": a count model planned over (state, steps left) after each
+  /// episode (time_aware.hpp); needs a time limit, ignores n, alpha, gamma.
+  TimeAware,
 };
-/// "q", "dyna", "dyna-stoch", "dyna-stoch-expected", "dyna-plus", "ps" or "ps-stoch".
+/// "q", "dyna", "dyna-stoch", "dyna-stoch-expected", "dyna-plus", "ps", "ps-stoch" or
+/// "time-aware".
 std::string to_string(DynaAgent agent);
 /// The names of to_string (dyna_agent_names()); otherwise throws Error
 /// "unknown <field> '<text>' (valid: q, dyna, ...)".

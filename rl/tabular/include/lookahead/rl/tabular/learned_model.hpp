@@ -9,6 +9,7 @@
 
 #include <lookahead/dynamics/random.hpp>
 #include <lookahead/rl/tabular/agent.hpp>
+#include <lookahead/solvers/tabular_dp.hpp>
 
 namespace lookahead::tabular {
 
@@ -70,9 +71,16 @@ class StochasticModel {
   /// A successor of a known (s, a) drawn with probability N(s,a,s') / N(s,a).
   const Successor& sample_successor(int s, int a, Rng& rng) const;
   int num_actions() const { return num_actions_; }
+  int num_states() const { return num_states_; }
+  /// The maximum-likelihood model for the planner: p = N(s, a, s') / N(s, a)
+  /// with the mean rewards, successors in order of first appearance; a pair
+  /// seen fewer than `min_visits` (>= 1, else Error) times has no outcomes
+  /// (unknown).
+  TabularModel to_tabular_model(std::int64_t min_visits = 1) const;
 
  private:
   std::size_t index(int s, int a) const { return static_cast<std::size_t>(s * num_actions_ + a); }
+  int num_states_;
   int num_actions_;
   std::vector<std::vector<Successor>> succ_;
   std::vector<std::int64_t> totals_;

@@ -2,7 +2,9 @@
 /// \file
 /// A finite MDP held as a table, and the exact oracles the learning agents
 /// are measured against: value iteration, finite-horizon dynamic programming
-/// of the success probability, and exact evaluation of a deterministic policy.
+/// of the success probability, and exact evaluation of a deterministic policy,
+/// stationary or time-dependent. The dynamic programming is solvers'
+/// `TabularDp` (tabular_dp.hpp) on the MDP's `TabularModel`.
 
 #include <cstdint>
 #include <optional>
@@ -10,16 +12,12 @@
 
 #include <lookahead/dynamics/environment.hpp>
 #include <lookahead/dynamics/frozen_lake.hpp>
+#include <lookahead/solvers/tabular_dp.hpp>
 
 namespace lookahead::tabular {
 
 /// One outcome of taking an action: (prob, next, reward, terminated).
-struct MdpOutcome {
-  double prob = 0.0;
-  int next_state = 0;
-  double reward = 0.0;
-  bool terminated = false;
-};
+using MdpOutcome = TabularOutcome;
 
 /// An immutable finite MDP: P[s][a] is a list of outcomes whose probabilities
 /// sum to 1. "Success" means a terminating transition into a goal state.
@@ -48,22 +46,26 @@ class TabularMdp {
   int start_state() const { return start_; }
   bool is_goal(int s) const { return goal_[static_cast<std::size_t>(s)]; }
   /// P[s][a]; s and a are not range-checked (hot path of every oracle).
-  const std::vector<MdpOutcome>& outcomes(int s, int a) const {
-    return P_[static_cast<std::size_t>(s * num_actions_ + a)];
-  }
+  const std::vector<MdpOutcome>& outcomes(int s, int a) const { return model_.outcomes(s, a); }
   /// True for an outcome that ends the episode in a goal state.
   bool is_success(const MdpOutcome& o) const { return o.terminated && is_goal(o.next_state); }
+  /// The P table with its rewards, as the planner sees it.
+  const TabularModel& model() const { return model_; }
+  /// The P table with reward 1 on a success and 0 otherwise: its undiscounted
+  /// value is the success probability, whatever the reward schedule.
+  const TabularModel& success_model() const { return success_; }
 
  private:
   int num_states_;
   int num_actions_;
-  std::vector<std::vector<MdpOutcome>> P_;
+  TabularModel model_;
   std::vector<bool> goal_;
   int start_;
+  TabularModel success_;
 };
 
-/// Why an iterative oracle stopped.
-enum class OracleStatus { Converged, MaxIterations };
+/// Why an iterative oracle stopped (Converged or MaxIterations).
+using OracleStatus = SolveStatus;
 
 struct ValueIterationOptions {
   double gamma = 1.0;            ///< discount in [0, 1]
@@ -112,6 +114,14 @@ double optimal_success_probability(const TabularMdp& mdp, std::optional<int> hor
 /// Throws Error for a wrong size or an action out of range.
 double policy_success_probability(const TabularMdp& mdp, const std::vector<int>& policy,
                                   std::optional<int> horizon);
+
+/// The same for a time-dependent policy: step_policy[t][s] is the action at
+/// step t of the episode, steps past the end use the last entry (see
+/// StepPolicy). Without a limit the last entry is evaluated to a 1e-13 change
+/// and the earlier steps backwards from it. Throws Error for an empty policy,
+/// a stage of the wrong size or an action out of range.
+double step_policy_success_probability(const TabularMdp& mdp, const StepPolicy& step_policy,
+                                       std::optional<int> horizon);
 
 /// The fewest steps with a positive success probability from the start state
 /// (the shortest path on a non-slippery lake), or nullopt when no goal is

@@ -23,7 +23,8 @@ struct EpisodeRecord {
   bool reached_goal = false;
   bool truncated = false;
   std::int64_t cumulative_updates = 0;  ///< agent.value_updates() after the episode
-  /// Exact success probability of the greedy policy within the evaluation
+  /// Exact success probability of the greedy policy (the agent's
+  /// greedy_step_policy: stationary or per step) within the evaluation
   /// horizon after this episode (only with an oracle, else NaN).
   double greedy_success = 0.0;
   bool greedy_optimal = false;  ///< greedy_success within tolerance of the oracle's optimum

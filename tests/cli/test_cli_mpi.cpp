@@ -1,0 +1,102 @@
+// `mpirun -n 2 lookahead report ...` (dist/): the cells run on the worker
+// rank and the report equals the single-process one, timings aside; a
+// refused output ends every rank at once. ctest sets LOOKAHEAD_MPIEXEC.
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <boost/test/unit_test.hpp>
+
+#include <lookahead/dynamics/csv.hpp>
+
+#include "../test_support.hpp"
+#include "cli_test_support.hpp"
+
+using namespace lookahead;
+using lookahead::test::cli_tmp_dir;
+using lookahead::test::contains;
+using lookahead::test::run_cli;
+namespace fs = std::filesystem;
+
+namespace {
+
+// `mpirun -n <ranks> --oversubscribe lookahead <args>`.
+test::CliRun run_mpi(int ranks, const std::string& args, const std::string& tag) {
+  const char* mpiexec = std::getenv("LOOKAHEAD_MPIEXEC");
+  BOOST_REQUIRE_MESSAGE(mpiexec, "LOOKAHEAD_MPIEXEC is not set (ctest sets it)");
+  return run_cli(args, tag, "mpi",
+                 test::quote(mpiexec) + " -n " + std::to_string(ranks) + " --oversubscribe");
+}
+
+bool is_timing(const std::string& column) {
+  for (const char* w : {"wall", "_us", "seconds", "_s", "per_s", "time", "speedup", "ms_"})
+    if (column.find(w) != std::string::npos) return true;
+  return false;
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_SUITE(cli_mpi)
+
+BOOST_AUTO_TEST_CASE(a_report_on_two_ranks_equals_the_single_process_report) {
+  const fs::path one = cli_tmp_dir("mpi") / "one", two = cli_tmp_dir("mpi") / "two";
+  fs::remove_all(one);
+  fs::remove_all(two);
+  const std::string only = " --profile tiny --quiet --only mpc-init,mpc-episode,muzero-agents";
+  const auto a = run_cli("report --out '" + one.string() + "'" + only, "one", "mpi");
+  BOOST_REQUIRE_MESSAGE(a.code == 0, a.err);
+  const auto b = run_mpi(2, "report --out '" + two.string() + "'" + only, "two");
+  BOOST_REQUIRE_MESSAGE(b.code == 0, b.err);
+  BOOST_TEST(!fs::exists(cli_tmp_dir("mpi") / ".two.cells"));
+  int tables = 0;
+  for (const auto& e : fs::directory_iterator(one / "data")) {
+    if (e.path().extension() != ".csv") continue;
+    ++tables;
+    BOOST_TEST_CONTEXT(e.path().filename().string()) {
+      const CsvTable x = read_csv(e.path().string());
+      const CsvTable y = read_csv((two / "data" / e.path().filename()).string());
+      BOOST_TEST(x.header == y.header, boost::test_tools::per_element());
+      BOOST_TEST(x.labels == y.labels, boost::test_tools::per_element());
+      BOOST_REQUIRE_EQUAL(x.rows.size(), y.rows.size());
+      for (std::size_t r = 0; r < x.rows.size(); ++r)
+        for (std::size_t c = 0; c < x.header.size(); ++c) {
+          if (is_timing(x.header[c])) continue;
+          const double u = x.rows[r][c], v = y.rows[r][c];
+          BOOST_TEST(((std::isnan(u) && std::isnan(v)) || u == v), x.header[c] << " row " << r);
+        }
+    }
+  }
+  BOOST_TEST(tables >= 5);
+}
+
+BOOST_AUTO_TEST_CASE(an_experiment_on_three_ranks_equals_the_single_process_run) {
+  const fs::path one = cli_tmp_dir("mpi") / "ex-one", three = cli_tmp_dir("mpi") / "ex-three";
+  fs::remove_all(one);
+  fs::remove_all(three);
+  const std::string args = "experiment muzero-ablation --profile tiny --quiet --no-plot --out ";
+  const auto a = run_cli(args + "'" + one.string() + "'", "ex-one", "mpi");
+  BOOST_REQUIRE_MESSAGE(a.code == 0, a.err);
+  const auto b = run_mpi(3, args + "'" + three.string() + "'", "ex-three");
+  BOOST_REQUIRE_MESSAGE(b.code == 0, b.err);
+  const CsvTable x = read_csv((one / "muzero-ablation.csv").string());
+  const CsvTable y = read_csv((three / "muzero-ablation.csv").string());
+  BOOST_TEST(x.labels == y.labels, boost::test_tools::per_element());
+  for (const char* column : {"final_median", "auc_median", "solved_fraction"})
+    BOOST_TEST(x.column_values(column) == y.column_values(column), column);
+}
+
+BOOST_AUTO_TEST_CASE(a_refused_output_ends_every_rank_with_the_message) {
+  const fs::path file = cli_tmp_dir("mpi") / "a-file";
+  {
+    std::ofstream f(file);
+    f << "not a directory\n";
+  }
+  const auto r = run_mpi(3, "report --profile tiny --quiet --out '" + file.string() + "'", "bad");
+  BOOST_TEST(r.code != 0);
+  BOOST_TEST(contains(r.err, "--out"), r.err);
+  BOOST_TEST(read_text_file(file.string()) == "not a directory\n");
+}
+
+BOOST_AUTO_TEST_SUITE_END()
