@@ -10,9 +10,9 @@ lookahead_project_options(lookahead_cli_support)
 add_executable(lookahead main.cpp cli_util.cpp plot.cpp rollout_command.cpp mpc_command.cpp
   experiment_command.cpp value_command.cpp experiment_output.cpp
   report_command.cpp report_plan.cpp report_run.cpp report_build.cpp report_summary.cpp
-  report_install.cpp)
+  report_install.cpp sweep_command.cpp)
 target_link_libraries(lookahead PRIVATE lookahead_cli_support lookahead::lab_all lookahead::dist lookahead::mpc CLI11::CLI11
-  nlohmann_json::nlohmann_json)
+  nlohmann_json::nlohmann_json PkgConfig::TOMLPP)
 # `dyna` and the Dyna-Q experiments need rl/tabular (LOOKAHEAD_BUILD_RL).
 if(TARGET lookahead::rl_tabular)
   target_sources(lookahead PRIVATE dyna_command.cpp)

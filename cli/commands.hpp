@@ -25,6 +25,12 @@ Runner add_dyna_command(CLI::App& app, const std::string& command_line);
 #ifdef LOOKAHEAD_HAVE_RL_MUZERO
 /// `lookahead muzero train|eval` (rl/muzero); `command_line` is recorded in its JSON.
 Runner add_muzero_command(CLI::App& app, const std::string& command_line);
+/// Error naming `source` and the key unless `text` is a valid `muzero train`
+/// configuration for `env` (what train would refuse before training).
+void check_muzero_config(const std::string& text, const std::string& source,
+                         const std::string& env);
 #endif
+/// `lookahead sweep`: one command over a grid of settings and a seed list.
+Runner add_sweep_command(CLI::App& app, const std::string& command_line);
 
 }  // namespace lookahead::cli

@@ -37,6 +37,8 @@ int main(int argc, char** argv) {
   commands.emplace_back(nullptr, lookahead::cli::add_muzero_command(app, command_line));
   commands.back().first = app.get_subcommand("muzero");
 #endif
+  commands.emplace_back(nullptr, lookahead::cli::add_sweep_command(app, command_line));
+  commands.back().first = app.get_subcommand("sweep");
 
   try {
     app.parse(argc, argv);

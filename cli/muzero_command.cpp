@@ -64,10 +64,8 @@ void read_ints(ConfigSection& s, const std::string& key, std::vector<int>& v, in
 // from muzero::default_trainer_options(env); unknown keys are errors.
 // `path` empty: the built-in configuration; `flag` names the file's origin
 // in errors about the file itself (a directory, a device).
-muzero::TrainerOptions load_config(const std::string& path, const std::string& env,
-                                   const std::string& flag, bool use_file) {
+muzero::TrainerOptions read_config(ConfigFile& file, const std::string& env) {
   muzero::TrainerOptions o = muzero::default_trainer_options(env);
-  ConfigFile file = use_file ? ConfigFile::load(path, flag) : ConfigFile();
   ConfigSection root = file.root();
   long long seed = static_cast<long long>(o.seed);
   root.read("seed", seed, 0, kMaxRunSeed);
@@ -208,6 +206,12 @@ muzero::TrainerOptions load_config(const std::string& path, const std::string& e
   o.agent.puct.discount = o.agent.gumbel.discount = o.agent.depth.discount = o.replay.discount;
   o.validate();
   return o;
+}
+
+muzero::TrainerOptions load_config(const std::string& path, const std::string& env,
+                                   const std::string& flag, bool use_file) {
+  ConfigFile file = use_file ? ConfigFile::load(path, flag) : ConfigFile();
+  return read_config(file, env);
 }
 
 std::unique_ptr<Environment> build_env(const std::string& name) {
@@ -614,6 +618,12 @@ int run_eval(const EvalArgs& a, const std::string& command_line) {
 }
 
 }  // namespace
+
+void check_muzero_config(const std::string& text, const std::string& source,
+                         const std::string& env) {
+  ConfigFile file = ConfigFile::parse(text, source);
+  read_config(file, env);
+}
 
 Runner add_muzero_command(CLI::App& app, const std::string& command_line) {
   auto* cmd = app.add_subcommand(

@@ -117,6 +117,10 @@ lookahead_add_test(test_cli_report SOURCES cli/test_cli_report.cpp
   LIBS lookahead::lab nlohmann_json::nlohmann_json LABELS integration)
 set_tests_properties(test_cli_report PROPERTIES TIMEOUT 900
   ENVIRONMENT "LOOKAHEAD_CLI=$<TARGET_FILE:lookahead>;LOOKAHEAD_TMP=${CMAKE_CURRENT_BINARY_DIR}/cli_tmp;LOOKAHEAD_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+lookahead_add_test(test_cli_sweep SOURCES cli/test_cli_sweep.cpp
+  LIBS lookahead::dynamics nlohmann_json::nlohmann_json LABELS integration)
+set_tests_properties(test_cli_sweep PROPERTIES TIMEOUT 600
+  ENVIRONMENT "LOOKAHEAD_CLI=$<TARGET_FILE:lookahead>;LOOKAHEAD_TMP=${CMAKE_CURRENT_BINARY_DIR}/cli_tmp")
 # The report on two MPI ranks equals the single-process one (dist/; only
 # when the build has MPI). Root may run mpirun only with OpenMPI's consent.
 if(LOOKAHEAD_HAVE_MPI AND MPIEXEC_EXECUTABLE)

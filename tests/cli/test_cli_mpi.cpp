@@ -87,6 +87,33 @@ BOOST_AUTO_TEST_CASE(an_experiment_on_three_ranks_equals_the_single_process_run)
     BOOST_TEST(x.column_values(column) == y.column_values(column), column);
 }
 
+BOOST_AUTO_TEST_CASE(a_sweep_on_two_ranks_equals_the_single_process_sweep) {
+  const fs::path file = cli_tmp_dir("mpi") / "sweep.toml";
+  std::ofstream(file) << "command = \"dyna\"\nseeds = [0, 1]\n[base]\nmap = \"4x4\"\n"
+                         "agent = \"dyna\"\nepisodes = 100\nexplore = \"optimistic\"\n"
+                         "[grid]\nplanning = [0, 10]\n";
+  const fs::path one = cli_tmp_dir("mpi") / "sweep-one", two = cli_tmp_dir("mpi") / "sweep-two";
+  fs::remove_all(one);
+  fs::remove_all(two);
+  const std::string args = "sweep --quiet --no-plot --config '" + file.string() + "' --out ";
+  const auto a = run_cli(args + "'" + one.string() + "'", "sweep-one", "mpi");
+  BOOST_REQUIRE_MESSAGE(a.code == 0, a.err);
+  const auto b = run_mpi(2, args + "'" + two.string() + "'", "sweep-two");
+  BOOST_REQUIRE_MESSAGE(b.code == 0, b.err);
+  for (const char* name : {"summary.csv", "cells.csv"}) {
+    const CsvTable x = read_csv((one / name).string());
+    const CsvTable y = read_csv((two / name).string());
+    BOOST_TEST(x.labels == y.labels, boost::test_tools::per_element());
+    BOOST_REQUIRE_EQUAL(x.rows.size(), y.rows.size());
+    for (std::size_t r = 0; r < x.rows.size(); ++r)
+      for (std::size_t c = 0; c < x.header.size(); ++c)
+        if (!is_timing(x.header[c]))
+          BOOST_TEST(x.rows[r][c] == y.rows[r][c], name << " " << x.header[c] << " row " << r);
+  }
+  BOOST_TEST(read_text_file((two / "summary.json").string()).find("\"ranks\": 2") !=
+             std::string::npos);
+}
+
 BOOST_AUTO_TEST_CASE(a_refused_output_ends_every_rank_with_the_message) {
   const fs::path file = cli_tmp_dir("mpi") / "a-file";
   {
