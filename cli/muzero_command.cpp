@@ -16,6 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <lookahead/dist/ranks.hpp>
 #include <lookahead/dynamics/csv.hpp>
 #include <lookahead/dynamics/error.hpp>
 #include <lookahead/dynamics/output_set.hpp>
@@ -64,7 +65,9 @@ void read_ints(ConfigSection& s, const std::string& key, std::vector<int>& v, in
 // from muzero::default_trainer_options(env); unknown keys are errors.
 // `path` empty: the built-in configuration; `flag` names the file's origin
 // in errors about the file itself (a directory, a device).
-muzero::TrainerOptions read_config(ConfigFile& file, const std::string& env) {
+// `actors`: the self-play processes of this run (the MPI worker ranks, 1
+// without mpirun), what selfplay.episodes_per_round = 0 (the default) means.
+muzero::TrainerOptions read_config(ConfigFile& file, const std::string& env, int actors) {
   muzero::TrainerOptions o = muzero::default_trainer_options(env);
   ConfigSection root = file.root();
   long long seed = static_cast<long long>(o.seed);
@@ -196,6 +199,11 @@ muzero::TrainerOptions read_config(ConfigFile& file, const std::string& env) {
   }
   ev.read("stop_when_solved", o.stop_when_solved);
 
+  ConfigSection sp = root.section("selfplay");
+  int per_round = 0;
+  sp.read("episodes_per_round", per_round, 0, 100000);
+  o.episodes_per_round = per_round == 0 ? actors : per_round;
+
   ConfigSection ck = root.section("checkpoint");
   long long every = o.checkpoint_interval_episodes;
   ck.read("interval_episodes", every, 1, 1'000'000'000);
@@ -209,9 +217,9 @@ muzero::TrainerOptions read_config(ConfigFile& file, const std::string& env) {
 }
 
 muzero::TrainerOptions load_config(const std::string& path, const std::string& env,
-                                   const std::string& flag, bool use_file) {
+                                   const std::string& flag, bool use_file, int actors = 1) {
   ConfigFile file = use_file ? ConfigFile::load(path, flag) : ConfigFile();
-  return read_config(file, env);
+  return read_config(file, env, actors);
 }
 
 std::unique_ptr<Environment> build_env(const std::string& name) {
@@ -423,15 +431,90 @@ struct TrainArgs {
   double max_memory_gib = kDefaultMaxMemoryGib;
 };
 
+// What crossed between the learner and its actors under mpirun.
+struct SelfPlayTraffic {
+  std::int64_t rounds = 0, episodes = 0;
+  double bytes_sent = 0, bytes_received = 0, seconds_waiting = 0;
+};
+
+// The learner's round player under mpirun: the round's episodes dealt to
+// the actor ranks in turn (episode j of the round to actor j mod A), each
+// actor sent the weights once per round with its share, the trajectories
+// put back in episode order.
+muzero::RoundPlayer remote_round_player(dist::Scheduler& remote, SelfPlayTraffic& traffic) {
+  return
+      [&remote, &traffic](const Vec& parameters, const std::vector<muzero::EpisodeOrder>& orders) {
+        const auto t0 = std::chrono::steady_clock::now();
+        const int actors = remote.workers();
+        std::vector<std::vector<muzero::EpisodeOrder>> share(static_cast<std::size_t>(actors));
+        for (std::size_t j = 0; j < orders.size(); ++j)
+          share[j % static_cast<std::size_t>(actors)].push_back(orders[j]);
+        std::vector<std::vector<muzero::Trajectory>> got(share.size());
+        std::vector<std::string> errors(share.size());
+        std::vector<double> sent(share.size(), 0.0), received(share.size(), 0.0);
+        std::vector<std::thread> threads;
+        for (std::size_t k = 0; k < share.size(); ++k) {
+          if (share[k].empty()) continue;
+          threads.emplace_back([&, k] {
+            try {
+              const std::string request = muzero::encode_round(parameters, share[k]);
+              const std::string reply = remote.run(
+                  static_cast<int>(k) + 1, static_cast<std::uint64_t>(traffic.rounds), request);
+              sent[k] = static_cast<double>(request.size());
+              received[k] = static_cast<double>(reply.size());
+              got[k] = muzero::decode_trajectories(reply);
+              if (got[k].size() != share[k].size())
+                throw make_error("rank ", k + 1, " returned ", got[k].size(), " episodes for ",
+                                 share[k].size());
+            } catch (const std::exception& e) {
+              errors[k] = e.what();
+            }
+          });
+        }
+        for (auto& t : threads) t.join();
+        for (const auto& e : errors)
+          if (!e.empty()) throw make_error("self-play round ", traffic.rounds, ": ", e);
+        std::vector<muzero::Trajectory> out(orders.size());
+        for (std::size_t j = 0; j < orders.size(); ++j)
+          out[j] = std::move(got[j % share.size()][j / share.size()]);
+        for (std::size_t k = 0; k < share.size(); ++k) {
+          traffic.bytes_sent += sent[k];
+          traffic.bytes_received += received[k];
+        }
+        ++traffic.rounds;
+        traffic.episodes += static_cast<std::int64_t>(orders.size());
+        traffic.seconds_waiting +=
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        return out;
+      };
+}
+
 int run_train(const TrainArgs& a, const std::string& command_line) {
   namespace fs = std::filesystem;
-  muzero::TrainerOptions o = load_config(a.config, a.env, "--config", a.config_set);
+  // Under mpirun rank 0 is the learner and ranks 1..N-1 self-play actors;
+  // every rank reads the same configuration.
+  const dist::World& world = dist::world();
+  const int actors = world.size > 1 ? world.size - 1 : 1;
+  muzero::TrainerOptions o = load_config(a.config, a.env, "--config", a.config_set, actors);
   if (a.seed) o.seed = static_cast<std::uint64_t>(*a.seed);
   if (a.stop_when_solved) o.stop_when_solved = true;
   o.checkpoint_dir = a.out;
   const auto env = build_env(a.env);
   check_run_memory(o, *env, registered_time_limit(a.env), a.config_set ? a.config : "(defaults)",
                    a.max_memory_gib);
+  if (!world.root()) {
+    muzero::SelfPlayActor actor(*env, o);
+    dist::serve([&actor](std::uint64_t, const std::string& request) {
+      Vec parameters;
+      std::vector<muzero::EpisodeOrder> orders;
+      muzero::decode_round(request, parameters, orders);
+      return muzero::encode_trajectories(actor.play(parameters, orders));
+    });
+    return 0;
+  }
+  std::optional<dist::Scheduler> remote;
+  if (world.size > 1) remote.emplace();  // stops the actors on every way out
+  SelfPlayTraffic traffic;
 
   // Every output is checked before training starts: the run directory, each
   // file in it, and --json (which must be none of them, nor the config).
@@ -452,6 +535,7 @@ int run_train(const TrainArgs& a, const std::string& command_line) {
   }
 
   muzero::Trainer trainer(*env, o);
+  if (remote) trainer.set_round_player(remote_round_player(*remote, traffic));
   if (a.resume) {
     if (!muzero::Trainer::has_checkpoint(a.out))
       throw make_error("--resume: no checkpoint in '", a.out, "'");
@@ -464,6 +548,7 @@ int run_train(const TrainArgs& a, const std::string& command_line) {
   // What eval needs to rebuild the run: the environment, the seed and the configuration.
   std::ostringstream run;
   run << "env = \"" << a.env << "\"\nseed = " << o.seed << "\n";
+  if (o.episodes_per_round != 1) run << "episodes_per_round = " << o.episodes_per_round << "\n";
   start.set(marker, kRunMarkerText);
   start.set(config_copy, a.config_set ? read_text_file(a.config) : std::string());
   start.set(run_file, run.str());
@@ -487,9 +572,27 @@ int run_train(const TrainArgs& a, const std::string& command_line) {
       std::cerr << os.str() << std::flush;
     });
   const muzero::TrainerSummary s = trainer.run();
+  if (remote) remote->stop();
   if (!a.quiet && tty) std::cerr << "\n";
   if (json) {
-    finish.set(*json, dump(summary_json(env->name(), o.seed, s, command_line)));
+    nlohmann::json j = summary_json(env->name(), o.seed, s, command_line);
+    const double steps = static_cast<double>(s.training_steps);
+    j["selfplay"] = {
+        {"actors", remote ? remote->workers() : 0},
+        {"episodes_per_round", o.episodes_per_round},
+        {"rounds", traffic.rounds},
+        {"bytes_sent", traffic.bytes_sent},
+        {"bytes_received", traffic.bytes_received},
+        {"bytes_per_episode", traffic.episodes > 0
+                                  ? nlohmann::json((traffic.bytes_sent + traffic.bytes_received) /
+                                                   double(traffic.episodes))
+                                  : nlohmann::json(nullptr)},
+        {"bytes_per_training_step",
+         remote && steps > 0 ? nlohmann::json((traffic.bytes_sent + traffic.bytes_received) / steps)
+                             : nlohmann::json(nullptr)},
+        {"seconds_in_self_play", traffic.seconds_waiting},
+        {"env_steps_per_second", s.wall_seconds > 0 ? double(s.env_steps) / s.wall_seconds : 0.0}};
+    finish.set(*json, dump(j));
     finish.commit();
   }
   if (!a.quiet) {
@@ -552,6 +655,9 @@ int run_eval(const EvalArgs& a, const std::string& command_line) {
   run.root().read("env", env_name, kEnvNames);
   // Whatever seed an earlier version wrote.
   run.root().read("seed", seed, 0, std::numeric_limits<long long>::max());
+  // The round size the run trained with (written when it was not 1).
+  int actors = 1;
+  run.root().read("episodes_per_round", actors, 1, 100000);
   run.finish();
   const std::string config_path = (fs::path(a.checkpoint) / "config.toml").string();
   // An empty config.toml is a run on the built-in configuration; anything
@@ -560,7 +666,7 @@ int run_eval(const EvalArgs& a, const std::string& command_line) {
   const bool has_config =
       config_kind != fs::file_type::not_found &&
       !(config_kind == fs::file_type::regular && fs::file_size(config_path, ec) == 0);
-  muzero::TrainerOptions o = load_config(config_path, env_name, "--checkpoint", has_config);
+  muzero::TrainerOptions o = load_config(config_path, env_name, "--checkpoint", has_config, actors);
   o.seed = static_cast<std::uint64_t>(seed);
   const auto env = build_env(env_name);
   check_run_memory(o, *env, registered_time_limit(env_name), has_config ? config_path : run_path,
@@ -622,7 +728,7 @@ int run_eval(const EvalArgs& a, const std::string& command_line) {
 void check_muzero_config(const std::string& text, const std::string& source,
                          const std::string& env) {
   ConfigFile file = ConfigFile::parse(text, source);
-  read_config(file, env);
+  read_config(file, env, 1);
 }
 
 Runner add_muzero_command(CLI::App& app, const std::string& command_line) {

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <climits>
 #include <cstdlib>
+#include <cstring>
 #include <exception>
 #include <mutex>
 #include <thread>
@@ -96,14 +97,18 @@ Scheduler::~Scheduler() {
 
 #ifdef LOOKAHEAD_HAVE_MPI
 
-std::string Scheduler::run(int rank, std::uint64_t task) {
+std::string Scheduler::run(int rank, std::uint64_t task, const std::string& payload) {
   if (stopped_) throw Error("dist::Scheduler: run after stop");
   if (rank < 1 || rank >= world().size)
     throw make_error("dist::Scheduler: rank ", rank, " is not a worker (1..", world().size - 1,
                      ")");
   {
+    // One message: the task number (8 bytes) and the payload.
+    std::string message(sizeof task, '\0');
+    std::memcpy(message.data(), &task, sizeof task);
+    message += payload;
     const std::lock_guard<std::mutex> lock(mpi_mutex);
-    MPI_Send(&task, 1, MPI_UINT64_T, rank, kTask, MPI_COMM_WORLD);
+    send_bytes(message, rank, kTask);
   }
   // Poll, so that the other threads' sends and receives are not blocked
   // while this rank's task runs.
@@ -135,19 +140,29 @@ void Scheduler::stop() {
   for (int r = 1; r < world().size; ++r) MPI_Send(&none, 1, MPI_UINT64_T, r, kStop, MPI_COMM_WORLD);
 }
 
-std::size_t serve(const std::function<std::string(std::uint64_t)>& task) {
+std::size_t serve(const std::function<std::string(std::uint64_t, const std::string&)>& task) {
   const World& w = world();
   if (w.root()) throw Error("dist::serve: rank 0 schedules, it does not serve");
   std::size_t done = 0;
   for (;;) {
-    std::uint64_t index = 0;
     MPI_Status st;
-    MPI_Recv(&index, 1, MPI_UINT64_T, 0, MPI_ANY_TAG, MPI_COMM_WORLD, &st);
-    if (st.MPI_TAG == kStop) return done;
+    MPI_Probe(0, MPI_ANY_TAG, MPI_COMM_WORLD, &st);
+    if (st.MPI_TAG == kStop) {
+      std::uint64_t none = 0;
+      MPI_Recv(&none, 1, MPI_UINT64_T, 0, kStop, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      return done;
+    }
+    int count = 0;
+    MPI_Get_count(&st, MPI_CHAR, &count);
+    std::string message(static_cast<std::size_t>(count), '\0');
+    MPI_Recv(message.data(), count, MPI_CHAR, 0, st.MPI_TAG, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
     std::string out;
     int tag = kOutput;
     try {
-      out = task(index);
+      std::uint64_t index = 0;
+      if (message.size() < sizeof index) throw Error("dist: a task message without its number");
+      std::memcpy(&index, message.data(), sizeof index);
+      out = task(index, message.substr(sizeof index));
     } catch (const std::exception& e) {
       out = e.what();
       tag = kFailed;
@@ -157,9 +172,13 @@ std::size_t serve(const std::function<std::string(std::uint64_t)>& task) {
   }
 }
 
+std::size_t serve(const std::function<std::string(std::uint64_t)>& task) {
+  return serve([&task](std::uint64_t index, const std::string&) { return task(index); });
+}
+
 #else
 
-std::string Scheduler::run(int, std::uint64_t) {
+std::string Scheduler::run(int, std::uint64_t, const std::string&) {
   throw Error("dist::Scheduler: this build has no MPI support");
 }
 
@@ -168,6 +187,10 @@ void Scheduler::stop() {
 }
 
 std::size_t serve(const std::function<std::string(std::uint64_t)>&) {
+  throw Error("dist::serve: this build has no MPI support");
+}
+
+std::size_t serve(const std::function<std::string(std::uint64_t, const std::string&)>&) {
   throw Error("dist::serve: this build has no MPI support");
 }
 

@@ -114,6 +114,57 @@ BOOST_AUTO_TEST_CASE(a_sweep_on_two_ranks_equals_the_single_process_sweep) {
              std::string::npos);
 }
 
+// The log without its wall-time column.
+std::vector<std::vector<double>> log_numbers(const fs::path& run) {
+  const CsvTable t = read_csv((run / "log.csv").string());
+  std::vector<std::vector<double>> rows;
+  for (const auto& r : t.rows) {
+    std::vector<double> kept;
+    for (std::size_t c = 0; c < t.header.size(); ++c)
+      if (!is_timing(t.header[c])) kept.push_back(std::isnan(r[c]) ? -12345.0 : r[c]);
+    rows.push_back(kept);
+  }
+  return rows;
+}
+
+BOOST_AUTO_TEST_CASE(muzero_self_play_on_actor_ranks_equals_the_single_process_run) {
+  const fs::path dir = cli_tmp_dir("mpi");
+  const fs::path config = dir / "tiny.toml", rounds = dir / "tiny-rounds.toml";
+  std::ofstream(config) << test::kTinyMuzeroConfig;
+  std::ofstream(rounds) << test::kTinyMuzeroConfig << "[selfplay]\nepisodes_per_round = 2\n";
+  const auto train = [&](const fs::path& cfg, const std::string& name, int ranks) {
+    const fs::path out = dir / name;
+    fs::remove_all(out);
+    const std::string args = "muzero train --quiet --config '" + cfg.string() + "' --out '" +
+                             out.string() + "' --json '" + (dir / (name + ".json")).string() + "'";
+    const auto r = ranks == 1 ? run_cli(args, name, "mpi") : run_mpi(ranks, args, name);
+    BOOST_REQUIRE_MESSAGE(r.code == 0, r.err);
+    return out;
+  };
+  // One actor plays every episode: the serial loop, bit for bit.
+  const fs::path one = train(config, "mz-one", 1), two = train(config, "mz-two", 2);
+  BOOST_TEST(log_numbers(one) == log_numbers(two));
+  // Two actors: rounds of two episodes, as the same rounds in one process.
+  const fs::path local = train(rounds, "mz-rounds", 1), three = train(config, "mz-three", 3);
+  BOOST_TEST(log_numbers(local) == log_numbers(three));
+  BOOST_TEST(log_numbers(local) != log_numbers(one));
+  const std::string json = read_text_file((dir / "mz-three.json").string());
+  BOOST_TEST(contains(json, "\"actors\": 2"), json);
+  BOOST_TEST(contains(json, "\"episodes_per_round\": 2"), json);
+  BOOST_TEST(contains(read_text_file((three / "run.toml").string()), "episodes_per_round = 2"));
+  // eval rebuilds the run with its round size (the checkpoint would not match otherwise).
+  const auto e =
+      run_cli("muzero eval --episodes 2 --checkpoint '" + three.string() + "'", "mz-eval", "mpi");
+  BOOST_TEST(e.code == 0, e.err);
+  // Resumed on another number of actors, the round size differs: refused by name.
+  const auto resumed = run_mpi(2,
+                               "muzero train --quiet --resume --config '" + config.string() +
+                                   "' --out '" + three.string() + "'",
+                               "mz-resume");
+  BOOST_TEST(resumed.code == 2);
+  BOOST_TEST(contains(resumed.err, "selfplay.episodes_per_round"), resumed.err);
+}
+
 BOOST_AUTO_TEST_CASE(a_refused_output_ends_every_rank_with_the_message) {
   const fs::path file = cli_tmp_dir("mpi") / "a-file";
   {

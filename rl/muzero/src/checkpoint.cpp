@@ -26,6 +26,8 @@
 #include <lookahead/rl/nn/binary_io.hpp>
 #include <lookahead/rl/nn/serialization.hpp>
 
+#include "trajectory_io.hpp"
+
 namespace lookahead::muzero {
 
 namespace {
@@ -89,17 +91,7 @@ void write_replay(BinaryWriter& w, const ReplayBuffer& replay) {
   for (const std::uint64_t s : rs.s) w.u64(s);
   w.u64(replay.num_trajectories());
   for (std::size_t i = 0; i < replay.num_trajectories(); ++i) {
-    const Trajectory& tr = replay.trajectory(i);
-    w.u64(tr.steps());
-    for (const Vec& o : tr.observations) w.vec(o);
-    for (std::size_t t = 0; t < tr.steps(); ++t) {
-      w.i64(tr.actions[t]);
-      w.f64(tr.rewards[t]);
-      w.f64(tr.root_values[t]);
-      w.vec(tr.policies[t]);
-    }
-    w.u32(tr.terminated ? 1 : 0);
-    w.f64(tr.final_value);
+    detail::write_trajectory(w, replay.trajectory(i));
     for (const double p : replay.priorities(i)) w.f64(p);
   }
   w.f64(replay.max_priority());
@@ -112,18 +104,8 @@ void read_replay(BinaryReader& r, const std::string& path, ReplayBuffer& replay)
   for (std::uint64_t& s : rs.s) s = r.u64();
   const std::size_t n = r.count(8);
   for (std::size_t i = 0; i < n; ++i) {
-    Trajectory tr;
-    const std::size_t steps = r.count(8);
-    for (std::size_t t = 0; t <= steps; ++t) tr.observations.push_back(r.vec());
-    for (std::size_t t = 0; t < steps; ++t) {
-      tr.actions.push_back(static_cast<int>(r.i64()));
-      tr.rewards.push_back(r.f64());
-      tr.root_values.push_back(r.f64());
-      tr.policies.push_back(r.vec());
-    }
-    tr.terminated = r.u32() != 0;
-    tr.final_value = r.f64();
-    std::vector<double> priorities(steps);
+    Trajectory tr = detail::read_trajectory(r);
+    std::vector<double> priorities(tr.steps());
     for (double& p : priorities) p = r.f64();
     replay.add(std::move(tr));
     if (replay.num_trajectories() != i + 1)
@@ -231,6 +213,10 @@ void check_fingerprint(BinaryReader& r, const std::string& path,
       throw make_error(path, ": written by another configuration: '", k, "' is ", it->second,
                        " there and ", v, " here");
   }
+  for (const auto& [k, v] : theirs)
+    if (std::none_of(mine.begin(), mine.end(), [&](const auto& kv) { return kv.first == k; }))
+      throw make_error(path, ": written by another configuration: '", k, "' is ", v,
+                       " there and not set here");
   if (theirs.size() != mine.size())
     throw make_error(path, ": written by another configuration (", theirs.size(),
                      " fields, expected ", mine.size(), ")");

@@ -1,5 +1,6 @@
 #include <lookahead/rl/muzero/trainer.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -7,6 +8,9 @@
 
 #include <lookahead/dynamics/csv.hpp>
 #include <lookahead/dynamics/error.hpp>
+#include <lookahead/rl/nn/binary_io.hpp>
+
+#include "trajectory_io.hpp"
 
 namespace lookahead::muzero {
 
@@ -119,6 +123,9 @@ void TrainerOptions::validate() const {
     throw make_error("TrainerOptions: eval_episodes = ", eval_episodes, " must be >= 1");
   if (solve_threshold && !std::isfinite(*solve_threshold))
     throw make_error("TrainerOptions: solve_threshold = ", *solve_threshold, " must be finite");
+  if (episodes_per_round < 1 || episodes_per_round > 100000)
+    throw make_error("TrainerOptions: episodes_per_round = ", episodes_per_round,
+                     " must be in [1, 100000]");
   if (checkpoint_interval_episodes < 1)
     throw make_error("TrainerOptions: checkpoint_interval_episodes = ",
                      checkpoint_interval_episodes, " must be >= 1");
@@ -285,6 +292,10 @@ std::vector<std::pair<std::string, std::string>> Trainer::fingerprint() const {
       {"eval.episodes", std::to_string(o.eval_episodes)},
       {"eval.solve_threshold", num(summary_.solve_threshold)},
   };
+  // Only a value other than the serial loop's, so that checkpoints from
+  // before rounds existed still match.
+  if (o.episodes_per_round != 1)
+    f.emplace_back("selfplay.episodes_per_round", std::to_string(o.episodes_per_round));
   std::string steps;
   for (const auto& [threshold, value] : o.temperature.steps)
     steps += (steps.empty() ? "" : ";") + std::to_string(threshold) + ":" + num(value);
@@ -292,16 +303,21 @@ std::vector<std::pair<std::string, std::string>> Trainer::fingerprint() const {
   return f;
 }
 
-Trajectory Trainer::play_episode(std::int64_t episode_index, double temperature) {
+namespace {
+
+// One self-play episode: the same numbers whoever plays it, given the
+// weights in `networks`, the run's options and the episode's index.
+Trajectory play_one(const Environment& prototype, MuZeroNetworks& networks, Agent& agent,
+                    const TrainerOptions& options, std::int64_t episode_index, double temperature) {
   const auto index = static_cast<std::uint64_t>(episode_index);
-  auto env = env_->clone();
+  auto env = prototype.clone();
   Trajectory tr;
-  tr.observations.push_back(env->reset(derive_seed(options_.seed, 3, index)));
-  agent_.begin_episode(derive_seed(options_.seed, 4, index));
-  const int frames = options_.replay.stack_frames;
+  tr.observations.push_back(env->reset(derive_seed(options.seed, 3, index)));
+  agent.begin_episode(derive_seed(options.seed, 4, index));
+  const int frames = options.replay.stack_frames;
   for (;;) {
     const Vec input = stack_observations(tr, tr.observations.size() - 1, frames);
-    const Decision d = agent_.act(networks_, input, temperature);
+    const Decision d = agent.act(networks, input, temperature);
     const Step s = env->step(Vec::Constant(1, static_cast<double>(d.action)));
     tr.actions.push_back(d.action);
     tr.rewards.push_back(s.reward);
@@ -316,14 +332,41 @@ Trajectory Trainer::play_episode(std::int64_t episode_index, double temperature)
       // The return goes on past the time limit: bootstrap from the model's value there.
       tr.terminated = false;
       search::Inference inf;
-      networks_.begin_search();
-      networks_.initial_inference_from_observation(
+      networks.begin_search();
+      networks.initial_inference_from_observation(
           stack_observations(tr, tr.observations.size() - 1, frames), inf);
       tr.final_value = inf.value;
       break;
     }
   }
   return tr;
+}
+
+}  // namespace
+
+Trajectory Trainer::play_episode(std::int64_t episode_index, double temperature) {
+  return play_one(*env_, networks_, agent_, options_, episode_index, temperature);
+}
+
+SelfPlayActor::SelfPlayActor(const Environment& environment, TrainerOptions options)
+    : env_(checked_discrete(environment).clone()),
+      options_((options.validate(), std::move(options))),
+      networks_(resolve_networks(options_, *env_)),
+      agent_(options_.agent) {}
+
+SelfPlayActor::~SelfPlayActor() = default;
+
+std::vector<Trajectory> SelfPlayActor::play(const Vec& parameters,
+                                            const std::vector<EpisodeOrder>& orders) {
+  if (parameters.size() != networks_.num_parameters())
+    throw make_error("SelfPlayActor: ", parameters.size(), " weights for networks of ",
+                     networks_.num_parameters());
+  networks_.set_all_parameters(parameters);
+  std::vector<Trajectory> out;
+  out.reserve(orders.size());
+  for (const EpisodeOrder& o : orders)
+    out.push_back(play_one(*env_, networks_, agent_, options_, o.index, o.temperature));
+  return out;
 }
 
 void Trainer::train_until_ratio(LogRow& row) {
@@ -415,41 +458,118 @@ TrainerSummary Trainer::run() {
       summary_.status = TrainerStatus::Solved;
       break;
     }
-    LogRow row;
-    row.temperature = options_.temperature.at(summary_.episodes, summary_.training_steps);
-    Trajectory tr = play_episode(summary_.episodes, row.temperature);
-    for (double r : tr.rewards) row.episode_return += r;
-    row.episode_length = static_cast<std::int64_t>(tr.steps());
-    summary_.env_steps += row.episode_length;
-    ++summary_.episodes;
-    replay_.add(std::move(tr));
-    train_until_ratio(row);
-    if (summary_.status == TrainerStatus::NonFiniteLoss) {
+    // A round: its episodes all played with the weights of now.
+    std::int64_t round = options_.episodes_per_round;
+    if (options_.max_episodes > 0)
+      round = std::min(round, options_.max_episodes - summary_.episodes);
+    std::vector<EpisodeOrder> orders;
+    for (std::int64_t j = 0; j < round; ++j)
+      orders.push_back({summary_.episodes + j,
+                        options_.temperature.at(summary_.episodes + j, summary_.training_steps)});
+    std::vector<Trajectory> played;
+    if (round_player_) {
+      played = round_player_(networks_.all_parameters(), orders);
+      if (played.size() != orders.size())
+        throw make_error("Trainer: the round player returned ", played.size(), " trajectories for ",
+                         orders.size(), " episodes");
+    } else {
+      for (const EpisodeOrder& o : orders) played.push_back(play_episode(o.index, o.temperature));
+    }
+    const std::int64_t episodes_before = summary_.episodes;
+    for (std::size_t j = 0; j < played.size(); ++j) {
+      Trajectory& tr = played[j];
+      LogRow row;
+      row.temperature = orders[j].temperature;
+      for (double r : tr.rewards) row.episode_return += r;
+      row.episode_length = static_cast<std::int64_t>(tr.steps());
+      summary_.env_steps += row.episode_length;
+      ++summary_.episodes;
+      replay_.add(std::move(tr));
+      const bool last = j + 1 == played.size();
+      if (last) {
+        train_until_ratio(row);
+      } else {
+        row.loss_total = row.loss_policy = row.loss_value = row.loss_reward = kNaN;
+      }
+      if (summary_.status == TrainerStatus::NonFiniteLoss) {
+        row.episode = summary_.episodes;
+        row.env_steps = summary_.env_steps;
+        row.training_steps = summary_.training_steps;
+        update_wall();
+        row.wall_seconds = summary_.wall_seconds;
+        row.eval_mean_return = row.eval_std_return = kNaN;
+        log_.push_back(row);
+        // No checkpoint: the one on disk is the last good state.
+        return summary_;
+      }
+      update_wall();
+      if (last)
+        maybe_evaluate(row);
+      else
+        row.eval_mean_return = row.eval_std_return = kNaN;
+      update_wall();
       row.episode = summary_.episodes;
       row.env_steps = summary_.env_steps;
       row.training_steps = summary_.training_steps;
-      update_wall();
       row.wall_seconds = summary_.wall_seconds;
-      row.eval_mean_return = row.eval_std_return = kNaN;
       log_.push_back(row);
-      // No checkpoint: the one on disk is the last good state.
-      return summary_;
+      if (progress_) progress_(TrainerProgress{summary_, log_.back(), options_});
     }
-    update_wall();
-    maybe_evaluate(row);
-    update_wall();
-    row.episode = summary_.episodes;
-    row.env_steps = summary_.env_steps;
-    row.training_steps = summary_.training_steps;
-    row.wall_seconds = summary_.wall_seconds;
-    log_.push_back(row);
-    if (progress_) progress_(TrainerProgress{summary_, log_.back(), options_});
-    if (!options_.checkpoint_dir.empty() &&
-        summary_.episodes % options_.checkpoint_interval_episodes == 0)
+    // Checkpoints only at round boundaries, where the state is whole.
+    const std::int64_t every = options_.checkpoint_interval_episodes;
+    if (!options_.checkpoint_dir.empty() && summary_.episodes / every > episodes_before / every)
       save_checkpoint(options_.checkpoint_dir);
   }
   if (!options_.checkpoint_dir.empty()) save_checkpoint(options_.checkpoint_dir);
   return summary_;
+}
+
+namespace {
+
+constexpr std::uint64_t kRoundMagic = 0x31646e756f72786dULL;       // "mxround1"
+constexpr std::uint64_t kTrajectoriesMagic = 0x316a617274786dULL;  // "mxtraj1"
+
+}  // namespace
+
+std::string encode_round(const Vec& parameters, const std::vector<EpisodeOrder>& orders) {
+  nn::BinaryWriter w;
+  w.u64(kRoundMagic);
+  w.vec(parameters);
+  w.u64(orders.size());
+  for (const EpisodeOrder& o : orders) {
+    w.i64(o.index);
+    w.f64(o.temperature);
+  }
+  return w.take();
+}
+
+void decode_round(const std::string& bytes, Vec& parameters, std::vector<EpisodeOrder>& orders) {
+  nn::BinaryReader r(bytes, "self-play round", "round request");
+  if (r.u64() != kRoundMagic) throw Error("self-play round: not a round request");
+  parameters = r.vec();
+  orders.assign(r.count(16), EpisodeOrder{});
+  for (EpisodeOrder& o : orders) {
+    o.index = r.i64();
+    o.temperature = r.f64();
+  }
+  if (!r.at_end()) throw Error("self-play round: bytes after the orders");
+}
+
+std::string encode_trajectories(const std::vector<Trajectory>& trajectories) {
+  nn::BinaryWriter w;
+  w.u64(kTrajectoriesMagic);
+  w.u64(trajectories.size());
+  for (const Trajectory& tr : trajectories) detail::write_trajectory(w, tr);
+  return w.take();
+}
+
+std::vector<Trajectory> decode_trajectories(const std::string& bytes) {
+  nn::BinaryReader r(bytes, "self-play trajectories", "trajectories");
+  if (r.u64() != kTrajectoriesMagic) throw Error("self-play trajectories: not trajectories");
+  std::vector<Trajectory> out(r.count(8));
+  for (Trajectory& tr : out) tr = detail::read_trajectory(r);
+  if (!r.at_end()) throw Error("self-play trajectories: bytes after the last one");
+  return out;
 }
 
 // save_checkpoint, load_checkpoint and has_checkpoint are in checkpoint.cpp.

@@ -45,7 +45,9 @@ class Scheduler {
   int workers() const { return world().size - 1; }
   /// Has rank `rank` run task `task` and returns its output; Error naming the
   /// rank, the task and the worker's message when the task threw there.
-  std::string run(int rank, std::uint64_t task);
+  std::string run(int rank, std::uint64_t task) { return run(rank, task, std::string()); }
+  /// The same with `payload` sent along with the task (e.g. network weights).
+  std::string run(int rank, std::uint64_t task, const std::string& payload);
   /// Sends every worker the order to stop; later run() calls are errors.
   void stop();
 
@@ -57,5 +59,7 @@ class Scheduler {
 /// sends back its output (or the message of what it threw), until rank 0
 /// says stop. Returns the number of tasks run.
 std::size_t serve(const std::function<std::string(std::uint64_t)>& task);
+/// The same for tasks sent with a payload (Scheduler::run's third argument).
+std::size_t serve(const std::function<std::string(std::uint64_t, const std::string&)>& task);
 
 }  // namespace lookahead::dist

@@ -13,8 +13,9 @@
 /// Determinism: episode i is reset with a seed derived from (seed, i) and the
 /// agent is reseeded per episode, the replay buffer's generator and
 /// priorities are part of the checkpoint, reanalyse takes the first samples of
-/// each batch (no generator), and training happens only between episodes. So a run that is
-/// stopped (at an episode boundary) and resumed from its checkpoint produces
+/// each batch (no generator), and training happens only between rounds of
+/// episodes (TrainerOptions::episodes_per_round, 1 by default). So a run that is
+/// stopped (at a round boundary) and resumed from its checkpoint produces
 /// the same numbers as an uninterrupted run with the same seed; only wall
 /// times differ.
 
@@ -90,6 +91,12 @@ struct TrainerOptions {
   std::int64_t checkpoint_interval_episodes = 20;
   /// Seeds the networks, the replay buffer, the episodes and the agent.
   std::uint64_t seed = 0;
+  /// Self-play episodes per round, 1-100000: a round's episodes are all
+  /// played with the weights of the round's start (here, or by actors in
+  /// other processes: set_round_player), then stored in episode order and
+  /// trained on. The numbers depend on this value, not on who played. 1 is
+  /// the serial loop (train after every episode).
+  int episodes_per_round = 1;
 
   /// Throws Error naming the bad field and its value.
   void validate() const;
@@ -183,6 +190,19 @@ struct TrainerProgress {
 };
 using ProgressCallback = std::function<void(const TrainerProgress&)>;
 
+/// One episode of a round: its index in the run (which seeds its reset and
+/// its agent) and the temperature of its moves.
+struct EpisodeOrder {
+  std::int64_t index = 0;
+  double temperature = 1.0;
+};
+
+/// Plays a round's episodes with the network weights `parameters`
+/// (MuZeroNetworks::all_parameters) and returns one trajectory per order, in
+/// order: exactly what SelfPlayActor::play returns for them.
+using RoundPlayer = std::function<std::vector<Trajectory>(const Vec& parameters,
+                                                          const std::vector<EpisodeOrder>& orders)>;
+
 /// The learning loop. Holds its own clone of the environment.
 class Trainer {
  public:
@@ -193,6 +213,10 @@ class Trainer {
   Trainer& operator=(const Trainer&) = delete;
 
   void set_progress(ProgressCallback callback) { progress_ = std::move(callback); }
+  /// Who plays each round's episodes (default: this trainer, one after the
+  /// other). The player must return what SelfPlayActor would: the run's
+  /// numbers stay the same whoever plays.
+  void set_round_player(RoundPlayer player) { round_player_ = std::move(player); }
   /// Runs until a budget is reached, the run is solved (if asked) or a loss is
   /// not finite; may be called again after raising the budget.
   TrainerSummary run();
@@ -236,7 +260,35 @@ class Trainer {
   std::vector<LogRow> log_;
   std::int64_t next_eval_at_ = 0;
   ProgressCallback progress_;
+  RoundPlayer round_player_;
 };
+
+/// Self-play without a learner: plays the episodes a trainer of the same
+/// environment and options would play with the same weights, e.g. on another
+/// MPI rank. Holds its own networks, agent and environment.
+class SelfPlayActor {
+ public:
+  SelfPlayActor(const Environment& environment, TrainerOptions options);
+  ~SelfPlayActor();
+  SelfPlayActor(const SelfPlayActor&) = delete;
+  SelfPlayActor& operator=(const SelfPlayActor&) = delete;
+  /// Error when `parameters` has the wrong size.
+  std::vector<Trajectory> play(const Vec& parameters, const std::vector<EpisodeOrder>& orders);
+
+ private:
+  std::unique_ptr<Environment> env_;
+  TrainerOptions options_;
+  MuZeroNetworks networks_;
+  Agent agent_;
+};
+
+/// A round's request (weights and orders) and its trajectories as bytes,
+/// exact (every double's bits), for sending between processes. Decoding
+/// errors say what is malformed.
+std::string encode_round(const Vec& parameters, const std::vector<EpisodeOrder>& orders);
+void decode_round(const std::string& bytes, Vec& parameters, std::vector<EpisodeOrder>& orders);
+std::string encode_trajectories(const std::vector<Trajectory>& trajectories);
+std::vector<Trajectory> decode_trajectories(const std::string& bytes);
 
 /// A stable mix of two seeds (the trainer's derived seeds).
 std::uint64_t derive_seed(std::uint64_t seed, std::uint64_t stream, std::uint64_t index = 0);
