@@ -68,6 +68,11 @@ struct Outcome {
   int others_at_start = 0, others_at_end = 0;
   double load_at_start = -1.0, load_at_end = -1.0;
   std::string error;
+  /// Each cell's id and wall seconds as measured by the scheduler (on a
+  /// rank: from sending it to receiving its output), in cell order; NaN for
+  /// a cell reused from the store.
+  std::vector<std::string> cell_ids;
+  std::vector<double> cell_seconds;
 };
 
 struct ReportConfig {
@@ -124,6 +129,23 @@ struct ReportInputs {
   std::string started;
   nlohmann::json machine;
 };
+
+/// What this run's measured cell times say about running it on more
+/// processes: list scheduling of every cell run here (cells reused from the
+/// store are left out), longest first, onto 1, 2, 8, 32 and 128 workers.
+struct Makespan {
+  std::size_t cells = 0;  // cells with a measured time
+  double total_seconds = 0.0;
+  std::string longest;  // "experiment/cell"
+  double longest_seconds = 0.0;
+  struct Row {
+    int workers = 1;
+    double seconds = 0.0;      // simulated
+    double lower_bound = 0.0;  // max(longest cell, total / workers)
+  };
+  std::vector<Row> rows;
+};
+Makespan simulated_makespan(const std::vector<Planned>& plan, const std::vector<Outcome>& outcomes);
 
 /// The report: claims at a glance, then every question with the
 /// experiments that answer it, their figures, tables and findings.

@@ -219,6 +219,20 @@ ReportDocument build_document(const ReportInputs& in) {
       "Beside: how many other experiments were running when it started / ended; "
       "load: the machine's 1-minute load average at those moments.");
   doc.table({"experiment", "family", "wall seconds", "threads", "beside", "load"}, runs);
+  const Makespan m = simulated_makespan(plan, outcomes);
+  if (m.cells > 0) {
+    std::vector<std::vector<std::string>> rows;
+    for (const auto& r : m.rows)
+      rows.push_back({std::to_string(r.workers), lab::format_quoted(r.seconds),
+                      lab::format_quoted(r.lower_bound)});
+    doc.paragraph("On more processes (`mpirun`, docs/distributed.md): the " +
+                  std::to_string(m.cells) + " cells run here took " +
+                  lab::format_quoted(m.total_seconds) + " s in all, the longest `" + m.longest +
+                  "` " + lab::format_quoted(m.longest_seconds) +
+                  " s. Scheduled longest first onto more workers (each cell as long as it took "
+                  "here), the report's cells would take:");
+    doc.table({"workers", "simulated seconds", "lower bound"}, rows);
+  }
   return doc;
 }
 

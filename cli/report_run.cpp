@@ -109,12 +109,15 @@ std::vector<Outcome> run_plan(std::vector<Planned>& plan, int jobs, bool quiet,
     outcomes[i].error = errors[i];
     if (!errors[i].empty()) weight[i] = 0.1;
     progress[i].parts.resize(progress[i].remaining);
+    outcomes[i].cell_ids.resize(progress[i].remaining);
+    outcomes[i].cell_seconds.assign(progress[i].remaining, std::nan(""));
     // A whole experiment reports its runs; a split one's finished cells are
     // counted by the scheduler.
     plan[i].settings.progress = [&fraction, i](int done, int total) {
       if (total > 0) fraction[i] = std::clamp(double(done) / total, 0.0, 1.0);
     };
   }
+  for (const Item& it : items) outcomes[it.experiment].cell_ids[it.cell.index] = it.cell.id;
   double total_weight = 0.0;
   for (double w : weight) total_weight += w;
   // The longest cells first, so that the last to finish is a short one.
@@ -218,6 +221,7 @@ std::vector<Outcome> run_plan(std::vector<Planned>& plan, int jobs, bool quiet,
       lock.unlock();
       lab::ExperimentResult part;
       std::string error;
+      const auto cell_start = Clock::now();
       try {
         // On its own thread here, or on MPI rank job + 1 (the same cell of
         // the same plan there) with its output sent back as exact text.
@@ -229,7 +233,9 @@ std::vector<Outcome> run_plan(std::vector<Planned>& plan, int jobs, bool quiet,
       } catch (const std::exception& e) {
         error = e.what();
       }
+      const double cell_seconds = std::chrono::duration<double>(Clock::now() - cell_start).count();
       lock.lock();
+      outcomes[i].cell_seconds[it.cell.index] = cell_seconds;
       --running;
       --running_of[i];
       if (alone) exclusive = false;

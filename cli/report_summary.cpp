@@ -1,5 +1,7 @@
 // `lookahead report`: summary.json — what was run, on which machine, every
 // table and every finding with the numbers it quotes, and the questions.
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <thread>
 
@@ -28,6 +30,28 @@ nlohmann::json machine_json() {
   struct utsname u {};
   if (::uname(&u) == 0) j["os"] = std::string(u.sysname) + " " + u.release;
   return j;
+}
+
+Makespan simulated_makespan(const std::vector<Planned>& plan,
+                            const std::vector<Outcome>& outcomes) {
+  Makespan m;
+  std::vector<double> times;
+  for (std::size_t i = 0; i < outcomes.size() && i < plan.size(); ++i)
+    for (std::size_t c = 0; c < outcomes[i].cell_seconds.size(); ++c) {
+      const double t = outcomes[i].cell_seconds[c];
+      if (std::isnan(t)) continue;
+      times.push_back(t);
+      m.total_seconds += t;
+      if (t > m.longest_seconds) {
+        m.longest_seconds = t;
+        m.longest = plan[i].spec->name + "/" + outcomes[i].cell_ids[c];
+      }
+    }
+  m.cells = times.size();
+  for (const int w : {1, 2, 8, 32, 128})
+    m.rows.push_back({w, lab::list_schedule_makespan(times, w),
+                      std::max(m.longest_seconds, m.total_seconds / w)});
+  return m;
 }
 
 nlohmann::json summary_json(const ReportInputs& in) {
@@ -61,6 +85,13 @@ nlohmann::json summary_json(const ReportInputs& in) {
     x["beside"] = {{"at_start", o.others_at_start}, {"at_end", o.others_at_end}};
     x["load_average"] = {{"at_start", o.load_at_start}, {"at_end", o.load_at_end}};
     x["params"] = plan[i].settings.params;
+    nlohmann::json cells = nlohmann::json::array();
+    for (std::size_t c = 0; c < o.cell_ids.size(); ++c)
+      cells.push_back(
+          {{"id", o.cell_ids[c]},
+           {"seconds", std::isnan(o.cell_seconds[c]) ? nlohmann::json(nullptr)
+                                                     : nlohmann::json(o.cell_seconds[c])}});
+    x["cells"] = cells;
     nlohmann::json tables = nlohmann::json::array();
     const auto& files = in.files.at(e.name);
     for (std::size_t t = 0; t < e.tables.size(); ++t) {
@@ -106,6 +137,20 @@ nlohmann::json summary_json(const ReportInputs& in) {
     exps.push_back(x);
   }
   j["experiments"] = exps;
+  const Makespan m = simulated_makespan(plan, outcomes);
+  nlohmann::json rows = nlohmann::json::array();
+  for (const auto& r : m.rows)
+    rows.push_back(
+        {{"workers", r.workers}, {"seconds", r.seconds}, {"lower_bound", r.lower_bound}});
+  j["makespan"] = {{"cells_measured", m.cells},
+                   {"cell_seconds_total", m.total_seconds},
+                   {"longest_cell", m.longest},
+                   {"longest_cell_seconds", m.longest_seconds},
+                   {"simulated", rows},
+                   {"note",
+                    "list scheduling (longest first) of the cell times measured in this run, "
+                    "each as it ran here (beside the other jobs); dispatch overhead included "
+                    "where cells ran on MPI ranks"}};
   nlohmann::json qs = nlohmann::json::array();
   for (const auto& q : lab::questions()) {
     nlohmann::json claims = nlohmann::json::array();

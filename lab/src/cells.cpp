@@ -3,11 +3,14 @@
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
+#include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <exception>
 #include <filesystem>
+#include <functional>
 #include <mutex>
+#include <queue>
 #include <set>
 #include <thread>
 
@@ -174,6 +177,25 @@ ExperimentResult combine_cells(const ExperimentSpec& spec, const ExperimentSetti
   e.name = spec.name;
   check_result(spec, e);
   return e;
+}
+
+double list_schedule_makespan(std::vector<double> seconds, int workers) {
+  if (workers < 1) throw make_error("list_schedule_makespan: workers = ", workers, " must be >= 1");
+  for (const double s : seconds)
+    if (!std::isfinite(s) || s < 0.0)
+      throw make_error("list_schedule_makespan: a cell of ", s, " seconds");
+  std::sort(seconds.begin(), seconds.end(), std::greater<>());
+  // The free times of the workers, the earliest on top.
+  std::priority_queue<double, std::vector<double>, std::greater<>> free_at;
+  for (int w = 0; w < workers; ++w) free_at.push(0.0);
+  double end = 0.0;
+  for (const double s : seconds) {
+    const double start = free_at.top();
+    free_at.pop();
+    free_at.push(start + s);
+    end = std::max(end, start + s);
+  }
+  return end;
 }
 
 ExperimentResult run_cells(const ExperimentSpec& spec, const ExperimentSettings& settings) {

@@ -89,6 +89,20 @@ BOOST_AUTO_TEST_CASE(tiny_report_has_every_file_and_consistent_numbers) {
     BOOST_TEST(j.contains(k), k);
   BOOST_TEST(j.at("profile").get<std::string>() == "tiny");
   BOOST_REQUIRE(j.at("experiments").size() >= 8u);
+  // Every cell's measured time, and the makespan they imply on more workers:
+  // one worker takes their sum, none beats its lower bound.
+  double cell_total = 0.0;
+  for (const auto& e : j.at("experiments"))
+    for (const auto& c : e.at("cells")) cell_total += c.at("seconds").get<double>();
+  const auto& makespan = j.at("makespan");
+  BOOST_TEST(makespan.at("cell_seconds_total").get<double>() == cell_total,
+             boost::test_tools::tolerance(1e-9));
+  for (const auto& r : makespan.at("simulated")) {
+    BOOST_TEST(r.at("seconds").get<double>() >= r.at("lower_bound").get<double>() - 1e-9);
+    if (r.at("workers") == 1)
+      BOOST_TEST(r.at("seconds").get<double>() == cell_total, boost::test_tools::tolerance(1e-9));
+  }
+  BOOST_TEST(contains(md, "simulated seconds"));
   int findings = 0;
   for (const auto& e : j.at("experiments")) {
     for (const auto& t : e.at("tables")) {

@@ -94,6 +94,27 @@ ExperimentSpec toy_spec() {
 
 BOOST_AUTO_TEST_SUITE(lab_cells)
 
+BOOST_AUTO_TEST_CASE(the_simulated_makespan_follows_longest_first_list_scheduling) {
+  // 7, 5, 4, 3, 1 on two workers: 7 | 5, then 4 joins 5 (9), 3 joins 7 (10),
+  // 1 joins 9: max(10, 10) = 10.
+  const std::vector<double> cells = {3, 7, 1, 5, 4};
+  BOOST_TEST(lab::list_schedule_makespan(cells, 2) == 10.0);
+  BOOST_TEST(lab::list_schedule_makespan(cells, 1) == 20.0);  // the sum
+  BOOST_TEST(lab::list_schedule_makespan(cells, 5) == 7.0);   // the longest cell
+  BOOST_TEST(lab::list_schedule_makespan(cells, 100) == 7.0);
+  BOOST_TEST(lab::list_schedule_makespan({}, 3) == 0.0);
+  // Never below either bound: the longest cell and the total over the workers.
+  const std::vector<double> many = {2.5, 9, 1, 1, 4, 4, 3, 8, 0.5, 6};
+  for (int w = 1; w <= 12; ++w) {
+    const double m = lab::list_schedule_makespan(many, w);
+    BOOST_TEST(m >= 9.0);
+    BOOST_TEST(m >= 39.0 / w - 1e-12);
+    BOOST_TEST(m <= 39.0 / w + 9.0);  // the list-scheduling bound
+  }
+  BOOST_CHECK_THROW(lab::list_schedule_makespan(cells, 0), Error);
+  BOOST_CHECK_THROW(lab::list_schedule_makespan({1.0, -2.0}, 2), Error);
+}
+
 BOOST_AUTO_TEST_CASE(encoding_round_trips_every_bit_and_byte) {
   ExperimentResult r;
   r.name = "x";

@@ -38,6 +38,12 @@ ExperimentResult combine_cells(const ExperimentSpec& spec, const ExperimentSetti
 /// then combines them; what run_experiment does for a spec that splits.
 ExperimentResult run_cells(const ExperimentSpec& spec, const ExperimentSettings& settings);
 
+/// The time `workers` processes need for cells of these durations when each
+/// takes the longest cell left as soon as it is free (the report's and the
+/// sweep's schedule): the simulated makespan. Error for workers < 1 or a
+/// negative or non-finite duration; 0 for no cells.
+double list_schedule_makespan(std::vector<double> seconds, int workers);
+
 /// What a cell's output depends on, as one line of text: the experiment, the
 /// profile, seeds, base seed, every overridden setting and the cell id (not
 /// the thread count, which changes no number).
