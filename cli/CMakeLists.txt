@@ -10,7 +10,7 @@ lookahead_project_options(lookahead_cli_support)
 add_executable(lookahead main.cpp cli_util.cpp plot.cpp rollout_command.cpp mpc_command.cpp
   experiment_command.cpp value_command.cpp experiment_output.cpp
   report_command.cpp report_plan.cpp report_run.cpp report_build.cpp report_summary.cpp
-  report_install.cpp sweep_command.cpp)
+  report_install.cpp sweep_command.cpp sweep_plan.cpp)
 target_link_libraries(lookahead PRIVATE lookahead_cli_support lookahead::lab_all lookahead::dist lookahead::mpc CLI11::CLI11
   nlohmann_json::nlohmann_json PkgConfig::TOMLPP)
 # `dyna` and the Dyna-Q experiments need rl/tabular (LOOKAHEAD_BUILD_RL).
@@ -25,7 +25,7 @@ if(TARGET lookahead::rl_search)
   target_compile_definitions(lookahead PRIVATE LOOKAHEAD_HAVE_RL_SEARCH)
 endif()
 if(TARGET lookahead::rl_muzero)
-  target_sources(lookahead PRIVATE muzero_command.cpp)
+  target_sources(lookahead PRIVATE muzero_command.cpp muzero_config.cpp)
   target_link_libraries(lookahead PRIVATE lookahead::rl_muzero)
   target_compile_definitions(lookahead PRIVATE LOOKAHEAD_HAVE_RL_MUZERO)
 endif()
