@@ -31,6 +31,7 @@
 #include <lookahead/dynamics/csv.hpp>
 #include <lookahead/dynamics/error.hpp>
 #include <lookahead/dynamics/output_set.hpp>
+#include <lookahead/dynamics/statistics.hpp>
 
 #include "cli_util.hpp"
 #include "commands.hpp"
@@ -183,18 +184,6 @@ std::optional<double> metric_of(const nlohmann::json& j, const std::string& metr
   return v.get<double>();
 }
 
-// Quantile p of values where nullopt counts as +inf (linear between order
-// statistics); nullopt when it falls on or next to an infinite one.
-std::optional<double> quantile(std::vector<double> v, double p) {
-  std::sort(v.begin(), v.end());
-  const double h = (static_cast<double>(v.size()) - 1.0) * p;
-  const auto lo = static_cast<std::size_t>(std::floor(h));
-  const auto hi = static_cast<std::size_t>(std::ceil(h));
-  const double x = v[lo] + (h - static_cast<double>(lo)) * (v[hi] - v[lo]);
-  if (!std::isfinite(v[hi])) return std::nullopt;
-  return x;
-}
-
 nlohmann::json optional_number(const std::optional<double>& v) {
   return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
 }
@@ -324,7 +313,8 @@ int run_sweep(const Args& a, const std::string& command_line) {
   cells.header = {"point", "seed", "value", "cell_seconds"};
   nlohmann::json jpoints = nlohmann::json::array();
   for (std::size_t p = 0; p < sw.points.size(); ++p) {
-    std::vector<double> values, reached, walls;
+    std::vector<std::optional<double>> values;
+    std::vector<double> reached, walls;
     nlohmann::json per_seed = nlohmann::json::array();
     for (std::size_t k = 0; k < n; ++k) {
       const Cell& c = sw.cells[k];
@@ -332,7 +322,7 @@ int run_sweep(const Args& a, const std::string& command_line) {
       const nlohmann::json j = nlohmann::json::parse(results[k]->json);
       const auto v = metric_of(j, sw.metric, c);
       const double wall = results[k]->seconds;
-      values.push_back(v ? *v : std::numeric_limits<double>::infinity());
+      values.push_back(v);
       if (v) reached.push_back(*v);
       if (std::isfinite(wall)) walls.push_back(wall);
       cells.rows.push_back({double(p), double(c.seed), v ? *v : std::nan(""), wall});
@@ -342,8 +332,8 @@ int run_sweep(const Args& a, const std::string& command_line) {
                           {"cell_seconds", wall},
                           {"cell", c.id}});
     }
-    const auto med = quantile(values, 0.5), q1 = quantile(values, 0.25),
-               q3 = quantile(values, 0.75);
+    const auto med = quantile_or_never(values, 0.5), q1 = quantile_or_never(values, 0.25),
+               q3 = quantile_or_never(values, 0.75);
     double mean = std::nan(""), lo = std::nan(""), hi = std::nan("");
     if (!reached.empty()) {
       mean = 0.0;
@@ -351,7 +341,8 @@ int run_sweep(const Args& a, const std::string& command_line) {
       lo = *std::min_element(reached.begin(), reached.end());
       hi = *std::max_element(reached.begin(), reached.end());
     }
-    const auto wall_med = walls.empty() ? std::optional<double>() : quantile(walls, 0.5);
+    const auto wall_med =
+        walls.empty() ? std::optional<double>() : std::optional<double>(median(walls));
     const auto nan_if = [](const std::optional<double>& v) { return v ? *v : std::nan(""); };
     points.rows.push_back({double(p), double(values.size()), double(reached.size()), nan_if(med),
                            nan_if(q1), nan_if(q3), mean, lo, hi, nan_if(wall_med)});

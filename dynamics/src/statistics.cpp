@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 namespace lookahead {
 
@@ -19,6 +20,21 @@ double quantile(std::vector<double> v, double q) {
 
 double median(std::vector<double> values) {
   return quantile(std::move(values), 0.5);
+}
+
+std::optional<double> quantile_or_never(std::vector<std::optional<double>> values, double q) {
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<double> v;
+  v.reserve(values.size());
+  for (const auto& x : values) v.push_back(x.value_or(inf));
+  // An infinite quantile, or a NaN from interpolating towards one, is "never".
+  const double r = quantile(std::move(v), q);
+  if (!std::isfinite(r)) return std::nullopt;
+  return r;
+}
+
+std::optional<double> median_or_never(std::vector<std::optional<double>> values) {
+  return quantile_or_never(std::move(values), 0.5);
 }
 
 }  // namespace lookahead

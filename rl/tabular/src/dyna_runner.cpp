@@ -166,21 +166,6 @@ void DynaRunConfig::validate() const {
   }
 }
 
-std::optional<double> quantile_or_never(std::vector<std::optional<double>> values, double q) {
-  const double inf = std::numeric_limits<double>::infinity();
-  std::vector<double> v;
-  v.reserve(values.size());
-  for (const auto& x : values) v.push_back(x.value_or(inf));
-  // An infinite quantile, or a NaN from interpolating towards one, is "never".
-  const double r = quantile(std::move(v), q);
-  if (!std::isfinite(r)) return std::nullopt;
-  return r;
-}
-
-std::optional<double> median_or_never(std::vector<std::optional<double>> values) {
-  return quantile_or_never(std::move(values), 0.5);
-}
-
 DynaRun run_dyna(const DynaRunConfig& config) {
   config.validate();
   const auto started = std::chrono::steady_clock::now();

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include <lookahead/dynamics/csv.hpp>
+#include <lookahead/dynamics/statistics.hpp>
 #include <lookahead/rl/tabular/dyna_q.hpp>
 #include <lookahead/rl/tabular/exploration.hpp>
 #include <lookahead/rl/tabular/shaping.hpp>
@@ -113,10 +114,9 @@ DynaRun run_dyna(const DynaRunConfig& config);
 /// seed, episode, steps, return, success, updates, greedy_success, greedy_optimal.
 CsvTable episodes_table(const DynaRun& run);
 
-/// Median of values where nullopt counts as +infinity (nullopt if the median is).
-std::optional<double> median_or_never(std::vector<std::optional<double>> values);
-/// The q-quantile (q in [0, 1], linear interpolation) with nullopt as
-/// +infinity; nullopt when it falls on or next to an infinite value.
-std::optional<double> quantile_or_never(std::vector<std::optional<double>> values, double q);
+/// The order statistics with "never" (nullopt) as +infinity live in
+/// dynamics/statistics.hpp.
+using lookahead::median_or_never;
+using lookahead::quantile_or_never;
 
 }  // namespace lookahead::tabular
