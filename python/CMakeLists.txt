@@ -36,6 +36,13 @@ set_target_properties(lookahead_python PROPERTIES
   OUTPUT_NAME _lookahead
   LIBRARY_OUTPUT_DIRECTORY "${LOOKAHEAD_PYTHON_PACKAGE_DIR}")
 target_link_libraries(lookahead_python PRIVATE lookahead::dynamics lookahead::mpc)
+# The Dyna family (lookahead.dyna) when rl/tabular is built.
+if(TARGET lookahead_rl_tabular)
+  set_target_properties(lookahead_rl_tabular PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  target_sources(lookahead_python PRIVATE src/dyna.cpp)
+  target_link_libraries(lookahead_python PRIVATE lookahead::rl_tabular)
+  target_compile_definitions(lookahead_python PRIVATE LOOKAHEAD_HAVE_RL_TABULAR)
+endif()
 lookahead_project_options(lookahead_python)
 
 # The package's Python files are copied next to the extension on every build
@@ -67,7 +74,7 @@ if(LOOKAHEAD_BUILD_TESTS)
     COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_SOURCE_DIR}/tests/python
     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(python_package PROPERTIES LABELS integration
-    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;LOOKAHEAD_REFERENCE_DIR=${CMAKE_SOURCE_DIR}/tests/data/reference;PYTHONDONTWRITEBYTECODE=1")
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;LOOKAHEAD_CLI=$<TARGET_FILE:lookahead>;LOOKAHEAD_REFERENCE_DIR=${CMAKE_SOURCE_DIR}/tests/data/reference;PYTHONDONTWRITEBYTECODE=1")
   add_test(NAME python_package_install
     COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DPREFIX=${CMAKE_CURRENT_BINARY_DIR}/install_check
       -DPYTHON=${Python3_EXECUTABLE} -DPACKAGE_DIR=${LOOKAHEAD_PYTHON_INSTALL_DIR}

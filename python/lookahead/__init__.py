@@ -4,7 +4,8 @@ The worlds: ``lookahead.make(id)`` builds Pendulum-v1, CartPole-v1/v0,
 FrozenLake-v1 and FrozenLake8x8-v1 with Gymnasium's interface (``reset``,
 ``step``, spaces, ``spec``, ``render``), computed by lookahead's C++ worlds.
 MPC: ``lookahead.mpc.PendulumMpc`` is the pendulum swing-up controller of
-``lookahead mpc``. See docs/python.md.
+``lookahead mpc``. Dyna: ``lookahead.dyna.train`` trains the agents of
+``lookahead dyna`` on FrozenLake with the exact oracle. See docs/python.md.
 
 Errors: every misuse raises ``lookahead.Error``, a subclass of ``ValueError``,
 with the C++ library's one-line message; a value of the wrong type (a str
@@ -17,6 +18,7 @@ from .envs import CartPoleEnv, Env, FrozenLakeEnv, PendulumEnv
 from .registration import EnvSpec, generate_random_map, make, registry, spec
 from . import gym
 from . import mpc
+from . import dyna
 
 __version__ = "0.1.0"
 
@@ -34,4 +36,5 @@ __all__ = [
     "spaces",
     "gym",
     "mpc",
+    "dyna",
 ]

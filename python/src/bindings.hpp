@@ -9,5 +9,6 @@ namespace lookahead::python {
 void bind_errors(pybind11::module_& m);
 void bind_worlds(pybind11::module_& m);
 void bind_mpc(pybind11::module_& m);
+void bind_dyna(pybind11::module_& m);
 
 }  // namespace lookahead::python
