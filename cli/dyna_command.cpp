@@ -170,6 +170,10 @@ int run_dyna_command(DynaArgs a, const std::string& command_line) {
     j["n2_median"] = or_null(m.n2_median);
     j["first_optimal_episode_median"] = or_null(m.first_optimal_episode_median);
     j["updates_to_optimal_median"] = or_null(m.updates_to_optimal_median);
+    j["changing_updates_to_optimal_median"] = or_null(m.changing_updates_to_optimal_median);
+    j["updates_after_first_goal_median"] = or_null(m.updates_after_first_goal_median);
+    j["changing_updates_after_first_goal_median"] =
+        or_null(m.changing_updates_after_first_goal_median);
     j["final_success_probability_median"] = m.final_success_probability_median;
     j["optimal_success_probability"] = m.optimal_success_probability;
     j["shortest_path"] =
@@ -207,7 +211,11 @@ int run_dyna_command(DynaArgs a, const std::string& command_line) {
                ? std::string("the best success probability within the limit")
                : std::string("best success probability without a limit"))
        << ")\n"
-       << "  updates to optimal     median " << text_or_never(m.updates_to_optimal_median) << "\n"
+       << "  updates to optimal     median " << text_or_never(m.updates_to_optimal_median) << " ("
+       << text_or_never(m.changing_updates_to_optimal_median)
+       << " changed a value; after the first goal "
+       << text_or_never(m.updates_after_first_goal_median) << ", "
+       << text_or_never(m.changing_updates_after_first_goal_median) << " changing)\n"
        << "  final greedy success   median " << m.final_success_probability_median
        << " (exact, within " << (m.time_limit ? std::to_string(*m.time_limit) : "no")
        << " steps; best possible " << m.optimal_success_probability << ")\n"

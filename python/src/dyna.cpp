@@ -100,6 +100,10 @@ py::dict dyna_train(const std::string& map, const std::string& maze, bool slippe
   out["n2_median"] = optional_number(s.n2_median);
   out["first_optimal_episode_median"] = optional_number(s.first_optimal_episode_median);
   out["updates_to_optimal_median"] = optional_number(s.updates_to_optimal_median);
+  out["changing_updates_to_optimal_median"] = optional_number(s.changing_updates_to_optimal_median);
+  out["updates_after_first_goal_median"] = optional_number(s.updates_after_first_goal_median);
+  out["changing_updates_after_first_goal_median"] =
+      optional_number(s.changing_updates_after_first_goal_median);
   out["n1_reached_seeds"] = s.n1_reached;
   out["optimal_seeds"] = s.optimal_reached;
   out["final_success_probability_median"] = s.final_success_probability_median;
@@ -124,7 +128,7 @@ py::dict dyna_train(const std::string& map, const std::string& maze, bool slippe
   out["first_optimal_episode"] = first_optimal;
   const CsvTable t = tabular::episodes_table(run);
   py::dict per_episode;
-  for (const char* k : {"seed", "episode", "steps", "updates"})
+  for (const char* k : {"seed", "episode", "steps", "updates", "changing_updates"})
     per_episode[k] = column<std::int64_t>(t, k);
   per_episode["return"] = column<double>(t, "return");
   per_episode["greedy_success"] = column<double>(t, "greedy_success");

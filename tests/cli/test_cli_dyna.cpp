@@ -61,7 +61,8 @@ BOOST_AUTO_TEST_CASE(summary_and_episodes_agree) {
   const CsvTable t = read_csv(csv);
   BOOST_TEST_REQUIRE(t.rows.size() == 600u);
   BOOST_TEST((t.header == std::vector<std::string>{"seed", "episode", "steps", "return", "success",
-                                                   "updates", "greedy_success", "greedy_optimal"}));
+                                                   "updates", "greedy_success", "greedy_optimal",
+                                                   "changing_updates"}));
   // N1 per seed from the CSV; the median of 5 is the third smallest.
   std::vector<double> n1;
   for (int seed = 0; seed < 5; ++seed)

@@ -4,7 +4,8 @@
 // baseline, epsilon schedules, Boltzmann, the count bonus, optimism, n over
 // time (by episode and by model confidence), shaping and prioritized
 // sweeping. One labelled row per variant: N1, N2, first optimal episode,
-// updates to optimal, optimal seeds.
+// updates to optimal (all; those that changed a value; both from the first
+// goal on), optimal seeds.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -85,6 +86,9 @@ struct Compared {
   /// Per variant and seed: ln(first optimal episode), a seed that never got
   /// there at ln(episodes + 1); ln(updates to optimal), NaN when never.
   std::map<std::string, std::vector<double>> log_first, log_updates;
+  /// ln(the backups that changed a value, from the first goal to optimal),
+  /// NaN when never: the fair count across agents that plan differently.
+  std::map<std::string, std::vector<double>> log_changing_after_goal;
   /// Evidence that `ours` is optimal earlier than plain Dyna-Q: the mean
   /// over seeds of ln(plain's first optimal episode) minus of ours.
   Evidence earlier(const std::string& name, const std::string& what,
@@ -102,6 +106,18 @@ struct Compared {
     };
     return mean_difference(name, what, got(log_updates.at("dyna (plain)")),
                            got(log_updates.at(ours)));
+  }
+  /// The same for the changing backups after the first goal.
+  Evidence fewer_changing_updates(const std::string& name, const std::string& what,
+                                  const std::string& ours) const {
+    const auto got = [](const std::vector<double>& v) {
+      std::vector<double> out;
+      for (const double x : v)
+        if (!std::isnan(x)) out.push_back(x);
+      return out;
+    };
+    return mean_difference(name, what, got(log_changing_after_goal.at("dyna (plain)")),
+                           got(log_changing_after_goal.at(ours)));
   }
   Compared(std::map<std::string, tabular::DynaSummary> summaries, int seeds_, std::string n)
       : by(std::move(summaries)),
@@ -220,25 +236,40 @@ Finding shaping(const Compared& c) {
 
 Finding prioritized_sweeping(const Compared& c) {
   const tabular::DynaSummary& p = c.by.at("ps");
-  const double pu = val(p.updates_to_optimal_median);
-  const double plain_updates = c.plain_updates;
+  const tabular::DynaSummary& d = c.plain;
   FindingBuilder f;
-  if (pu < inf && plain_updates < inf) {
-    f << "Prioritized sweeping reaches the optimal policy after " << f.num("updates_ps", pu)
-      << " value updates against " << f.num("updates_plain", plain_updates)
-      << " for Dyna-Q (a factor " << f.num("ratio", plain_updates / pu) << "), with N1 "
-      << (p.n1_median == c.plain.n1_median ? "unchanged at " : "at ")
-      << num_or_never(f, "n1_ps", p.n1_median)
-      << ": it spends planning only where a value changed.";
-  } else {
-    f << "Prioritized sweeping over " << f.num("seeds", c.seeds) << " seeds: updates to optimal "
-      << num_or_never(f, "updates_ps", p.updates_to_optimal_median) << ", Dyna-Q "
-      << num_or_never(f, "updates_plain", c.plain.updates_to_optimal_median)
-      << " (more than half the seeds never optimal for one of them).";
-  }
-  f.add(c.fewer_updates("log_updates_gain",
-                        "ln(updates to optimal), Dyna-Q minus prioritized sweeping (seed mean)",
-                        "ps"));
+  // Dyna-Q backs up n pairs every real step from the first step on, and
+  // before the first goal (Q = 0, no reward yet) those backups change
+  // nothing; prioritized sweeping has nothing queued then. So all updates
+  // from the start compare unlike things: the fair count is the backups that
+  // changed a value, from the first goal on.
+  f << "Counted from the start, all updates, prioritized sweeping reaches the optimal policy "
+       "after "
+    << num_or_never(f, "updates_ps", p.updates_to_optimal_median) << " against Dyna-Q's "
+    << num_or_never(f, "updates_plain", d.updates_to_optimal_median)
+    << ", but Dyna-Q's count is mostly backups that change nothing: of its updates to optimal "
+    << num_or_never(f, "changing_plain", d.changing_updates_to_optimal_median)
+    << " changed a value (prioritized sweeping "
+    << num_or_never(f, "changing_ps", p.changing_updates_to_optimal_median)
+    << "). Counting only the backups that change a value, from the first goal on: "
+    << num_or_never(f, "changing_after_goal_ps", p.changing_updates_after_first_goal_median)
+    << " for prioritized sweeping against "
+    << num_or_never(f, "changing_after_goal_plain", d.changing_updates_after_first_goal_median)
+    << " for Dyna-Q (all backups from the first goal: "
+    << num_or_never(f, "after_goal_ps", p.updates_after_first_goal_median) << " against "
+    << num_or_never(f, "after_goal_plain", d.updates_after_first_goal_median)
+    << "). In episodes the optimal policy comes at "
+    << num_or_never(f, "first_optimal_ps", p.first_optimal_episode_median) << " against "
+    << num_or_never(f, "first_optimal_plain", d.first_optimal_episode_median) << ", with N1 "
+    << num_or_never(f, "n1_ps", p.n1_median) << " against "
+    << num_or_never(f, "n1_plain", d.n1_median) << ".";
+  f.add(c.fewer_changing_updates("log_changing_gain",
+                                 "ln(changing backups from the first goal to optimal), Dyna-Q "
+                                 "minus prioritized sweeping (seed mean)",
+                                 "ps"));
+  f.add(c.earlier("log_first_gain",
+                  "ln(first optimal episode), Dyna-Q minus prioritized sweeping (seed mean)",
+                  "ps"));
   return f.judged("improve-ps");
 }
 
@@ -256,6 +287,9 @@ ExperimentResult run(const ExperimentSettings& s) {
               "n2_median",
               "first_optimal_median",
               "updates_to_optimal_median",
+              "changing_updates_to_optimal_median",
+              "updates_after_first_goal_median",
+              "changing_updates_after_first_goal_median",
               "optimal_seeds",
               "final_success_median",
               "wall_seconds"};
@@ -264,10 +298,13 @@ ExperimentResult run(const ExperimentSettings& s) {
     const tabular::DynaSummary& m = runs[k].summary;
     by[vs[k].label] = m;
     t.labels.push_back(vs[k].label);
-    t.rows.push_back({m.shaping_changes_task ? 1.0 : 0.0, nan_if_never(m.n1_median),
-                      nan_if_never(m.n2_median), nan_if_never(m.first_optimal_episode_median),
-                      nan_if_never(m.updates_to_optimal_median), double(m.optimal_reached),
-                      m.final_success_probability_median, m.wall_seconds});
+    t.rows.push_back(
+        {m.shaping_changes_task ? 1.0 : 0.0, nan_if_never(m.n1_median), nan_if_never(m.n2_median),
+         nan_if_never(m.first_optimal_episode_median), nan_if_never(m.updates_to_optimal_median),
+         nan_if_never(m.changing_updates_to_optimal_median),
+         nan_if_never(m.updates_after_first_goal_median),
+         nan_if_never(m.changing_updates_after_first_goal_median), double(m.optimal_reached),
+         m.final_success_probability_median, m.wall_seconds});
   }
   Compared c(std::move(by), base.seeds, dyna_common::label_of(base.planning));
   for (std::size_t k = 0; k < vs.size(); ++k)
@@ -278,6 +315,11 @@ ExperimentResult run(const ExperimentSettings& s) {
       c.log_updates[vs[k].label].push_back(
           r.updates_to_optimal ? std::log(double(std::max<std::int64_t>(1, *r.updates_to_optimal)))
                                : std::nan(""));
+      c.log_changing_after_goal[vs[k].label].push_back(
+          r.changing_updates_to_optimal && r.changing_updates_at_first_goal
+              ? std::log(double(std::max<std::int64_t>(
+                    1, *r.changing_updates_to_optimal - *r.changing_updates_at_first_goal)))
+              : std::nan(""));
     }
   ExperimentResult e;
   e.findings = {baseline(c), exploration(c), n_over_time(c), shaping(c), prioritized_sweeping(c)};

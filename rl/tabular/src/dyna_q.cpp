@@ -162,8 +162,10 @@ int DynaQAgent::act(int s) {
 
 void DynaQAgent::q_update(int s, int a, double reward, int next, bool terminated) {
   const double target = reward + (terminated ? 0.0 : options_.gamma * q_.max(next));
-  q_(s, a) += options_.alpha * (target - q_(s, a));
+  const double before = q_(s, a);
+  q_(s, a) += options_.alpha * (target - before);
   ++updates_;
+  if (q_(s, a) != before) ++changing_;
 }
 
 void DynaQAgent::observe(const Experience& e) {
@@ -235,6 +237,7 @@ void DynaQAgent::plan_once() {
         value += static_cast<double>(succ.count) / total * (succ.mean_reward + boot);
       }
       // The model already averages the noise, so the backup replaces Q (no alpha).
+      if (q_(s, a) != value) ++changing_;
       q_(s, a) = value;
       ++updates_;
       return;

@@ -238,6 +238,7 @@ DynaRun run_dyna(const DynaRunConfig& config) {
   });
 
   std::vector<std::optional<double>> n1, n2, first_optimal, updates_to_optimal;
+  std::vector<std::optional<double>> changing_to_optimal, after_goal, changing_after_goal;
   std::vector<std::optional<double>> final_success;
   double learning_seconds = 0.0;
   for (const TrainingResult& r : run.results) {
@@ -245,6 +246,15 @@ DynaRun run_dyna(const DynaRunConfig& config) {
     n2.push_back(as_double(r.n2));
     first_optimal.push_back(as_double(r.first_optimal_episode));
     updates_to_optimal.push_back(as_double(r.updates_to_optimal));
+    changing_to_optimal.push_back(as_double(r.changing_updates_to_optimal));
+    const bool both = r.updates_to_optimal && r.updates_at_first_goal;
+    after_goal.push_back(
+        both ? std::optional<double>(double(*r.updates_to_optimal - *r.updates_at_first_goal))
+             : std::nullopt);
+    changing_after_goal.push_back(
+        both ? std::optional<double>(
+                   double(*r.changing_updates_to_optimal - *r.changing_updates_at_first_goal))
+             : std::nullopt);
     final_success.push_back(r.episodes.back().greedy_success);
     if (r.n1) ++sum.n1_reached;
     if (r.first_optimal_episode) ++sum.optimal_reached;
@@ -255,6 +265,9 @@ DynaRun run_dyna(const DynaRunConfig& config) {
   sum.n2_median = median_or_never(n2);
   sum.first_optimal_episode_median = median_or_never(first_optimal);
   sum.updates_to_optimal_median = median_or_never(updates_to_optimal);
+  sum.changing_updates_to_optimal_median = median_or_never(changing_to_optimal);
+  sum.updates_after_first_goal_median = median_or_never(after_goal);
+  sum.changing_updates_after_first_goal_median = median_or_never(changing_after_goal);
   sum.final_success_probability_median = median_or_never(final_success).value_or(0.0);
   sum.updates_per_second =
       learning_seconds > 0.0 ? static_cast<double>(sum.total_updates) / learning_seconds : 0.0;
@@ -265,14 +278,14 @@ DynaRun run_dyna(const DynaRunConfig& config) {
 
 CsvTable episodes_table(const DynaRun& run) {
   CsvTable t;
-  t.header = {"seed",    "episode", "steps",          "return",
-              "success", "updates", "greedy_success", "greedy_optimal"};
+  t.header = {"seed",    "episode",        "steps",          "return",          "success",
+              "updates", "greedy_success", "greedy_optimal", "changing_updates"};
   for (std::size_t i = 0; i < run.results.size(); ++i) {
     const double seed = static_cast<double>(run.config.seed + i);
     for (const EpisodeRecord& e : run.results[i].episodes) {
       t.rows.push_back({seed, double(e.episode), double(e.steps), e.episode_return,
                         e.reached_goal ? 1.0 : 0.0, double(e.cumulative_updates), e.greedy_success,
-                        e.greedy_optimal ? 1.0 : 0.0});
+                        e.greedy_optimal ? 1.0 : 0.0, double(e.cumulative_changing_updates)});
     }
   }
   return t;

@@ -95,12 +95,14 @@ void PrioritizedSweepingAgent::backup(int pair) {
   const int s = pair / na;
   const int a = pair % na;
   const double t = target(s, a);
+  const double before = q_(s, a);
   if (options_.model == SweepModel::Deterministic) {
-    q_(s, a) += options_.alpha * (t - q_(s, a));
+    q_(s, a) += options_.alpha * (t - before);
   } else {
     q_(s, a) = t;  // expected update: the model already averages the noise
   }
   ++updates_;
+  if (q_(s, a) != before) ++changing_;
 }
 
 void PrioritizedSweepingAgent::observe(const Experience& e) {

@@ -91,6 +91,7 @@ TrainingResult train(TabularAgent& agent, Environment& env, const TrainOptions& 
     }
     agent.end_episode();
     record.cumulative_updates = agent.value_updates();
+    record.cumulative_changing_updates = agent.changing_updates();
     if (options.oracle != nullptr) {
       const auto eval_start = Clock::now();
       StepPolicy policy = agent.greedy_step_policy();
@@ -113,6 +114,8 @@ TrainingResult train(TabularAgent& agent, Environment& env, const TrainOptions& 
       if (!first_goal) {
         first_goal = episode;
         result.n1 = episode;
+        result.updates_at_first_goal = record.cumulative_updates;
+        result.changing_updates_at_first_goal = record.cumulative_changing_updates;
       } else if (!result.n2) {
         result.n2 = episode - *first_goal;
       }
@@ -120,6 +123,7 @@ TrainingResult train(TabularAgent& agent, Environment& env, const TrainOptions& 
     if (record.greedy_optimal && !result.first_optimal_episode) {
       result.first_optimal_episode = episode;
       result.updates_to_optimal = record.cumulative_updates;
+      result.changing_updates_to_optimal = record.cumulative_changing_updates;
     }
     result.episodes.push_back(record);
     if (options.stop_when_optimal && record.greedy_optimal) break;

@@ -317,6 +317,43 @@ BOOST_AUTO_TEST_CASE(planning_budget_follows_its_schedule) {
                         [](const Error& e) { return names(e, "planning_schedule: end = -1"); });
 }
 
+BOOST_AUTO_TEST_CASE(backups_before_the_first_reward_change_nothing) {
+  // Q = 0 and no reward until the first goal: every Dyna-Q and Q-learning
+  // backup before it writes 0 onto 0. Prioritized sweeping queues nothing
+  // then. After it, changing backups are a part of all backups.
+  for (const DynaAgent agent :
+       {DynaAgent::Dyna, DynaAgent::QLearning, DynaAgent::PrioritizedSweeping,
+        DynaAgent::DynaStochasticExpected}) {
+    DynaRunConfig c;
+    c.map = "8x8";
+    c.agent = agent;
+    c.planning = 10;
+    c.episodes = 300;
+    c.seeds = 3;
+    const DynaRun run = run_dyna(c);
+    int reached = 0;
+    for (const TrainingResult& r : run.results) {
+      BOOST_TEST_CONTEXT(to_string(agent)) {
+        if (!r.n1) continue;  // no goal in this budget: nothing to split at
+        ++reached;
+        for (const EpisodeRecord& e : r.episodes) {
+          BOOST_TEST(e.cumulative_changing_updates <= e.cumulative_updates);
+          if (e.episode < *r.n1) BOOST_TEST(e.cumulative_changing_updates == 0);
+        }
+        BOOST_TEST(*r.changing_updates_at_first_goal > 0);
+        BOOST_TEST(*r.updates_at_first_goal ==
+                   r.episodes[static_cast<std::size_t>(*r.n1 - 1)].cumulative_updates);
+      }
+    }
+    BOOST_TEST(reached >= 1, to_string(agent));
+    if (agent == DynaAgent::Dyna) {
+      // Dyna-Q plans from its first step: most of its backups are no-ops.
+      const auto& last = run.results[0].episodes.back();
+      BOOST_TEST(last.cumulative_changing_updates < last.cumulative_updates);
+    }
+  }
+}
+
 BOOST_AUTO_TEST_CASE(runs_over_seeds_do_not_depend_on_threads) {
   DynaRunConfig c;
   c.map = "4x4";

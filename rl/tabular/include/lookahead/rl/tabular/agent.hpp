@@ -38,6 +38,9 @@ class TabularAgent {
   virtual const QTable& q() const = 0;
   /// Value updates so far, real and planned (each Q(s, a) backup counts one).
   virtual std::int64_t value_updates() const = 0;
+  /// Of value_updates, the backups that changed the value they wrote: with
+  /// Q = 0 and no reward seen yet, a backup of 0 onto 0 changes nothing.
+  virtual std::int64_t changing_updates() const = 0;
   /// Greedy policy with ties to the lowest index (deterministic, for evaluation).
   std::vector<int> greedy_policy() const { return q().greedy_policy(); }
   /// The greedy policy per step of an episode (StepPolicy: entry t is the

@@ -86,6 +86,7 @@ class DynaQAgent final : public TabularAgent {
   void observe(const Experience& e) override;
   const QTable& q() const override { return q_; }
   std::int64_t value_updates() const override { return updates_; }
+  std::int64_t changing_updates() const override { return changing_; }
 
   const DynaQOptions& options() const { return options_; }
   const DeterministicModel& deterministic_model() const { return det_model_; }
@@ -117,6 +118,7 @@ class DynaQAgent final : public TabularAgent {
   Rng acting_rng_;
   Rng planning_rng_;
   std::int64_t updates_ = 0;
+  std::int64_t changing_ = 0;
   // Dyna-Q+: real step count, the step each pair was last tried, visited states.
   std::int64_t steps_ = 0;
   std::vector<std::int64_t> last_tried_;

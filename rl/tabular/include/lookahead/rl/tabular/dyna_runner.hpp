@@ -89,6 +89,11 @@ struct DynaSummary {
   /// the median is nullopt when more than half never did.
   std::optional<double> n1_median, n2_median, first_optimal_episode_median,
       updates_to_optimal_median;
+  /// Of the updates to optimal, those that changed a value; and both counted
+  /// from the end of the first goal's episode (before it a backup can only
+  /// spread Q0), so that agents that plan differently compare fairly.
+  std::optional<double> changing_updates_to_optimal_median, updates_after_first_goal_median,
+      changing_updates_after_first_goal_median;
   int n1_reached = 0;       ///< seeds that reached the goal at all
   int optimal_reached = 0;  ///< seeds whose greedy policy became optimal
   /// Exact success probability of the final greedy policy within the time limit.

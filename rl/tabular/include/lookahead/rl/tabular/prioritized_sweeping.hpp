@@ -57,6 +57,7 @@ class PrioritizedSweepingAgent final : public TabularAgent {
   void observe(const Experience& e) override;
   const QTable& q() const override { return q_; }
   std::int64_t value_updates() const override { return updates_; }
+  std::int64_t changing_updates() const override { return changing_; }
 
   const PrioritizedSweepingOptions& options() const { return options_; }
   void end_episode() override { explorer_.end_episode(); }
@@ -86,6 +87,7 @@ class PrioritizedSweepingAgent final : public TabularAgent {
   Explorer explorer_;
   Rng acting_rng_;
   std::int64_t updates_ = 0;
+  std::int64_t changing_ = 0;
 };
 
 }  // namespace lookahead::tabular

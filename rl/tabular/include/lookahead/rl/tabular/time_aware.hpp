@@ -58,6 +58,8 @@ class TimeAwareAgent final : public TabularAgent {
   const QTable& q() const override { return q_; }
   /// The planner's Q(s, a) backups so far.
   std::int64_t value_updates() const override { return updates_; }
+  /// Every backup: each replanning recomputes every value by DP.
+  std::int64_t changing_updates() const override { return updates_; }
   /// Entry t = the plan's policy with horizon - t steps left (t < horizon),
   /// then the policy with horizon steps left.
   StepPolicy greedy_step_policy() const override;

@@ -22,7 +22,8 @@ struct EpisodeRecord {
   double episode_return = 0.0;  ///< sum of the environment's (true) rewards
   bool reached_goal = false;
   bool truncated = false;
-  std::int64_t cumulative_updates = 0;  ///< agent.value_updates() after the episode
+  std::int64_t cumulative_updates = 0;           ///< agent.value_updates() after the episode
+  std::int64_t cumulative_changing_updates = 0;  ///< agent.changing_updates() after it
   /// Exact success probability of the greedy policy (the agent's
   /// greedy_step_policy: stationary or per step) within the evaluation
   /// horizon after this episode (only with an oracle, else NaN).
@@ -57,8 +58,12 @@ struct TrainingResult {
   std::optional<int> n1;  ///< episode of the first goal
   std::optional<int> n2;  ///< episodes after n1 until the second goal
   std::optional<int> first_optimal_episode;
-  std::optional<std::int64_t> updates_to_optimal;  ///< cumulative updates at that episode
-  double optimal_value = 0.0;                      ///< the oracle's optimum (with an oracle)
+  std::optional<std::int64_t> updates_to_optimal;           ///< cumulative updates at that episode
+  std::optional<std::int64_t> changing_updates_to_optimal;  ///< of them, those that changed Q
+  /// Cumulative updates (all, and changing) after the episode of the first
+  /// goal: what came before it could only spread nothing but Q0.
+  std::optional<std::int64_t> updates_at_first_goal, changing_updates_at_first_goal;
+  double optimal_value = 0.0;  ///< the oracle's optimum (with an oracle)
   /// Wall time of the run without the oracle's evaluations (acting + learning
   /// + planning + the environment), for updates per second.
   double learning_seconds = 0.0;
