@@ -262,7 +262,15 @@ Finding prioritized_sweeping(const Compared& c) {
     << num_or_never(f, "first_optimal_ps", p.first_optimal_episode_median) << " against "
     << num_or_never(f, "first_optimal_plain", d.first_optimal_episode_median) << ", with N1 "
     << num_or_never(f, "n1_ps", p.n1_median) << " against "
-    << num_or_never(f, "n1_plain", d.n1_median) << ".";
+    << num_or_never(f, "n1_plain", d.n1_median)
+    << ". With optimistic Q0 = 1 (every backup moves "
+       "a value from the start) prioritized sweeping needs "
+    << num_or_never(f, "changing_after_goal_ps_optimistic",
+                    c.by.at("ps optimistic").changing_updates_after_first_goal_median)
+    << " changing backups from the first goal against optimistic Dyna-Q's "
+    << num_or_never(f, "changing_after_goal_optimistic",
+                    c.by.at("optimistic (greedy Q0 = 1)").changing_updates_after_first_goal_median)
+    << ".";
   f.add(c.fewer_changing_updates("log_changing_gain",
                                  "ln(changing backups from the first goal to optimal), Dyna-Q "
                                  "minus prioritized sweeping (seed mean)",
