@@ -243,28 +243,27 @@ Finding prioritized_sweeping(const Compared& c) {
   // nothing; prioritized sweeping has nothing queued then. So all updates
   // from the start compare unlike things: the fair count is the backups that
   // changed a value, from the first goal on.
-  f << "Counted from the start, all updates, prioritized sweeping reaches the optimal policy "
+  f << "Counted as all updates from the start, prioritized sweeping reaches the optimal policy "
        "after "
     << num_or_never(f, "updates_ps", p.updates_to_optimal_median) << " against Dyna-Q's "
-    << num_or_never(f, "updates_plain", d.updates_to_optimal_median)
-    << ", but Dyna-Q's count is mostly backups that change nothing: of its updates to optimal "
+    << num_or_never(f, "updates_plain", d.updates_to_optimal_median) << ", but only "
     << num_or_never(f, "changing_plain", d.changing_updates_to_optimal_median)
-    << " changed a value (prioritized sweeping "
+    << " of Dyna-Q's changed a value (prioritized sweeping's "
     << num_or_never(f, "changing_ps", p.changing_updates_to_optimal_median)
-    << "). Counting only the backups that change a value, from the first goal on: "
+    << "). Counting the backups that change a value from the first goal on, prioritized "
+       "sweeping needs "
     << num_or_never(f, "changing_after_goal_ps", p.changing_updates_after_first_goal_median)
-    << " for prioritized sweeping against "
+    << " against Dyna-Q's "
     << num_or_never(f, "changing_after_goal_plain", d.changing_updates_after_first_goal_median)
-    << " for Dyna-Q (all backups from the first goal: "
+    << " (all backups from the first goal: "
     << num_or_never(f, "after_goal_ps", p.updates_after_first_goal_median) << " against "
     << num_or_never(f, "after_goal_plain", d.updates_after_first_goal_median)
-    << "). In episodes the optimal policy comes at "
+    << "), and the optimal policy comes at episode "
     << num_or_never(f, "first_optimal_ps", p.first_optimal_episode_median) << " against "
-    << num_or_never(f, "first_optimal_plain", d.first_optimal_episode_median) << ", with N1 "
+    << num_or_never(f, "first_optimal_plain", d.first_optimal_episode_median) << " (N1 "
     << num_or_never(f, "n1_ps", p.n1_median) << " against "
     << num_or_never(f, "n1_plain", d.n1_median)
-    << ". With optimistic Q0 = 1 (every backup moves "
-       "a value from the start) prioritized sweeping needs "
+    << "). With optimistic Q0 = 1 (every backup moves a value from the start) it needs "
     << num_or_never(f, "changing_after_goal_ps_optimistic",
                     c.by.at("ps optimistic").changing_updates_after_first_goal_median)
     << " changing backups from the first goal against optimistic Dyna-Q's "
