@@ -138,6 +138,7 @@ ReportDocument build_document(const ReportInputs& in) {
                 (q.number == "extra" ? std::string("Beyond the questions") : "Q" + q.number) +
                     ". " + q.text,
                 "q" + std::to_string(q.task) + "-" + q.number);
+    if (!q.answer.empty()) doc.paragraph("**In short.** " + q.answer);
     if (!q.claims.empty()) {
       std::vector<std::string> items;
       for (const auto& c : q.claims) items.push_back("Claim: " + lab::find_claim(c).text);

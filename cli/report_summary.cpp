@@ -164,6 +164,7 @@ nlohmann::json summary_json(const ReportInputs& in) {
                   {"task", q.task},
                   {"number", q.number},
                   {"text", q.text},
+                  {"answer", q.answer},
                   {"claims", claims},
                   {"experiments", answered_by}});
   }

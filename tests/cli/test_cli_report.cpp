@@ -15,6 +15,7 @@
 
 #include <lookahead/dynamics/csv.hpp>
 #include <lookahead/lab/experiment.hpp>
+#include <lookahead/lab/questions.hpp>
 
 #include "../test_support.hpp"
 #include "cli_test_support.hpp"
@@ -103,6 +104,12 @@ BOOST_AUTO_TEST_CASE(tiny_report_has_every_file_and_consistent_numbers) {
       BOOST_TEST(r.at("seconds").get<double>() == cell_total, boost::test_tools::tolerance(1e-9));
   }
   BOOST_TEST(contains(md, "simulated seconds"));
+  // Every question's short answer, once, in the report and in summary.json.
+  std::size_t answers = 0;
+  for (std::size_t at = 0; (at = md.find("**In short.**", at)) != std::string::npos; ++at)
+    ++answers;
+  BOOST_TEST(answers == lab::questions().size());
+  for (const auto& q : j.at("questions")) BOOST_TEST(!q.at("answer").get<std::string>().empty());
   int findings = 0;
   for (const auto& e : j.at("experiments")) {
     for (const auto& t : e.at("tables")) {

@@ -30,6 +30,20 @@ BOOST_AUTO_TEST_CASE(ids_are_unique_and_every_claim_is_asked) {
   BOOST_TEST(questions_of_claim("dyna-n-plus-1").size() == 2u);  // 2.1 and 2.3
 }
 
+BOOST_AUTO_TEST_CASE(every_question_has_its_answer_with_a_formula) {
+  // A formula is a relation: an equation, an update, a proportion or a bound.
+  for (const auto& q : questions()) {
+    BOOST_TEST_CONTEXT(q.id) {
+      BOOST_TEST(q.answer.size() > 150u);
+      BOOST_TEST((contains(q.answer, "=") || contains(q.answer, "←") || contains(q.answer, "∝") ||
+                  contains(q.answer, "≤") || contains(q.answer, "O(")));
+      BOOST_TEST(q.answer.back() == '.');
+    }
+  }
+  BOOST_TEST(contains(find_question("1.5").answer, "√(Σ_b N(s, b)) / (1 + N(s, a))"));
+  BOOST_TEST(contains(find_question("1.8").answer, "N(s, a)^(1/τ)"));
+}
+
 BOOST_AUTO_TEST_CASE(lookups_name_an_unknown_id) {
   BOOST_TEST(find_question("3.1").task == 3);
   BOOST_TEST(contains(error_of([] { find_question("4.1"); }), "unknown question id '4.1'"));

@@ -24,6 +24,9 @@ struct Question {
   /// Ids of the claims the question's answer makes (a claim may serve two
   /// questions; the first lists it in the report's claims table).
   std::vector<std::string> claims;
+  /// The short conceptual answer, with the formula it rests on: written once
+  /// per question, shown above the measurements that test it.
+  std::string answer;
 };
 
 /// Titles of the three tasks, by task number 1..3.
