@@ -38,7 +38,7 @@ def train(map: str = "8x8", *, agent: str = "dyna", planning: int = 10,
         ``"boltzmann"``, ``"ucb"``, ``"optimistic"`` (see ``lookahead dyna
         --help``); ``epsilon``, ``temperature``, ``bonus``, ``q0`` override the
         preset.
-    shaping: ``"none"``, ``"potential"``, ``"step-penalty"``,
+    shaping: ``"none"``, ``"potential"``, ``"potential-grid"``, ``"step-penalty"``,
         ``"hole-penalty"``, ``"scaled-goal"``.
     time_limit: ``"registered"`` (100 on 4x4, 200 otherwise), ``None`` (no
         limit) or a number of steps.

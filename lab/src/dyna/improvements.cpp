@@ -64,6 +64,8 @@ std::vector<dyna_common::Variant> variants() {
       {"n shrinks 50 to 5", [shrink](C& c) { c.planning_schedule = shrink; }},
       {"n by model confidence 0 to 10", [confidence](C& c) { c.planning_confidence = confidence; }},
       {"potential shaping", [](C& c) { c.shaping = tabular::ShapingKind::Potential; }},
+      {"potential shaping, grid distance (blind to holes)",
+       [](C& c) { c.shaping = tabular::ShapingKind::PotentialGrid; }},
       {"hole penalty (changes task)", [](C& c) { c.shaping = tabular::ShapingKind::HolePenalty; }},
       {"step penalty (changes task)", [](C& c) { c.shaping = tabular::ShapingKind::StepPenalty; }},
       {"ps", [](C& c) { c.agent = tabular::DynaAgent::PrioritizedSweeping; }},
@@ -219,18 +221,27 @@ Finding n_over_time(const Compared& c) {
 
 Finding shaping(const Compared& c) {
   const tabular::DynaSummary& p = c.by.at("potential shaping");
+  const tabular::DynaSummary& grid = c.by.at("potential shaping, grid distance (blind to holes)");
   const tabular::DynaSummary& step = c.by.at("step penalty (changes task)");
   FindingBuilder f;
-  f << "Potential shaping (F = gamma Phi(s') - Phi(s), policy-preserving) brings N1 from "
+  f << "Potential shaping (F = gamma Phi(s') - Phi(s), policy-preserving) with Phi = gamma^d, d "
+       "the true shortest path around the holes (so Phi is V* of the lake: the answer given), "
+       "brings N1 from "
     << num_or_never(f, "n1_plain", c.plain.n1_median) << " to "
     << num_or_never(f, "n1_potential", p.n1_median) << " and the first optimal episode to "
     << num_or_never(f, "first_optimal_potential", p.first_optimal_episode_median)
-    << "; the homework's step penalty changes the task (a quick hole beats a long walk): "
+    << "; with d the grid distance, blind to the holes, N1 is "
+    << num_or_never(f, "n1_grid", grid.n1_median) << " and the first optimal episode "
+    << num_or_never(f, "first_optimal_grid", grid.first_optimal_episode_median)
+    << ". A step penalty changes the task (a quick hole beats a long walk): "
     << f.num("optimal_seeds_step_penalty", step.optimal_reached) << " of "
     << f.num("seeds", c.seeds) << " seeds end optimal.";
   f.add(c.earlier("log_first_gain",
                   "ln(first optimal episode), plain minus potential shaping (seed mean)",
                   "potential shaping"));
+  f.add(c.earlier("log_first_gain_grid",
+                  "ln(first optimal episode), plain minus the hole-blind potential (seed mean)",
+                  "potential shaping, grid distance (blind to holes)"));
   return f.judged("improve-shaping");
 }
 

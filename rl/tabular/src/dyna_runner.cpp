@@ -191,6 +191,8 @@ DynaRun run_dyna(const DynaRunConfig& config) {
   ShapingOptions shaping_options;
   shaping_options.kind = config.shaping;
   shaping_options.gamma = config.gamma;
+  if (config.maze.empty())
+    shaping_options.grid_columns = static_cast<const FrozenLakeEnv&>(*prototype).map().cols();
   const RewardShaping shaping(mdp, shaping_options);
 
   DynaRun run;

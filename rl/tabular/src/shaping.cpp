@@ -1,6 +1,7 @@
 #include <lookahead/rl/tabular/shaping.hpp>
 
 #include <cmath>
+#include <cstdlib>
 #include <deque>
 
 #include <lookahead/dynamics/error.hpp>
@@ -26,7 +27,7 @@ void ShapingOptions::validate() const {
 }
 
 std::vector<std::string> shaping_names() {
-  return {"none", "potential", "step-penalty", "hole-penalty", "scaled-goal"};
+  return {"none", "potential", "potential-grid", "step-penalty", "hole-penalty", "scaled-goal"};
 }
 
 std::string to_string(ShapingKind kind) {
@@ -35,6 +36,8 @@ std::string to_string(ShapingKind kind) {
       return "none";
     case ShapingKind::Potential:
       return "potential";
+    case ShapingKind::PotentialGrid:
+      return "potential-grid";
     case ShapingKind::StepPenalty:
       return "step-penalty";
     case ShapingKind::HolePenalty:
@@ -46,16 +49,17 @@ std::string to_string(ShapingKind kind) {
 }
 
 ShapingKind shaping_from_string(const std::string& name) {
-  for (const ShapingKind k : {ShapingKind::None, ShapingKind::Potential, ShapingKind::StepPenalty,
-                              ShapingKind::HolePenalty, ShapingKind::ScaledGoal}) {
+  for (const ShapingKind k :
+       {ShapingKind::None, ShapingKind::Potential, ShapingKind::PotentialGrid,
+        ShapingKind::StepPenalty, ShapingKind::HolePenalty, ShapingKind::ScaledGoal}) {
     if (to_string(k) == name) return k;
   }
-  throw make_error("unknown shaping '", name,
-                   "' (valid: none, potential, step-penalty, hole-penalty, scaled-goal)");
+  throw make_error("unknown shaping '", name, "' (valid: ", join(shaping_names()), ")");
 }
 
 bool changes_task(ShapingKind kind) {
-  return kind != ShapingKind::None && kind != ShapingKind::Potential;
+  return kind != ShapingKind::None && kind != ShapingKind::Potential &&
+         kind != ShapingKind::PotentialGrid;
 }
 
 namespace {
@@ -120,6 +124,24 @@ RewardShaping::RewardShaping(const TabularMdp& mdp, const ShapingOptions& option
       if (!terminal_[s] && dist[s] >= 0)
         potential_[s] = options_.potential_scale * std::pow(options_.gamma, dist[s]);
   }
+  if (options_.kind == ShapingKind::PotentialGrid) {
+    const int cols = options_.grid_columns;
+    if (cols < 1 || mdp.num_states() % cols != 0)
+      throw make_error("ShapingOptions: grid_columns = ", cols, " does not divide the ",
+                       mdp.num_states(), " states into rows (potential-grid needs a grid world)");
+    // The Manhattan distance to the nearest goal, walls and holes ignored.
+    for (std::size_t s = 0; s < ns; ++s) {
+      if (terminal_[s]) continue;
+      int best = -1;
+      for (std::size_t g = 0; g < ns; ++g) {
+        if (!goal_[g]) continue;
+        const int si = static_cast<int>(s), gi = static_cast<int>(g);
+        const int d = std::abs(si / cols - gi / cols) + std::abs(si % cols - gi % cols);
+        if (best < 0 || d < best) best = d;
+      }
+      if (best >= 0) potential_[s] = options_.potential_scale * std::pow(options_.gamma, best);
+    }
+  }
 }
 
 double RewardShaping::reward(const Experience& e) const {
@@ -127,7 +149,8 @@ double RewardShaping::reward(const Experience& e) const {
   switch (options_.kind) {
     case ShapingKind::None:
       return e.reward;
-    case ShapingKind::Potential: {
+    case ShapingKind::Potential:
+    case ShapingKind::PotentialGrid: {
       const double after = e.terminated ? 0.0 : potential_[next];
       return e.reward + options_.gamma * after - potential_[static_cast<std::size_t>(e.state)];
     }

@@ -188,6 +188,45 @@ BOOST_AUTO_TEST_CASE(potential_shaping_keeps_the_optimal_policy_exactly) {
   }
 }
 
+// The hole-blind potential: Phi = gamma^(Manhattan distance to the goal),
+// zero at holes and the goal; it keeps the optimal policy as exactly as the
+// true-distance one, and differs from it where a hole forces a detour.
+BOOST_AUTO_TEST_CASE(the_grid_potential_ignores_holes_and_keeps_the_policy) {
+  for (const bool slippery : {false, true}) {
+    const auto lake = make_lake("8x8", slippery);
+    ShapingOptions so;
+    so.kind = ShapingKind::PotentialGrid;
+    so.gamma = 0.95;
+    so.grid_columns = 8;
+    const RewardShaping grid(lake.mdp, so);
+    BOOST_TEST(!changes_task(so.kind));
+    so.kind = ShapingKind::Potential;
+    const RewardShaping exact(lake.mdp, so);
+    int differ = 0;
+    for (int s = 0; s < 64; ++s) {
+      if (grid.is_terminal(s)) {
+        BOOST_TEST(grid.potential()[std::size_t(s)] == 0.0);
+        continue;
+      }
+      const int d = (7 - s / 8) + (7 - s % 8);
+      BOOST_TEST(grid.potential()[std::size_t(s)] == std::pow(0.95, d), "state " << s);
+      differ += grid.potential()[std::size_t(s)] != exact.potential()[std::size_t(s)];
+    }
+    BOOST_TEST(differ > 0);
+    ValueIterationOptions vo;
+    vo.gamma = 0.95;
+    const auto plain = value_iteration(lake.mdp, vo);
+    const auto shaped = value_iteration(shaped_mdp(lake.mdp, grid), vo);
+    BOOST_TEST(policy_success_probability(lake.mdp, shaped.policy, std::nullopt) ==
+               policy_success_probability(lake.mdp, plain.policy, std::nullopt));
+  }
+  ShapingOptions bad;
+  bad.kind = ShapingKind::PotentialGrid;
+  bad.grid_columns = 7;
+  BOOST_CHECK_EXCEPTION(RewardShaping(make_lake("8x8", false).mdp, bad), Error,
+                        [](const Error& e) { return names(e, "grid_columns = 7"); });
+}
+
 // A large step penalty makes a quick hole better than a long careful walk on
 // the slippery 4x4: the shaped task's optimal policy succeeds less often.
 BOOST_AUTO_TEST_CASE(non_potential_shaping_changes_the_task) {
@@ -214,8 +253,9 @@ BOOST_AUTO_TEST_CASE(non_potential_shaping_changes_the_task) {
   so.kind = ShapingKind::ScaledGoal;
   const RewardShaping scaled(lake.mdp, so);
   BOOST_TEST(scaled.reward({14, 2, 1.0, 15, true}) == 10.0);
-  BOOST_CHECK_EXCEPTION(shaping_from_string("distance"), Error,
-                        [](const Error& e) { return names(e, "potential, step-penalty"); });
+  BOOST_CHECK_EXCEPTION(shaping_from_string("distance"), Error, [](const Error& e) {
+    return names(e, "potential, potential-grid, step-penalty");
+  });
 }
 
 // The BFS potential penalises every wrong move and every hole, so epsilon-greedy

@@ -18,8 +18,13 @@ enum class ShapingKind {
   None,
   /// F = gamma Phi(s') - Phi(s), Phi(s) = scale gamma^d(s) with d the BFS
   /// distance to a goal; Phi = 0 at terminal states and where no goal is
-  /// reachable. Policy-preserving.
+  /// reachable. Policy-preserving. It uses the map's holes: gamma^d is V* of
+  /// the deterministic lake, so the agent is given the solution's shape.
   Potential,
+  /// The same F with d the grid (Manhattan) distance to the nearest goal,
+  /// blind to the holes: what a map's geometry alone tells. Needs the grid's
+  /// width (ShapingOptions::grid_columns). Policy-preserving.
+  PotentialGrid,
   /// -penalty on every step (changes the task: favours short episodes, holes too).
   StepPenalty,
   /// -penalty on entering a hole (changes the task).
@@ -37,11 +42,13 @@ struct ShapingOptions {
   double step_penalty = 0.01;    ///< StepPenalty: >= 0
   double hole_penalty = 1.0;     ///< HolePenalty: >= 0
   double goal_scale = 10.0;      ///< ScaledGoal: > 0
+  /// PotentialGrid: the grid's width (states are row-major cells); 0 = unknown.
+  int grid_columns = 0;
   /// Throws Error naming the bad field and its value.
   void validate() const;
 };
 
-/// "none", "potential", "step-penalty", "hole-penalty", "scaled-goal".
+/// "none", "potential", "potential-grid", "step-penalty", "hole-penalty", "scaled-goal".
 std::vector<std::string> shaping_names();
 std::string to_string(ShapingKind kind);
 /// Parses shaping_names(); throws Error listing the valid ones otherwise.
