@@ -278,6 +278,14 @@ std::string to_csv(const CsvTable& table) {
   const bool labelled = !table.labels.empty();
   if (labelled && table.labels.size() != table.rows.size())
     throw make_error("to_csv: ", table.labels.size(), " labels for ", table.rows.size(), " rows");
+  // The format has no quoting: a comma or a line break in a name or label
+  // would shift every later field, so it is refused rather than written.
+  const auto plain = [](const std::string& text, const char* what) {
+    if (text.find_first_of(",\n\r") != std::string::npos)
+      throw make_error("to_csv: ", what, " '", text, "' holds a comma or a line break");
+  };
+  for (const auto& h : table.header) plain(h, "column");
+  for (const auto& l : table.labels) plain(l, "label");
   std::string out = labelled ? "label," : "";
   for (std::size_t i = 0; i < table.header.size(); ++i) {
     if (i) out += ',';

@@ -79,6 +79,12 @@ BOOST_AUTO_TEST_CASE(label_column_round_trips) {
   BOOST_TEST(back.rows[1][0] == -360.5);
   t.labels.pop_back();
   BOOST_CHECK_THROW(to_csv(t), Error);
+  // A comma or a line break would shift the fields: refused, naming it.
+  t.labels = {"ilqr", "a, b"};
+  BOOST_TEST(error_of([&] { to_csv(t); }).find("label 'a, b' holds a comma") != std::string::npos);
+  t.labels = {"ilqr", "ok"};
+  t.header = {"reward", "ti\nme"};
+  BOOST_CHECK_THROW(to_csv(t), Error);
 }
 
 BOOST_AUTO_TEST_CASE(strict_numbers_repeated_columns_and_binary_are_refused) {

@@ -15,7 +15,10 @@
 #include <utility>
 #include <vector>
 
+#include <lookahead/dynamics/frozen_lake.hpp>
 #include <lookahead/rl/tabular/exploration.hpp>
+#include <lookahead/rl/tabular/shaping.hpp>
+#include <lookahead/rl/tabular/tabular_mdp.hpp>
 
 #include "common.hpp"
 
@@ -64,7 +67,7 @@ std::vector<dyna_common::Variant> variants() {
       {"n shrinks 50 to 5", [shrink](C& c) { c.planning_schedule = shrink; }},
       {"n by model confidence 0 to 10", [confidence](C& c) { c.planning_confidence = confidence; }},
       {"potential shaping", [](C& c) { c.shaping = tabular::ShapingKind::Potential; }},
-      {"potential shaping, grid distance (blind to holes)",
+      {"potential shaping by grid distance (blind to holes)",
        [](C& c) { c.shaping = tabular::ShapingKind::PotentialGrid; }},
       {"hole penalty (changes task)", [](C& c) { c.shaping = tabular::ShapingKind::HolePenalty; }},
       {"step penalty (changes task)", [](C& c) { c.shaping = tabular::ShapingKind::StepPenalty; }},
@@ -84,6 +87,7 @@ struct Compared {
   const tabular::DynaSummary& plain;
   double plain_first, plain_updates;
   int seeds;
+  double gamma = 0.95;  // the agents' discount
   std::string n_text;
   /// Per variant and seed: ln(first optimal episode), a seed that never got
   /// there at ln(episodes + 1); ln(updates to optimal), NaN when never.
@@ -219,9 +223,28 @@ Finding n_over_time(const Compared& c) {
   return f.judged("improve-n-schedule");
 }
 
+// The exact success probability of the optimal policy of the lake's task
+// with a step penalty (the shaped MDP solved by value iteration at the
+// agents' gamma): whether the penalty changes what is optimal, or only what
+// is learned.
+double step_penalty_optimum(double gamma) {
+  FrozenLakeOptions lake;
+  lake.slippery = false;  // the experiment's lake
+  const tabular::TabularMdp mdp =
+      tabular::TabularMdp::from_frozen_lake(FrozenLakeEnv(FrozenLakeMap::named("8x8"), lake));
+  tabular::ShapingOptions so;
+  so.kind = tabular::ShapingKind::StepPenalty;
+  so.gamma = gamma;
+  const tabular::RewardShaping penalty(mdp, so);
+  tabular::ValueIterationOptions vo;
+  vo.gamma = gamma;
+  const auto shaped = tabular::value_iteration(tabular::shaped_mdp(mdp, penalty), vo);
+  return tabular::policy_success_probability(mdp, shaped.policy, 200);
+}
+
 Finding shaping(const Compared& c) {
   const tabular::DynaSummary& p = c.by.at("potential shaping");
-  const tabular::DynaSummary& grid = c.by.at("potential shaping, grid distance (blind to holes)");
+  const tabular::DynaSummary& grid = c.by.at("potential shaping by grid distance (blind to holes)");
   const tabular::DynaSummary& step = c.by.at("step penalty (changes task)");
   FindingBuilder f;
   f << "Potential shaping (F = gamma Phi(s') - Phi(s), policy-preserving) with Phi = gamma^d, d "
@@ -233,15 +256,25 @@ Finding shaping(const Compared& c) {
     << "; with d the grid distance, blind to the holes, N1 is "
     << num_or_never(f, "n1_grid", grid.n1_median) << " and the first optimal episode "
     << num_or_never(f, "first_optimal_grid", grid.first_optimal_episode_median)
-    << ". A step penalty changes the task (a quick hole beats a long walk): "
-    << f.num("optimal_seeds_step_penalty", step.optimal_reached) << " of "
-    << f.num("seeds", c.seeds) << " seeds end optimal.";
+    << ". A step penalty of 0.01 changes the rewards";
+  const double optimum = step_penalty_optimum(c.gamma);
+  if (optimum >= 1.0 - 1e-9)
+    f << " but not what is optimal (its task's optimal policy still reaches the goal with "
+         "probability "
+      << f.num("step_penalty_optimum", optimum) << "), yet only ";
+  else
+    f << " and what is optimal (its task's optimal policy reaches the goal with probability "
+      << f.num("step_penalty_optimum", optimum) << "), and ";
+  f << f.num("optimal_seeds_step_penalty", step.optimal_reached) << " of "
+    << f.num("seeds", c.seeds)
+    << " seeds end optimal: every tried action now looks worse than an untried one, and an "
+       "episode that ends in a hole costs less than a walk that has not yet found the goal.";
   f.add(c.earlier("log_first_gain",
                   "ln(first optimal episode), plain minus potential shaping (seed mean)",
                   "potential shaping"));
   f.add(c.earlier("log_first_gain_grid",
                   "ln(first optimal episode), plain minus the hole-blind potential (seed mean)",
-                  "potential shaping, grid distance (blind to holes)"));
+                  "potential shaping by grid distance (blind to holes)"));
   return f.judged("improve-shaping");
 }
 
@@ -325,6 +358,7 @@ ExperimentResult run(const ExperimentSettings& s) {
          m.final_success_probability_median, m.wall_seconds});
   }
   Compared c(std::move(by), base.seeds, dyna_common::label_of(base.planning));
+  c.gamma = base.gamma;
   for (std::size_t k = 0; k < vs.size(); ++k)
     for (const tabular::TrainingResult& r : runs[k].results) {
       c.log_first[vs[k].label].push_back(std::log(r.first_optimal_episode
