@@ -397,7 +397,8 @@ int run_sweep(const Args& a, const std::string& command_line) {
   outputs.set(json, json_text(summary));
   if (plot) {
     lab::Figure fig;
-    fig.title = "lookahead sweep: " + sw.command + ", " + sw.metric + " (median, quartiles)";
+    fig.title = "lookahead sweep: " + sw.command + ", " + sw.metric + " over " +
+                std::to_string(sw.seeds.size()) + " seeds";
     lab::Panel panel;
     panel.xlabel = sw.grid.empty() ? "all" : [&] {
       std::vector<std::string> keys;
@@ -405,21 +406,29 @@ int run_sweep(const Args& a, const std::string& command_line) {
       return join(keys, ", ");
     }();
     panel.ylabel = sw.metric;
-    lab::Series bars;
-    bars.y = "median";
-    bars.title = "median over " + std::to_string(sw.seeds.size()) + " seeds (quartiles)";
-    bars.style = lab::Series::Style::ErrorBars;
+    // The ticks name each point by its values alone (the keys are the axis
+    // label); every series gets its own point, so a median shows even where
+    // a quartile is null (more than a quarter of the seeds never got there).
+    CsvTable drawn = points;
+    for (std::size_t p = 0; p < drawn.labels.size(); ++p)
+      drawn.labels[p] = sw.grid.empty() ? "all" : join(sw.point_values[p], ", ");
+    const auto series = [](const char* y, const std::string& title, lab::Series::Style style) {
+      lab::Series x;
+      x.y = y;
+      x.title = title;
+      x.style = style;
+      x.xtics = {"label"};
+      return x;
+    };
+    lab::Series bars =
+        series("median", "quartiles (where both exist)", lab::Series::Style::ErrorBars);
     bars.y_low = "q1";
     bars.y_high = "q3";
-    bars.xtics = {"label"};
-    lab::Series mean;
-    mean.y = "mean";
-    mean.title = "mean of the seeds that reached it";
-    mean.style = lab::Series::Style::Points;
-    mean.xtics = {"label"};
-    panel.series = {bars, mean};
+    panel.series = {
+        bars, series("median", "median", lab::Series::Style::Points),
+        series("mean", "mean of the seeds that reached it", lab::Series::Style::Points)};
     fig.panels = {panel};
-    outputs.set(png, render_png(fig, points, (out / "summary.png").string()));
+    outputs.set(png, render_png(fig, drawn, (out / "summary.png").string()));
   }
   outputs.commit();
   if (!a.quiet) {
