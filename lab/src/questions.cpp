@@ -105,7 +105,7 @@ const std::map<std::string, std::string>& answers() {
        "problem: returns of another scale (CartPole's, up to 500) need c scaled with them."},
       {"1.3",
        "One rollout from a node is one sample of its return; the node's value is the mean of N "
-       "samples, whose standard error σ/√N falls with N (SE = σ/√N), so more simulations rank the "
+       "samples, whose standard error SE = σ/√N falls as N grows, so more simulations rank the "
        "root's "
        "actions more reliably. In a tree they also deepen the search: visits concentrate on the "
        "good lines, whose values then rest on deeper estimates."},
