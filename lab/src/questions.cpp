@@ -214,7 +214,8 @@ const std::map<std::string, std::string>& answers() {
        "Early the controller applies large torques that alternate with the swing, often at the "
        "±2 limit, to pump energy; near the top it applies small corrections. The reward −(θ² + "
        "0.1 θ̇² + 0.001 u²) rises toward 0 as the pendulum settles upright. Nothing is learned "
-       "over time with a fixed model (f_t = f at every t): the controller re-plans from each new state, so "
+       "over time with a fixed model (f_t = f at every t): the controller re-plans from each new "
+       "state, so "
        "what "
        "changes is the state, not the controller."},
       {"3.x",
