@@ -104,26 +104,23 @@ struct Compared {
   /// The same for the updates to optimal, over the seeds that got there.
   Evidence fewer_updates(const std::string& name, const std::string& what,
                          const std::string& ours) const {
-    const auto got = [](const std::vector<double>& v) {
-      std::vector<double> out;
-      for (const double x : v)
-        if (!std::isnan(x)) out.push_back(x);
-      return out;
-    };
-    return mean_difference(name, what, got(log_updates.at("dyna (plain)")),
-                           got(log_updates.at(ours)));
+    return fewer(log_updates, name, what, ours);
   }
   /// The same for the changing backups after the first goal.
   Evidence fewer_changing_updates(const std::string& name, const std::string& what,
                                   const std::string& ours) const {
+    return fewer(log_changing_after_goal, name, what, ours);
+  }
+  /// Plain Dyna-Q's per-seed logs minus ours, over the seeds that got there.
+  static Evidence fewer(const std::map<std::string, std::vector<double>>& logs,
+                        const std::string& name, const std::string& what, const std::string& ours) {
     const auto got = [](const std::vector<double>& v) {
       std::vector<double> out;
       for (const double x : v)
         if (!std::isnan(x)) out.push_back(x);
       return out;
     };
-    return mean_difference(name, what, got(log_changing_after_goal.at("dyna (plain)")),
-                           got(log_changing_after_goal.at(ours)));
+    return mean_difference(name, what, got(logs.at("dyna (plain)")), got(logs.at(ours)));
   }
   Compared(std::map<std::string, tabular::DynaSummary> summaries, int seeds_, std::string n)
       : by(std::move(summaries)),
