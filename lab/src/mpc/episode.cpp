@@ -58,7 +58,9 @@ ExperimentResult run(const ExperimentSettings& s) {
     << " steps before the pendulum first came within 0.5 rad of upright. Over the last "
     << f.num("window", w) << " steps it was " << f.num("abs_u_late", u_late)
     << " N m, and the mean reward per step rose from " << f.num("reward_early", r_early) << " to "
-    << f.num("reward_late", r_late) << ".";
+    << f.num("reward_late", r_late)
+    << ". Nothing is learned along the way: the same fixed model re-plans from each new state, "
+       "so what changes over time is the state, not the controller.";
   // One deterministic episode, each part with its stated threshold.
   f.add({.name = "flips_margin",
          .what = "sign changes before the swing-up minus 1.5",

@@ -79,7 +79,10 @@ ExperimentResult run(const ExperimentSettings& s) {
       << "% of the optimal cost (iLQR: " << f.num("ilqr_gap_percent", 100 * t.rows[0][G])
       << "%) at " << f.num("best_free_step_us", t.rows[bf][U]) << " us per step against "
       << f.num("ilqr_step_us", t.rows[0][U]) << " us; " << f.num("held", held) << " of "
-      << f.num("free", free) << " derivative-free planners swung up and held.";
+      << f.num("free", free)
+      << " derivative-free planners swung up and held. Derivative-free is not model-free: each "
+         "of them still simulates every candidate through the pendulum's model, so without the "
+         "dynamics it is the learned models of mpc-learned that answer the question.";
     f.add({.name = "free_held",
            .what = "derivative-free planners that swung up and held, minus ½",
            .effect = held - 0.5,
