@@ -8,11 +8,13 @@
 #include <fstream>
 #include <iostream>
 #include <sstream>
+#include <string_view>
 
 #include <nlohmann/json.hpp>
 
 #include <lookahead/dynamics/csv.hpp>
 #include <lookahead/dynamics/error.hpp>
+#include <lookahead/dynamics/hash.hpp>
 
 namespace lookahead::cli {
 
@@ -111,13 +113,10 @@ const std::string& program_identity() {
     std::string id = LOOKAHEAD_VERSION;
     std::ifstream exe("/proc/self/exe", std::ios::binary);
     if (!exe) return id;
-    std::uint64_t h = 0xcbf29ce484222325ULL;  // FNV-1a over the bytes
+    std::uint64_t h = kFnv1aBasis;  // FNV-1a over the bytes, chunk by chunk
     char buf[1 << 16];
     while (exe.read(buf, sizeof buf) || exe.gcount() > 0) {
-      for (std::streamsize i = 0; i < exe.gcount(); ++i) {
-        h ^= static_cast<unsigned char>(buf[i]);
-        h *= 0x100000001b3ULL;
-      }
+      h = fnv1a64(std::string_view(buf, static_cast<std::size_t>(exe.gcount())), h);
       if (!exe) break;
     }
     char hex[24];

@@ -16,6 +16,7 @@
 
 #include <lookahead/dynamics/csv.hpp>
 #include <lookahead/dynamics/error.hpp>
+#include <lookahead/dynamics/hash.hpp>
 
 namespace lookahead::lab {
 
@@ -115,15 +116,6 @@ class Reader {
   const std::string& source_;
   std::size_t pos_ = 0;
 };
-
-std::uint64_t fnv1a(const std::string& s) {
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  for (const unsigned char c : s) {
-    h ^= c;
-    h *= 0x100000001b3ULL;
-  }
-  return h;
-}
 
 }  // namespace
 
@@ -348,7 +340,7 @@ CellStore::CellStore(std::string dir, std::string version)
 
 std::string CellStore::path_for(const std::string& key) const {
   char name[32];
-  std::snprintf(name, sizeof name, "%016llx.cell", static_cast<unsigned long long>(fnv1a(key)));
+  std::snprintf(name, sizeof name, "%016llx.cell", static_cast<unsigned long long>(fnv1a64(key)));
   return (fs::path(dir_) / name).string();
 }
 

@@ -13,6 +13,7 @@
 
 #include <lookahead/dynamics/csv.hpp>
 #include <lookahead/dynamics/error.hpp>
+#include <lookahead/dynamics/hash.hpp>
 
 namespace lookahead {
 
@@ -31,15 +32,6 @@ std::string basis_definition(ValueBasisKind kind) {
              ? "uniform cubic B-splines, periodic over 2 pi in theta, over [-1, 1] in "
                "thetadot / speed_scale"
              : "Fourier series in theta times Legendre polynomials in thetadot / speed_scale";
-}
-
-std::uint64_t fnv1a(const std::string& s) {
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  for (unsigned char c : s) {
-    h ^= c;
-    h *= 0x100000001b3ULL;
-  }
-  return h;
 }
 
 // The whole text as a finite decimal number (the %.17g the file is written in).
@@ -277,7 +269,7 @@ std::string PeriodicValueFunction::to_text() const {
        << "weights " << w_.size() << "\n";
   for (Eigen::Index i = 0; i < w_.size(); ++i) body << format_number(w_(i)) << "\n";
   const std::string text = body.str();
-  return text + "checksum " + std::to_string(fnv1a(text)) + "\n";
+  return text + "checksum " + std::to_string(fnv1a64(text)) + "\n";
 }
 
 void PeriodicValueFunction::save(const std::string& path) const {
@@ -304,7 +296,7 @@ PeriodicValueFunction PeriodicValueFunction::load(const std::string& path,
   } catch (const std::exception&) {
     throw fail("damaged checksum line");
   }
-  if (stored != fnv1a(body)) throw fail("checksum mismatch (the file is damaged)");
+  if (stored != fnv1a64(body)) throw fail("checksum mismatch (the file is damaged)");
   std::istringstream in(body);
   std::string magic, word, tag_line;
   int version = 0;

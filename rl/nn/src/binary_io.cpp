@@ -57,15 +57,6 @@ void load_f64s(double* v, const char* p, std::size_t n) {
 
 }  // namespace
 
-std::uint64_t fnv1a64(std::string_view bytes) {
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  for (const char c : bytes) {
-    h ^= static_cast<unsigned char>(c);
-    h *= 0x100000001b3ULL;
-  }
-  return h;
-}
-
 bool ends_with_checksum(std::string_view bytes) {
   constexpr std::size_t n = sizeof(std::uint64_t);
   if (bytes.size() < n) return false;

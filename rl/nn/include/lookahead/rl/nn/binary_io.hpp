@@ -17,12 +17,13 @@
 
 #include <Eigen/Core>
 
+#include <lookahead/dynamics/hash.hpp>
 #include <lookahead/dynamics/types.hpp>
 
 namespace lookahead::nn {
 
-/// 64-bit FNV-1a of `bytes` (the checksum of the formats).
-std::uint64_t fnv1a64(std::string_view bytes);
+/// 64-bit FNV-1a of `bytes` (the checksum of the formats; dynamics/hash.hpp).
+using lookahead::fnv1a64;
 
 /// Whether `bytes` end with a u64 FNV-1a-64 of all bytes before it (false if
 /// there are fewer than 8 bytes).
