@@ -44,10 +44,6 @@ struct DynaArgs {
   bool quiet = false;
 };
 
-nlohmann::json or_null(const std::optional<double>& v) {
-  return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
-}
-
 std::string text_or_never(const std::optional<double>& v) {
   if (!v) return "never (more than half the seeds)";
   std::ostringstream os;
@@ -166,24 +162,11 @@ int run_dyna_command(DynaArgs a, const std::string& command_line) {
     j["run_to_empty"] = c.run_to_empty;
     j["kappa"] =
         c.agent == tabular::DynaAgent::DynaPlus ? nlohmann::json(c.kappa) : nlohmann::json(nullptr);
-    j["n1_median"] = or_null(m.n1_median);
-    j["n2_median"] = or_null(m.n2_median);
-    j["first_optimal_episode_median"] = or_null(m.first_optimal_episode_median);
-    j["updates_to_optimal_median"] = or_null(m.updates_to_optimal_median);
-    j["changing_updates_to_optimal_median"] = or_null(m.changing_updates_to_optimal_median);
-    j["updates_after_first_goal_median"] = or_null(m.updates_after_first_goal_median);
-    j["changing_updates_after_first_goal_median"] =
-        or_null(m.changing_updates_after_first_goal_median);
-    j["final_success_probability_median"] = m.final_success_probability_median;
-    j["optimal_success_probability"] = m.optimal_success_probability;
-    j["shortest_path"] =
-        m.shortest_path ? nlohmann::json(*m.shortest_path) : nlohmann::json(nullptr);
-    j["n1_reached_seeds"] = m.n1_reached;
-    j["optimal_seeds"] = m.optimal_reached;
-    j["total_updates"] = m.total_updates;
-    j["updates_per_second"] = m.updates_per_second;
+    for (const tabular::SummaryNumber& n : tabular::summary_numbers(m))
+      j[n.name] = !n.value  ? nlohmann::json(nullptr)
+                  : n.whole ? nlohmann::json(static_cast<std::int64_t>(*n.value))
+                            : nlohmann::json(*n.value);
     j["threads"] = c.threads;
-    j["wall_seconds"] = m.wall_seconds;
     outputs.set(json_out, json_text(j));
   }
   outputs.commit();

@@ -23,10 +23,6 @@ namespace lookahead::python {
 
 namespace {
 
-py::object optional_number(const std::optional<double>& v) {
-  return v ? py::object(py::float_(*v)) : py::object(py::none());
-}
-
 // One column of the per-episode table as a numpy array of `T`.
 template <typename T>
 py::array_t<T> column(const CsvTable& t, const std::string& name) {
@@ -96,23 +92,10 @@ py::dict dyna_train(const std::string& map, const std::string& maze, bool slippe
   out["episodes"] = s.episodes;
   out["seeds"] = s.seeds;
   out["time_limit"] = s.time_limit ? py::object(py::int_(*s.time_limit)) : py::object(py::none());
-  out["n1_median"] = optional_number(s.n1_median);
-  out["n2_median"] = optional_number(s.n2_median);
-  out["first_optimal_episode_median"] = optional_number(s.first_optimal_episode_median);
-  out["updates_to_optimal_median"] = optional_number(s.updates_to_optimal_median);
-  out["changing_updates_to_optimal_median"] = optional_number(s.changing_updates_to_optimal_median);
-  out["updates_after_first_goal_median"] = optional_number(s.updates_after_first_goal_median);
-  out["changing_updates_after_first_goal_median"] =
-      optional_number(s.changing_updates_after_first_goal_median);
-  out["n1_reached_seeds"] = s.n1_reached;
-  out["optimal_seeds"] = s.optimal_reached;
-  out["final_success_probability_median"] = s.final_success_probability_median;
-  out["optimal_success_probability"] = s.optimal_success_probability;
-  out["shortest_path"] =
-      s.shortest_path ? py::object(py::int_(*s.shortest_path)) : py::object(py::none());
-  out["total_updates"] = s.total_updates;
-  out["updates_per_second"] = s.updates_per_second;
-  out["wall_seconds"] = s.wall_seconds;
+  for (const tabular::SummaryNumber& n : tabular::summary_numbers(s))
+    out[n.name.c_str()] = !n.value  ? py::object(py::none())
+                          : n.whole ? py::object(py::int_(static_cast<std::int64_t>(*n.value)))
+                                    : py::object(py::float_(*n.value));
   out["shaping_changes_task"] = s.shaping_changes_task;
   out["exploration"] = s.exploration_description;
   // Per seed: N1, N2, first optimal episode (None when never).

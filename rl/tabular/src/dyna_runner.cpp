@@ -278,6 +278,28 @@ DynaRun run_dyna(const DynaRunConfig& config) {
   return run;
 }
 
+std::vector<SummaryNumber> summary_numbers(const DynaSummary& s) {
+  const auto count = [](const char* name, double v) { return SummaryNumber{name, v, true}; };
+  return {
+      {"n1_median", s.n1_median},
+      {"n2_median", s.n2_median},
+      {"first_optimal_episode_median", s.first_optimal_episode_median},
+      {"updates_to_optimal_median", s.updates_to_optimal_median},
+      {"changing_updates_to_optimal_median", s.changing_updates_to_optimal_median},
+      {"updates_after_first_goal_median", s.updates_after_first_goal_median},
+      {"changing_updates_after_first_goal_median", s.changing_updates_after_first_goal_median},
+      {"final_success_probability_median", s.final_success_probability_median},
+      {"optimal_success_probability", s.optimal_success_probability},
+      {"shortest_path", s.shortest_path ? std::optional<double>(*s.shortest_path) : std::nullopt,
+       true},
+      count("n1_reached_seeds", s.n1_reached),
+      count("optimal_seeds", s.optimal_reached),
+      count("total_updates", static_cast<double>(s.total_updates)),
+      {"updates_per_second", s.updates_per_second},
+      {"wall_seconds", s.wall_seconds},
+  };
+}
+
 CsvTable episodes_table(const DynaRun& run) {
   CsvTable t;
   t.header = {"seed",    "episode",        "steps",          "return",          "success",

@@ -116,6 +116,17 @@ struct DynaRun {
 /// Trains config.seeds agents and summarises them. Throws Error for a bad config or map.
 DynaRun run_dyna(const DynaRunConfig& config);
 
+/// One number of a summary, by the name `lookahead dyna --json` and the
+/// Python package give it: nullopt for "never" or "none", `whole` for a count.
+struct SummaryNumber {
+  std::string name;
+  std::optional<double> value;
+  bool whole = false;
+};
+/// Every number of `s` (the medians, the oracle's optimum, the counts, the
+/// speed): what the program's JSON and the Python dict report alike.
+std::vector<SummaryNumber> summary_numbers(const DynaSummary& s);
+
 /// seed, episode, steps, return, success, updates, greedy_success, greedy_optimal.
 CsvTable episodes_table(const DynaRun& run);
 
