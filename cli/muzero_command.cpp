@@ -29,6 +29,7 @@
 #include "config.hpp"
 #include "flags.hpp"
 #include "muzero_config.hpp"
+#include "muzero_selfplay.hpp"
 
 namespace lookahead::cli {
 
@@ -261,64 +262,6 @@ struct TrainArgs {
   double max_memory_gib = kDefaultMaxMemoryGib;
 };
 
-// What crossed between the learner and its actors under mpirun.
-struct SelfPlayTraffic {
-  std::int64_t rounds = 0, episodes = 0;
-  double bytes_sent = 0, bytes_received = 0, seconds_waiting = 0;
-};
-
-// The learner's round player under mpirun: the round's episodes dealt to
-// the actor ranks in turn (episode j of the round to actor j mod A), each
-// actor sent the weights once per round with its share, the trajectories
-// put back in episode order.
-muzero::RoundPlayer remote_round_player(dist::Scheduler& remote, SelfPlayTraffic& traffic) {
-  return
-      [&remote, &traffic](const Vec& parameters, const std::vector<muzero::EpisodeOrder>& orders) {
-        const auto t0 = std::chrono::steady_clock::now();
-        const int actors = remote.workers();
-        std::vector<std::vector<muzero::EpisodeOrder>> share(static_cast<std::size_t>(actors));
-        for (std::size_t j = 0; j < orders.size(); ++j)
-          share[j % static_cast<std::size_t>(actors)].push_back(orders[j]);
-        std::vector<std::vector<muzero::Trajectory>> got(share.size());
-        std::vector<std::string> errors(share.size());
-        std::vector<double> sent(share.size(), 0.0), received(share.size(), 0.0);
-        std::vector<std::thread> threads;
-        for (std::size_t k = 0; k < share.size(); ++k) {
-          if (share[k].empty()) continue;
-          threads.emplace_back([&, k] {
-            try {
-              const std::string request = muzero::encode_round(parameters, share[k]);
-              const std::string reply = remote.run(
-                  static_cast<int>(k) + 1, static_cast<std::uint64_t>(traffic.rounds), request);
-              sent[k] = static_cast<double>(request.size());
-              received[k] = static_cast<double>(reply.size());
-              got[k] = muzero::decode_trajectories(reply);
-              if (got[k].size() != share[k].size())
-                throw make_error("rank ", k + 1, " returned ", got[k].size(), " episodes for ",
-                                 share[k].size());
-            } catch (const std::exception& e) {
-              errors[k] = e.what();
-            }
-          });
-        }
-        for (auto& t : threads) t.join();
-        for (const auto& e : errors)
-          if (!e.empty()) throw make_error("self-play round ", traffic.rounds, ": ", e);
-        std::vector<muzero::Trajectory> out(orders.size());
-        for (std::size_t j = 0; j < orders.size(); ++j)
-          out[j] = std::move(got[j % share.size()][j / share.size()]);
-        for (std::size_t k = 0; k < share.size(); ++k) {
-          traffic.bytes_sent += sent[k];
-          traffic.bytes_received += received[k];
-        }
-        ++traffic.rounds;
-        traffic.episodes += static_cast<std::int64_t>(orders.size());
-        traffic.seconds_waiting +=
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        return out;
-      };
-}
-
 int run_train(const TrainArgs& a, const std::string& command_line) {
   namespace fs = std::filesystem;
   // Under mpirun rank 0 is the learner and ranks 1..N-1 self-play actors;
@@ -333,13 +276,7 @@ int run_train(const TrainArgs& a, const std::string& command_line) {
   check_run_memory(o, *env, registered_time_limit(a.env), a.config_set ? a.config : "(defaults)",
                    a.max_memory_gib);
   if (!world.root()) {
-    muzero::SelfPlayActor actor(*env, o);
-    dist::serve([&actor](std::uint64_t, const std::string& request) {
-      Vec parameters;
-      std::vector<muzero::EpisodeOrder> orders;
-      muzero::decode_round(request, parameters, orders);
-      return muzero::encode_trajectories(actor.play(parameters, orders));
-    });
+    serve_self_play(*env, o);
     return 0;
   }
   std::optional<dist::Scheduler> remote;
@@ -406,22 +343,7 @@ int run_train(const TrainArgs& a, const std::string& command_line) {
   if (!a.quiet && tty) std::cerr << "\n";
   if (json) {
     nlohmann::json j = summary_json(env->name(), o.seed, s, command_line);
-    const double steps = static_cast<double>(s.training_steps);
-    j["selfplay"] = {
-        {"actors", remote ? remote->workers() : 0},
-        {"episodes_per_round", o.episodes_per_round},
-        {"rounds", traffic.rounds},
-        {"bytes_sent", traffic.bytes_sent},
-        {"bytes_received", traffic.bytes_received},
-        {"bytes_per_episode", traffic.episodes > 0
-                                  ? nlohmann::json((traffic.bytes_sent + traffic.bytes_received) /
-                                                   double(traffic.episodes))
-                                  : nlohmann::json(nullptr)},
-        {"bytes_per_training_step",
-         remote && steps > 0 ? nlohmann::json((traffic.bytes_sent + traffic.bytes_received) / steps)
-                             : nlohmann::json(nullptr)},
-        {"seconds_in_self_play", traffic.seconds_waiting},
-        {"env_steps_per_second", s.wall_seconds > 0 ? double(s.env_steps) / s.wall_seconds : 0.0}};
+    j["selfplay"] = selfplay_json(traffic, remote ? remote->workers() : 0, o.episodes_per_round, s);
     finish.set(*json, dump(j));
     finish.commit();
   }
