@@ -26,6 +26,7 @@ if(CCACHE_PROGRAM)
 endif()
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(LookaheadNative)
 include(LookaheadProject)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

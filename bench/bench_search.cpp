@@ -7,7 +7,8 @@
 // pUCT over MuZero's learned model (BM_puct_muzero*): the default networks of
 // rl/muzero at latent 32 and 64, MLP width 64 and 128, network inference
 // included, one thread; Batched runs B trees with one batched network call
-// per simulation through the networks' public batched forward passes.
+// per simulation (MuZeroNetworks' recurrent_inference_batch), in float64 or
+// float32.
 #include <benchmark/benchmark.h>
 
 #include <memory>
@@ -22,7 +23,7 @@
 #include <lookahead/rl/search/uct.hpp>
 #ifdef LOOKAHEAD_BENCH_MUZERO
 #include <lookahead/rl/muzero/networks.hpp>
-#include <lookahead/rl/nn/losses.hpp>
+#include <lookahead/rl/nn/evaluator.hpp>
 #endif
 
 using namespace lookahead;
@@ -150,67 +151,13 @@ BENCHMARK(BM_MuZeroRecurrentInference)
     ->ArgNames({"latent", "width"})
     ->Unit(benchmark::kMicrosecond);
 
-// MuZero's networks as a SearchModel whose recurrent inference batches:
-// the latents of all requests go through dynamics and prediction as one
-// matrix. Uses only the networks' public batched forward passes.
-class BatchedMuZeroModel final : public SearchModel {
- public:
-  explicit BatchedMuZeroModel(muzero::MuZeroNetworks& net) : net_(net) {}
-  std::string name() const override { return "BatchedMuZeroModel"; }
-  int num_actions() const override { return net_.num_actions(); }
-  void begin_search() override { used_ = 0; }
-  void initial_inference_from_observation(const Vec& observation, Inference& out) override {
-    out.reward = 0.0;
-    fill(net_.represent(observation), std::span<Inference>(&out, 1));
-  }
-  void recurrent_inference(StateHandle state, int action, Inference& out) override {
-    const StateHandle s[1] = {state};
-    const int a[1] = {action};
-    recurrent_inference_batch(s, a, std::span<Inference>(&out, 1));
-  }
-  void recurrent_inference_batch(std::span<const StateHandle> states, std::span<const int> actions,
-                                 std::span<Inference> out) override {
-    const auto b = static_cast<Eigen::Index>(states.size());
-    latents_.resize(net_.latent_size(), b);
-    actions_.resize(b);
-    for (Eigen::Index i = 0; i < b; ++i) {
-      latents_.col(i) = arena_.col(states[static_cast<std::size_t>(i)]);
-      actions_(i) = actions[static_cast<std::size_t>(i)];
-    }
-    const auto d = net_.dynamics(latents_, actions_);
-    const Vec rewards = net_.decode_reward(d.reward);
-    for (Eigen::Index i = 0; i < b; ++i) out[static_cast<std::size_t>(i)].reward = rewards(i);
-    fill(d.latent, out);
-  }
-
- private:
-  // Stores the columns of `latents` and fills out[i]'s state, value and prior.
-  void fill(const Mat& latents, std::span<Inference> out) {
-    const auto p = net_.predict(latents);
-    const Vec values = net_.decode_value(p.value);
-    const Mat prior = nn::softmax(p.policy_logits);
-    for (Eigen::Index i = 0; i < latents.cols(); ++i) {
-      if (used_ == arena_.cols()) arena_.conservativeResize(latents.rows(), 2 * used_ + 64);
-      arena_.col(used_) = latents.col(i);
-      Inference& o = out[static_cast<std::size_t>(i)];
-      o.state = static_cast<StateHandle>(used_++);
-      o.terminal = false;
-      o.value = values(i);
-      o.prior.assign(prior.col(i).data(), prior.col(i).data() + prior.rows());
-    }
-  }
-
-  muzero::MuZeroNetworks& net_;
-  Mat arena_;
-  Eigen::Index used_ = 0;
-  Mat latents_;
-  Eigen::VectorXi actions_;
-};
-
+// BatchedPuct over B trees on MuZeroNetworks itself: each simulation step
+// is one recurrent_inference_batch, i.e. one matrix product per layer for
+// the B leaves, in the search precision (0: float64, 1: float32).
 void BM_puct_muzero_batched(benchmark::State& state) {
   muzero::MuZeroNetworks net(
       muzero_options(static_cast<int>(state.range(0)), static_cast<int>(state.range(1))));
-  BatchedMuZeroModel model(net);
+  net.set_search_precision(state.range(3) == 0 ? nn::Precision::Float64 : nn::Precision::Float32);
   const int trees = static_cast<int>(state.range(2));
   std::vector<PuctOptions> options;
   for (int i = 0; i < trees; ++i)
@@ -220,7 +167,7 @@ void BM_puct_muzero_batched(benchmark::State& state) {
   const std::vector<Vec> observations(static_cast<std::size_t>(trees), kObservation);
   long long simulations = 0;
   for (auto _ : state) {
-    const auto results = batched.search_from_observations(model, observations);
+    const auto results = batched.search_from_observations(net, observations);
     for (const SearchResult& r : results) simulations += r.simulations;
     benchmark::DoNotOptimize(results.front().action);
   }
@@ -228,8 +175,9 @@ void BM_puct_muzero_batched(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(simulations), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_puct_muzero_batched)
-    ->ArgsProduct({{32, 64}, {64, 128}, {1, 16, 64}})
-    ->ArgNames({"latent", "width", "trees"})
+    ->ArgsProduct({{32}, {64}, {1, 16, 64}, {0, 1}})
+    ->ArgsProduct({{64}, {128}, {64}, {0, 1}})
+    ->ArgNames({"latent", "width", "trees", "float32"})
     ->Unit(benchmark::kMicrosecond);
 #endif
 

@@ -7,7 +7,7 @@ add_library(lookahead_cli_support STATIC config.cpp report_document.cpp)
 target_include_directories(lookahead_cli_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(lookahead_cli_support PUBLIC lookahead::dynamics PRIVATE PkgConfig::TOMLPP)
 lookahead_project_options(lookahead_cli_support)
-add_executable(lookahead main.cpp cli_util.cpp plot.cpp rollout_command.cpp mpc_command.cpp
+add_executable(lookahead main.cpp cpu_guard.cpp cli_util.cpp plot.cpp rollout_command.cpp mpc_command.cpp
   experiment_command.cpp value_command.cpp experiment_output.cpp
   report_command.cpp report_plan.cpp report_run.cpp report_build.cpp report_summary.cpp
   report_install.cpp sweep_command.cpp sweep_plan.cpp)
@@ -31,4 +31,6 @@ if(TARGET lookahead::rl_muzero)
 endif()
 target_compile_definitions(lookahead PRIVATE LOOKAHEAD_VERSION="${PROJECT_VERSION}")
 lookahead_project_options(lookahead)
+set_source_files_properties(cpu_guard.cpp PROPERTIES
+  COMPILE_OPTIONS "$<$<BOOL:${LOOKAHEAD_MARCH_FLAGS}>:-march=x86-64>")
 install(TARGETS lookahead EXPORT lookaheadTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -4,13 +4,15 @@
 
 #include <CLI/CLI.hpp>
 
+#include <lookahead/dynamics/cpu.hpp>
 #include <lookahead/dynamics/error.hpp>
 
 #include "commands.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"lookahead: planning with models (MPC, MCTS/MuZero, Dyna-Q)"};
-  app.set_version_flag("--version", std::string("lookahead ") + LOOKAHEAD_VERSION);
+  app.set_version_flag("--version", std::string("lookahead ") + LOOKAHEAD_VERSION + " (" +
+                                        lookahead::simd_build() + " build)");
   app.require_subcommand(1);
   std::vector<std::pair<CLI::App*, lookahead::cli::Runner>> commands;
   std::string command_line;

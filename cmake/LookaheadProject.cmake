@@ -1,9 +1,11 @@
 # lookahead_project_options(<target>): warnings (as errors unless
 # LOOKAHEAD_WERROR is OFF) and exact floating point for project code only.
 # -ffp-contract=off keeps a*b+c from being fused, so the Gymnasium worlds stay
-# bit-identical to the Python reference on every CPU.
+# bit-identical to the Python reference on every CPU (also in the SIMD build:
+# LOOKAHEAD_MARCH_FLAGS, see LookaheadNative.cmake).
 function(lookahead_project_options target)
-  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -ffp-contract=off)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -ffp-contract=off
+                         ${LOOKAHEAD_MARCH_FLAGS})
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
     # GCC 12 reports std::string concatenation inside libstdc++ as -Wrestrict
     # (GCC bug 105651, fixed in 13); the warning is about the library, not us.
@@ -29,6 +31,9 @@ function(lookahead_add_module name)
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(${target} PUBLIC ${M_PUBLIC} PRIVATE ${M_PRIVATE})
   target_compile_features(${target} PUBLIC cxx_std_20)
+  # The SIMD flags are part of the interface: Eigen's alignment (and so its
+  # allocator) changes with AVX, so every user's code must share them.
+  target_compile_options(${target} PUBLIC ${LOOKAHEAD_MARCH_FLAGS})
   lookahead_project_options(${target})
   install(TARGETS ${target} EXPORT lookaheadTargets
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

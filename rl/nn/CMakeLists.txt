@@ -3,6 +3,7 @@ lookahead_add_module(rl_nn
   SOURCES
   src/layers.cpp
   src/mlp.cpp
+  src/evaluator.cpp
   src/losses.cpp
   src/optimizers.cpp
   src/serialization.cpp

@@ -220,6 +220,7 @@ BOOST_AUTO_TEST_CASE(version_and_help) {
   const Run v = run_cli("--version", "version");
   BOOST_TEST(v.code == 0);
   BOOST_TEST(v.out.rfind("lookahead ", 0) == 0u, v.out);
+  BOOST_TEST(v.out.find(" build)") != std::string::npos, v.out);  // e.g. "(portable build)"
   const Run h = run_cli("rollout --help", "help");
   BOOST_TEST(h.code == 0);
   for (const char* flag : {"--env", "--map", "--slippery", "--init", "--seed", "--actions",

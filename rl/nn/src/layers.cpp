@@ -4,6 +4,8 @@
 
 #include <lookahead/dynamics/error.hpp>
 
+#include <lookahead/rl/nn/kernels.hpp>
+
 namespace lookahead::nn {
 
 std::string_view layer_kind_name(LayerKind kind) {
@@ -66,11 +68,7 @@ void Linear::initialize(Rng& rng) {
 
 const Mat& Linear::forward(const Eigen::Ref<const Mat>& x) {
   check_input(x);
-  const Eigen::Map<const Mat> w(params_, out_, in_);
-  const Eigen::Map<const Vec> b(params_ + out_ * in_, out_);
-  y_.resize(out_, x.cols());
-  y_.noalias() = w * x;
-  y_.colwise() += b;
+  kernels::linear<double>(params_, in_, out_, x, y_);
   return y_;
 }
 
@@ -97,7 +95,7 @@ const Mat& Linear::backward(const Eigen::Ref<const Mat>& x, const Eigen::Ref<con
 
 const Mat& Relu::forward(const Eigen::Ref<const Mat>& x) {
   check_input(x);
-  y_ = x.cwiseMax(0.0);
+  kernels::relu<double>(x, y_);
   return y_;
 }
 
@@ -109,7 +107,7 @@ const Mat& Relu::backward(const Eigen::Ref<const Mat>& x, const Eigen::Ref<const
 
 const Mat& Tanh::forward(const Eigen::Ref<const Mat>& x) {
   check_input(x);
-  y_ = x.array().tanh().matrix();
+  kernels::tanh<double>(x, y_);
   return y_;
 }
 
@@ -122,10 +120,7 @@ const Mat& Tanh::backward(const Eigen::Ref<const Mat>& x, const Eigen::Ref<const
 
 const Mat& Elu::forward(const Eigen::Ref<const Mat>& x) {
   check_input(x);
-  // expm1 keeps precision for small negative x, where exp(x) - 1 cancels.
-  y_ = (x.array() > 0.0)
-           .select(x.array(), x.array().unaryExpr([](double v) { return std::expm1(v); }))
-           .matrix();
+  kernels::elu<double>(x, y_);
   return y_;
 }
 
@@ -145,14 +140,7 @@ void LayerNorm::initialize(Rng& /*rng*/) {
 
 const Mat& LayerNorm::forward(const Eigen::Ref<const Mat>& x) {
   check_input(x);
-  const Eigen::Map<const Vec> gain(params_, out_);
-  const Eigen::Map<const Vec> bias(params_ + out_, out_);
-  mean_ = x.colwise().mean();
-  xhat_ = x.rowwise() - mean_;
-  inv_std_ = (xhat_.array().square().colwise().mean() + kEpsilon).rsqrt();
-  xhat_.array().rowwise() *= inv_std_.array();
-  y_ = gain.asDiagonal() * xhat_;
-  y_.colwise() += bias;
+  kernels::layer_norm<double>(params_, out_, kEpsilon, x, xhat_, mean_, inv_std_, y_);
   return y_;
 }
 

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include <lookahead/dynamics/error.hpp>
+#include <lookahead/rl/nn/kernels.hpp>
 
 namespace lookahead::nn {
 
@@ -27,10 +28,10 @@ Mat log_softmax(const Eigen::Ref<const Mat>& logits) {
 }
 
 Mat softmax(const Eigen::Ref<const Mat>& logits) {
-  const Eigen::RowVectorXd max = logits.colwise().maxCoeff();
-  Mat p = (logits.rowwise() - max).array().exp().matrix();
-  const Eigen::RowVectorXd sum = p.colwise().sum();
-  p.array().rowwise() /= sum.array();
+  Mat p;
+  Eigen::RowVectorXd max;
+  Eigen::RowVectorXd sum;
+  kernels::softmax<double>(logits, p, max, sum);
   return p;
 }
 

@@ -1,5 +1,6 @@
 #include <lookahead/rl/nn/mlp.hpp>
 
+#include <atomic>
 #include <sstream>
 #include <utility>
 
@@ -74,14 +75,20 @@ MlpSpec make_mlp_spec(const std::vector<int>& sizes, std::string_view hidden_act
   return spec;
 }
 
-Mlp::Mlp(MlpSpec spec, std::uint64_t seed) : spec_(std::move(spec)) {
+std::uint64_t Mlp::next_parameter_stamp() {
+  static std::atomic<std::uint64_t> counter{0};
+  return counter.fetch_add(1, std::memory_order_relaxed) + 1;
+}
+
+Mlp::Mlp(MlpSpec spec, std::uint64_t seed)
+    : spec_(std::move(spec)), stamp_(next_parameter_stamp()) {
   spec_.validate();
   build();
   Rng rng(seed);
   for (auto& layer : layers_) layer->initialize(rng);
 }
 
-Mlp::Mlp(const Mlp& other) : spec_(other.spec_) {
+Mlp::Mlp(const Mlp& other) : spec_(other.spec_), stamp_(other.stamp_) {
   build();
   params_ = other.params_;
   grads_ = other.grads_;
@@ -171,6 +178,7 @@ void Mlp::set_parameters(const Eigen::Ref<const Vec>& values) {
     throw make_error("Mlp::set_parameters: got ", values.size(), " values, network ",
                      spec_.describe(), " has ", params_.size(), " parameters");
   params_ = values;
+  stamp_ = next_parameter_stamp();
 }
 
 }  // namespace lookahead::nn

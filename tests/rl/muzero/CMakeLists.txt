@@ -1,6 +1,7 @@
 lookahead_add_test(test_rl_muzero
   SOURCES
     test_networks.cpp
+    test_search_inference.cpp
     test_replay.cpp
     test_training.cpp
     test_agent.cpp

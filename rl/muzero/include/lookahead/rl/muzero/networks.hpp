@@ -11,17 +11,27 @@
 /// Batch convention (as in rl/nn): one column per sample.
 
 #include <cstdint>
+#include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include <lookahead/dynamics/types.hpp>
+#include <lookahead/rl/nn/evaluator.hpp>
 #include <lookahead/rl/nn/losses.hpp>
 #include <lookahead/rl/nn/mlp.hpp>
 #include <lookahead/rl/search/search_model.hpp>
 
 namespace lookahead::muzero {
+
+namespace detail {
+class SearchEngine;  // the search inferences' evaluators and latents (networks.cpp)
+struct SearchEngineDeleter {
+  void operator()(SearchEngine* engine) const;
+};
+}  // namespace detail
 
 /// The hidden activation of the three networks.
 enum class Activation { Relu, Elu, Tanh };
@@ -69,10 +79,28 @@ Mat min_max_scale_backward(const Eigen::Ref<const Mat>& x, const Eigen::Ref<cons
 
 /// The three networks and their forward passes. Not thread-safe (the MLPs
 /// cache their last forward, and the search arena is shared): one per thread.
+///
+/// Two faces: represent/dynamics/predict are training's forward passes (they
+/// keep what backward needs); the SearchModel inferences evaluate forward
+/// only, in batches (one matrix product per layer for all leaves of a
+/// recurrent_inference_batch), without allocating once warm, in the search
+/// precision. In float64 (the default) they return exactly the numbers of
+/// the training passes.
 class MuZeroNetworks final : public search::SearchModel {
  public:
   /// Error if the options are invalid.
   explicit MuZeroNetworks(MuZeroNetworksOptions options);
+  ~MuZeroNetworks() override;
+  MuZeroNetworks(const MuZeroNetworks& other);
+  MuZeroNetworks& operator=(const MuZeroNetworks& other);
+  MuZeroNetworks(MuZeroNetworks&&) noexcept;
+  MuZeroNetworks& operator=(MuZeroNetworks&&) noexcept;
+
+  /// The arithmetic of the search inferences; changing it ends the current
+  /// search (its state handles become invalid). float32 evaluates a float
+  /// copy of the weights, refreshed when they change.
+  void set_search_precision(nn::Precision precision);
+  nn::Precision search_precision() const;
 
   const MuZeroNetworksOptions& options() const { return options_; }
   int observation_size() const { return options_.observation_size; }
@@ -124,20 +152,22 @@ class MuZeroNetworks final : public search::SearchModel {
   // search::SearchModel: the learned model never reports a terminal state;
   // states are latents kept in an arena that begin_search() empties.
   std::string name() const override;
-  void begin_search() override { used_ = 0; }
+  void begin_search() override;
   void initial_inference_from_observation(const Vec& observation, search::Inference& out) override;
   void recurrent_inference(search::StateHandle state, int action, search::Inference& out) override;
+  void recurrent_inference_batch(std::span<const search::StateHandle> states,
+                                 std::span<const int> actions,
+                                 std::span<search::Inference> out) override;
+  void initial_inference_batch(std::span<const Vec> observations,
+                               std::span<search::Inference> out) override;
+  using search::SearchModel::initial_inference_batch;
 
  private:
-  search::StateHandle store(const Eigen::Ref<const Vec>& latent);
-  void fill_prediction(const Eigen::Ref<const Vec>& latent, search::Inference& out);
-
   MuZeroNetworksOptions options_;
   nn::Mlp representation_;
   nn::Mlp dynamics_;
   nn::Mlp prediction_;
-  std::vector<Vec> arena_;  // latents of the current search; kept to reuse their storage
-  std::size_t used_ = 0;
+  std::unique_ptr<detail::SearchEngine, detail::SearchEngineDeleter> engine_;
 };
 
 }  // namespace lookahead::muzero

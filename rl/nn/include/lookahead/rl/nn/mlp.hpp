@@ -85,23 +85,35 @@ class Mlp {
   void zero_grad() { grads_.setZero(); }
 
   Eigen::Index num_parameters() const { return params_.size(); }
-  /// The flat parameter vector, writable in place (for optimisers).
-  Eigen::Map<Vec> parameters() { return {params_.data(), params_.size()}; }
+  /// The flat parameter vector, writable in place (for optimisers). Taking
+  /// it renews parameter_stamp(): write through the map before the next
+  /// evaluation, do not keep it.
+  Eigen::Map<Vec> parameters() {
+    stamp_ = next_parameter_stamp();
+    return {params_.data(), params_.size()};
+  }
   Eigen::Map<const Vec> parameters() const { return {params_.data(), params_.size()}; }
   /// The flat gradient vector, laid out as parameters().
   Eigen::Map<Vec> gradients() { return {grads_.data(), grads_.size()}; }
   Eigen::Map<const Vec> gradients() const { return {grads_.data(), grads_.size()}; }
   /// Copies `values` into the parameters; Error if the length differs.
   void set_parameters(const Eigen::Ref<const Vec>& values);
+  /// Changes whenever the parameters may have changed (construction, the
+  /// writable parameters(), set_parameters, assignment) and is unique across
+  /// all networks of the process; a copy keeps its source's stamp. Caches of
+  /// converted weights (MlpEvaluator<float>) key on it.
+  std::uint64_t parameter_stamp() const { return stamp_; }
 
  private:
   void build();
+  static std::uint64_t next_parameter_stamp();
 
   MlpSpec spec_;
   Vec params_;
   Vec grads_;
   std::vector<std::unique_ptr<Layer>> layers_;
   Mat input_;  // copy of the last forward's X: the caller's may not outlive backward
+  std::uint64_t stamp_ = 0;
 };
 
 }  // namespace lookahead::nn
