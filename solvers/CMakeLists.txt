@@ -7,6 +7,7 @@ lookahead_add_module(solvers
   src/lqr.cpp
   src/box_qp.cpp
   src/box_ilqr.cpp
+  src/box_ilqr_fixed.cpp
   src/nlopt_shooting.cpp
   src/solver_registry.cpp
   src/least_squares.cpp

@@ -57,21 +57,34 @@ void ShootingProblem::check_trajectory(const Trajectory& t, const char* who) con
 
 std::vector<Vec> ShootingProblem::start_controls(const Vec& x0, const Trajectory* warm_start,
                                                  const char* who) const {
+  std::vector<Vec> u;
+  start_controls_into(x0, warm_start, who, u);
+  return u;
+}
+
+void ShootingProblem::start_controls_into(const Vec& x0, const Trajectory* warm_start,
+                                          const char* who, std::vector<Vec>& u) const {
   if (x0.size() != nx()) throw make_error(who, ": x0 has ", x0.size(), " entries, nx = ", nx());
   if (!x0.allFinite()) throw make_error(who, ": x0 is not finite");
-  if (!warm_start) return constant_controls(Vec::Zero(nu()));
-  if (warm_start->horizon() != horizon_)
-    throw make_error(who, ": warm start has ", warm_start->horizon(), " controls, the horizon is ",
-                     horizon_);
-  std::vector<Vec> u;
-  u.reserve(warm_start->u.size());
-  for (const Vec& w : warm_start->u) {
-    if (w.size() != nu())
-      throw make_error(who, ": a warm-start control has ", w.size(), " entries, nu = ", nu());
-    if (!w.allFinite()) throw make_error(who, ": a warm-start control is not finite");
-    u.push_back(clamp(w));
+  if (warm_start) {
+    if (warm_start->horizon() != horizon_)
+      throw make_error(who, ": warm start has ", warm_start->horizon(),
+                       " controls, the horizon is ", horizon_);
+    for (const Vec& w : warm_start->u) {
+      if (w.size() != nu())
+        throw make_error(who, ": a warm-start control has ", w.size(), " entries, nu = ", nu());
+      if (!w.allFinite()) throw make_error(who, ": a warm-start control is not finite");
+    }
   }
-  return u;
+  u.resize(static_cast<std::size_t>(horizon_));
+  for (std::size_t k = 0; k < u.size(); ++k) {
+    Vec& uk = u[k];
+    if (warm_start)
+      uk = warm_start->u[k];
+    else
+      uk.setZero(nu());
+    if (bounded()) uk = uk.cwiseMax(u_min_).cwiseMin(u_max_);
+  }
 }
 
 double ShootingProblem::rollout(const Vec& x0, const std::vector<Vec>& u, Trajectory& out) const {

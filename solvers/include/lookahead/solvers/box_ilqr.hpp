@@ -5,7 +5,14 @@
 /// the approach of mpc.pytorch's `pnqp`), a backtracking line search on the
 /// true cost and Levenberg-Marquardt regularisation that rises on failure and
 /// falls on success.
+///
+/// Small problems run on a fixed-size kernel: when (nx, nu) is one that is
+/// compiled (today (2, 1), the pendulum) the passes use Eigen fixed-size
+/// types, the same operations in the same order as the dynamic-size kernel
+/// (results bit-identical), and a solve allocates nothing once the solver and
+/// the result it writes into have held a solve of that horizon.
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -13,6 +20,10 @@
 #include <lookahead/solvers/shooting_problem.hpp>
 
 namespace lookahead {
+
+namespace detail {
+class IlqrKernel;
+}
 
 /// Names follow mpc.pytorch where they mean the same thing, so settings move over.
 struct BoxIlqrOptions {
@@ -35,6 +46,9 @@ struct BoxIlqrOptions {
   /// status is MaxIterations either way).
   bool exit_unconverged = false;
   BoxQpOptions qp;
+  /// Use the fixed-size kernel when one is compiled for the problem's (nx, nu);
+  /// false forces the dynamic-size kernel (to compare the two).
+  bool fixed_size = true;
   /// Throws Error naming the bad field.
   void validate() const;
 };
@@ -42,33 +56,30 @@ struct BoxIlqrOptions {
 class BoxIlqr final : public TrajectorySolver {
  public:
   explicit BoxIlqr(BoxIlqrOptions options = {});
+  ~BoxIlqr() override;
+  BoxIlqr(BoxIlqr&&) noexcept;
+  BoxIlqr& operator=(BoxIlqr&&) noexcept;
   std::string name() const override { return "box_ilqr"; }
   SolveResult solve(const ShootingProblem& problem, const Vec& x0,
                     const Trajectory* warm_start) override;
+  void solve_into(const ShootingProblem& problem, const Vec& x0, const Trajectory* warm_start,
+                  SolveResult& out) override;
   const BoxIlqrOptions& options() const { return options_; }
   /// Changes the iteration cap between solves (MPC's per-tick budget).
   void set_max_iterations(int lqr_iter);
+  /// Whether a fixed-size kernel is compiled for (nx, nu).
+  static bool has_fixed_size_kernel(int nx, int nu);
+  /// Whether a solve of `problem` runs on the fixed-size kernel with these options.
+  bool uses_fixed_size(const ShootingProblem& problem) const;
 
  private:
-  bool backward_pass(const ShootingProblem& p, double mu);
-  double forward_pass(const ShootingProblem& p, const Vec& x0, double alpha, Trajectory& out);
-  void linearize(const ShootingProblem& p);
-
   BoxIlqrOptions options_;
-  // Workspace, sized per solve.
-  Trajectory nominal_;
-  std::vector<Mat> fx_, fu_;
-  std::vector<StageDerivatives> ld_;
-  TerminalDerivatives lf_;
-  std::vector<Vec> k_;
-  std::vector<Mat> K_;
-  double dv1_ = 0.0, dv2_ = 0.0;
-  // Backward- and forward-pass scratch, sized once per solve so the passes
-  // themselves do not allocate.
-  Vec Vx_, Qx_, Qu_, lo_, hi_, tmp_u_, dx_;
-  Mat Vxx_, Qxx_, Quu_, Quu_reg_, Qux_, VxxA_, VxxB_, tmp_ux_, tmp_xx_;
-  BoxQpResult qp_;
-  Trajectory candidate_;
+  // Workspace, kept between solves: the kernels (made on first use) hold the
+  // per-stage derivatives and gains; the loop holds the trajectories.
+  std::unique_ptr<detail::IlqrKernel> dynamic_kernel_, fixed_kernel_;
+  int fixed_nx_ = 0, fixed_nu_ = 0;  ///< what fixed_kernel_ was made for
+  std::vector<Vec> u0_;
+  Trajectory nominal_, candidate_;
 };
 
 }  // namespace lookahead

@@ -56,6 +56,10 @@ class ShootingProblem {
   /// one check of a solve's inputs, so every solver refuses the same things.
   std::vector<Vec> start_controls(const Vec& x0, const Trajectory* warm_start,
                                   const char* who) const;
+  /// start_controls() into `out`, reusing its storage (no allocation once it
+  /// holds horizon() controls of size nu). `out` must not be warm_start->u.
+  void start_controls_into(const Vec& x0, const Trajectory* warm_start, const char* who,
+                           std::vector<Vec>& out) const;
 
  private:
   std::shared_ptr<const DiscreteDynamics> dynamics_;
@@ -76,6 +80,14 @@ class TrajectorySolver {
   /// at zero clamped into the box.
   virtual SolveResult solve(const ShootingProblem& problem, const Vec& x0,
                             const Trajectory* warm_start) = 0;
+  /// solve() into `out`, the same result. The default assigns solve()'s;
+  /// solvers that reuse `out`'s storage override it (BoxIlqr on its
+  /// fixed-size path then allocates nothing once `out` has held a solve of
+  /// this problem). `warm_start` may point into `out`.
+  virtual void solve_into(const ShootingProblem& problem, const Vec& x0,
+                          const Trajectory* warm_start, SolveResult& out) {
+    out = solve(problem, x0, warm_start);
+  }
 };
 
 }  // namespace lookahead
