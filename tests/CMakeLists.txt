@@ -35,10 +35,12 @@ lookahead_add_test(test_cvode SOURCES dynamics/test_cvode.cpp LIBS lookahead::dy
 
 lookahead_add_test(test_solvers
   SOURCES solvers/test_shooting_problem.cpp solvers/test_box_qp.cpp solvers/test_box_ilqr.cpp
-    solvers/test_value_function.cpp solvers/test_pendulum_value_targets.cpp
+    solvers/test_box_ilqr_fixed.cpp solvers/test_value_function.cpp solvers/test_pendulum_value_targets.cpp
   LIBS lookahead::solvers)
 lookahead_add_test(test_nlopt_shooting SOURCES solvers/test_nlopt_shooting.cpp LIBS lookahead::solvers)
-lookahead_add_test(test_mpc SOURCES mpc/test_mpc.cpp mpc/test_learned_model.cpp LIBS lookahead::mpc)
+lookahead_add_test(test_mpc
+  SOURCES mpc/test_mpc.cpp mpc/test_learned_model.cpp mpc/test_mpc_fixed_size.cpp
+  LIBS lookahead::mpc)
 lookahead_add_test(test_sampling SOURCES solvers/test_sampling.cpp LIBS lookahead::solvers)
 lookahead_add_test(test_ceres_shooting SOURCES solvers/test_ceres_shooting.cpp LIBS lookahead::solvers)
 lookahead_add_test(test_tabular_dp SOURCES solvers/test_tabular_dp.cpp LIBS lookahead::solvers)

@@ -9,14 +9,27 @@
 namespace lookahead {
 
 Trajectory shift_plan(const Trajectory& plan, const ShootingProblem& problem, ShiftFill fill) {
-  problem.check_trajectory(plan, "shift_plan");
   Trajectory out;
-  out.u.assign(plan.u.begin() + 1, plan.u.end());
-  out.u.push_back(fill == ShiftFill::RepeatLast ? plan.u.back()
-                                                : problem.clamp(Vec::Zero(problem.nu())));
-  out.x.assign(plan.x.begin() + 1, plan.x.end());
-  out.x.push_back(plan.x.back());
+  shift_plan_into(plan, problem, fill, out);
   return out;
+}
+
+void shift_plan_into(const Trajectory& plan, const ShootingProblem& problem, ShiftFill fill,
+                     Trajectory& out) {
+  problem.check_trajectory(plan, "shift_plan");
+  const std::size_t N = plan.u.size();
+  out.u.resize(N);
+  out.x.resize(N + 1);
+  for (std::size_t k = 0; k + 1 < N; ++k) out.u[k] = plan.u[k + 1];
+  Vec& last = out.u[N - 1];
+  if (fill == ShiftFill::RepeatLast) {
+    last = plan.u.back();
+  } else {
+    last.setZero(problem.nu());
+    if (problem.bounded()) last = last.cwiseMax(problem.u_min()).cwiseMin(problem.u_max());
+  }
+  for (std::size_t k = 0; k < N; ++k) out.x[k] = plan.x[k + 1];
+  out.x[N] = plan.x.back();
 }
 
 void MpcOptions::validate() const {
@@ -46,18 +59,23 @@ bool usable(const SolveResult& r, int horizon) {
 }  // namespace
 
 Vec MpcController::act(const Vec& x) {
+  Vec u;
+  act(x, u);
+  return u;
+}
+
+void MpcController::act(const Vec& x, Vec& u_out) {
   if (x.size() != problem_.nx())
     throw make_error("MpcController: state has ", x.size(), " entries, nx = ", problem_.nx());
   if (!x.allFinite()) throw make_error("MpcController: the state is not finite");
-  Trajectory fallback;
   if (has_plan_) {
-    fallback = shift_plan(last_.trajectory, problem_, options_.fill);
+    shift_plan_into(last_.trajectory, problem_, options_.fill, fallback_);
   } else {
-    fallback.u = problem_.constant_controls(Vec::Zero(problem_.nu()));
-    fallback.x.assign(fallback.u.size() + 1, x);
+    fallback_.u = problem_.constant_controls(Vec::Zero(problem_.nu()));
+    fallback_.x.assign(fallback_.u.size() + 1, x);
   }
-  SolveResult result =
-      solver_->solve(problem_, x, options_.warm_start && has_plan_ ? &fallback : nullptr);
+  // Into last_, reusing its storage; fallback_ (not last_) is the warm start.
+  solver_->solve_into(problem_, x, options_.warm_start && has_plan_ ? &fallback_ : nullptr, last_);
   if (options_.switch_restarts > 0) {
     // The cheapest one-switch bang-bang plan, polished by the same solver.
     const int T = problem_.horizon(), R = options_.switch_restarts;
@@ -77,21 +95,20 @@ Vec MpcController::act(const Vec& x) {
         }
       }
     SolveResult alt = solver_->solve(problem_, x, &best);
-    if (usable(alt, T) && (!usable(result, T) || alt.cost < result.cost)) {
-      result = std::move(alt);
+    if (usable(alt, T) && (!usable(last_, T) || alt.cost < last_.cost)) {
+      last_ = std::move(alt);
       ++restarts_taken_;
     }
   }
-  if (!usable(result, problem_.horizon())) {
+  if (!usable(last_, problem_.horizon())) {
     ++failures_;
-    result.trajectory = fallback;
-    for (Vec& u : result.trajectory.u) u = problem_.clamp(u);
-    result.status = SolveStatus::NumericalFailure;
-    result.message += " (the controller applied the shifted previous plan)";
+    last_.trajectory = fallback_;
+    for (Vec& u : last_.trajectory.u) u = problem_.clamp(u);
+    last_.status = SolveStatus::NumericalFailure;
+    last_.message += " (the controller applied the shifted previous plan)";
   }
-  last_ = std::move(result);
   has_plan_ = true;
-  return last_.trajectory.u.front();
+  u_out = last_.trajectory.u.front();
 }
 
 ClosedLoopResult run_closed_loop(Environment& env, MpcController& controller, int max_steps) {

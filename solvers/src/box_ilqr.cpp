@@ -240,6 +240,10 @@ void BoxIlqr::solve_into(const ShootingProblem& p, const Vec& x0, const Trajecto
   r.iterations = 0;
   r.message.clear();
   r.log.clear();
+  // Room for every message and one log entry per iteration: after the first
+  // solve into r, later ones do not grow them.
+  r.message.reserve(96);
+  r.log.reserve(static_cast<std::size_t>(options_.lqr_iter));
   double cost = 0.0;
   try {
     cost = p.rollout(x0, u0_, nominal_);

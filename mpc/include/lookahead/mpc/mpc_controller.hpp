@@ -22,6 +22,10 @@ enum class ShiftFill {
 /// states x[k] <- x[k+1] and the last repeated (solvers re-simulate them).
 Trajectory shift_plan(const Trajectory& plan, const ShootingProblem& problem,
                       ShiftFill fill = ShiftFill::RepeatLast);
+/// shift_plan() into `out`, reusing its storage (no allocation once it holds
+/// a plan of this size). `out` must not be `plan`.
+void shift_plan_into(const Trajectory& plan, const ShootingProblem& problem, ShiftFill fill,
+                     Trajectory& out);
 
 struct MpcOptions {
   bool warm_start = true;  ///< shift the previous plan into the next solve
@@ -48,6 +52,10 @@ class MpcController {
   /// controller applies the shifted previous plan instead (zero clamped into
   /// the box when there is none) and counts the failure: it never returns NaN.
   Vec act(const Vec& x);
+  /// act() with the control written into `u`. With switch_restarts = 0 and a
+  /// solver whose solve_into reuses storage (BoxIlqr on its fixed-size path)
+  /// a tick allocates nothing once the controller has a plan and `u` has nu entries.
+  void act(const Vec& x, Vec& u);
   /// Ticks whose solve failed and fell back to the previous plan.
   int failures() const { return failures_; }
   /// Ticks at which a bang-bang restart gave the better plan.
@@ -67,6 +75,7 @@ class MpcController {
   std::unique_ptr<TrajectorySolver> solver_;
   MpcOptions options_;
   SolveResult last_;
+  Trajectory fallback_;  ///< the shifted plan: warm start, and the plan applied on failure
   bool has_plan_ = false;
   int failures_ = 0;
   int restarts_taken_ = 0;
