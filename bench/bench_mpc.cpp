@@ -53,26 +53,63 @@ void episode_benchmark(benchmark::State& state, const SolverFactory& make, int h
 }  // namespace
 
 // The homework's iLQR: lqr_iter = 5, eps = 1e-2 (mpc.pytorch's settings).
+// fixed = 1: BoxIlqr's fixed-size kernel (nx = 2, nu = 1, the default);
+// fixed = 0: its dynamic-size kernel forced, for the side-by-side comparison.
+std::unique_ptr<TrajectorySolver> homework_ilqr(int lqr_iter, bool fixed) {
+  BoxIlqrOptions o;
+  o.lqr_iter = lqr_iter;
+  o.eps = 1e-2;
+  o.fixed_size = fixed;
+  return std::make_unique<BoxIlqr>(o);
+}
+
 static void BM_IlqrControlStep(benchmark::State& state) {
   const int lqr_iter = static_cast<int>(state.range(1));
+  const bool fixed = state.range(2) != 0;
   episode_benchmark(
-      state,
-      [lqr_iter](int) {
-        BoxIlqrOptions o;
-        o.lqr_iter = lqr_iter;
-        o.eps = 1e-2;
-        return std::make_unique<BoxIlqr>(o);
-      },
+      state, [lqr_iter, fixed](int) { return homework_ilqr(lqr_iter, fixed); },
       static_cast<int>(state.range(0)));
 }
 BENCHMARK(BM_IlqrControlStep)
-    ->ArgNames({"T", "lqr_iter"})
-    ->Args({10, 5})
-    ->Args({20, 5})
-    ->Args({30, 5})
-    ->Args({10, 1})
-    ->Args({10, 10})
+    ->ArgNames({"T", "lqr_iter", "fixed"})
+    ->Args({10, 5, 1})
+    ->Args({10, 5, 0})
+    ->Args({20, 5, 1})
+    ->Args({30, 5, 1})
+    ->Args({30, 5, 0})
+    ->Args({10, 1, 1})
+    ->Args({10, 10, 1})
     ->Unit(benchmark::kMillisecond);
+
+// One control tick (MpcController::act into a reused control) and the model
+// step that moves the state on (about 15 ns), without the episode's record
+// and the environment: what a controller in a loop pays per step.
+static void BM_IlqrTick(benchmark::State& state) {
+  const int horizon = static_cast<int>(state.range(0));
+  const bool fixed = state.range(1) != 0;
+  const ShootingProblem p = problem(horizon);
+  const GymPendulumDynamics plant;
+  MpcController ctl(p, homework_ilqr(5, fixed));
+  Vec x{{std::numbers::pi, 0.0}}, next(2), u(1);
+  int k = 0;
+  for (auto _ : state) {
+    ctl.act(x, u);
+    plant.step_into(x, u, next);
+    std::swap(x, next);
+    if (++k == 200) {  // a new swing-up every 200 ticks, as the episodes
+      k = 0;
+      x << std::numbers::pi, 0.0;
+      ctl.reset();
+    }
+  }
+}
+BENCHMARK(BM_IlqrTick)
+    ->ArgNames({"T", "fixed"})
+    ->Args({10, 1})
+    ->Args({10, 0})
+    ->Args({30, 1})
+    ->Args({30, 0})
+    ->Unit(benchmark::kMicrosecond);
 
 static void BM_SamplingControlStep(benchmark::State& state) {
   const std::string name = state.range(0) == 0 ? "cem" : "mppi";
@@ -105,12 +142,8 @@ static void BM_IlqrBatch(benchmark::State& state) {
   const int batch = static_cast<int>(state.range(0));
   const int threads = static_cast<int>(state.range(1));
   const ShootingProblem p = problem(10);
-  const SolverFactory make = [](int) {
-    BoxIlqrOptions o;
-    o.lqr_iter = 5;
-    o.eps = 1e-2;
-    return std::make_unique<BoxIlqr>(o);
-  };
+  const bool fixed = state.range(2) != 0;
+  const SolverFactory make = [fixed](int) { return homework_ilqr(5, fixed); };
   const auto make_env = [](int i) {
     auto env = std::make_unique<TimeLimit>(std::make_unique<PendulumEnv>(), 200);
     env->reset(static_cast<std::uint64_t>(i));
@@ -123,9 +156,11 @@ static void BM_IlqrBatch(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * batch * 200);
 }
 BENCHMARK(BM_IlqrBatch)
-    ->ArgNames({"batch", "threads"})
-    ->Args({64, 1})
-    ->Args({64, 2})
+    ->ArgNames({"batch", "threads", "fixed"})
+    ->Args({64, 1, 1})
+    ->Args({64, 2, 1})
+    ->Args({64, 1, 0})
+    ->Args({64, 2, 0})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
