@@ -29,6 +29,7 @@ lookahead_add_test(test_dynamics
     dynamics/test_maze.cpp
     dynamics/test_statistics.cpp
     dynamics/test_output_set.cpp
+    dynamics/test_parallel.cpp
   LIBS lookahead::dynamics)
 lookahead_add_test(test_frozen_lake SOURCES dynamics/test_frozen_lake.cpp LIBS lookahead::dynamics)
 lookahead_add_test(test_cvode SOURCES dynamics/test_cvode.cpp LIBS lookahead::dynamics)

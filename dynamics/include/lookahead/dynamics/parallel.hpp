@@ -1,11 +1,14 @@
 #pragma once
 /// \file
-/// parallel_for: run fn(i) for i in [0, count) on `threads` threads, each
-/// taking a contiguous block of indices. Results written by index are
-/// therefore the same for any thread count; the first exception thrown by fn
-/// is rethrown to the caller after all threads finish.
+/// parallel_for: run fn(i) for i in [0, count) on `threads` threads. Each
+/// thread takes the next unstarted index when it is free (dynamic
+/// scheduling), so unequal items do not leave a thread idle at the end.
+/// Results written by index are the same for any thread count. After an
+/// exception no new index starts; the first one thrown by fn is rethrown to
+/// the caller once all threads finish.
 
 #include <algorithm>
+#include <atomic>
 #include <exception>
 #include <functional>
 #include <mutex>
@@ -26,15 +29,16 @@ inline void parallel_for(int count, int threads, const std::function<void(int)>&
   }
   std::exception_ptr first;
   std::mutex m;
+  std::atomic<int> next{0};
+  std::atomic<bool> failed{false};
   std::vector<std::thread> pool;
   pool.reserve(static_cast<std::size_t>(threads));
   for (int t = 0; t < threads; ++t) {
-    const int begin = static_cast<int>(static_cast<long>(count) * t / threads);
-    const int end = static_cast<int>(static_cast<long>(count) * (t + 1) / threads);
-    pool.emplace_back([&, begin, end] {
+    pool.emplace_back([&] {
       try {
-        for (int i = begin; i < end; ++i) fn(i);
+        for (int i = next.fetch_add(1); i < count && !failed.load(); i = next.fetch_add(1)) fn(i);
       } catch (...) {
+        failed.store(true);
         const std::lock_guard<std::mutex> lock(m);
         if (!first) first = std::current_exception();
       }
