@@ -109,17 +109,21 @@ LossParts unrolled_loss(MuZeroNetworks& net, const Batch& batch, const TrainingO
   const Eigen::Index b = batch.batch_size();
   const MuZeroNetworksOptions& no = net.options();
 
-  // Forward, keeping every step's inputs: the MLPs cache only their last
-  // forward, so backward recomputes each step's forward from these.
-  std::vector<Mat> raw(steps), scaled(steps), dyn_in(steps), reward_out(steps), pred_out(steps);
+  // Forward. An MLP caches only its last forward, so each step's cache is
+  // swapped out into its own slot and back in for that step's backward
+  // (the numbers a recomputed forward would give, without the work).
+  std::vector<Mat> raw(steps), scaled(steps), reward_out(steps), pred_out(steps);
+  nn::Mlp::ForwardCache representation_cache;
+  std::vector<nn::Mlp::ForwardCache> dynamics_cache(steps), prediction_cache(steps);
   raw[0] = net.representation().forward(batch.observations);
+  net.representation().swap_cache(representation_cache);
   scaled[0] = min_max_scale(raw[0]);
   for (std::size_t k = 1; k < steps; ++k) {
-    dyn_in[k] =
-        net.dynamics_input(scaled[k - 1], batch.actions.row(Eigen::Index(k) - 1).transpose());
-    const Mat& out = net.dynamics_net().forward(dyn_in[k]);
+    const Mat& out = net.dynamics_net().forward(
+        net.dynamics_input(scaled[k - 1], batch.actions.row(Eigen::Index(k) - 1).transpose()));
     raw[k] = out.topRows(latent);
     reward_out[k] = out.bottomRows(reward_rows);
+    net.dynamics_net().swap_cache(dynamics_cache[k]);
     scaled[k] = min_max_scale(raw[k]);
   }
 
@@ -134,6 +138,7 @@ LossParts unrolled_loss(MuZeroNetworks& net, const Batch& batch, const TrainingO
   for (std::size_t k = 0; k < steps; ++k) {
     const double w = k == 0 ? 1.0 : 1.0 / static_cast<double>(k_steps);
     pred_out[k] = net.prediction().forward(scaled[k]);
+    net.prediction().swap_cache(prediction_cache[k]);
     const auto ki = static_cast<Eigen::Index>(k);
     const double lp =
         policy_loss(pred_out[k].topRows(actions), batch.target_policies[k], grad_policy, w_ptr);
@@ -167,16 +172,16 @@ LossParts unrolled_loss(MuZeroNetworks& net, const Batch& batch, const TrainingO
   Mat ds = Mat::Zero(latent, b);
   Mat d_out(latent + reward_rows, b);
   for (std::size_t k = steps; k-- > 0;) {
-    net.prediction().forward(scaled[k]);
+    net.prediction().swap_cache(prediction_cache[k]);
     ds += net.prediction().backward(d_pred[k]);
     const Mat d_raw = min_max_scale_backward(raw[k], ds);
     if (k > 0) {
-      net.dynamics_net().forward(dyn_in[k]);
+      net.dynamics_net().swap_cache(dynamics_cache[k]);
       d_out.topRows(latent) = d_raw;
       d_out.bottomRows(reward_rows) = d_reward[k];
       ds = options.dynamics_gradient_scale * net.dynamics_net().backward(d_out).topRows(latent);
     } else {
-      net.representation().forward(batch.observations);
+      net.representation().swap_cache(representation_cache);
       net.representation().backward(d_raw);
     }
   }

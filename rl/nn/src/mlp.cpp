@@ -173,6 +173,12 @@ const Mat& Mlp::backward(const Eigen::Ref<const Mat>& dy) {
   return *grad;
 }
 
+void Mlp::swap_cache(ForwardCache& cache) {
+  input_.swap(cache.input);
+  cache.layers.resize(layers_.size());
+  for (std::size_t i = 0; i < layers_.size(); ++i) layers_[i]->swap_cache(cache.layers[i]);
+}
+
 void Mlp::set_parameters(const Eigen::Ref<const Vec>& values) {
   if (values.size() != params_.size())
     throw make_error("Mlp::set_parameters: got ", values.size(), " values, network ",

@@ -37,6 +37,14 @@ LayerKind layer_kind_from_name(std::string_view name);
 /// (Glorot, for tanh and linear outputs). Biases start at zero.
 enum class Init { He, Glorot };
 
+/// What a layer's forward leaves for its backward: the output, and for
+/// LayerNorm the normalised input and per-sample inverse deviations.
+struct LayerCache {
+  Mat y;
+  Mat xhat;
+  Eigen::RowVectorXd inv_std;
+};
+
 /// One layer: forward caches what backward needs; backward accumulates
 /// parameter gradients into the bound gradient slice and returns dL/dx.
 class Layer {
@@ -69,6 +77,9 @@ class Layer {
 
   /// The output of the last forward.
   const Mat& output() const { return y_; }
+  /// Exchanges what the last forward cached with `cache` (O(1): buffers are
+  /// swapped, not copied).
+  virtual void swap_cache(LayerCache& cache) { y_.swap(cache.y); }
 
  protected:
   Layer(Eigen::Index in, Eigen::Index out) : in_(in), out_(out) {}
@@ -137,6 +148,11 @@ class LayerNorm final : public Layer {
   void initialize(Rng& rng) override;
   const Mat& forward(const Eigen::Ref<const Mat>& x) override;
   const Mat& backward(const Eigen::Ref<const Mat>& x, const Eigen::Ref<const Mat>& dy) override;
+  void swap_cache(LayerCache& cache) override {
+    y_.swap(cache.y);
+    xhat_.swap(cache.xhat);
+    inv_std_.swap(cache.inv_std);
+  }
 
  private:
   Mat xhat_;                    // normalised input, kept for backward

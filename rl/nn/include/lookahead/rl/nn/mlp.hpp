@@ -81,6 +81,17 @@ class Mlp {
   /// and returns dL/dX (input_size x batch). Error if the shape of dY does
   /// not match the last forward's output.
   const Mat& backward(const Eigen::Ref<const Mat>& dy);
+  /// What forward keeps for backward (the input's copy and every layer's
+  /// cache), held outside the network. A caller that unrolls one network
+  /// over several inputs swaps each forward's cache out and back in before
+  /// its backward, instead of recomputing that forward: the same numbers.
+  struct ForwardCache {
+    Mat input;
+    std::vector<LayerCache> layers;
+  };
+  /// Exchanges the network's forward cache with `cache` in O(1) (buffers are
+  /// swapped; the network then holds whatever `cache` held, e.g. nothing).
+  void swap_cache(ForwardCache& cache);
   /// Sets every gradient to zero (call before accumulating a new batch).
   void zero_grad() { grads_.setZero(); }
 
