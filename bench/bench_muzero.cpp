@@ -1,8 +1,9 @@
 // One MuZero optimiser step (unrolled loss, backward through the three
 // networks, gradient clip, Adam) at the CartPole-v1 defaults: latent 16,
 // width 64, ELU, categorical value (41 bins) and reward (11 bins) heads, on a
-// random batch of B samples unrolled K steps. The homework notebook's update
-// is 57 ms at B = 64, K = 7 (measured side by side, docs/performance.md).
+// random batch of B samples unrolled K steps, with importance weights. The homework notebook's
+// update is 57 ms at B = 64, K = 7 (measured side by side, docs/performance.md). shards/threads:
+// TrainingOptions::shards and threads (wall time, since two threads share the work).
 //   bench_muzero --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
@@ -55,12 +56,20 @@ Batch random_batch(int batch, int unroll, std::uint64_t seed) {
     }
     b.target_policies.push_back(p);
   }
+  // Importance weights of prioritised replay (the default alpha 0.5),
+  // normalised by their maximum as the buffer does.
+  b.weights.resize(1, batch);
+  for (Eigen::Index j = 0; j < batch; ++j) b.weights(0, j) = 0.5 + 0.5 * rng.uniform();
+  b.weights /= b.weights.maxCoeff();
   return b;
 }
 
 void BM_MuZeroTrainStep(benchmark::State& state) {
   MuZeroNetworks net(cartpole_networks());
-  Learner learner(net, TrainingOptions{});
+  TrainingOptions options;
+  options.shards = static_cast<int>(state.range(2));
+  options.threads = static_cast<int>(state.range(3));
+  Learner learner(net, options);
   const int batch = static_cast<int>(state.range(0));
   const Batch b = random_batch(batch, static_cast<int>(state.range(1)), 5);
   double loss = 0.0;
@@ -74,9 +83,13 @@ void BM_MuZeroTrainStep(benchmark::State& state) {
   state.SetLabel("last loss " + std::to_string(loss));
 }
 BENCHMARK(BM_MuZeroTrainStep)
-    ->Args({128, 5})
-    ->Args({64, 7})
-    ->ArgNames({"batch", "unroll"})
+    ->Args({128, 5, 1, 1})
+    ->Args({128, 5, 2, 1})
+    ->Args({128, 5, 2, 2})
+    ->Args({64, 7, 1, 1})
+    ->Args({64, 7, 2, 2})
+    ->ArgNames({"batch", "unroll", "shards", "threads"})
+    ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -302,7 +302,7 @@ int run_train(const TrainArgs& a, const std::string& command_line) {
   }
 
   muzero::Trainer trainer(*env, o);
-  if (remote) trainer.set_round_player(remote_round_player(*remote, traffic));
+  if (remote) trainer.set_round_player(remote_round_player(*remote, traffic, o.selfplay_group()));
   if (a.resume) {
     if (!muzero::Trainer::has_checkpoint(a.out))
       throw make_error("--resume: no checkpoint in '", a.out, "'");
@@ -316,6 +316,7 @@ int run_train(const TrainArgs& a, const std::string& command_line) {
   std::ostringstream run;
   run << "env = \"" << a.env << "\"\nseed = " << o.seed << "\n";
   if (o.episodes_per_round != 1) run << "episodes_per_round = " << o.episodes_per_round << "\n";
+  if (o.selfplay_group() != 1) run << "selfplay_batch = " << o.selfplay_group() << "\n";
   start.set(marker, kRunMarkerText);
   start.set(config_copy, a.config_set ? read_text_file(a.config) : std::string());
   start.set(run_file, run.str());
@@ -343,7 +344,8 @@ int run_train(const TrainArgs& a, const std::string& command_line) {
   if (!a.quiet && tty) std::cerr << "\n";
   if (json) {
     nlohmann::json j = summary_json(env->name(), o.seed, s, command_line);
-    j["selfplay"] = selfplay_json(traffic, remote ? remote->workers() : 0, o.episodes_per_round, s);
+    j["selfplay"] = selfplay_json(traffic, remote ? remote->workers() : 0, o.episodes_per_round,
+                                  o.selfplay_group(), s);
     finish.set(*json, dump(j));
     finish.commit();
   }
@@ -407,9 +409,11 @@ int run_eval(const EvalArgs& a, const std::string& command_line) {
   run.root().read("env", env_name, kEnvNames);
   // Whatever seed an earlier version wrote.
   run.root().read("seed", seed, 0, std::numeric_limits<long long>::max());
-  // The round size the run trained with (written when it was not 1).
-  int actors = 1;
-  run.root().read("episodes_per_round", actors, 1, 100000);
+  // The round size and self-play batch the run trained with (each written
+  // when it was not 1).
+  int per_round = 1, batch = 1;
+  run.root().read("episodes_per_round", per_round, 1, 100000);
+  run.root().read("selfplay_batch", batch, 1, muzero::kMaxSelfPlayBatch);
   run.finish();
   const std::string config_path = (fs::path(a.checkpoint) / "config.toml").string();
   // An empty config.toml is a run on the built-in configuration; anything
@@ -418,8 +422,10 @@ int run_eval(const EvalArgs& a, const std::string& command_line) {
   const bool has_config =
       config_kind != fs::file_type::not_found &&
       !(config_kind == fs::file_type::regular && fs::file_size(config_path, ec) == 0);
-  muzero::TrainerOptions o = load_config(config_path, env_name, "--checkpoint", has_config, actors);
+  muzero::TrainerOptions o = load_config(config_path, env_name, "--checkpoint", has_config);
   o.seed = static_cast<std::uint64_t>(seed);
+  o.episodes_per_round = per_round;
+  o.selfplay_batch = batch;
   const auto env = build_env(env_name);
   check_run_memory(o, *env, registered_time_limit(env_name), has_config ? config_path : run_path,
                    a.max_memory_gib);

@@ -22,7 +22,8 @@ void read_ints(ConfigSection& s, const std::string& key, std::vector<int>& v, in
 // `path` empty: the built-in configuration; `flag` names the file's origin
 // in errors about the file itself (a directory, a device).
 // `actors`: the self-play processes of this run (the MPI worker ranks, 1
-// without mpirun), what selfplay.episodes_per_round = 0 (the default) means.
+// without mpirun): selfplay.episodes_per_round = 0 (the default) means
+// actors x selfplay.batch (one batch per actor and round).
 muzero::TrainerOptions read_config(ConfigFile& file, const std::string& env, int actors) {
   muzero::TrainerOptions o = muzero::default_trainer_options(env);
   ConfigSection root = file.root();
@@ -71,6 +72,8 @@ muzero::TrainerOptions read_config(ConfigFile& file, const std::string& env, int
   tr.read("value_loss_weight", o.training.value_loss_weight, 0.0, 1e6);
   tr.read("reward_loss_weight", o.training.reward_loss_weight, 0.0, 1e6);
   tr.read("dynamics_gradient_scale", o.training.dynamics_gradient_scale, 0.0, 1.0);
+  tr.read("shards", o.training.shards, 1, muzero::kMaxTrainingShards);
+  tr.read("threads", o.training.threads, 1, muzero::kMaxTrainingShards);
   std::string schedule = o.training.schedule ? "cosine" : "constant";
   if (o.training.schedule && o.training.schedule->kind == nn::LrSchedule::Kind::Step)
     schedule = "step";
@@ -156,9 +159,21 @@ muzero::TrainerOptions read_config(ConfigFile& file, const std::string& env, int
   ev.read("stop_when_solved", o.stop_when_solved);
 
   ConfigSection sp = root.section("selfplay");
+  o.selfplay_batch = muzero::kDefaultSelfPlayBatch;
+  sp.read("batch", o.selfplay_batch, 1, muzero::kMaxSelfPlayBatch);
   int per_round = 0;
   sp.read("episodes_per_round", per_round, 0, 100000);
-  o.episodes_per_round = per_round == 0 ? actors : per_round;
+  if (per_round == 0) {
+    // One group of `batch` episodes per actor and round.
+    const long long round = static_cast<long long>(actors) * o.selfplay_batch;
+    if (round > 100000)
+      throw make_error(file.source(), ": selfplay.batch = ", o.selfplay_batch, " x ", actors,
+                       " actors = ", round,
+                       " episodes per round, more than selfplay.episodes_per_round allows "
+                       "(100000)");
+    per_round = static_cast<int>(round);
+  }
+  o.episodes_per_round = per_round;
 
   ConfigSection ck = root.section("checkpoint");
   long long every = o.checkpoint_interval_episodes;

@@ -19,17 +19,20 @@ struct SelfPlayTraffic {
   double bytes_sent = 0, bytes_received = 0, seconds_waiting = 0;
 };
 
-/// The learner's round player: the round's episodes dealt to the actor
-/// ranks in turn (episode j of the round to actor j mod A), each actor sent
-/// the weights once per round with its share, the trajectories put back in
-/// episode order; `traffic` counts what was sent.
-muzero::RoundPlayer remote_round_player(dist::Scheduler& remote, SelfPlayTraffic& traffic);
+/// The learner's round player: the round cut into self-play groups of
+/// `group` consecutive episodes (TrainerOptions::selfplay_group), the groups
+/// dealt to the actor ranks in turn (group g to actor g mod A, so an actor
+/// plays exactly the groups one process would), each actor sent the weights
+/// once per round with its share, the trajectories put back in episode
+/// order; `traffic` counts what was sent.
+muzero::RoundPlayer remote_round_player(dist::Scheduler& remote, SelfPlayTraffic& traffic,
+                                        int group);
 
 /// An actor rank's part: plays the rounds rank 0 sends until it says stop.
 void serve_self_play(const Environment& env, const muzero::TrainerOptions& options);
 
 /// The summary's `selfplay` object (`actors` 0 without mpirun).
 nlohmann::json selfplay_json(const SelfPlayTraffic& traffic, int actors, int episodes_per_round,
-                             const muzero::TrainerSummary& summary);
+                             int batch, const muzero::TrainerSummary& summary);
 
 }  // namespace lookahead::cli

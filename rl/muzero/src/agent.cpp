@@ -136,22 +136,28 @@ void Agent::begin_episode(std::uint64_t seed) {
   rng_.reseed(mix_seed(seed, 0xa9e47ULL));
 }
 
+search::PuctOptions Agent::next_puct_options(bool greedy) {
+  search::PuctOptions o = options_.puct;
+  o.temperature = 0.0;
+  // Each move's search gets its own seed: no search state outlives a move.
+  o.seed = mix_seed(episode_seed_, ++move_);
+  if (greedy) o.dirichlet_fraction = 0.0;
+  return o;
+}
+
 Decision Agent::act(MuZeroNetworks& networks, const Vec& observation, double temperature) {
   if (!(temperature >= 0.0) || !std::isfinite(temperature))
     throw make_error("Agent::act: temperature = ", temperature, " must be finite and >= 0");
   const bool greedy = temperature == 0.0;
-  // Each move's search gets its own seed: no search state outlives a move.
+  if (options_.mode == ActingMode::Mcts)
+    return decide(
+        search::Puct(next_puct_options(greedy)).search_from_observation(networks, observation),
+        temperature);
   const std::uint64_t search_seed = mix_seed(episode_seed_, ++move_);
   search::SearchResult r;
   switch (options_.mode) {
-    case ActingMode::Mcts: {
-      search::PuctOptions o = options_.puct;
-      o.temperature = 0.0;
-      o.seed = search_seed;
-      if (greedy) o.dirichlet_fraction = 0.0;
-      r = search::Puct(o).search_from_observation(networks, observation);
-      break;
-    }
+    case ActingMode::Mcts:
+      break;  // above
     case ActingMode::Gumbel: {
       search::GumbelOptions o = options_.gumbel;
       o.seed = search_seed;
@@ -171,6 +177,10 @@ Decision Agent::act(MuZeroNetworks& networks, const Vec& observation, double tem
               .search_from_observation(networks, observation);
       break;
   }
+  return decide(r, temperature);
+}
+
+Decision Agent::decide(const search::SearchResult& r, double temperature) {
   Decision d;
   d.root_value = r.root_value;
   d.policy = to_vec(r.policy);
@@ -188,6 +198,38 @@ Decision Agent::act(MuZeroNetworks& networks, const Vec& observation, double tem
     d.action = r.action;
   }
   return d;
+}
+
+void act_batch(std::span<Agent* const> agents, MuZeroNetworks& networks,
+               std::span<const Vec> observations, std::span<const double> temperatures,
+               std::vector<Decision>& out) {
+  if (observations.size() != agents.size() || temperatures.size() != agents.size())
+    throw make_error("act_batch: ", agents.size(), " agents, ", observations.size(),
+                     " observations and ", temperatures.size(), " temperatures");
+  out.resize(agents.size());
+  if (agents.empty()) return;
+  for (double t : temperatures)
+    if (!(t >= 0.0) || !std::isfinite(t))
+      throw make_error("act_batch: temperature = ", t, " must be finite and >= 0");
+  // One agent, or a mode without a batched search: one act() after the other.
+  if (agents.size() == 1 || agents[0]->options_.mode != ActingMode::Mcts) {
+    for (std::size_t i = 0; i < agents.size(); ++i)
+      out[i] = agents[i]->act(networks, observations[i], temperatures[i]);
+    return;
+  }
+  std::vector<search::PuctOptions> options;
+  options.reserve(agents.size());
+  for (std::size_t i = 0; i < agents.size(); ++i) {
+    if (agents[i]->options_.mode != ActingMode::Mcts)
+      throw make_error("act_batch: agent ", i, " acts by ",
+                       acting_mode_name(agents[i]->options_.mode), ", agent 0 by mcts");
+    options.push_back(agents[i]->next_puct_options(temperatures[i] == 0.0));
+  }
+  search::BatchedPuct batched(std::move(options));
+  const std::vector<search::SearchResult> results =
+      batched.search_from_observations(networks, observations);
+  for (std::size_t i = 0; i < agents.size(); ++i)
+    out[i] = agents[i]->decide(results[i], temperatures[i]);
 }
 
 }  // namespace lookahead::muzero

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <span>
 #include <utility>
 
 #include <lookahead/dynamics/csv.hpp>
@@ -126,9 +127,16 @@ void TrainerOptions::validate() const {
   if (episodes_per_round < 1 || episodes_per_round > 100000)
     throw make_error("TrainerOptions: episodes_per_round = ", episodes_per_round,
                      " must be in [1, 100000]");
+  if (selfplay_batch < 1 || selfplay_batch > kMaxSelfPlayBatch)
+    throw make_error("TrainerOptions: selfplay_batch = ", selfplay_batch, " must be in [1, ",
+                     kMaxSelfPlayBatch, "]");
   if (checkpoint_interval_episodes < 1)
     throw make_error("TrainerOptions: checkpoint_interval_episodes = ",
                      checkpoint_interval_episodes, " must be >= 1");
+}
+
+int TrainerOptions::selfplay_group() const {
+  return std::max(1, std::min(selfplay_batch, episodes_per_round));
 }
 
 CsvTable log_table(const std::vector<LogRow>& rows) {
@@ -190,7 +198,7 @@ Trainer::Trainer(const Environment& environment, TrainerOptions options)
       replay_(networks_.observation_size() / options_.replay.stack_frames, networks_.num_actions(),
               options_.replay, derive_seed(options_.seed, 2)),
       learner_(networks_, options_.training),
-      agent_(options_.agent) {
+      agents_(static_cast<std::size_t>(options_.selfplay_group()), Agent(options_.agent)) {
   if (networks_.observation_size() != env_->observation_dim() * options_.replay.stack_frames)
     throw make_error("TrainerOptions: networks.observation_size = ", networks_.observation_size(),
                      " but ", env_->name(), " observations have ", env_->observation_dim(),
@@ -296,6 +304,10 @@ std::vector<std::pair<std::string, std::string>> Trainer::fingerprint() const {
   // before rounds existed still match.
   if (o.episodes_per_round != 1)
     f.emplace_back("selfplay.episodes_per_round", std::to_string(o.episodes_per_round));
+  // Likewise only a batched self-play's group size and a sharded step's
+  // shard count (what changes the numbers; threads do not).
+  if (o.selfplay_group() != 1) f.emplace_back("selfplay.batch", std::to_string(o.selfplay_group()));
+  if (o.training.shards != 1) f.emplace_back("train.shards", std::to_string(o.training.shards));
   std::string steps;
   for (const auto& [threshold, value] : o.temperature.steps)
     steps += (steps.empty() ? "" : ";") + std::to_string(threshold) + ":" + num(value);
@@ -305,54 +317,91 @@ std::vector<std::pair<std::string, std::string>> Trainer::fingerprint() const {
 
 namespace {
 
-// One self-play episode: the same numbers whoever plays it, given the
-// weights in `networks`, the run's options and the episode's index.
-Trajectory play_one(const Environment& prototype, MuZeroNetworks& networks, Agent& agent,
-                    const TrainerOptions& options, std::int64_t episode_index, double temperature) {
-  const auto index = static_cast<std::uint64_t>(episode_index);
-  auto env = prototype.clone();
-  Trajectory tr;
-  tr.observations.push_back(env->reset(derive_seed(options.seed, 3, index)));
-  agent.begin_episode(derive_seed(options.seed, 4, index));
+// A group of self-play episodes played in lockstep: every move one act_batch
+// over the live episodes. Each episode's numbers depend only on the weights in
+// `networks`, the run's options, its index and its group (through the
+// rounding of the batched inferences); a group of one is the serial episode.
+std::vector<Trajectory> play_group(const Environment& prototype, MuZeroNetworks& networks,
+                                   std::vector<Agent>& agents, const TrainerOptions& options,
+                                   std::span<const EpisodeOrder> orders) {
+  const std::size_t n = orders.size();
+  while (agents.size() < n) agents.emplace_back(options.agent);
   const int frames = options.replay.stack_frames;
-  for (;;) {
-    const Vec input = stack_observations(tr, tr.observations.size() - 1, frames);
-    const Decision d = agent.act(networks, input, temperature);
-    const Step s = env->step(Vec::Constant(1, static_cast<double>(d.action)));
-    tr.actions.push_back(d.action);
-    tr.rewards.push_back(s.reward);
-    tr.root_values.push_back(d.root_value);
-    tr.policies.push_back(d.policy);
-    tr.observations.push_back(s.observation);
-    if (s.terminated) {
-      tr.terminated = true;
-      break;
-    }
-    if (s.truncated) {
-      // The return goes on past the time limit: bootstrap from the model's value there.
-      tr.terminated = false;
-      search::Inference inf;
-      networks.begin_search();
-      networks.initial_inference_from_observation(
-          stack_observations(tr, tr.observations.size() - 1, frames), inf);
-      tr.final_value = inf.value;
-      break;
-    }
+  std::vector<std::unique_ptr<Environment>> envs(n);
+  std::vector<Trajectory> out(n);
+  std::vector<std::size_t> live;
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto index = static_cast<std::uint64_t>(orders[i].index);
+    envs[i] = prototype.clone();
+    out[i].observations.push_back(envs[i]->reset(derive_seed(options.seed, 3, index)));
+    agents[i].begin_episode(derive_seed(options.seed, 4, index));
+    live.push_back(i);
   }
-  return tr;
+  std::vector<Agent*> acting;
+  std::vector<Vec> inputs;
+  std::vector<double> temperatures;
+  std::vector<Decision> decisions;
+  while (!live.empty()) {
+    acting.clear();
+    inputs.clear();
+    temperatures.clear();
+    for (std::size_t i : live) {
+      acting.push_back(&agents[i]);
+      inputs.push_back(stack_observations(out[i], out[i].observations.size() - 1, frames));
+      temperatures.push_back(orders[i].temperature);
+    }
+    act_batch(acting, networks, inputs, temperatures, decisions);
+    std::size_t kept = 0;
+    for (std::size_t k = 0; k < live.size(); ++k) {
+      const std::size_t i = live[k];
+      Trajectory& tr = out[i];
+      const Decision& d = decisions[k];
+      const Step s = envs[i]->step(Vec::Constant(1, static_cast<double>(d.action)));
+      tr.actions.push_back(d.action);
+      tr.rewards.push_back(s.reward);
+      tr.root_values.push_back(d.root_value);
+      tr.policies.push_back(d.policy);
+      tr.observations.push_back(s.observation);
+      if (s.terminated) {
+        tr.terminated = true;
+      } else if (s.truncated) {
+        // The return goes on past the time limit: bootstrap from the model's value there.
+        tr.terminated = false;
+        search::Inference inf;
+        networks.begin_search();
+        networks.initial_inference_from_observation(
+            stack_observations(tr, tr.observations.size() - 1, frames), inf);
+        tr.final_value = inf.value;
+      } else {
+        live[kept++] = i;
+      }
+    }
+    live.resize(kept);
+  }
+  return out;
+}
+
+// A round's (or an actor's share's) episodes in groups of options.selfplay_group().
+std::vector<Trajectory> play_orders(const Environment& prototype, MuZeroNetworks& networks,
+                                    std::vector<Agent>& agents, const TrainerOptions& options,
+                                    const std::vector<EpisodeOrder>& orders) {
+  const auto group = static_cast<std::size_t>(options.selfplay_group());
+  std::vector<Trajectory> out;
+  out.reserve(orders.size());
+  for (std::size_t j = 0; j < orders.size(); j += group) {
+    const std::span<const EpisodeOrder> g(orders.data() + j, std::min(group, orders.size() - j));
+    for (Trajectory& tr : play_group(prototype, networks, agents, options, g))
+      out.push_back(std::move(tr));
+  }
+  return out;
 }
 
 }  // namespace
 
-Trajectory Trainer::play_episode(std::int64_t episode_index, double temperature) {
-  return play_one(*env_, networks_, agent_, options_, episode_index, temperature);
-}
-
 SelfPlayActor::SelfPlayActor(const Environment& environment, TrainerOptions options)
     : env_(checked_discrete(environment).clone()),
       options_((options.validate(), std::move(options))),
-      networks_(resolve_networks(options_, *env_)),
-      agent_(options_.agent) {}
+      networks_(resolve_networks(options_, *env_)) {}
 
 SelfPlayActor::~SelfPlayActor() = default;
 
@@ -362,11 +411,7 @@ std::vector<Trajectory> SelfPlayActor::play(const Vec& parameters,
     throw make_error("SelfPlayActor: ", parameters.size(), " weights for networks of ",
                      networks_.num_parameters());
   networks_.set_all_parameters(parameters);
-  std::vector<Trajectory> out;
-  out.reserve(orders.size());
-  for (const EpisodeOrder& o : orders)
-    out.push_back(play_one(*env_, networks_, agent_, options_, o.index, o.temperature));
-  return out;
+  return play_orders(*env_, networks_, agents_, options_, orders);
 }
 
 void Trainer::train_until_ratio(LogRow& row) {
@@ -473,7 +518,7 @@ TrainerSummary Trainer::run() {
         throw make_error("Trainer: the round player returned ", played.size(), " trajectories for ",
                          orders.size(), " episodes");
     } else {
-      for (const EpisodeOrder& o : orders) played.push_back(play_episode(o.index, o.temperature));
+      played = play_orders(*env_, networks_, agents_, options_, orders);
     }
     const std::int64_t episodes_before = summary_.episodes;
     for (std::size_t j = 0; j < played.size(); ++j) {

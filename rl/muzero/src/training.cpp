@@ -4,6 +4,7 @@
 #include <vector>
 
 #include <lookahead/dynamics/error.hpp>
+#include <lookahead/dynamics/parallel.hpp>
 #include <lookahead/rl/nn/losses.hpp>
 
 namespace lookahead::muzero {
@@ -51,20 +52,16 @@ double weighted_mean(const RowVec& per_sample, const RowVec& weights, Mat& grad)
   return (per_sample.array() * weights.array()).sum() / static_cast<double>(per_sample.size());
 }
 
-// Cross-entropy of each column: the per-sample terms of nn::softmax_cross_entropy.
-RowVec cross_entropy_per_sample(const Mat& logits, const Mat& targets) {
-  return -(targets.array() * nn::log_softmax(logits).array()).colwise().sum();
-}
-
-// Policy cross-entropy; `weights` null: the plain mean (no extra arithmetic).
-double policy_loss(const Mat& logits, const Mat& targets, Mat& grad, const RowVec* weights) {
-  const double l = nn::softmax_cross_entropy(logits, targets, &grad);
-  if (!weights) return l;
-  return weighted_mean(cross_entropy_per_sample(logits, targets), *weights, grad);
+// Cross-entropy; `weights` null: the plain mean (no extra arithmetic), else
+// the weighted mean of the per-sample terms (one log-softmax either way).
+double cross_entropy_loss(const Eigen::Ref<const Mat>& logits, const Eigen::Ref<const Mat>& targets,
+                          Mat& grad, const RowVec* weights) {
+  if (!weights) return nn::softmax_cross_entropy(logits, targets, &grad);
+  return weighted_mean(nn::softmax_cross_entropy_terms(logits, targets, &grad), *weights, grad);
 }
 
 // Loss of one scalar-or-categorical head against scalar targets; `grad` gets
-// dloss/doutput; `weights` as in policy_loss.
+// dloss/doutput; `weights` as in cross_entropy_loss.
 double head_loss(const Mat& output, const Eigen::Ref<const Vec>& targets, int support,
                  double epsilon, Mat& grad, const RowVec* weights) {
   if (support == 0) {
@@ -77,9 +74,7 @@ double head_loss(const Mat& output, const Eigen::Ref<const Vec>& targets, int su
   }
   const nn::CategoricalSupport s{.support_size = support, .epsilon = epsilon};
   const Mat encoded = s.encode(targets);
-  const double l = nn::softmax_cross_entropy(output, encoded, &grad);
-  if (!weights) return l;
-  return weighted_mean(cross_entropy_per_sample(output, encoded), *weights, grad);
+  return cross_entropy_loss(output, encoded, grad, weights);
 }
 
 }  // namespace
@@ -95,6 +90,12 @@ void TrainingOptions::validate() const {
     throw make_error("TrainingOptions: max_gradient_norm = ", max_gradient_norm, " must be > 0");
   adam.validate();
   if (schedule) schedule->validate();
+  if (shards < 1 || shards > kMaxTrainingShards)
+    throw make_error("TrainingOptions: shards = ", shards, " must be in [1, ", kMaxTrainingShards,
+                     "]");
+  if (threads < 1 || threads > kMaxTrainingShards)
+    throw make_error("TrainingOptions: threads = ", threads, " must be in [1, ", kMaxTrainingShards,
+                     "]");
 }
 
 LossParts unrolled_loss(MuZeroNetworks& net, const Batch& batch, const TrainingOptions& options,
@@ -140,8 +141,8 @@ LossParts unrolled_loss(MuZeroNetworks& net, const Batch& batch, const TrainingO
     pred_out[k] = net.prediction().forward(scaled[k]);
     net.prediction().swap_cache(prediction_cache[k]);
     const auto ki = static_cast<Eigen::Index>(k);
-    const double lp =
-        policy_loss(pred_out[k].topRows(actions), batch.target_policies[k], grad_policy, w_ptr);
+    const double lp = cross_entropy_loss(pred_out[k].topRows(actions), batch.target_policies[k],
+                                         grad_policy, w_ptr);
     const double lv =
         head_loss(pred_out[k].bottomRows(value_rows), batch.target_values.row(ki).transpose(),
                   no.value_support, no.support_epsilon, grad_value, w_ptr);
@@ -279,8 +280,78 @@ void Learner::set_state(const LearnerState& state) {
   steps_ = state.steps;
 }
 
+namespace {
+
+// Columns [start, start + count) of a batch (what the loss reads).
+void batch_columns(const Batch& b, Eigen::Index start, Eigen::Index count, Batch& out) {
+  out.observations = b.observations.middleCols(start, count);
+  out.actions = b.actions.middleCols(start, count);
+  out.target_values = b.target_values.middleCols(start, count);
+  out.target_rewards = b.target_rewards.middleCols(start, count);
+  out.target_policies.resize(b.target_policies.size());
+  for (std::size_t k = 0; k < b.target_policies.size(); ++k)
+    out.target_policies[k] = b.target_policies[k].middleCols(start, count);
+  if (b.weights.size() != 0)
+    out.weights = b.weights.middleCols(start, count);
+  else
+    out.weights.resize(0, 0);
+  out.positions.clear();
+}
+
+}  // namespace
+
+LossParts Learner::sharded_loss(const Batch& batch, int shards) {
+  check_batch(networks_, batch);
+  const auto n = static_cast<std::size_t>(shards);
+  while (shard_networks_.size() + 1 < n) shard_networks_.push_back(networks_);
+  shard_batches_.resize(n);
+  const Eigen::Index b = batch.batch_size();
+  std::vector<Eigen::Index> start(n + 1, 0);
+  for (std::size_t s = 0; s < n; ++s)
+    start[s + 1] = start[s] + b / shards + (static_cast<Eigen::Index>(s) < b % shards ? 1 : 0);
+  for (std::size_t s = 0; s < n; ++s)
+    batch_columns(batch, start[s], start[s + 1] - start[s], shard_batches_[s]);
+  const auto net = [&](std::size_t s) -> MuZeroNetworks& {
+    return s == 0 ? networks_ : shard_networks_[s - 1];
+  };
+  using Piece = nn::Mlp& (MuZeroNetworks::*)();
+  const Piece pieces[] = {&MuZeroNetworks::representation, &MuZeroNetworks::dynamics_net,
+                          &MuZeroNetworks::prediction};
+  for (std::size_t s = 1; s < n; ++s)
+    for (Piece p : pieces) (net(s).*p)().parameters() = (networks_.*p)().parameters();
+  std::vector<LossParts> part(n);
+  parallel_for(shards, std::min(options_.threads, shards), [&](int i) {
+    const auto s = static_cast<std::size_t>(i);
+    part[s] = unrolled_loss(net(s), shard_batches_[s], options_, true);
+  });
+  // Each shard's loss and gradient are means over its columns: the batch's
+  // are their sums weighted by size / b, in shard order.
+  LossParts out;
+  out.value_errors.resize(b);
+  for (std::size_t s = 0; s < n; ++s) {
+    const double f = static_cast<double>(start[s + 1] - start[s]) / static_cast<double>(b);
+    out.total += f * part[s].total;
+    out.policy += f * part[s].policy;
+    out.value += f * part[s].value;
+    out.reward += f * part[s].reward;
+    out.value_errors.segment(start[s], start[s + 1] - start[s]) = part[s].value_errors;
+    for (Piece p : pieces) {
+      if (s == 0)
+        (networks_.*p)().gradients() *= f;
+      else
+        (networks_.*p)().gradients() += f * (net(s).*p)().gradients();
+    }
+  }
+  out.gradient_norm = std::sqrt(networks_.representation().gradients().squaredNorm() +
+                                networks_.dynamics_net().gradients().squaredNorm() +
+                                networks_.prediction().gradients().squaredNorm());
+  return out;
+}
+
 LossParts Learner::train_step(const Batch& batch) {
-  LossParts parts = unrolled_loss(networks_, batch, options_, true);
+  const int shards = std::min(options_.shards, std::max(1, batch.batch_size()));
+  LossParts parts =
+      shards == 1 ? unrolled_loss(networks_, batch, options_, true) : sharded_loss(batch, shards);
   if (!std::isfinite(parts.total) || !std::isfinite(parts.gradient_norm)) return parts;
   // One clip over all three networks, as if their parameters were one vector.
   const double scale = parts.gradient_norm > options_.max_gradient_norm

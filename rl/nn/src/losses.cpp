@@ -35,20 +35,35 @@ Mat softmax(const Eigen::Ref<const Mat>& logits) {
   return p;
 }
 
+namespace {
+
+// d/dlogits of the mean cross-entropy, from the log-softmax `logp`.
+void cross_entropy_gradient(const Mat& logp, const Eigen::Ref<const Mat>& targets, Mat& grad) {
+  const Eigen::RowVectorXd mass = targets.colwise().sum();
+  grad = logp.array().exp().matrix();
+  grad.array().rowwise() *= mass.array();
+  grad -= targets;
+  grad /= static_cast<double>(logp.cols());
+}
+
+}  // namespace
+
 double softmax_cross_entropy(const Eigen::Ref<const Mat>& logits,
                              const Eigen::Ref<const Mat>& targets, Mat* grad) {
   check_same_shape("softmax_cross_entropy", logits, targets);
   const Mat logp = log_softmax(logits);
   const double batch = static_cast<double>(logits.cols());
   const double loss = -(targets.array() * logp.array()).sum() / batch;
-  if (grad != nullptr) {
-    const Eigen::RowVectorXd mass = targets.colwise().sum();
-    *grad = logp.array().exp().matrix();
-    grad->array().rowwise() *= mass.array();
-    *grad -= targets;
-    *grad /= batch;
-  }
+  if (grad != nullptr) cross_entropy_gradient(logp, targets, *grad);
   return loss;
+}
+
+Eigen::RowVectorXd softmax_cross_entropy_terms(const Eigen::Ref<const Mat>& logits,
+                                               const Eigen::Ref<const Mat>& targets, Mat* grad) {
+  check_same_shape("softmax_cross_entropy_terms", logits, targets);
+  const Mat logp = log_softmax(logits);
+  if (grad != nullptr) cross_entropy_gradient(logp, targets, *grad);
+  return -(targets.array() * logp.array()).colwise().sum();
 }
 
 double mse(const Eigen::Ref<const Mat>& prediction, const Eigen::Ref<const Mat>& target,

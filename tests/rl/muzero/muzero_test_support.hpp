@@ -15,6 +15,7 @@
 
 namespace lookahead::muzero::test {
 
+using nn::test::MessageHas;
 using nn::test::relative_error;
 
 /// Central differences of `f` over x[0..n) (perturbed in place, restored),

@@ -1,7 +1,8 @@
 // The MuZero agent: each acting mode (pUCT, Gumbel, naive depth search, the
 // prior) chooses a valid action with a policy target of its kind, the same
 // seed gives the same decisions, temperature 0 is the greedy move, and
-// temperature schedules follow their (threshold, temperature) lists.
+// temperature schedules follow their (threshold, temperature) lists;
+// act_batch acts for several agents as each would alone.
 #include <boost/test/unit_test.hpp>
 
 #include <cmath>
@@ -122,6 +123,58 @@ BOOST_AUTO_TEST_CASE(same_seed_same_decisions_and_greedy_is_argmax) {
   g.policy.maxCoeff(&best);
   BOOST_TEST(g.action == best);
   BOOST_CHECK_THROW(a.act(net, observation(), -1.0), Error);
+}
+
+BOOST_AUTO_TEST_CASE(act_batch_acts_as_each_agent_would) {
+  // Five agents with their own episode seeds and temperatures, acting
+  // together (one BatchedPuct) over three moves: the same actions and visit
+  // policies as each acting alone, root values up to the batched
+  // inferences' rounding; a batch of one is act() itself.
+  MuZeroNetworks net = small_networks(9);
+  const std::vector<double> temperatures{1.0, 0.0, 0.5, 1.0, 0.25};
+  const std::size_t n = temperatures.size();
+  std::vector<Agent> together(n, Agent(options_for(ActingMode::Mcts)));
+  std::vector<Agent> alone = together;
+  for (std::size_t i = 0; i < n; ++i) {
+    together[i].begin_episode(100 + i);
+    alone[i].begin_episode(100 + i);
+  }
+  std::vector<Agent*> agents;
+  for (Agent& a : together) agents.push_back(&a);
+  std::vector<Decision> decisions;
+  for (int move = 0; move < 3; ++move) {
+    std::vector<Vec> observations;
+    for (std::size_t i = 0; i < n; ++i)
+      observations.push_back(observation() * (1.0 + 0.1 * static_cast<double>(i + move)));
+    act_batch(agents, net, observations, temperatures, decisions);
+    BOOST_REQUIRE_EQUAL(decisions.size(), n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const Decision d = alone[i].act(net, observations[i], temperatures[i]);
+      BOOST_TEST(decisions[i].action == d.action, "move " << move << " agent " << i);
+      BOOST_TEST((decisions[i].policy - d.policy).cwiseAbs().maxCoeff() == 0.0);
+      BOOST_TEST(std::fabs(decisions[i].root_value - d.root_value) < 1e-9);
+    }
+  }
+  Agent single(options_for(ActingMode::Mcts)), reference(options_for(ActingMode::Mcts));
+  single.begin_episode(5);
+  reference.begin_episode(5);
+  Agent* one[] = {&single};
+  const Vec obs[] = {observation()};
+  const double t[] = {1.0};
+  act_batch(one, net, obs, t, decisions);
+  const Decision r = reference.act(net, observation(), 1.0);
+  BOOST_TEST(decisions[0].action == r.action);
+  BOOST_TEST(decisions[0].root_value == r.root_value);
+  // Mismatched sizes, a negative temperature, mixed modes.
+  const double two[] = {1.0, 1.0};
+  BOOST_CHECK_THROW(act_batch(one, net, obs, two, decisions), Error);
+  const double negative[] = {-1.0};
+  BOOST_CHECK_THROW(act_batch(one, net, obs, negative, decisions), Error);
+  Agent naive(options_for(ActingMode::Naive));
+  naive.begin_episode(1);
+  Agent* mixed[] = {&single, &naive};
+  const Vec obs2[] = {observation(), observation()};
+  BOOST_CHECK_THROW(act_batch(mixed, net, obs2, two, decisions), Error);
 }
 
 BOOST_AUTO_TEST_CASE(mode_names_parse_and_unknown_is_an_error) {

@@ -262,6 +262,60 @@ BOOST_AUTO_TEST_CASE(resume_in_rounds_is_exact_and_the_round_size_must_match) {
   fs::remove_all(dir);
 }
 
+BOOST_AUTO_TEST_CASE(batched_selfplay_deals_whole_groups_and_resumes_exactly) {
+  // Rounds of 4 played in lockstep groups of 2: actors dealt whole groups
+  // (as lookahead's MPI round player deals them) give the trainer's own run
+  // bit for bit; the run resumes exactly; the group size is part of the
+  // configuration a checkpoint must match.
+  const auto env = cartpole();
+  TrainerOptions o = tiny_options();
+  o.episodes_per_round = 4;
+  o.selfplay_batch = 2;
+  BOOST_TEST(o.selfplay_group() == 2);
+  Trainer self(*env, o);
+  self.run();
+  SelfPlayActor a(*env, o), b(*env, o);
+  Trainer dealt(*env, o);
+  dealt.set_round_player([&](const Vec& w, const std::vector<EpisodeOrder>& orders) {
+    std::vector<EpisodeOrder> first, second;
+    for (std::size_t j = 0; j < orders.size(); ++j)
+      ((j / 2) % 2 ? second : first).push_back(orders[j]);
+    const auto ta = a.play(w, first), tb = b.play(w, second);
+    std::vector<Trajectory> out;
+    for (std::size_t j = 0; j < orders.size(); ++j) {
+      const std::size_t slot = (j / 4) * 2 + j % 2;
+      out.push_back((j / 2) % 2 ? tb[slot] : ta[slot]);
+    }
+    return out;
+  });
+  dealt.run();
+  BOOST_REQUIRE_EQUAL(dealt.log().size(), self.log().size());
+  for (std::size_t i = 0; i < self.log().size(); ++i)
+    BOOST_TEST(same_row(dealt.log()[i], self.log()[i]), "log row " << i);
+  BOOST_TEST((dealt.networks().all_parameters() - self.networks().all_parameters())
+                 .cwiseAbs()
+                 .maxCoeff() == 0.0);
+
+  const fs::path dir = temp_dir("resume_batched");
+  o.checkpoint_interval_episodes = 4;
+  check_exact_resume(*env, o, dir, [](const Trainer&, const Trainer&) {});
+  TrainerOptions other = o;
+  other.selfplay_batch = 4;
+  Trainer t(*env, other);
+  const std::string mismatch = error_of([&] { t.load_checkpoint(dir.string()); });
+  BOOST_TEST(mismatch.find("selfplay.batch") != std::string::npos, mismatch);
+  fs::remove_all(dir);
+
+  // A group never exceeds the round; the batch is range-checked.
+  other.episodes_per_round = 3;
+  BOOST_TEST(other.selfplay_group() == 3);
+  other.selfplay_batch = 0;
+  BOOST_TEST(error_of([&] { other.validate(); }).find("selfplay_batch = 0") != std::string::npos);
+  other.selfplay_batch = kMaxSelfPlayBatch + 1;
+  BOOST_TEST(error_of([&] { other.validate(); }).find("selfplay_batch = 1025") !=
+             std::string::npos);
+}
+
 BOOST_AUTO_TEST_CASE(round_bytes_decode_exactly_and_damage_is_an_error) {
   const auto env = cartpole();
   TrainerOptions o = tiny_options();

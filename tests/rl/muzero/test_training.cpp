@@ -5,7 +5,8 @@
 // synthetic replay reduce the loss; non-finite losses skip the update;
 // importance weights scale each sample's loss and gradient (all-ones weights
 // change nothing, bit for bit); per-sample value errors; reanalyse replaces
-// exactly the bootstrap values by the network's, checked by hand.
+// exactly the bootstrap values by the network's, checked by hand; a sharded
+// step equals the undivided one up to rounding, whatever the thread count.
 #include <boost/test/unit_test.hpp>
 
 #include <cmath>
@@ -369,6 +370,57 @@ BOOST_AUTO_TEST_CASE(training_reduces_the_loss_on_a_fixed_replay) {
     BOOST_TEST((run(300, b2, a2) - params).norm() == 0.0);
     BOOST_TEST(a2.total == after.total);
   }
+}
+
+BOOST_AUTO_TEST_CASE(sharded_step_equals_the_undivided_one) {
+  // A batch of 7 with importance weights cut into 2, 3 or 7 shards (64 is
+  // more than the batch: 7): the same loss parts, value errors and update up
+  // to rounding; the thread count changes nothing, bit for bit.
+  for (const int support : {0, 3}) {
+    BOOST_TEST_CONTEXT("support " << support) {
+      Batch batch = random_batch(3, 7, 3, 2, 43);
+      batch.weights = Mat{{0.5, 1.0, 0.25, 1.0, 0.75, 0.125, 1.0}};
+      const auto step = [&](int shards, int threads, LossParts& parts) {
+        MuZeroNetworks net(tiny_options(support));
+        TrainingOptions o;
+        o.shards = shards;
+        o.threads = threads;
+        Learner learner(net, o);
+        parts = learner.train_step(batch);
+        BOOST_TEST_REQUIRE(parts.applied);
+        parts = learner.train_step(batch);  // the second with the copies already made
+        return net.all_parameters();
+      };
+      LossParts whole;
+      const Vec reference = step(1, 1, whole);
+      for (const int shards : {2, 3, 7, 64}) {
+        BOOST_TEST_CONTEXT("shards " << shards) {
+          LossParts one, two;
+          const Vec p1 = step(shards, 1, one);
+          const Vec p2 = step(shards, 2, two);
+          BOOST_TEST((p1 - p2).cwiseAbs().maxCoeff() == 0.0);
+          BOOST_TEST(one.total == two.total);
+          BOOST_TEST(relative_error(p1, reference) < 1e-12);
+          BOOST_TEST(std::fabs(one.total - whole.total) < 1e-12 * std::fabs(whole.total));
+          BOOST_TEST(std::fabs(one.policy - whole.policy) < 1e-12);
+          BOOST_TEST(std::fabs(one.value - whole.value) < 1e-12);
+          BOOST_TEST(std::fabs(one.reward - whole.reward) < 1e-12);
+          BOOST_TEST(std::fabs(one.gradient_norm - whole.gradient_norm) <
+                     1e-12 * whole.gradient_norm);
+          BOOST_TEST(relative_error(one.value_errors, whole.value_errors) < 1e-12);
+        }
+      }
+    }
+  }
+  MuZeroNetworks net(tiny_options(0));
+  TrainingOptions o;
+  o.shards = 0;
+  BOOST_CHECK_EXCEPTION(Learner(net, o), Error, MessageHas{"shards = 0"});
+  o.shards = 65;
+  BOOST_CHECK_EXCEPTION(Learner(net, o), Error, MessageHas{"shards = 65"});
+  o.shards = 2;
+  o.threads = 0;
+  BOOST_CHECK_EXCEPTION(Learner(net, o), Error, MessageHas{"threads = 0"});
 }
 
 BOOST_AUTO_TEST_CASE(non_finite_loss_skips_the_step) {

@@ -30,6 +30,24 @@ BOOST_AUTO_TEST_CASE(cross_entropy_gradient) {
   BOOST_TEST(err < 1e-6);
 }
 
+BOOST_AUTO_TEST_CASE(cross_entropy_terms_match_the_loss) {
+  // The per-column terms average to the loss, each is that column's own
+  // cross-entropy, and the gradient is the loss's, bit for bit.
+  Rng rng(103);
+  const Mat logits = random_matrix(5, 7, rng, 3.0);
+  Mat targets = random_matrix(5, 7, rng).array().exp().matrix();
+  for (Eigen::Index c = 0; c < targets.cols(); ++c) targets.col(c) /= targets.col(c).sum();
+  Mat grad_loss, grad_terms;
+  const double loss = softmax_cross_entropy(logits, targets, &grad_loss);
+  const Eigen::RowVectorXd terms = softmax_cross_entropy_terms(logits, targets, &grad_terms);
+  BOOST_REQUIRE_EQUAL(terms.size(), 7);
+  BOOST_TEST(std::fabs(terms.mean() - loss) < 1e-14);
+  for (Eigen::Index c = 0; c < terms.size(); ++c)
+    BOOST_TEST(std::fabs(terms(c) - softmax_cross_entropy(logits.col(c), targets.col(c))) < 1e-14);
+  BOOST_TEST((grad_terms.array() == grad_loss.array()).all());
+  BOOST_CHECK_THROW(softmax_cross_entropy_terms(logits, targets.topRows(4)), Error);
+}
+
 BOOST_AUTO_TEST_CASE(cross_entropy_values_and_stability) {
   // Uniform logits against a one-hot target: log K.
   const Mat logits = Mat::Zero(4, 1);

@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -98,11 +99,32 @@ class Agent {
   Decision act(MuZeroNetworks& networks, const Vec& observation, double temperature);
 
  private:
+  friend void act_batch(std::span<Agent* const> agents, MuZeroNetworks& networks,
+                        std::span<const Vec> observations, std::span<const double> temperatures,
+                        std::vector<Decision>& out);
+  /// The options of this move's pUCT search (advances the move counter).
+  search::PuctOptions next_puct_options(bool greedy);
+  /// The move drawn from a search's result.
+  Decision decide(const search::SearchResult& result, double temperature);
+
   AgentOptions options_;
   Rng rng_;
   std::uint64_t episode_seed_ = 0;
   std::uint64_t move_ = 0;
 };
+
+/// Acts for several episodes at once, each with its own agent: out[i] is
+/// agents[i]'s decision at observations[i] with temperatures[i] (all agents
+/// share one AgentOptions, networks and search precision). In "mcts" mode the
+/// searches run together as one search::BatchedPuct (one
+/// recurrent_inference_batch per simulation for all the trees); the other
+/// modes act one agent after the other. Each agent draws exactly what its
+/// act() would; the decisions equal act()'s except for the rounding of the
+/// batched inferences (a batch of one is act() itself). Error for mismatched
+/// sizes or a negative temperature.
+void act_batch(std::span<Agent* const> agents, MuZeroNetworks& networks,
+               std::span<const Vec> observations, std::span<const double> temperatures,
+               std::vector<Decision>& out);
 
 /// Draws an index from weights^(1/temperature) (argmax, lowest index on ties,
 /// for temperature 0). Error for no positive weight or a negative temperature.

@@ -14,7 +14,9 @@
 /// agent is reseeded per episode, the replay buffer's generator and
 /// priorities are part of the checkpoint, reanalyse takes the first samples of
 /// each batch (no generator), and training happens only between rounds of
-/// episodes (TrainerOptions::episodes_per_round, 1 by default). So a run that is
+/// episodes (TrainerOptions::episodes_per_round, 1 by default; a round is
+/// played in groups of TrainerOptions::selfplay_batch episodes in lockstep,
+/// whose boundaries depend only on the options). So a run that is
 /// stopped (at a round boundary) and resumed from its checkpoint produces
 /// the same numbers as an uninterrupted run with the same seed; only wall
 /// times differ.
@@ -97,10 +99,31 @@ struct TrainerOptions {
   /// trained on. The numbers depend on this value, not on who played. 1 is
   /// the serial loop (train after every episode).
   int episodes_per_round = 1;
+  /// Self-play episodes played at once, 1-1024 (batched self-play): a round
+  /// is cut into groups of this many consecutive episodes (the last group may
+  /// be smaller; a round smaller than the batch is one group), and a group's
+  /// episodes are played in lockstep on one process, each move one batched
+  /// search over the group's live trees (act_batch: in "mcts" mode one
+  /// search::BatchedPuct, one recurrent_inference_batch per simulation). The
+  /// episodes keep their own seeds, so the numbers equal those of serial play
+  /// but for the batched inferences' rounding (the same as serial at 1, the
+  /// default here; `lookahead muzero train` defaults to kDefaultSelfPlayBatch).
+  /// Actors in other processes are dealt whole groups (SelfPlayActor::play
+  /// cuts its orders the same way), so the numbers depend on this value and
+  /// episodes_per_round, not on who played.
+  int selfplay_batch = 1;
+  /// The size of a round's groups: min(selfplay_batch, episodes_per_round).
+  int selfplay_group() const;
 
   /// Throws Error naming the bad field and its value.
   void validate() const;
 };
+
+/// The self-play batch `lookahead muzero train` uses by default (its
+/// `[selfplay] batch`), chosen by measurement on CartPole-v1 (docs/rl.md).
+inline constexpr int kDefaultSelfPlayBatch = 1;
+/// The largest TrainerOptions::selfplay_batch.
+inline constexpr int kMaxSelfPlayBatch = 1024;
 
 /// The default configuration for an environment of the registry by its
 /// registry name ("cartpole", "cartpole-v0", "frozenlake", "frozenlake8x8"):
@@ -246,7 +269,6 @@ class Trainer {
   std::vector<std::pair<std::string, std::string>> fingerprint() const;
 
  private:
-  Trajectory play_episode(std::int64_t episode_index, double temperature);
   void train_until_ratio(LogRow& row);
   void maybe_evaluate(LogRow& row);
 
@@ -255,7 +277,7 @@ class Trainer {
   MuZeroNetworks networks_;
   ReplayBuffer replay_;
   Learner learner_;
-  Agent agent_;
+  std::vector<Agent> agents_;  // one per episode of a self-play group
   TrainerSummary summary_;
   std::vector<LogRow> log_;
   std::int64_t next_eval_at_ = 0;
@@ -272,14 +294,16 @@ class SelfPlayActor {
   ~SelfPlayActor();
   SelfPlayActor(const SelfPlayActor&) = delete;
   SelfPlayActor& operator=(const SelfPlayActor&) = delete;
-  /// Error when `parameters` has the wrong size.
+  /// Plays `orders` in groups of options.selfplay_group() consecutive ones
+  /// (a trainer deals an actor whole groups). Error when `parameters` has
+  /// the wrong size.
   std::vector<Trajectory> play(const Vec& parameters, const std::vector<EpisodeOrder>& orders);
 
  private:
   std::unique_ptr<Environment> env_;
   TrainerOptions options_;
   MuZeroNetworks networks_;
-  Agent agent_;
+  std::vector<Agent> agents_;
 };
 
 /// A round's request (weights and orders) and its trajectories as bytes,

@@ -17,6 +17,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <vector>
 
 #include <lookahead/rl/muzero/networks.hpp>
 #include <lookahead/rl/muzero/replay_buffer.hpp>
@@ -37,9 +38,21 @@ struct TrainingOptions {
   nn::AdamOptions adam{.learning_rate = 3e-3, .weight_decay = 1e-4};
   /// If set, the learning rate of training step t is schedule->rate(t).
   std::optional<nn::LrSchedule> schedule;
+  /// Learner::train_step cuts the batch into this many consecutive column
+  /// blocks (sizes differing by at most one; fewer when the batch is
+  /// smaller), computes each block's loss and gradient on its own copy of the
+  /// networks and sums them in block order, weighted by block size: the same
+  /// loss and gradient up to rounding. The numbers depend on shards, not on
+  /// threads; 1 (1-64) is the undivided step.
+  int shards = 1;
+  /// Threads that compute the shards (1-64; more than shards are not used).
+  int threads = 1;
   /// Throws Error naming the bad field and its value.
   void validate() const;
 };
+
+/// The largest TrainingOptions::shards and threads.
+inline constexpr int kMaxTrainingShards = 64;
 
 /// The parts of the loss of one batch (each already weighted by w_k, not by c).
 struct LossParts {
@@ -104,8 +117,12 @@ class Learner {
   void set_state(const LearnerState& state);
 
  private:
+  LossParts sharded_loss(const Batch& batch, int shards);
+
   MuZeroNetworks& networks_;
   TrainingOptions options_;
+  std::vector<MuZeroNetworks> shard_networks_;  // shards 1.. (shard 0 is networks_)
+  std::vector<Batch> shard_batches_;
   std::int64_t steps_ = 0;
   nn::Adam representation_adam_;
   nn::Adam dynamics_adam_;

@@ -24,6 +24,12 @@ Mat log_softmax(const Eigen::Ref<const Mat>& logits);
 /// Error on mismatched shapes or an empty batch.
 double softmax_cross_entropy(const Eigen::Ref<const Mat>& logits,
                              const Eigen::Ref<const Mat>& targets, Mat* grad = nullptr);
+/// The per-column terms -sum_k target_k log softmax(logits)_k of
+/// softmax_cross_entropy (whose loss is their mean) and the same gradient,
+/// from one log-softmax. Same errors.
+Eigen::RowVectorXd softmax_cross_entropy_terms(const Eigen::Ref<const Mat>& logits,
+                                               const Eigen::Ref<const Mat>& targets,
+                                               Mat* grad = nullptr);
 
 /// Mean squared error over all entries: sum (y - t)^2 / (rows * cols).
 /// Error on mismatched shapes or an empty batch.
