@@ -113,6 +113,9 @@ muzero::TrainerOptions read_config(ConfigFile& file, const std::string& env, int
   ag.read("gumbel_scale", o.agent.gumbel.gumbel_scale, 0.0, 1e6);
   ag.read("naive_depth", o.agent.depth.depth, 1, 30);
   ag.read("naive_epsilon", o.agent.depth.epsilon, 0.0, 1.0);
+  std::string precision = nn::to_string(o.search_precision);
+  ag.read("search_precision", precision, {"float64", "float32"});
+  o.search_precision = nn::parse_precision(precision, "agent.search_precision");
 
   ConfigSection te = root.section("temperature");
   std::string by = muzero::schedule_by_name(o.temperature.by);

@@ -7,6 +7,8 @@
 
 #include <filesystem>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -127,6 +129,22 @@ BOOST_AUTO_TEST_CASE(unknown_or_out_of_range_config_keys_are_named) {
         "muzero");
     BOOST_TEST(r3.code == 2, key);
     BOOST_TEST(r3.err.find("replay." + name) != std::string::npos, r3.err);
+  }
+  // The speed keys likewise: the batch, the shards, the threads, the precision.
+  for (const auto& [section, key] :
+       std::vector<std::pair<std::string, std::string>>{{"selfplay", "batch = 0"},
+                                                        {"selfplay", "batch = 1025"},
+                                                        {"train", "shards = 65"},
+                                                        {"train", "threads = 0"},
+                                                        {"agent", "search_precision = \"half\""}}) {
+    const std::string name = key.substr(0, key.find(' '));
+    const std::string file =
+        write_config(section + "_" + name + ".toml", "[" + section + "]\n" + key + "\n");
+    const test::CliRun r4 = test::run_cli(
+        "muzero train --config " + test::quote(file) + " --out " + test::quote(out.string()), name,
+        "muzero");
+    BOOST_TEST(r4.code == 2, key);
+    BOOST_TEST(r4.err.find(section + "." + name) != std::string::npos, r4.err);
   }
   BOOST_TEST(!fs::exists(out / "checkpoint.bin"));
 }

@@ -211,6 +211,7 @@ Trainer::Trainer(const Environment& environment, TrainerOptions options)
   summary_.eval_mean_return = kNaN;
   summary_.best_eval_mean_return = kNaN;
   next_eval_at_ = options_.eval_interval_steps;
+  networks_.set_search_precision(options_.search_precision);
 }
 
 Trainer::~Trainer() = default;
@@ -308,6 +309,8 @@ std::vector<std::pair<std::string, std::string>> Trainer::fingerprint() const {
   // shard count (what changes the numbers; threads do not).
   if (o.selfplay_group() != 1) f.emplace_back("selfplay.batch", std::to_string(o.selfplay_group()));
   if (o.training.shards != 1) f.emplace_back("train.shards", std::to_string(o.training.shards));
+  if (o.search_precision != nn::Precision::Float64)
+    f.emplace_back("agent.search_precision", nn::to_string(o.search_precision));
   std::string steps;
   for (const auto& [threshold, value] : o.temperature.steps)
     steps += (steps.empty() ? "" : ";") + std::to_string(threshold) + ":" + num(value);
@@ -401,7 +404,9 @@ std::vector<Trajectory> play_orders(const Environment& prototype, MuZeroNetworks
 SelfPlayActor::SelfPlayActor(const Environment& environment, TrainerOptions options)
     : env_(checked_discrete(environment).clone()),
       options_((options.validate(), std::move(options))),
-      networks_(resolve_networks(options_, *env_)) {}
+      networks_(resolve_networks(options_, *env_)) {
+  networks_.set_search_precision(options_.search_precision);
+}
 
 SelfPlayActor::~SelfPlayActor() = default;
 

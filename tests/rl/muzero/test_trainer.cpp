@@ -316,6 +316,31 @@ BOOST_AUTO_TEST_CASE(batched_selfplay_deals_whole_groups_and_resumes_exactly) {
              std::string::npos);
 }
 
+BOOST_AUTO_TEST_CASE(float32_searches_are_seeded_and_part_of_the_configuration) {
+  // Searching in float32 gives a run of its own, the same on every run with
+  // the seed; a float64 trainer refuses its checkpoint, naming the key.
+  const auto env = cartpole();
+  TrainerOptions o = tiny_options();
+  o.search_precision = nn::Precision::Float32;
+  Trainer a(*env, o), b(*env, o);
+  BOOST_TEST((a.networks().search_precision() == nn::Precision::Float32));
+  a.run();
+  b.run();
+  BOOST_TEST(
+      (a.networks().all_parameters() - b.networks().all_parameters()).cwiseAbs().maxCoeff() == 0.0);
+  Trainer f64(*env, tiny_options());
+  f64.run();
+  BOOST_TEST(
+      (a.networks().all_parameters() - f64.networks().all_parameters()).cwiseAbs().maxCoeff() >
+      0.0);
+  const fs::path dir = temp_dir("float32");
+  a.save_checkpoint(dir.string());
+  Trainer other(*env, tiny_options());
+  const std::string mismatch = error_of([&] { other.load_checkpoint(dir.string()); });
+  BOOST_TEST(mismatch.find("agent.search_precision") != std::string::npos, mismatch);
+  fs::remove_all(dir);
+}
+
 BOOST_AUTO_TEST_CASE(round_bytes_decode_exactly_and_damage_is_an_error) {
   const auto env = cartpole();
   TrainerOptions o = tiny_options();

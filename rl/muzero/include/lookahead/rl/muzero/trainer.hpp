@@ -112,6 +112,11 @@ struct TrainerOptions {
   /// cuts its orders the same way), so the numbers depend on this value and
   /// episodes_per_round, not on who played.
   int selfplay_batch = 1;
+  /// The arithmetic of the searches' network inferences (self-play and
+  /// evaluation; MuZeroNetworks::set_search_precision). Float64 is
+  /// bit-identical to the training passes; Float32 is faster (1.2-1.5x per
+  /// simulation) and changes the run by rounding.
+  nn::Precision search_precision = nn::Precision::Float64;
   /// The size of a round's groups: min(selfplay_batch, episodes_per_round).
   int selfplay_group() const;
 
