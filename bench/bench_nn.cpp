@@ -80,20 +80,18 @@ void BM_GemmDouble(benchmark::State& state) {
 void BM_GemmFloat(benchmark::State& state) {
   gemm<float>(state);
 }
-BENCHMARK(BM_GemmDouble)
-    ->Args({256, 256, 256})
-    ->Args({512, 512, 512})
-    ->Args({64, 18, 64})
-    ->Args({64, 34, 64})
-    ->Args({64, 64, 128})
-    ->ArgNames({"m", "k", "n"});
-BENCHMARK(BM_GemmFloat)
-    ->Args({256, 256, 256})
-    ->Args({512, 512, 512})
-    ->Args({64, 18, 64})
-    ->Args({64, 34, 64})
-    ->Args({64, 64, 128})
-    ->ArgNames({"m", "k", "n"});
+// The ceiling's shapes, then the networks' own (a dynamics layer over 64
+// leaves at latent 16 and 32, a hidden layer over a batch of 128).
+void gemm_shapes(benchmark::internal::Benchmark* b) {
+  b->Args({256, 256, 256})
+      ->Args({512, 512, 512})
+      ->Args({64, 18, 64})
+      ->Args({64, 34, 64})
+      ->Args({64, 64, 128})
+      ->ArgNames({"m", "k", "n"});
+}
+BENCHMARK(BM_GemmDouble)->Apply(gemm_shapes);
+BENCHMARK(BM_GemmFloat)->Apply(gemm_shapes);
 
 }  // namespace
 

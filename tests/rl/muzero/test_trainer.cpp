@@ -68,6 +68,12 @@ std::string error_of(const std::function<void()>& f) {
   return "";
 }
 
+// The error of loading the checkpoint in `dir` into a trainer with `options`.
+std::string load_error(const Environment& env, const TrainerOptions& options, const fs::path& dir) {
+  Trainer t(env, options);
+  return error_of([&] { t.load_checkpoint(dir.string()); });
+}
+
 bool same_row(const LogRow& a, const LogRow& b) {
   const auto same = [](double x, double y) { return (std::isnan(x) && std::isnan(y)) || x == y; };
   return a.episode == b.episode && a.env_steps == b.env_steps &&
@@ -256,8 +262,7 @@ BOOST_AUTO_TEST_CASE(resume_in_rounds_is_exact_and_the_round_size_must_match) {
   check_exact_resume(*env, o, dir, [](const Trainer&, const Trainer&) {});
   TrainerOptions other = o;
   other.episodes_per_round = 2;
-  Trainer t(*env, other);
-  const std::string mismatch = error_of([&] { t.load_checkpoint(dir.string()); });
+  const std::string mismatch = load_error(*env, other, dir);
   BOOST_TEST(mismatch.find("selfplay.episodes_per_round") != std::string::npos, mismatch);
   fs::remove_all(dir);
 }
@@ -301,8 +306,7 @@ BOOST_AUTO_TEST_CASE(batched_selfplay_deals_whole_groups_and_resumes_exactly) {
   check_exact_resume(*env, o, dir, [](const Trainer&, const Trainer&) {});
   TrainerOptions other = o;
   other.selfplay_batch = 4;
-  Trainer t(*env, other);
-  const std::string mismatch = error_of([&] { t.load_checkpoint(dir.string()); });
+  const std::string mismatch = load_error(*env, other, dir);
   BOOST_TEST(mismatch.find("selfplay.batch") != std::string::npos, mismatch);
   fs::remove_all(dir);
 
@@ -335,8 +339,7 @@ BOOST_AUTO_TEST_CASE(float32_searches_are_seeded_and_part_of_the_configuration) 
       0.0);
   const fs::path dir = temp_dir("float32");
   a.save_checkpoint(dir.string());
-  Trainer other(*env, tiny_options());
-  const std::string mismatch = error_of([&] { other.load_checkpoint(dir.string()); });
+  const std::string mismatch = load_error(*env, tiny_options(), dir);
   BOOST_TEST(mismatch.find("agent.search_precision") != std::string::npos, mismatch);
   fs::remove_all(dir);
 }
@@ -397,8 +400,7 @@ BOOST_AUTO_TEST_CASE(resume_with_priorities_and_reanalyse_is_exact) {
   TrainerOptions other = o;
   other.checkpoint_dir = dir.string();
   other.replay.priority_alpha = 0.5;
-  Trainer t(*env, other);
-  const std::string mismatch = error_of([&] { t.load_checkpoint(dir.string()); });
+  const std::string mismatch = load_error(*env, other, dir);
   BOOST_TEST(mismatch.find("replay.priority_alpha") != std::string::npos, mismatch);
   fs::remove_all(dir);
 }
