@@ -5,6 +5,7 @@
 // sanitizers, which own malloc.
 #include <boost/test/unit_test.hpp>
 
+#include <cmath>
 #include <cstddef>
 #include <memory>
 #include <numbers>
@@ -51,10 +52,17 @@ BOOST_AUTO_TEST_CASE(closed_loops_are_bit_identical_to_the_dynamic_kernel) {
   for (int horizon : {10, 30}) {
     const ClosedLoopResult a = swing_up(horizon, true), b = swing_up(horizon, false);
     BOOST_TEST_REQUIRE(a.steps == b.steps);
-    BOOST_TEST(a.total_reward == b.total_reward);
+    // Bit for bit in the portable build; with FMA (LOOKAHEAD_NATIVE) Eigen's
+    // dynamic-size products fuse multiply-adds the fixed kernel's do not.
+#if defined(__FMA__)
+    const double tolerance = 1e-9;
+#else
+    const double tolerance = 0.0;
+#endif
+    BOOST_TEST(std::fabs(a.total_reward - b.total_reward) <= tolerance * std::fabs(b.total_reward));
     int differences = 0;
     for (int k = 0; k < a.steps; ++k) {
-      differences += a.actions[k](0) != b.actions[k](0);
+      differences += std::fabs(a.actions[k](0) - b.actions[k](0)) > tolerance;
       differences += a.iterations[k] != b.iterations[k];
     }
     BOOST_TEST(differences == 0);

@@ -1,10 +1,12 @@
 // BoxIlqr's fixed-size kernel (nx = 2, nu = 1) against its dynamic-size
-// kernel: the same solves to the last bit — plans, costs, iteration logs,
+// kernel: the same solves to the last bit (to 1e-9 in an FMA build) — plans, costs, iteration logs,
 // gains and statuses — over random starts, warm starts, horizons, bounded and
 // unbounded problems, with and without a terminal cost, and on a linear
 // model whose Jacobians are constant.
 #include <boost/test/unit_test.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <memory>
 #include <numbers>
 #include <string>
@@ -39,10 +41,32 @@ BoxIlqrOptions options(bool fixed, int lqr_iter, double eps) {
   return o;
 }
 
-// Every number the two solves report, compared with == (the wall times apart).
+// The portable build runs both kernels' arithmetic alike, so they agree to
+// the last bit. With FMA (LOOKAHEAD_NATIVE) Eigen's dynamic-size products
+// fuse multiply-adds that the fixed-size kernel's 2 x 2 products (compiled
+// with -ffp-contract=off) do not, so there the kernels agree to a relative
+// tolerance (docs/mpc.md, "The fixed-size path").
+#if defined(__FMA__)
+constexpr double kKernelTolerance = 1e-9;
+#else
+constexpr double kKernelTolerance = 0.0;
+#endif
+
+int differ(double a, double b) {
+  return std::fabs(a - b) > kKernelTolerance * std::max({1.0, std::fabs(a), std::fabs(b)});
+}
+
+int differ(const Eigen::Ref<const Mat>& a, const Eigen::Ref<const Mat>& b) {
+  int n = 0;
+  for (Eigen::Index i = 0; i < a.size(); ++i) n += differ(a.data()[i], b.data()[i]);
+  return n;
+}
+
+// Every number the two solves report (the wall times apart), equal in the
+// portable build and within kKernelTolerance with FMA.
 int count_differences(const SolveResult& a, const SolveResult& b) {
   int diff = 0;
-  diff += a.cost != b.cost;
+  diff += differ(a.cost, b.cost);
   diff += a.iterations != b.iterations;
   diff += a.status != b.status;
   diff += a.message != b.message;
@@ -51,20 +75,21 @@ int count_differences(const SolveResult& a, const SolveResult& b) {
       a.feedback.size() != b.feedback.size())
     return diff + 1000;
   for (std::size_t k = 0; k < a.trajectory.x.size(); ++k)
-    diff += (a.trajectory.x[k].array() != b.trajectory.x[k].array()).count();
+    diff += differ(a.trajectory.x[k], b.trajectory.x[k]);
   for (std::size_t k = 0; k < a.trajectory.u.size(); ++k)
-    diff += (a.trajectory.u[k].array() != b.trajectory.u[k].array()).count();
+    diff += differ(a.trajectory.u[k], b.trajectory.u[k]);
   for (std::size_t k = 0; k < a.feedback.size(); ++k) {
     if (a.feedback[k].rows() != b.feedback[k].rows() ||
         a.feedback[k].cols() != b.feedback[k].cols())
       return diff + 1000;
-    diff += (a.feedback[k].array() != b.feedback[k].array()).count();
+    diff += differ(a.feedback[k], b.feedback[k]);
   }
   for (std::size_t k = 0; k < a.log.size(); ++k) {
     const IterationLog &p = a.log[k], &q = b.log[k];
-    diff += p.iteration != q.iteration || p.cost != q.cost ||
-            p.expected_decrease != q.expected_decrease || p.step != q.step ||
-            p.regularization != q.regularization || p.control_change != q.control_change;
+    diff += p.iteration != q.iteration || differ(p.cost, q.cost) ||
+            differ(p.expected_decrease, q.expected_decrease) || differ(p.step, q.step) ||
+            differ(p.regularization, q.regularization) ||
+            differ(p.control_change, q.control_change);
   }
   return diff;
 }
