@@ -34,12 +34,13 @@ struct ValueFitArgs {
   std::string targets = "solves";
   std::string dp_grid = "512x321";
   int dp_torques = 5;
+  double dp_tolerance = 1e-6;
   double expectile = 0.5;
   double upright_weight = 10.0;
   // Which basis flags were given: with --targets dp the others take
   // PendulumTerminalValueOptions' defaults.
   bool basis_given = false, theta_given = false, speed_given = false, ridge_given = false,
-       expectile_given = false;
+       expectile_given = false, upright_given = false;
   std::string grid = "16x9";
   int horizon = 100;
   int tail_stride = 5;
@@ -107,6 +108,19 @@ void check_value_fit(const ValueFitArgs& a, long long starts, const ValueBasis& 
   check_fit_memory(samples, basis, a.max_memory_gib);
 }
 
+// A DP whose nodes are the value (--basis grid): its sweeps bounded; the
+// grid's size is checked by ValueBasis::validate.
+void check_dp_nodes(const ValueFitArgs& a, const PendulumDpOptions& dp) {
+  const long long nodes = static_cast<long long>(dp.angles) * dp.speeds;
+  if (nodes * dp.torques > kMaxDpNodeTorques)
+    throw make_error("value-fit: --dp-grid ", a.dp_grid, " (", nodes, " nodes) x --dp-torques ",
+                     dp.torques, " is ", nodes * dp.torques,
+                     " node-torques per sweep, more than the limit of ", kMaxDpNodeTorques);
+  if (nodes > ValueBasis::kMaxGridWeights)
+    throw make_error("value-fit: --dp-grid ", a.dp_grid, " is ", nodes,
+                     " nodes, more than a grid value holds (", ValueBasis::kMaxGridWeights, ")");
+}
+
 // The same for DP targets: one sample per node.
 void check_dp_fit(const ValueFitArgs& a, const PendulumDpOptions& dp, const ValueBasis& basis) {
   // The DP's own nodes are the samples; the upright ones are few.
@@ -134,20 +148,39 @@ int run_value_fit(const ValueFitArgs& a) {
   basis.fourier_order = a.fourier;
   basis.poly_degree = a.degree;
   basis.kind = parse_value_basis_kind(a.basis, "--basis");
+  const bool grid = basis.kind == ValueBasisKind::Grid;
+  if (grid && !dp_targets)
+    throw make_error("--basis grid: only with --targets dp (the grid is the DP's nodes)");
+  if (grid)
+    for (const auto& [given, flag] :
+         {std::pair{a.theta_given, "--theta-cells"}, std::pair{a.speed_given, "--speed-cells"},
+          std::pair{a.ridge_given, "--ridge"}, std::pair{a.expectile_given, "--expectile"},
+          std::pair{a.upright_given, "--upright-weight"}})
+      if (given)
+        throw make_error("--basis grid: ", flag,
+                         " does not apply (nothing is fitted: the value is the --dp-grid nodes)");
   basis.theta_cells = a.theta_cells;
   basis.speed_cells = a.speed_cells;
-  basis.validate();
+  if (!grid) basis.validate();
   PendulumTerminalValueOptions tv;
   if (dp_targets) {
-    if (a.basis_given && basis.kind != ValueBasisKind::BSpline)
-      throw make_error("--targets dp: --basis ", a.basis, " is not supported (bspline only)");
+    if (a.basis_given && basis.kind == ValueBasisKind::FourierLegendre)
+      throw make_error("--targets dp: --basis ", a.basis,
+                       " is not supported (bspline or grid only)");
     const auto [dp_angles, dp_speeds] =
         parse_grid(a.dp_grid, "--dp-grid", 8, 4096, 4096LL * 4096, "nodes");
     if (dp_speeds < 3) throw make_error("--dp-grid: ", dp_speeds, " speeds, at least 3");
     tv.dp.angles = dp_angles;
     tv.dp.speeds = dp_speeds;
     tv.dp.torques = a.dp_torques;
+    tv.dp.tolerance = a.dp_tolerance;
     tv.dp.threads = a.threads;
+    if (grid) {
+      tv.basis.kind = ValueBasisKind::Grid;
+      tv.basis.theta_cells = dp_angles;
+      tv.basis.speed_cells = dp_speeds - 1;
+      tv.basis.speed_scale = PendulumParams{}.max_speed;
+    }
     if (a.theta_given) tv.basis.theta_cells = a.theta_cells;
     if (a.speed_given) tv.basis.speed_cells = a.speed_cells;
     if (a.ridge_given) tv.fit.ridge = a.ridge;
@@ -156,7 +189,10 @@ int run_value_fit(const ValueFitArgs& a) {
     tv.upright_weight = a.upright_weight;
     tv.validate();
     basis = tv.basis;
-    check_dp_fit(a, tv.dp, basis);
+    if (grid)
+      check_dp_nodes(a, tv.dp);
+    else
+      check_dp_fit(a, tv.dp, basis);
   } else {
     if (a.expectile_given) throw make_error("--expectile: only with --targets dp");
     check_value_fit(a, static_cast<long long>(n_theta) * n_speed, basis);
@@ -169,9 +205,12 @@ int run_value_fit(const ValueFitArgs& a) {
       PendulumDpValue dp;
       PeriodicValueFunction fitted = fit_pendulum_terminal_value(tv, &report, &dp);
       std::ostringstream os;
-      os << a.dp_grid << " DP nodes, " << tv.dp.torques << " torques, " << dp.sweeps
-         << " sweeps; upright LQR samples weight " << tv.upright_weight << "; expectile "
-         << tv.fit.expectile << ", ridge " << tv.fit.ridge;
+      os << a.dp_grid << " DP nodes, " << tv.dp.torques << " torques, " << dp.sweeps << " sweeps";
+      if (grid)
+        os << "; the nodes are the value, nothing fitted";
+      else
+        os << "; upright LQR samples weight " << tv.upright_weight << "; expectile "
+           << tv.fit.expectile << ", ridge " << tv.fit.ridge;
       source = os.str();
       return fitted;
     }
@@ -195,6 +234,9 @@ int run_value_fit(const ValueFitArgs& a) {
        << (basis.kind == ValueBasisKind::BSpline
                ? "cubic B-splines, " + std::to_string(basis.theta_cells) + " angle x " +
                      std::to_string(basis.speed_cells) + " speed cells"
+           : basis.kind == ValueBasisKind::Grid
+               ? "grid of the DP's nodes, " + std::to_string(basis.theta_cells) + " x " +
+                     std::to_string(basis.speed_cells + 1) + ", Catmull-Rom between them"
                : "Fourier order " + std::to_string(a.fourier) + " x Legendre degree " +
                      std::to_string(a.degree))
        << " (" << basis.size() << " weights)\n"
@@ -227,6 +269,10 @@ Runner add_value_fit_command(CLI::App& app) {
       ->check(refuse_empty);
   add_number(cmd, "--dp-torques", args->dp_torques, "dp: torques evenly over [-2, 2] (default 5)",
              2, 1001);
+  add_number(cmd, "--dp-tolerance", args->dp_tolerance,
+             "dp: stop the value iteration when no node moves more than this (default 1e-6; "
+             "1e-3 stops a 2048x1025 grid after about 120 sweeps instead of about 700)",
+             1e-12, 1e3);
   add_number(cmd, "--expectile", args->expectile,
              "dp: weight of samples the fit passes below (those above weigh 1 - it); 0.5 is "
              "least squares (default with dp 0.2)",
@@ -245,9 +291,10 @@ Runner add_value_fit_command(CLI::App& app) {
   add_number(cmd, "--fourier", args->fourier, "Fourier order in theta (default 4)", 0, 50);
   add_number(cmd, "--degree", args->degree, "Legendre degree in thetadot (default 6)", 0, 50);
   cmd->add_option("--basis", args->basis,
-                  "fourier-legendre (global, default) or bspline (local cubic splines, periodic "
-                  "in the angle; follows the cliffs of the cost-to-go better)")
-      ->check(CLI::IsMember({"fourier-legendre", "bspline"}));
+                  "fourier-legendre (global, default), bspline (local cubic splines, periodic "
+                  "in the angle; follows the cliffs of the cost-to-go better) or grid (--targets "
+                  "dp only: the DP's nodes themselves, Catmull-Rom between them; no fit)")
+      ->check(CLI::IsMember({"fourier-legendre", "bspline", "grid"}));
   add_number(cmd, "--theta-cells", args->theta_cells, "bspline: cells over 2 pi (default 24)", 4,
              512);
   add_number(cmd, "--speed-cells", args->speed_cells,
@@ -269,6 +316,7 @@ Runner add_value_fit_command(CLI::App& app) {
     args->speed_given = cmd->count("--speed-cells") > 0;
     args->ridge_given = cmd->count("--ridge") > 0;
     args->expectile_given = cmd->count("--expectile") > 0;
+    args->upright_given = cmd->count("--upright-weight") > 0;
     return run_value_fit(*args);
   };
 }

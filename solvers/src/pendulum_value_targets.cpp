@@ -257,6 +257,31 @@ PeriodicValueFunction fit_pendulum_terminal_value(const PendulumTerminalValueOpt
     throw make_error("fit_pendulum_terminal_value: the grid DP did not converge in ", v.sweeps,
                      " sweeps (last change ", v.last_change, ", tolerance ", options.dp.tolerance,
                      ")");
+  if (options.basis.kind == ValueBasisKind::Grid) {
+    // The DP's nodes are the weights: nothing is smoothed away.
+    ValueBasis grid = options.basis;
+    grid.theta_cells = options.dp.angles;
+    grid.speed_cells = options.dp.speeds - 1;
+    grid.speed_scale = PendulumParams{}.max_speed;
+    grid.validate();
+    PeriodicValueFunction out(
+        grid, Eigen::Map<const Vec>(v.values.data(), static_cast<Eigen::Index>(v.values.size())),
+        pendulum_dynamics_tag());
+    if (report) {
+      double sq = 0.0;
+      for (int i = 0; i < options.dp.angles; ++i)
+        for (int j = 0; j < options.dp.speeds; ++j)
+          sq += std::pow(out.value(v.node(i, j)) -
+                             v.values[static_cast<std::size_t>(i) * options.dp.speeds + j],
+                         2);
+      *report = {};
+      report->samples = static_cast<int>(v.values.size());
+      report->train_rmse = std::sqrt(sq / static_cast<double>(v.values.size()));
+      report->converged = true;
+    }
+    if (dp) *dp = std::move(v);
+    return out;
+  }
   std::vector<ValueSample> samples = pendulum_dp_value_targets(v);
   if (options.upright_weight > 0) {
     const std::vector<ValueSample> up =

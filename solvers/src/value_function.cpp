@@ -28,10 +28,17 @@ constexpr int kFormatVersion = 2;
 constexpr int kBasisVersion = 1;
 
 std::string basis_definition(ValueBasisKind kind) {
-  return kind == ValueBasisKind::BSpline
-             ? "uniform cubic B-splines, periodic over 2 pi in theta, over [-1, 1] in "
-               "thetadot / speed_scale"
-             : "Fourier series in theta times Legendre polynomials in thetadot / speed_scale";
+  switch (kind) {
+    case ValueBasisKind::BSpline:
+      return "uniform cubic B-splines, periodic over 2 pi in theta, over [-1, 1] in "
+             "thetadot / speed_scale";
+    case ValueBasisKind::Grid:
+      return "node values from theta = -pi and thetadot = -speed_scale, Catmull-Rom cubic "
+             "between them";
+    case ValueBasisKind::FourierLegendre:
+      break;
+  }
+  return "Fourier series in theta times Legendre polynomials in thetadot / speed_scale";
 }
 
 // The whole text as a finite decimal number (the %.17g the file is written in).
@@ -50,6 +57,8 @@ std::string to_string(ValueBasisKind kind) {
       return "fourier-legendre";
     case ValueBasisKind::BSpline:
       return "bspline";
+    case ValueBasisKind::Grid:
+      return "grid";
   }
   return "unknown";
 }
@@ -57,7 +66,8 @@ std::string to_string(ValueBasisKind kind) {
 ValueBasisKind parse_value_basis_kind(const std::string& text, const std::string& field) {
   if (text == "fourier-legendre") return ValueBasisKind::FourierLegendre;
   if (text == "bspline") return ValueBasisKind::BSpline;
-  throw make_error(field, " = '", text, "' (valid: fourier-legendre, bspline)");
+  if (text == "grid") return ValueBasisKind::Grid;
+  throw make_error(field, " = '", text, "' (valid: fourier-legendre, bspline, grid)");
 }
 
 void ValueBasis::validate() const {
@@ -67,6 +77,16 @@ void ValueBasis::validate() const {
     throw make_error("ValueBasis: poly_degree = ", poly_degree, " must be in [0, 50]");
   if (!(speed_scale > 0) || !std::isfinite(speed_scale))
     throw make_error("ValueBasis: speed_scale = ", speed_scale, " must be > 0");
+  if (kind == ValueBasisKind::Grid) {
+    if (theta_cells < 4 || theta_cells > 4096)
+      throw make_error("ValueBasis: theta_cells = ", theta_cells, " must be in [4, 4096] (grid)");
+    if (speed_cells < 2 || speed_cells > 4096)
+      throw make_error("ValueBasis: speed_cells = ", speed_cells, " must be in [2, 4096] (grid)");
+    if (static_cast<long long>(theta_cells) * (speed_cells + 1) > kMaxGridWeights)
+      throw make_error("ValueBasis: a grid of ", theta_cells, " x ", speed_cells + 1,
+                       " nodes is more than ", kMaxGridWeights, " weights");
+    return;
+  }
   if (theta_cells < 4 || theta_cells > 512)
     throw make_error("ValueBasis: theta_cells = ", theta_cells, " must be in [4, 512]");
   if (speed_cells < 1 || speed_cells > 512)
@@ -93,6 +113,36 @@ void cubic_pieces(double t, Vec& b, Vec& db, Vec& ddb) {
   cubic_values(t, b.data());
   db << -u * u / 2, 1.5 * t2 - 2 * t, -1.5 * t2 + t + 0.5, t2 / 2;
   ddb << u, 3 * t - 2, -3 * t + 1, t;
+}
+
+// The four Catmull-Rom weights of nodes i - 1 .. i + 2 at t in [0, 1) past
+// node i (they interpolate: t = 0 gives node i alone).
+void catmull_rom_values(double t, double w[4]) {
+  const double t2 = t * t, t3 = t2 * t;
+  w[0] = 0.5 * (-t3 + 2 * t2 - t);
+  w[1] = 0.5 * (3 * t3 - 5 * t2 + 2);
+  w[2] = 0.5 * (-3 * t3 + 4 * t2 + t);
+  w[3] = 0.5 * (t3 - t2);
+}
+
+// Where x falls in a Grid: the node i below in angle (wrapped) and j below
+// in speed (clamped to the grid), the fractions past them, and whether the
+// speed was clamped.
+struct GridCell {
+  int i, j;
+  double ta, ts;
+  bool clamped;
+};
+GridCell grid_cell(const ValueBasis& b, double theta, double speed) {
+  constexpr double kTwoPi = 6.283185307179586;
+  const int nt = b.theta_cells, ns = b.speed_cells;
+  double a = std::fmod((theta + kTwoPi / 2) / kTwoPi * nt, nt);
+  if (a < 0) a += nt;
+  const int i = std::min(static_cast<int>(std::floor(a)), nt - 1);
+  const double raw = speed / b.speed_scale;
+  const double sa = (std::clamp(raw, -1.0, 1.0) + 1.0) / 2.0 * ns;
+  const int j = std::min(static_cast<int>(std::floor(sa)), ns - 1);
+  return {i, j, a - i, sa - j, raw < -1.0 || raw > 1.0};
 }
 
 }  // namespace
@@ -184,17 +234,33 @@ struct BasisIndex {
   }
 };
 
+// Speed functions per angle function: the stride of the weights.
+int columns(const ValueBasis& b) {
+  switch (b.kind) {
+    case ValueBasisKind::BSpline:
+      return b.speed_cells + 3;
+    case ValueBasisKind::Grid:
+      return b.speed_cells + 1;
+    case ValueBasisKind::FourierLegendre:
+      break;
+  }
+  return b.poly_degree + 1;
+}
+
 }  // namespace
 
 void PeriodicValueFunction::features(const Vec& x, Vec& phi) const {
+  if (basis_.kind == ValueBasisKind::Grid)
+    throw Error(
+        "PeriodicValueFunction: a grid value has no features (its weights are node values, "
+        "limited between neighbours, not a linear fit)");
   Vec f, df, ddf, p, dp, ddp;
   bool clamped = false;
   int fi[4], pi[4];
-  const bool spline = basis_.kind == ValueBasisKind::BSpline;
+  const bool local = basis_.kind != ValueBasisKind::FourierLegendre;
   evaluate_basis(x, f, df, ddf, p, dp, ddp, clamped, fi, pi);
   phi.setZero(basis_.size());
-  const BasisIndex at{spline ? basis_.speed_cells + 3 : basis_.poly_degree + 1,
-                      spline ? fi : nullptr, spline ? pi : nullptr};
+  const BasisIndex at{columns(basis_), local ? fi : nullptr, local ? pi : nullptr};
   for (Eigen::Index j = 0; j < f.size(); ++j)
     for (Eigen::Index k = 0; k < p.size(); ++k)
       phi(at(static_cast<int>(j), static_cast<int>(k))) += f(j) * p(k);
@@ -220,19 +286,28 @@ double PeriodicValueFunction::value(const Vec& x) const {
     }
     return v;
   }
+  if (basis_.kind == ValueBasisKind::Grid) {
+    if (x.size() != 2)
+      throw make_error("PeriodicValueFunction: state has ", x.size(),
+                       " entries, expected 2 (theta, thetadot)");
+    return grid_value(x(0), x(1));
+  }
   Vec phi;
   features(x, phi);
   return w_.dot(phi);
 }
 
 void PeriodicValueFunction::derivatives(const Vec& x, TerminalDerivatives& d) const {
+  if (basis_.kind == ValueBasisKind::Grid) {
+    grid_derivatives(x, d);
+    return;
+  }
   Vec f, df, ddf, p, dp, ddp;
   bool clamped = false;
   int fi[4], pi[4];
-  const bool spline = basis_.kind == ValueBasisKind::BSpline;
+  const bool local = basis_.kind != ValueBasisKind::FourierLegendre;
   evaluate_basis(x, f, df, ddf, p, dp, ddp, clamped, fi, pi);
-  const BasisIndex at{spline ? basis_.speed_cells + 3 : basis_.poly_degree + 1,
-                      spline ? fi : nullptr, spline ? pi : nullptr};
+  const BasisIndex at{columns(basis_), local ? fi : nullptr, local ? pi : nullptr};
   const double inv = clamped ? 0.0 : 1.0 / basis_.speed_scale;
   double v = 0, vt = 0, vw = 0, vtt = 0, vtw = 0, vww = 0;
   for (Eigen::Index j = 0; j < f.size(); ++j)
@@ -256,8 +331,68 @@ void PeriodicValueFunction::derivatives(const Vec& x, TerminalDerivatives& d) co
   d.lxx = eig.eigenvectors() * lambda.asDiagonal() * eig.eigenvectors().transpose();
 }
 
+double PeriodicValueFunction::grid_value(double theta, double speed) const {
+  // 16 nodes, no allocation: MPC evaluates it nine times per derivative.
+  const int nt = basis_.theta_cells, ns = basis_.speed_cells, nc = ns + 1;
+  const GridCell c = grid_cell(basis_, theta, speed);
+  double f[4], p[4];
+  catmull_rom_values(c.ta, f);
+  catmull_rom_values(c.ts, p);
+  double v = 0.0;
+  for (int q = 0; q < 4; ++q) {
+    const int row = ((c.i - 1 + q) % nt + nt) % nt;
+    double along = 0.0;
+    for (int r = 0; r < 4; ++r) along += p[r] * w_(row * nc + std::clamp(c.j - 1 + r, 0, ns));
+    v += f[q] * along;
+  }
+  // Limited to the four surrounding nodes, as the DP's backups were: an
+  // overshoot below them at a cliff would be a dip no state has.
+  const int i1 = (c.i + 1) % nt, j1 = std::min(c.j + 1, ns);
+  const double c00 = w_(c.i * nc + c.j), c01 = w_(c.i * nc + j1), c10 = w_(i1 * nc + c.j),
+               c11 = w_(i1 * nc + j1);
+  return std::clamp(v, std::min({c00, c01, c10, c11}), std::max({c00, c01, c10, c11}));
+}
+
+void PeriodicValueFunction::grid_derivatives(const Vec& x, TerminalDerivatives& d) const {
+  if (x.size() != 2)
+    throw make_error("PeriodicValueFunction: state has ", x.size(),
+                     " entries, expected 2 (theta, thetadot)");
+  constexpr double kTwoPi = 6.283185307179586;
+  // Central differences over kGridDerivativeNodes node spacings: the limited
+  // interpolant is only piecewise smooth, and iLQR's quadratic model of V
+  // should hold over its steps, not within one cell.
+  const double h[2] = {kGridDerivativeNodes * kTwoPi / basis_.theta_cells,
+                       kGridDerivativeNodes * 2.0 * basis_.speed_scale / basis_.speed_cells};
+  if (!x.allFinite()) throw Error("PeriodicValueFunction: state is not finite");
+  const auto at = [&](double a, double b) { return grid_value(x(0) + a, x(1) + b); };
+  const double v = at(0, 0);
+  const double tp = at(h[0], 0), tm = at(-h[0], 0), sp = at(0, h[1]), sm = at(0, -h[1]);
+  d.value = v;
+  d.lx = Vec{{(tp - tm) / (2 * h[0]), (sp - sm) / (2 * h[1])}};
+  const double a = (tp - 2 * v + tm) / (h[0] * h[0]), c = (sp - 2 * v + sm) / (h[1] * h[1]);
+  const double b =
+      (at(h[0], h[1]) - at(h[0], -h[1]) - at(-h[0], h[1]) + at(-h[0], -h[1])) / (4 * h[0] * h[1]);
+  // The PSD projection of [a b; b c] in closed form: keep the larger
+  // eigenvalue's part when the smaller is negative.
+  const double mean = 0.5 * (a + c), radius = std::hypot(0.5 * (a - c), b);
+  const double l1 = mean + radius, l2 = mean - radius;
+  d.lxx.resize(2, 2);
+  if (l2 >= 0) {
+    d.lxx << a, b, b, c;
+  } else if (l1 <= 0) {
+    d.lxx.setZero();
+  } else {
+    // Eigenvector of l1: (b, l1 - a) or (l1 - c, b), whichever is longer.
+    double e0 = b, e1 = l1 - a;
+    if (std::hypot(e0, e1) < std::hypot(l1 - c, b)) e0 = l1 - c, e1 = b;
+    const double n2 = e0 * e0 + e1 * e1;
+    const double s = n2 > 0 ? l1 / n2 : 0.0;
+    d.lxx << s * e0 * e0, s * e0 * e1, s * e0 * e1, s * e1 * e1;
+  }
+}
+
 std::string PeriodicValueFunction::to_text() const {
-  const bool spline = basis_.kind == ValueBasisKind::BSpline;
+  const bool spline = basis_.kind != ValueBasisKind::FourierLegendre;
   std::ostringstream body;
   body << kMagic << " " << kFormatVersion << "\n"
        << "dynamics " << tag_ << "\n"
@@ -319,7 +454,7 @@ PeriodicValueFunction PeriodicValueFunction::load(const std::string& path,
   } catch (const Error&) {
     throw fail("bad basis line");
   }
-  const bool spline = b.kind == ValueBasisKind::BSpline;
+  const bool spline = b.kind != ValueBasisKind::FourierLegendre;
   (spline ? b.theta_cells : b.fourier_order) = n1;
   (spline ? b.speed_cells : b.poly_degree) = n2;
   if (!parse_finite(scale, b.speed_scale))
@@ -356,8 +491,8 @@ namespace {
 Eigen::SparseMatrix<double> penalty_rows(const ValueBasis& basis) {
   std::vector<Eigen::Triplet<double>> t;
   int row = 0;
-  if (basis.kind == ValueBasisKind::BSpline) {
-    const int nt = basis.theta_cells, nc = basis.speed_cells + 3;
+  if (basis.kind != ValueBasisKind::FourierLegendre) {
+    const int nt = basis.theta_cells, nc = columns(basis);
     for (int i = 0; i < nt; ++i)
       for (int j = 0; j < nc; ++j, ++row) {
         t.emplace_back(row, ((i + nt - 1) % nt) * nc + j, 1.0);
@@ -406,6 +541,10 @@ PeriodicValueFunction fit_value_function(const std::vector<ValueSample>& samples
                                          const ValueFitOptions& options, ValueFitReport* report) {
   basis.validate();
   options.validate();
+  if (basis.kind == ValueBasisKind::Grid)
+    throw Error(
+        "fit_value_function: a grid basis is not fitted (its weights are the node values, e.g. "
+        "a grid DP's; see fit_pendulum_terminal_value)");
   const double ridge = options.ridge;
   const int folds = options.folds;
   const bool asymmetric = options.expectile < 0.5 && options.expectile_rounds > 0;

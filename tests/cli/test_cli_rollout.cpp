@@ -344,4 +344,40 @@ BOOST_AUTO_TEST_CASE(value_fit_from_the_grid_dp_and_a_foreign_basis_version) {
       2);
 }
 
+BOOST_AUTO_TEST_CASE(value_fit_grid_is_the_dp_nodes) {
+  const fs::path dir = tmp_dir() / "value_grid";
+  fs::remove_all(dir);
+  const std::string file = (dir / "g.txt").string();
+  const Run fit = run_cli(
+      "value-fit --targets dp --basis grid --dp-grid 64x41 --dp-tolerance "
+      "1e-3 --folds 0 --out " +
+          quote(file),
+      "value_fit_grid");
+  BOOST_TEST_REQUIRE(fit.code == 0, fit.err);
+  BOOST_TEST(fit.out.find("grid of the DP's nodes, 64 x 41") != std::string::npos, fit.out);
+  BOOST_TEST(read_text_file(file).find("\nbasis grid 64 40 8\n") != std::string::npos);
+  const Run mpc =
+      run_cli("mpc --terminal-value " + quote(file) + " --steps 20 --quiet", "value_grid_mpc");
+  BOOST_TEST(mpc.code == 0, mpc.err);
+  // What a grid does not have is refused, naming the flag.
+  for (const std::string flag : {"--theta-cells 16", "--speed-cells 12", "--ridge 1e-3",
+                                 "--expectile 0.2", "--upright-weight 5"}) {
+    const Run r = run_cli(
+        "value-fit --targets dp --basis grid --dp-grid 64x41 " + flag + " --out " + quote(file),
+        "value_grid_flag");
+    BOOST_TEST(r.code == 2, flag);
+    BOOST_TEST(r.err.find(flag.substr(0, flag.find(' ')) + " does not apply") != std::string::npos,
+               r.err);
+  }
+  const Run solves = run_cli("value-fit --basis grid --out " + quote(file), "value_grid_solves");
+  BOOST_TEST(solves.code == 2);
+  BOOST_TEST(solves.err.find("--basis grid: only with --targets dp") != std::string::npos,
+             solves.err);
+  const Run big = run_cli(
+      "value-fit --targets dp --basis grid --dp-grid 4096x4096 --dp-torques 2 --out " + quote(file),
+      "value_grid_big");
+  BOOST_TEST(big.code == 2);
+  BOOST_TEST(big.err.find("2100000") != std::string::npos, big.err);
+}
+
 BOOST_AUTO_TEST_SUITE_END()

@@ -387,6 +387,25 @@ BOOST_AUTO_TEST_CASE(a_terminal_value_on_a_small_grid_closes_half_the_gap_at_t10
     BOOST_TEST(-with.total_reward >= optimum - 1e-6);  // nothing beats the optimum
     BOOST_TEST(check.states == steps / 2 + 1);
   }
+  // The grid value on the same DP (its nodes, nothing fitted) closes most of
+  // the gap (measured: 418.5 -> 305.0; 377.8 -> 286.1).
+  o.basis.kind = ValueBasisKind::Grid;
+  const auto grid = std::make_shared<PeriodicValueFunction>(fit_pendulum_terminal_value(o));
+  for (const auto& [speed, steps] : {std::pair{0.0, 200}, std::pair{1.0, 500}}) {
+    PendulumMpcConfig c;
+    c.horizon = 10;
+    c.solver.iterations = 3;
+    c.init = Vec{{std::numbers::pi, speed}};
+    c.steps = steps;
+    const double plain = -run_pendulum_mpc(c).metrics.total_reward;
+    c.terminal_value = grid;
+    const double with = -run_pendulum_mpc(c).metrics.total_reward;
+    const double optimum = best_swingup_trajectory(c.init, steps).cost;
+    BOOST_TEST_MESSAGE("grid value from (pi, " << speed << "): plain " << plain << ", with V "
+                                               << with << ", optimum " << optimum);
+    BOOST_TEST(with - optimum <= 0.25 * (plain - optimum));
+    BOOST_TEST(with >= optimum - 1e-6);
+  }
   BOOST_TEST(contains(error_of([&] { check_value_along_swingup(*value, Vec::Zero(3), 200); }),
                       "init has 3 entries"));
   BOOST_TEST(

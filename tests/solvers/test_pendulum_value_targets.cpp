@@ -13,6 +13,7 @@
 
 #include <lookahead/dynamics/error.hpp>
 #include <lookahead/dynamics/pendulum.hpp>
+#include <lookahead/dynamics/random.hpp>
 #include <lookahead/solvers/cost.hpp>
 #include <lookahead/solvers/pendulum_value_targets.hpp>
 
@@ -243,6 +244,28 @@ BOOST_AUTO_TEST_CASE(the_terminal_value_recipe_and_its_bad_inputs) {
       contains(error_of([] { pendulum_upright_targets(5, 0.4, 1.5, 200, 0.0); }), "weight = 0"));
   PendulumDpValue empty;
   BOOST_TEST(contains(error_of([&] { empty.value(Vec::Zero(2)); }), "values for"));
+}
+
+BOOST_AUTO_TEST_CASE(the_grid_value_is_the_dp_itself) {
+  // With a Grid basis nothing is fitted: the value is the DP's interpolant,
+  // equal to PendulumDpValue::value everywhere, not only at the nodes.
+  PendulumTerminalValueOptions o;
+  o.dp.angles = 64;
+  o.dp.speeds = 41;
+  o.basis.kind = ValueBasisKind::Grid;
+  ValueFitReport report;
+  PendulumDpValue dp;
+  const PeriodicValueFunction v = fit_pendulum_terminal_value(o, &report, &dp);
+  BOOST_TEST(v.basis().theta_cells == 64);
+  BOOST_TEST(v.basis().speed_cells == 40);
+  BOOST_TEST(v.basis().speed_scale == 8.0);
+  BOOST_TEST(report.samples == 64 * 41);
+  BOOST_TEST(report.train_rmse < 1e-9);
+  Rng rng(11);
+  for (int k = 0; k < 200; ++k) {
+    const Vec x{{rng.uniform(-4.0, 4.0), rng.uniform(-9.0, 9.0)}};
+    BOOST_TEST(std::abs(v.value(x) - dp.value(x)) < 1e-9 * (1 + dp.value(x)));
+  }
 }
 
 BOOST_AUTO_TEST_SUITE_END()

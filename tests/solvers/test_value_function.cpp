@@ -99,8 +99,9 @@ BOOST_AUTO_TEST_CASE(spline_partition_of_unity) {
   b.theta_cells = 3;
   BOOST_TEST(contains(error_of([&] { b.validate(); }), "theta_cells = 3"));
   BOOST_TEST(error_of([] { parse_value_basis_kind("wavelet", "kind"); }) ==
-             "kind = 'wavelet' (valid: fourier-legendre, bspline)");
-  for (const ValueBasisKind k : {ValueBasisKind::FourierLegendre, ValueBasisKind::BSpline})
+             "kind = 'wavelet' (valid: fourier-legendre, bspline, grid)");
+  for (const ValueBasisKind k :
+       {ValueBasisKind::FourierLegendre, ValueBasisKind::BSpline, ValueBasisKind::Grid})
     BOOST_TEST((parse_value_basis_kind(to_string(k), "kind") == k), to_string(k));
 }
 
@@ -192,6 +193,81 @@ BOOST_AUTO_TEST_CASE(value_file_round_trip_and_damage) {
   fs::remove_all(dir);
   BOOST_CHECK_THROW(PeriodicValueFunction(ValueBasis{}, Vec::Zero(3), "t"), Error);
   BOOST_CHECK_THROW(v.value(Vec::Zero(3)), Error);
+}
+
+BOOST_AUTO_TEST_CASE(a_grid_interpolates_its_nodes_and_differences_its_derivatives) {
+  // Node values of a smooth periodic function: the grid passes through every
+  // node, is periodic, stays within the four surrounding nodes, and its
+  // differenced gradient is the function's to the differences' accuracy.
+  ValueBasis b;
+  b.kind = ValueBasisKind::Grid;
+  b.theta_cells = 64;
+  b.speed_cells = 40;  // 41 speeds over [-8, 8]
+  BOOST_TEST(b.size() == 64 * 41);
+  const auto smooth = [](double th, double w) { return 3 * std::cos(th) + 0.05 * w * w + w; };
+  Vec w(b.size());
+  for (int i = 0; i < 64; ++i)
+    for (int j = 0; j <= 40; ++j)
+      w(i * 41 + j) = smooth(-std::numbers::pi + 2 * std::numbers::pi * i / 64, -8.0 + 0.4 * j);
+  const PeriodicValueFunction v(b, w, "test dynamics");
+  for (int i = 0; i < 64; i += 5)
+    for (int j = 0; j <= 40; j += 4) {
+      const Vec node{{-std::numbers::pi + 2 * std::numbers::pi * i / 64, -8.0 + 0.4 * j}};
+      BOOST_TEST(std::abs(v.value(node) - w(i * 41 + j)) < 1e-12);
+    }
+  for (const Vec& x : {Vec{{0.3, 1.1}}, Vec{{-2.5, -6.3}}, Vec{{3.1, 6.5}}, Vec{{-3.13, 0.5}}}) {
+    BOOST_TEST(std::abs(v.value(x) - smooth(x(0), x(1))) < 1e-3);
+    BOOST_TEST(std::abs(v.value(x) - v.value(Vec{{x(0) + 2 * std::numbers::pi, x(1)}})) < 1e-9);
+    TerminalDerivatives d;
+    v.derivatives(x, d);
+    BOOST_TEST(d.value == v.value(x));
+    BOOST_TEST(std::abs(d.lx(0) - (-3 * std::sin(x(0)))) < 0.05);
+    BOOST_TEST(std::abs(d.lx(1) - (0.1 * x(1) + 1)) < 0.02);
+    BOOST_TEST(d.lxx.selfadjointView<Eigen::Lower>().eigenvalues().minCoeff() >= -1e-9);
+  }
+  // Convex in the speed, so the projected Hessian keeps 0.1 there where
+  // cos is concave (theta near 0) and drops the angle's negative curvature.
+  TerminalDerivatives d;
+  v.derivatives(Vec{{0.05, 0.3}}, d);
+  BOOST_TEST(std::abs(d.lxx(1, 1) - 0.1) < 0.01);
+  BOOST_TEST(std::abs(d.lxx(0, 0)) < 1e-6);
+  // A step between two angle rows: the limit keeps the cubic's overshoot out.
+  Vec step = Vec::Zero(b.size());
+  for (int i = 32; i < 64; ++i) step.segment(i * 41, 41).setConstant(100.0);
+  const PeriodicValueFunction cliff(b, step, "t");
+  const double h = 2 * std::numbers::pi / 64;
+  for (double t : {0.1, 0.5, 0.9}) {
+    const double below = cliff.value(Vec{{-h * (1 - t), 0.0}}),
+                 above = cliff.value(Vec{{h * t, 0.0}});
+    BOOST_TEST(below >= 0.0);
+    BOOST_TEST(below <= 100.0);
+    BOOST_TEST(above >= 0.0);
+    BOOST_TEST(above <= 100.0);
+  }
+  BOOST_TEST(cliff.value(Vec{{-1.5 * h, 0.0}}) == 0.0);  // the cubic alone would dip below 0
+  // Not fitted, no features, and a round trip through the file.
+  Vec phi;
+  BOOST_TEST(contains(error_of([&] { v.features(Vec::Zero(2), phi); }), "no features"));
+  BOOST_TEST(contains(error_of([&] {
+                        fit_value_function({{Vec::Zero(2), 1.0}}, b, "t", 0.0, 0, nullptr);
+                      }),
+                      "a grid basis is not fitted"));
+  const fs::path dir = fs::temp_directory_path() / ("lookahead_grid_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string path = (dir / "g.txt").string();
+  v.save(path);
+  BOOST_TEST(contains(read_text_file(path), "\nbasis grid 64 40 8\n"));
+  const PeriodicValueFunction back = PeriodicValueFunction::load(path, "test dynamics");
+  BOOST_TEST((back.basis().kind == ValueBasisKind::Grid));
+  BOOST_TEST(back.weights() == v.weights());
+  BOOST_TEST(back.value(Vec{{1.0, 2.0}}) == v.value(Vec{{1.0, 2.0}}));
+  fs::remove_all(dir);
+  BOOST_TEST(contains(error_of([&] { v.value(Vec::Zero(3)); }), "state has 3 entries"));
+  b.speed_cells = 1;
+  BOOST_TEST(contains(error_of([&] { b.validate(); }), "speed_cells = 1"));
+  b.theta_cells = 4096;
+  b.speed_cells = 4096;
+  BOOST_TEST(contains(error_of([&] { b.validate(); }), "more than 2100000 weights"));
 }
 
 BOOST_AUTO_TEST_CASE(weights_count_as_repeats_and_a_low_expectile_fits_from_below) {

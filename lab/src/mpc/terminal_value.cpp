@@ -1,8 +1,9 @@
-// mpc-terminal-value: closed-loop cost against horizon with and without a
-// fitted terminal cost-to-go (grid DP targets on cubic B-splines), from
-// (pi, 0) over 200 steps and (pi, 1) over 500, next to the reference optima,
-// with the gap to them per horizon and the fit checked on the held-out
-// states of the optimal swing-ups.
+// mpc-terminal-value: closed-loop cost against horizon without a terminal
+// cost-to-go, with one fitted to grid DP targets on cubic B-splines, and with
+// a finer grid DP's own nodes (the grid value), from (pi, 0) over 200 steps
+// and (pi, 1) over 500, next to the reference optima, with the gap to them
+// per horizon and both values checked on the held-out states of the optimal
+// swing-ups.
 #include <algorithm>
 #include <memory>
 #include <string>
@@ -33,6 +34,9 @@ enum Column {
   kFitRmse
 };
 
+// with_value: which terminal value a row ran with.
+constexpr double kNoValue = 0, kSplineValue = 1, kGridValue = 2;
+
 std::vector<Finding> findings(const CsvTable& t, const std::vector<int>& ts, double best0,
                               double best1, const ValueFitReport& fit_report) {
   std::vector<Finding> out;
@@ -40,9 +44,11 @@ std::vector<Finding> findings(const CsvTable& t, const std::vector<int>& ts, dou
   const double T10 = std::find(ts.begin(), ts.end(), 10) != ts.end() ? 10.0 : double(ts.front());
   double without = 0, with = 0, without1 = 0, with1 = 0;
   for (const auto& row : t.rows)
-    if (row[kHorizon] == T10)
-      (row[kWithValue] > 0 ? with : without) = row[kCost0],
-                                    (row[kWithValue] > 0 ? with1 : without1) = row[kCost1];
+    if (row[kHorizon] == T10 && row[kWithValue] != kGridValue)
+      (row[kWithValue] == kSplineValue ? with : without) = row[kCost0],
+                                                (row[kWithValue] == kSplineValue ? with1
+                                                                                 : without1) =
+                                                    row[kCost1];
   FindingBuilder f;
   f << "At T = " << f.num("horizon", T10) << " the closed-loop cost from (pi, 0) was "
     << f.num("cost_without", without) << " without and " << f.num("cost_with", with)
@@ -58,7 +64,7 @@ std::vector<Finding> findings(const CsvTable& t, const std::vector<int>& ts, dou
   h << "With the fitted value the gap to the optimum from (pi, 0) / (pi, 1) was";
   bool first = true;
   for (const auto& row : t.rows) {
-    if (row[kWithValue] <= 0) continue;
+    if (row[kWithValue] != kSplineValue) continue;
     const std::string T = std::to_string(static_cast<int>(row[kHorizon]));
     h << (first ? " " : "; ") << "T = " << h.num("gap_horizon_" + T, row[kHorizon]) << ": "
       << h.num("gap_0_T" + T, row[kGap0]) << "% / " << h.num("gap_1_T" + T, row[kGap1]) << "%";
@@ -71,8 +77,9 @@ std::vector<Finding> findings(const CsvTable& t, const std::vector<int>& ts, dou
   FindingBuilder g;
   double t_ok = -1, c0 = 0, c1 = 0, us_with = 0, us_without = 0;
   for (const auto& row : t.rows) {
-    if (row[kHorizon] == T10) (row[kWithValue] > 0 ? us_with : us_without) = row[kStepUs];
-    if (row[kWithValue] > 0 && t_ok < 0 && row[kCost0] <= 1.05 * best0 &&
+    if (row[kHorizon] == T10 && row[kWithValue] != kGridValue)
+      (row[kWithValue] == kSplineValue ? us_with : us_without) = row[kStepUs];
+    if (row[kWithValue] == kSplineValue && t_ok < 0 && row[kCost0] <= 1.05 * best0 &&
         row[kCost1] <= 1.05 * best1)
       t_ok = row[kHorizon], c0 = row[kCost0], c1 = row[kCost1];
   }
@@ -86,6 +93,30 @@ std::vector<Finding> findings(const CsvTable& t, const std::vector<int>& ts, dou
     << "from " << g.num("step_us_without", us_without) << " to " << g.num("step_us_with", us_with)
     << " us.";
   out.push_back(g.done());
+  // The grid value: the 1% target at T = 10, every horizon's gap, the time.
+  double grid0 = 0, grid1 = 0, us_grid = 0;
+  for (const auto& row : t.rows)
+    if (row[kHorizon] == T10 && row[kWithValue] == kGridValue)
+      grid0 = row[kCost0], grid1 = row[kCost1], us_grid = row[kStepUs];
+  FindingBuilder q;
+  q << "With the grid value (the DP's own nodes) T = " << q.num("horizon", T10) << " cost "
+    << q.num("grid_cost_0", grid0) << " from (pi, 0) and " << q.num("grid_cost_1", grid1)
+    << " from (pi, 1): " << q.num("grid_gap_0", 100.0 * (grid0 / best0 - 1.0)) << "% and "
+    << q.num("grid_gap_1", 100.0 * (grid1 / best1 - 1.0)) << "% above the optima ("
+    << (grid0 <= 1.01 * best0 && grid1 <= 1.01 * best1 ? "within" : "not within")
+    << " 1% of both), at " << q.num("grid_step_us", us_grid) << " us per step against "
+    << q.num("step_us_without", us_without) << " without a value. Gap per horizon:";
+  first = true;
+  for (const auto& row : t.rows) {
+    if (row[kWithValue] != kGridValue) continue;
+    const std::string T = std::to_string(static_cast<int>(row[kHorizon]));
+    q << (first ? " " : "; ") << "T = " << q.num("grid_gap_horizon_" + T, row[kHorizon]) << ": "
+      << q.num("grid_gap_0_T" + T, row[kGap0]) << "% / " << q.num("grid_gap_1_T" + T, row[kGap1])
+      << "%";
+    first = false;
+  }
+  q << ".";
+  out.push_back(q.done());
   return out;
 }
 
@@ -105,54 +136,79 @@ ExperimentResult run(const ExperimentSettings& s) {
   ValueFitReport fit_report;
   const auto value =
       std::make_shared<PeriodicValueFunction>(fit_pendulum_terminal_value(vo, &fit_report));
+  // The grid value: a finer DP whose nodes are the value, Catmull-Rom between
+  // them (nothing fitted). A tolerance of 1e-3 (on values of hundreds) stops
+  // the 2048 x 1025 DP after about 120 sweeps instead of about 700.
+  PendulumTerminalValueOptions go;
+  go.dp.angles = static_cast<int>(s.number("grid_angles", by_profile(s, 128, 512, 2048)));
+  go.dp.speeds = static_cast<int>(s.number("grid_speeds", by_profile(s, 81, 321, 1025)));
+  go.dp.tolerance = 1e-3;
+  go.dp.threads = std::max(1, s.threads);
+  go.basis.kind = ValueBasisKind::Grid;
+  ValueFitReport grid_report;
+  const auto grid =
+      std::make_shared<PeriodicValueFunction>(fit_pendulum_terminal_value(go, &grid_report));
   const Vec hanging{{kPi, 0.0}}, pushed{{kPi, 1.0}};
   // Held out: no state of the optimal swing-ups is a DP node.
   const SwingupValueCheck check0 = check_value_along_swingup(*value, hanging, 200);
   const SwingupValueCheck check1 = check_value_along_swingup(*value, pushed, 500);
+  const SwingupValueCheck grid_check0 = check_value_along_swingup(*grid, hanging, 200);
+  const SwingupValueCheck grid_check1 = check_value_along_swingup(*grid, pushed, 500);
   const double best0 = check0.optimal_cost, best1 = check1.optimal_cost;
   const std::vector<int> ts = s.int_list(
       "horizon", by_profile<std::vector<int>>(s, {10}, {5, 10, 20}, {5, 10, 15, 20, 30}));
   // Three iterations per tick: with V the solver rarely meets eps (V's
   // kinks make it oscillate), so a larger cap buys time, not cost.
   const int iterations = static_cast<int>(s.number("lqr_iter", 3));
-  const int total = static_cast<int>(ts.size()) * 2;
+  const int total = static_cast<int>(ts.size()) * 3;
   int done = 0;
   for (int T : ts)
-    for (int with : {0, 1}) {
+    for (const double with : {kNoValue, kSplineValue, kGridValue}) {
       PendulumMpcConfig c = base_config();
       c.horizon = T;
       c.solver.iterations = iterations;
-      if (with) c.terminal_value = value;
+      if (with == kSplineValue) c.terminal_value = value;
+      if (with == kGridValue) c.terminal_value = grid;
       const EpisodeMetrics m0 = run_pendulum_mpc(c).metrics;
       c.init = pushed;
       c.steps = 500;
       const EpisodeMetrics m1 = run_pendulum_mpc(c).metrics;
-      t.rows.push_back({double(T), double(with), -m0.total_reward, best0,
+      t.rows.push_back({double(T), with, -m0.total_reward, best0,
                         100.0 * (-m0.total_reward / best0 - 1.0), -m1.total_reward, best1,
                         100.0 * (-m1.total_reward / best1 - 1.0), m0.step_us_median,
-                        fit_report.train_rmse});
+                        with == kGridValue ? grid_report.train_rmse : fit_report.train_rmse});
       s.report_progress(++done, total);
     }
   ExperimentResult e = single_table(
       "Closed-loop cost per horizon (" + std::to_string(iterations) +
-          " iLQR iterations per tick), without (with_value = 0) and with the fitted V, next to "
-          "the reference optima",
+          " iLQR iterations per tick), without a value (with_value = 0), with the B-spline fit "
+          "(1) and with the grid value (2), next to the reference optima",
       t);
   e.findings = findings(e.tables[0].table, ts, best0, best1, fit_report);
   CsvTable held;
-  held.header = {"theta_dot0", "steps", "states", "rmse", "bias", "max_abs_error", "optimal_cost"};
-  for (const auto& [w0, steps, c] : {std::tuple{0.0, 200, check0}, std::tuple{1.0, 500, check1}})
+  held.header = {"with_value", "theta_dot0", "steps",         "states",
+                 "rmse",       "bias",       "max_abs_error", "optimal_cost"};
+  for (const auto& [v, w0, steps, c] :
+       {std::tuple{kSplineValue, 0.0, 200, check0}, std::tuple{kSplineValue, 1.0, 500, check1},
+        std::tuple{kGridValue, 0.0, 200, grid_check0},
+        std::tuple{kGridValue, 1.0, 500, grid_check1}})
     held.rows.push_back(
-        {w0, double(steps), double(c.states), c.rmse, c.bias, c.max_abs_error, c.optimal_cost});
-  e.tables.push_back({"heldout",
-                      "The fitted V against the remaining cost along the optimal swing-ups from "
-                      "(pi, 0) and (pi, 1) (first half of each; no state is a DP node)",
-                      held});
+        {v, w0, double(steps), double(c.states), c.rmse, c.bias, c.max_abs_error, c.optimal_cost});
+  e.tables.push_back(
+      {"heldout",
+       "The B-spline fit (1) and the grid value (2) against the remaining cost along "
+       "the optimal swing-ups from (pi, 0) and (pi, 1) (first half of each; no "
+       "state is a DP node)",
+       held});
   FindingBuilder g;
   g << "Along the optimal swing-ups, held out from the fit, V was off by "
     << g.num("heldout_rmse_0", check0.rmse) << " RMS (bias " << g.num("heldout_bias_0", check0.bias)
     << ") from (pi, 0) and " << g.num("heldout_rmse_1", check1.rmse) << " (bias "
-    << g.num("heldout_bias_1", check1.bias) << ") from (pi, 1).";
+    << g.num("heldout_bias_1", check1.bias) << ") from (pi, 1); the grid value by "
+    << g.num("grid_heldout_rmse_0", grid_check0.rmse) << " (bias "
+    << g.num("grid_heldout_bias_0", grid_check0.bias) << ") and "
+    << g.num("grid_heldout_rmse_1", grid_check1.rmse) << " (bias "
+    << g.num("grid_heldout_bias_1", grid_check1.bias) << ").";
   e.findings.push_back(g.done());
   return e;
 }
@@ -163,7 +219,10 @@ ExperimentSpec make_spec() {
   s.family = "mpc";
   s.title = "Does a fitted terminal cost-to-go let a short horizon swing up near the optimum?";
   s.questions = {"3.x"};
-  s.params = {{"horizon", "planning horizons T [steps]", 1, 500, true, true}, lqr_iter_param()};
+  s.params = {{"horizon", "planning horizons T [steps]", 1, 500, true, true},
+              lqr_iter_param(),
+              {"grid_angles", "angle nodes of the grid value's DP", 8, 4096, true, false},
+              {"grid_speeds", "speed nodes of the grid value's DP", 3, 4096, true, false}};
   const auto panel = [](const std::string& cost, const std::string& optimum,
                         const std::string& ylabel) {
     Series opt = line("horizon", optimum, "optimum");
@@ -171,7 +230,8 @@ ExperimentSpec make_spec() {
     return Panel{"horizon T [steps]",
                  ylabel,
                  {only(line("horizon", cost, "no V"), "with_value", 0),
-                  only(line("horizon", cost, "with V"), "with_value", 1), opt}};
+                  only(line("horizon", cost, "B-spline V"), "with_value", 1),
+                  only(line("horizon", cost, "grid V"), "with_value", 2), opt}};
   };
   s.figures = {
       {"",
@@ -180,7 +240,7 @@ ExperimentSpec make_spec() {
         panel("cost_from_pi_1", "optimum_pi_1", "closed-loop cost from (pi, 1), 500 steps")}}};
   // The fit needs many long-horizon solves, spread over the threads.
   s.default_threads = 2;
-  s.expected_seconds = {4, 20, 60};
+  s.expected_seconds = {4, 25, 150};
   s.run = run;
   return s;
 }

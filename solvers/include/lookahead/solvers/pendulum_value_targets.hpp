@@ -106,8 +106,13 @@ struct PendulumTerminalValueOptions {
   void validate() const;
 };
 
-/// Runs the DP, adds the upright samples and fits. `report` and `dp` (the
-/// DP's result) may be null. Error when the DP does not converge.
+/// Runs the DP, adds the upright samples and fits. With a Grid basis
+/// (ValueBasisKind::Grid) nothing is fitted: the value is the DP's own
+/// nodes (theta_cells = dp.angles, speed_cells = dp.speeds - 1, speed_scale
+/// the pendulum's speed limit, whatever `basis` held), Catmull-Rom between
+/// them, so its cliffs are as sharp as the DP's; the upright samples, ridge
+/// and expectile are not used. `report` and `dp` (the DP's result) may be
+/// null. Error when the DP does not converge.
 PeriodicValueFunction fit_pendulum_terminal_value(const PendulumTerminalValueOptions& options,
                                                   ValueFitReport* report = nullptr,
                                                   PendulumDpValue* dp = nullptr);

@@ -13,9 +13,16 @@
 ///    cells over 2 pi) times clamped in s (speed_cells cells over [-1, 1]):
 ///    local support, C2, so it follows those cliffs; fitted with a
 ///    second-difference smoothness penalty instead of a ridge, which fills
-///    cells without samples smoothly.
+///    cells without samples smoothly;
+///  * "grid": node values on a regular grid (theta_cells angles over 2 pi,
+///    periodic, times speed_cells + 1 speeds over [-speed_scale,
+///    speed_scale]), Catmull-Rom cubic between them limited to the range of
+///    the four surrounding nodes — the interpolant pendulum_dp_value's
+///    backups use, so a grid DP of the cost-to-go is this value exactly, its
+///    cliffs as sharp as its nodes (fit_pendulum_terminal_value). Not fitted:
+///    the weights are the node values.
 ///
-/// fitted by Ceres least squares to cost-to-go samples, used as a
+/// fitted by least squares least squares to cost-to-go samples, used as a
 /// TerminalCost (value, gradient and a Hessian clipped to be positive
 /// semidefinite, which iLQR needs), and saved in a versioned file that
 /// records which dynamics it was fitted for.
@@ -32,11 +39,12 @@ namespace lookahead {
 enum class ValueBasisKind {
   FourierLegendre,  ///< "fourier-legendre"
   BSpline,          ///< "bspline"
+  Grid,             ///< "grid"
 };
-/// "fourier-legendre" or "bspline" (also the basis line of the value file).
+/// "fourier-legendre", "bspline" or "grid" (also the basis line of the value file).
 std::string to_string(ValueBasisKind kind);
 /// The names of to_string; otherwise throws Error "<field> = '<text>'
-/// (valid: fourier-legendre, bspline)".
+/// (valid: fourier-legendre, bspline, grid)".
 ValueBasisKind parse_value_basis_kind(const std::string& text, const std::string& field);
 
 struct ValueBasis {
@@ -44,11 +52,24 @@ struct ValueBasis {
   int poly_degree = 6;       ///< K (FourierLegendre)
   double speed_scale = 8.0;  ///< thetadot mapped to [-1, 1] by this
   ValueBasisKind kind = ValueBasisKind::FourierLegendre;
-  int theta_cells = 24;  ///< BSpline: cells over 2 pi (>= 4)
-  int speed_cells = 16;  ///< BSpline: cells over [-1, 1] (>= 1)
+  /// BSpline: cells over 2 pi (4 to 512); Grid: angle nodes, node i at
+  /// -pi + 2 pi i / theta_cells (4 to 4096).
+  int theta_cells = 24;
+  /// BSpline: cells over [-1, 1] (1 to 512); Grid: intervals between the
+  /// speed nodes, node j at speed_scale (-1 + 2 j / speed_cells) (2 to 4096).
+  int speed_cells = 16;
+  /// The most weights of a Grid (a 2048 x 1025 grid; its file is about 50 MB).
+  static constexpr int kMaxGridWeights = 2100000;
   int size() const {
-    return kind == ValueBasisKind::BSpline ? theta_cells * (speed_cells + 3)
-                                           : (2 * fourier_order + 1) * (poly_degree + 1);
+    switch (kind) {
+      case ValueBasisKind::BSpline:
+        return theta_cells * (speed_cells + 3);
+      case ValueBasisKind::Grid:
+        return theta_cells * (speed_cells + 1);
+      case ValueBasisKind::FourierLegendre:
+        break;
+    }
+    return (2 * fourier_order + 1) * (poly_degree + 1);
   }
   void validate() const;  ///< throws Error naming the field
 };
@@ -61,16 +82,24 @@ class PeriodicValueFunction final : public TerminalCost {
 
   double value(const Vec& x) const override;
   /// Exact gradient; Hessian projected onto the positive semidefinite cone.
+  /// Grid: gradient and Hessian by central differences over
+  /// kGridDerivativeNodes node spacings (the interpolant is only piecewise
+  /// smooth; iLQR's quadratic model should hold over its steps), projected
+  /// the same way.
   void derivatives(const Vec& x, TerminalDerivatives& d) const override;
-  /// The basis functions at x (basis.size() entries).
+  /// The basis functions at x (basis.size() entries). Error for a Grid,
+  /// whose limited interpolation is not linear in its weights.
   void features(const Vec& x, Vec& phi) const;
+  /// Grid: derivatives are central differences over this many node
+  /// spacings along each axis (see derivatives()).
+  static constexpr double kGridDerivativeNodes = 2.0;
 
   const ValueBasis& basis() const { return basis_; }
   const Vec& weights() const { return w_; }
   const std::string& dynamics_tag() const { return tag_; }
 
-  /// The largest value file load reads (a 512 x 512-cell B-spline, the
-  /// biggest basis, is about 6 MB).
+  /// The largest value file load reads (the biggest grid, kMaxGridWeights
+  /// nodes, is about 50 MB).
   static constexpr std::size_t kMaxValueFileBytes = std::size_t{64} << 20;
   /// The value file's text: versioned, %.17g numbers, FNV-1a checksum.
   std::string to_text() const;
@@ -86,9 +115,12 @@ class PeriodicValueFunction final : public TerminalCost {
   // f_j and its first two derivatives in theta; P_k(s) and two derivatives in s.
   // For BSpline, f holds the 4 active periodic splines (their indices in
   // f_index) and p the 4 active speed splines (p_index), derivatives in the
-  // raw theta and thetadot.
+  // raw theta and thetadot. Not for Grid (value and grid_derivatives).
   void evaluate_basis(const Vec& x, Vec& f, Vec& df, Vec& ddf, Vec& p, Vec& dp, Vec& ddp,
                       bool& clamped, int* f_index = nullptr, int* p_index = nullptr) const;
+
+  double grid_value(double theta, double speed) const;
+  void grid_derivatives(const Vec& x, TerminalDerivatives& d) const;
 
   ValueBasis basis_;
   Vec w_;
