@@ -92,13 +92,14 @@ std::vector<Config> configs_of(const ExperimentSettings& s) {
 
 ExperimentResult run(const ExperimentSettings& s) {
   ExperimentResult out;
-  // The leaf value is MPC's terminal value: a grid DP fitted on B-splines.
+  // The leaf value is MPC's grid value: a grid DP's own nodes, interpolated
+  // as the DP does (nothing fitted; the B-spline fit was the leaf value
+  // before, docs/rl.md compares the two).
   PendulumTerminalValueOptions vo;
   vo.dp.angles = int_number(s, "dp_angles", by_profile(s, 128, 256, 512));
   vo.dp.speeds = int_number(s, "dp_speeds", by_profile(s, 81, 161, 321));
   vo.dp.threads = std::max(1, s.threads);
-  vo.basis.theta_cells = by_profile(s, 32, 64, 96);
-  vo.basis.speed_cells = by_profile(s, 24, 48, 64);
+  vo.basis.kind = ValueBasisKind::Grid;
   ValueFitReport fit;
   const PeriodicValueFunction value = fit_pendulum_terminal_value(vo, &fit);
   s.report_progress(1, 2);
@@ -183,12 +184,13 @@ ExperimentResult run(const ExperimentSettings& s) {
            .deterministic = true});
   out.findings.push_back(f.judged("pendulum-fitted-value"));
   FindingBuilder g;
-  g << "The value was fitted to " << g.num("samples", fit.samples)
-    << " cost-to-go samples of a grid DP and of LQR at the top (train RMSE "
+  g << "The value is a grid DP's " << g.num("samples", fit.samples)
+    << " nodes, interpolated as the DP does (its error at the nodes "
     << g.num("rmse", fit.train_rmse) << ").";
   out.findings.push_back(g.done());
   // The fit's numbers live in a small table of their own.
-  auto ft = make_table("fit", "The value fit", {"samples", "train_rmse"});
+  auto ft = make_table("fit", "The value: the grid DP's nodes and the error at them",
+                       {"samples", "train_rmse"});
   ft.table.rows.push_back({double(fit.samples), fit.train_rmse});
   out.tables.push_back(ft);
   return out;
