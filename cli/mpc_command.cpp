@@ -43,6 +43,7 @@ struct MpcArgs {
   std::string terminal_value;
   std::string fill = "repeat";
   int switch_restarts = 0;
+  int cold_start_iter = 0;
   int batch = 1;
   double max_memory_gib = 4.0;
   bool quiet = false;
@@ -84,6 +85,9 @@ int run_mpc(const MpcArgs& a, const std::string& command_line) {
     throw make_error("--fill: '", a.fill, "' is not one of repeat, zero");
   check_mpc_memory(a);
   PendulumMpcConfig c;
+  if (a.cold_start_iter > 0 && a.solver != "ilqr")
+    throw make_error("--cold-start-iter ", a.cold_start_iter, ": only with --solver ilqr (",
+                     a.solver, " has no iteration cap to raise)");
   c.solver.name = a.solver;
   c.solver.algorithm = a.algorithm;
   c.solver.iterations = a.iterations;
@@ -103,6 +107,7 @@ int run_mpc(const MpcArgs& a, const std::string& command_line) {
         PeriodicValueFunction::load(a.terminal_value, pendulum_dynamics_tag()));
   c.fill = a.fill == "zero" ? ShiftFill::Zero : ShiftFill::RepeatLast;
   c.switch_restarts = a.switch_restarts;
+  c.cold_start_iterations = a.cold_start_iter;
   c.batch = a.batch;
   c.threads = a.threads;
   c.seed = a.seed;
@@ -153,6 +158,7 @@ int run_mpc(const MpcArgs& a, const std::string& command_line) {
     j["seed"] = a.seed;
     j["fill"] = a.fill;
     j["switch_restarts"] = a.switch_restarts;
+    j["cold_start_iter"] = a.cold_start_iter;
     j["init"] = {c.init(0), c.init(1)};
     j["steps"] = m.steps;
     j["total_reward"] = m.total_reward;
@@ -275,6 +281,10 @@ Runner add_mpc_command(CLI::App& app, const std::string& command_line) {
              "Each tick, also solve from the cheapest of 2R one-switch bang-bang plans and "
              "keep the better plan (escapes plans stuck on a torque limit; default 0 = off)",
              0, 1000);
+  add_number(cmd, "--cold-start-iter", args->cold_start_iter,
+             "Iteration cap of the first tick (no plan to shift yet); later ticks use "
+             "--lqr-iter (default 0 = --lqr-iter throughout; solvers with a cap: ilqr)",
+             0, 100000);
   add_number(cmd, "--batch", args->batch,
              "Closed-loop episodes run in parallel (N_BATCH); episode 0 starts at --init, "
              "episode i at reset(seed + i)",

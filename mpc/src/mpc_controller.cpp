@@ -35,6 +35,9 @@ void shift_plan_into(const Trajectory& plan, const ShootingProblem& problem, Shi
 void MpcOptions::validate() const {
   if (switch_restarts < 0 || switch_restarts > 1000)
     throw make_error("MpcOptions: switch_restarts = ", switch_restarts, " must be in [0, 1000]");
+  if (cold_start_iterations < 0 || cold_start_iterations > 100000)
+    throw make_error("MpcOptions: cold_start_iterations = ", cold_start_iterations,
+                     " must be in [0, 100000]");
 }
 
 MpcController::MpcController(ShootingProblem problem, std::unique_ptr<TrajectorySolver> solver,
@@ -44,6 +47,9 @@ MpcController::MpcController(ShootingProblem problem, std::unique_ptr<Trajectory
   options_.validate();
   if (options_.switch_restarts > 0 && !problem_.bounded())
     throw Error("MpcController: switch_restarts needs a control box (the problem is unbounded)");
+  if (options_.cold_start_iterations > 0 && solver_ && solver_->iteration_cap() < 1)
+    throw make_error("MpcController: cold_start_iterations = ", options_.cold_start_iterations,
+                     " needs a solver with an iteration cap; ", solver_->name(), " has none");
 }
 
 namespace {
@@ -74,6 +80,10 @@ void MpcController::act(const Vec& x, Vec& u_out) {
     fallback_.u = problem_.constant_controls(Vec::Zero(problem_.nu()));
     fallback_.x.assign(fallback_.u.size() + 1, x);
   }
+  // A cold tick may get its own budget; the solver's cap comes back after it.
+  const int tick_cap = solver_->iteration_cap();
+  const bool cold = !has_plan_ && options_.cold_start_iterations > 0;
+  if (cold) solver_->set_iteration_cap(options_.cold_start_iterations);
   // Into last_, reusing its storage; fallback_ (not last_) is the warm start.
   solver_->solve_into(problem_, x, options_.warm_start && has_plan_ ? &fallback_ : nullptr, last_);
   if (options_.switch_restarts > 0) {
@@ -100,6 +110,7 @@ void MpcController::act(const Vec& x, Vec& u_out) {
       ++restarts_taken_;
     }
   }
+  if (cold) solver_->set_iteration_cap(tick_cap);
   if (!usable(last_, problem_.horizon())) {
     ++failures_;
     last_.trajectory = fallback_;

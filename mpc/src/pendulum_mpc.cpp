@@ -71,6 +71,9 @@ void PendulumMpcConfig::validate() const {
   if (switch_restarts < 0 || switch_restarts > 1000)
     throw make_error("PendulumMpcConfig: switch_restarts = ", switch_restarts,
                      " must be in [0, 1000]");
+  if (cold_start_iterations < 0 || cold_start_iterations > 100000)
+    throw make_error("PendulumMpcConfig: cold_start_iterations = ", cold_start_iterations,
+                     " must be in [0, 100000]");
   if (init.size() != 2 || !init.allFinite())
     throw make_error("PendulumMpcConfig: init has ", init.size(),
                      " entries or is not finite; expected theta, thetadot");
@@ -213,6 +216,7 @@ PendulumMpcRun run_pendulum_mpc(const PendulumMpcConfig& c) {
   MpcOptions options;
   options.fill = c.fill;
   options.switch_restarts = c.switch_restarts;
+  options.cold_start_iterations = c.cold_start_iterations;
   const auto batch_start = std::chrono::steady_clock::now();
   run.episodes = run_closed_loop_batch(problem, make, make_env, c.batch, c.steps,
                                        c.batch > 1 ? c.threads : 1, options);

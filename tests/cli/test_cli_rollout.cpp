@@ -369,6 +369,15 @@ BOOST_AUTO_TEST_CASE(value_fit_grid_is_the_dp_nodes) {
     BOOST_TEST(r.err.find(flag.substr(0, flag.find(' ')) + " does not apply") != std::string::npos,
                r.err);
   }
+  // The first tick's own budget goes with the value; a solver without a cap refuses it.
+  const Run cold = run_cli("mpc --terminal-value " + quote(file) +
+                               " --horizon 30 --lqr-iter 3 --cold-start-iter 20 --steps 20 --quiet",
+                           "value_grid_cold");
+  BOOST_TEST(cold.code == 0, cold.err);
+  const Run cem = run_cli("mpc --solver cem --cold-start-iter 5 --steps 5", "value_grid_cem");
+  BOOST_TEST(cem.code == 2);
+  BOOST_TEST(cem.err.find("--cold-start-iter 5: only with --solver ilqr") != std::string::npos,
+             cem.err);
   const Run solves = run_cli("value-fit --basis grid --out " + quote(file), "value_grid_solves");
   BOOST_TEST(solves.code == 2);
   BOOST_TEST(solves.err.find("--basis grid: only with --targets dp") != std::string::npos,

@@ -356,6 +356,40 @@ BOOST_AUTO_TEST_CASE(bang_bang_restarts_leave_the_torque_limit_optimum) {
                       "needs a control box"));
 }
 
+BOOST_AUTO_TEST_CASE(a_cold_tick_gets_its_own_iteration_cap) {
+  // The first tick (no plan to shift) gets 50 iterations, every later one
+  // the solver's 3; the cap comes back after it.
+  PendulumMpcConfig c;
+  c.horizon = 30;
+  const ShootingProblem problem = pendulum_mpc_problem(c);
+  MpcOptions o;
+  o.cold_start_iterations = 50;
+  BoxIlqrOptions three;
+  three.lqr_iter = 3;
+  MpcController m(problem, std::make_unique<BoxIlqr>(three), o);
+  const Vec start{{2.0, 0.5}};  // off the symmetric rest: the first plan needs iterations
+  m.act(start);
+  const int first = m.last_result().iterations;
+  BOOST_TEST(first > 3);
+  BOOST_TEST(m.solver().iteration_cap() == 3);
+  m.act(start);
+  BOOST_TEST(m.last_result().iterations <= 3);
+  m.reset();
+  m.act(start);
+  BOOST_TEST(m.last_result().iterations == first);  // cold again after reset()
+  // Without it the first tick stops at 3.
+  MpcController plain(problem, std::make_unique<BoxIlqr>(three));
+  plain.act(start);
+  BOOST_TEST(plain.last_result().iterations <= 3);
+  // A solver without a cap, and a negative budget, are refused by name.
+  BOOST_TEST(contains(error_of([&] { MpcController bad(problem, std::make_unique<Cem>(), o); }),
+                      "cold_start_iterations = 50 needs a solver with an iteration cap"));
+  o.cold_start_iterations = -1;
+  BOOST_TEST(contains(error_of([&] { o.validate(); }), "cold_start_iterations = -1"));
+  c.cold_start_iterations = -2;
+  BOOST_TEST(contains(error_of([&] { run_pendulum_mpc(c); }), "cold_start_iterations = -2"));
+}
+
 BOOST_AUTO_TEST_CASE(a_terminal_value_on_a_small_grid_closes_half_the_gap_at_t10) {
   // The terminal-value recipe on a small DP (128 x 81 nodes, 32 x 24 cells,
   // about a second): with it T = 10 MPC (3 iterations per tick) must close at

@@ -160,6 +160,9 @@ ExperimentResult run(const ExperimentSettings& s) {
   // Three iterations per tick: with V the solver rarely meets eps (V's
   // kinks make it oscillate), so a larger cap buys time, not cost.
   const int iterations = static_cast<int>(s.number("lqr_iter", 3));
+  // The first tick's own cap (0: lqr_iter): from hanging at rest a few
+  // iterations leave the first plan undecided between the two swings.
+  const int cold = static_cast<int>(s.number("cold_start_iter", 0));
   const int total = static_cast<int>(ts.size()) * 3;
   int done = 0;
   for (int T : ts)
@@ -167,6 +170,7 @@ ExperimentResult run(const ExperimentSettings& s) {
       PendulumMpcConfig c = base_config();
       c.horizon = T;
       c.solver.iterations = iterations;
+      c.cold_start_iterations = cold;
       if (with == kSplineValue) c.terminal_value = value;
       if (with == kGridValue) c.terminal_value = grid;
       const EpisodeMetrics m0 = run_pendulum_mpc(c).metrics;
@@ -221,6 +225,8 @@ ExperimentSpec make_spec() {
   s.questions = {"3.x"};
   s.params = {{"horizon", "planning horizons T [steps]", 1, 500, true, true},
               lqr_iter_param(),
+              {"cold_start_iter", "iLQR iterations of the first tick (0: lqr_iter)", 0, 100000,
+               true, false},
               {"grid_angles", "angle nodes of the grid value's DP", 8, 4096, true, false},
               {"grid_speeds", "speed nodes of the grid value's DP", 3, 4096, true, false}};
   const auto panel = [](const std::string& cost, const std::string& optimum,

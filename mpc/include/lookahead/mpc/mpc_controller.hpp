@@ -38,6 +38,14 @@ struct MpcOptions {
   /// both orders), solves from the cheapest of them as well, and keeps the
   /// better of the two solves. Costs one extra solve and 2RT model steps.
   int switch_restarts = 0;
+  /// The iteration cap of a cold tick — the first after construction or
+  /// reset(), with no plan to shift — and the solver's own cap after it (0 =
+  /// the solver's own throughout; needs a solver with a cap,
+  /// TrajectorySolver::iteration_cap). From a symmetric start (hanging at
+  /// rest) a few iterations from zero controls leave the first plan
+  /// undecided between swinging left and right, and the next ticks pay for
+  /// turning it round.
+  int cold_start_iterations = 0;
   void validate() const;  ///< Error naming the field
 };
 

@@ -71,6 +71,9 @@ struct PendulumMpcConfig {
   ShiftFill fill = ShiftFill::RepeatLast;
   /// MpcOptions::switch_restarts: bang-bang restarts per tick (0 = off).
   int switch_restarts = 0;
+  /// MpcOptions::cold_start_iterations: the first tick's iteration cap
+  /// (0 = solver.iterations like every tick).
+  int cold_start_iterations = 0;
   /// Episodes run in parallel; episode i > 0 starts at PendulumEnv::reset(seed + i).
   int batch = 1;
   int threads = 1;  ///< across the batch when batch > 1, else given to the solver

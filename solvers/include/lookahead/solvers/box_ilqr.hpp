@@ -67,6 +67,8 @@ class BoxIlqr final : public TrajectorySolver {
   const BoxIlqrOptions& options() const { return options_; }
   /// Changes the iteration cap between solves (MPC's per-tick budget).
   void set_max_iterations(int lqr_iter);
+  int iteration_cap() const override { return options_.lqr_iter; }
+  void set_iteration_cap(int iterations) override { set_max_iterations(iterations); }
   /// Whether a fixed-size kernel is compiled for (nx, nu).
   static bool has_fixed_size_kernel(int nx, int nu);
   /// Whether a solve of `problem` runs on the fixed-size kernel with these options.

@@ -88,6 +88,11 @@ class TrajectorySolver {
                           const Trajectory* warm_start, SolveResult& out) {
     out = solve(problem, x0, warm_start);
   }
+  /// The iteration cap of the next solves, or 0 for a solver without one.
+  virtual int iteration_cap() const { return 0; }
+  /// Changes that cap between solves (MPC's per-tick budget); a solver
+  /// without one ignores it. Error for a cap < 1.
+  virtual void set_iteration_cap(int iterations) { (void)iterations; }
 };
 
 }  // namespace lookahead
