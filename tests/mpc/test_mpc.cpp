@@ -356,6 +356,40 @@ BOOST_AUTO_TEST_CASE(bang_bang_restarts_leave_the_torque_limit_optimum) {
                       "needs a control box"));
 }
 
+BOOST_AUTO_TEST_CASE(a_cold_tick_gets_its_own_iteration_cap) {
+  // The first tick (no plan to shift) gets 50 iterations, every later one
+  // the solver's 3; the cap comes back after it.
+  PendulumMpcConfig c;
+  c.horizon = 30;
+  const ShootingProblem problem = pendulum_mpc_problem(c);
+  MpcOptions o;
+  o.cold_start_iterations = 50;
+  BoxIlqrOptions three;
+  three.lqr_iter = 3;
+  MpcController m(problem, std::make_unique<BoxIlqr>(three), o);
+  const Vec start{{2.0, 0.5}};  // off the symmetric rest: the first plan needs iterations
+  m.act(start);
+  const int first = m.last_result().iterations;
+  BOOST_TEST(first > 3);
+  BOOST_TEST(m.solver().iteration_cap() == 3);
+  m.act(start);
+  BOOST_TEST(m.last_result().iterations <= 3);
+  m.reset();
+  m.act(start);
+  BOOST_TEST(m.last_result().iterations == first);  // cold again after reset()
+  // Without it the first tick stops at 3.
+  MpcController plain(problem, std::make_unique<BoxIlqr>(three));
+  plain.act(start);
+  BOOST_TEST(plain.last_result().iterations <= 3);
+  // A solver without a cap, and a negative budget, are refused by name.
+  BOOST_TEST(contains(error_of([&] { MpcController bad(problem, std::make_unique<Cem>(), o); }),
+                      "cold_start_iterations = 50 needs a solver with an iteration cap"));
+  o.cold_start_iterations = -1;
+  BOOST_TEST(contains(error_of([&] { o.validate(); }), "cold_start_iterations = -1"));
+  c.cold_start_iterations = -2;
+  BOOST_TEST(contains(error_of([&] { run_pendulum_mpc(c); }), "cold_start_iterations = -2"));
+}
+
 BOOST_AUTO_TEST_CASE(a_terminal_value_on_a_small_grid_closes_half_the_gap_at_t10) {
   // The terminal-value recipe on a small DP (128 x 81 nodes, 32 x 24 cells,
   // about a second): with it T = 10 MPC (3 iterations per tick) must close at
@@ -386,6 +420,25 @@ BOOST_AUTO_TEST_CASE(a_terminal_value_on_a_small_grid_closes_half_the_gap_at_t10
     BOOST_TEST(-with.total_reward - optimum <= 0.5 * (plain - optimum));
     BOOST_TEST(-with.total_reward >= optimum - 1e-6);  // nothing beats the optimum
     BOOST_TEST(check.states == steps / 2 + 1);
+  }
+  // The grid value on the same DP (its nodes, nothing fitted) closes most of
+  // the gap (measured: 418.5 -> 305.0; 377.8 -> 286.1).
+  o.basis.kind = ValueBasisKind::Grid;
+  const auto grid = std::make_shared<PeriodicValueFunction>(fit_pendulum_terminal_value(o));
+  for (const auto& [speed, steps] : {std::pair{0.0, 200}, std::pair{1.0, 500}}) {
+    PendulumMpcConfig c;
+    c.horizon = 10;
+    c.solver.iterations = 3;
+    c.init = Vec{{std::numbers::pi, speed}};
+    c.steps = steps;
+    const double plain = -run_pendulum_mpc(c).metrics.total_reward;
+    c.terminal_value = grid;
+    const double with = -run_pendulum_mpc(c).metrics.total_reward;
+    const double optimum = best_swingup_trajectory(c.init, steps).cost;
+    BOOST_TEST_MESSAGE("grid value from (pi, " << speed << "): plain " << plain << ", with V "
+                                               << with << ", optimum " << optimum);
+    BOOST_TEST(with - optimum <= 0.25 * (plain - optimum));
+    BOOST_TEST(with >= optimum - 1e-6);
   }
   BOOST_TEST(contains(error_of([&] { check_value_along_swingup(*value, Vec::Zero(3), 200); }),
                       "init has 3 entries"));
