@@ -403,7 +403,7 @@ int run_sweep(const Args& a, const std::string& command_line) {
     panel.xlabel = sw.grid.empty() ? "all" : [&] {
       std::vector<std::string> keys;
       for (const auto& g : sw.grid) keys.push_back(g.key);
-      return join(keys, ", ");
+      return join(keys, " / ");
     }();
     panel.ylabel = sw.metric;
     // The ticks name each point by its values alone (the keys are the axis
@@ -411,7 +411,7 @@ int run_sweep(const Args& a, const std::string& command_line) {
     // a quartile is null (more than a quarter of the seeds never got there).
     CsvTable drawn = points;
     for (std::size_t p = 0; p < drawn.labels.size(); ++p)
-      drawn.labels[p] = sw.grid.empty() ? "all" : join(sw.point_values[p], ", ");
+      drawn.labels[p] = sw.grid.empty() ? "all" : join(sw.point_values[p], " / ");
     const auto series = [](const char* y, const std::string& title, lab::Series::Style style) {
       lab::Series x;
       x.y = y;

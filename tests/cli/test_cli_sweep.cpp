@@ -73,6 +73,27 @@ planning = [0, 10]
 
 BOOST_AUTO_TEST_SUITE(cli_sweep)
 
+BOOST_AUTO_TEST_CASE(a_grid_of_two_keys_draws_its_figure) {
+  // The figure's ticks join a point's values; a comma there once made the
+  // figure's table refuse the label, and the whole summary with it.
+  const fs::path file = write_file("two_keys.toml", R"(command = "dyna"
+seeds = [0]
+[base]
+map = "4x4"
+agent = "dyna"
+episodes = 30
+[grid]
+planning = [0, 5]
+alpha = [0.5]
+)");
+  const fs::path out = cli_tmp_dir("sweep") / "two_keys";
+  fs::remove_all(out);
+  const auto r = sweep(file, out, "two_keys", " --quiet");
+  BOOST_REQUIRE_MESSAGE(r.code == 0, r.err);
+  BOOST_TEST(fs::is_regular_file(out / "summary.png"));
+  BOOST_TEST(read_json(out / "summary.json")["points"].size() == 2u);
+}
+
 BOOST_AUTO_TEST_CASE(every_cell_is_the_command_run_directly_and_the_summary_follows) {
   const fs::path file = write_file("dyna.toml", kDynaSweep);
   const fs::path out = cli_tmp_dir("sweep") / "dyna";
