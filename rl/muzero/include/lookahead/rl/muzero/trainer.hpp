@@ -51,7 +51,15 @@ struct TrainerOptions {
   /// seeds 1-15 it solved 13 within 10,000 env steps against 12 uniformly
   /// (docs/rl.md).
   ReplayOptions replay{.unroll_steps = 5, .td_steps = 50, .discount = 0.997, .priority_alpha = 0.5};
-  TrainingOptions training;
+  /// Two shards on two threads: the same learning as one (CartPole-v1 seeds
+  /// 1-20: 16 solved within 10,000 env steps either way) at about half the
+  /// wall time on two cores (docs/rl.md).
+  TrainingOptions training = [] {
+    TrainingOptions t;
+    t.shards = 2;
+    t.threads = 2;
+    return t;
+  }();
   AgentOptions agent;
   /// Temperature of the self-play moves (evaluation is greedy).
   TemperatureSchedule temperature = TemperatureSchedule::constant(1.0);
