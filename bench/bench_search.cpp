@@ -179,6 +179,30 @@ BENCHMARK(BM_puct_muzero_batched)
     ->ArgsProduct({{64}, {128}, {64}, {0, 1}})
     ->ArgNames({"latent", "width", "trees", "float32"})
     ->Unit(benchmark::kMicrosecond);
+
+// BatchedGumbel likewise (16 simulations per tree, 2 considered actions).
+void BM_gumbel_muzero_batched(benchmark::State& state) {
+  muzero::MuZeroNetworks net(muzero_options(32, 64));
+  net.set_search_precision(state.range(1) == 0 ? nn::Precision::Float64 : nn::Precision::Float32);
+  const int trees = static_cast<int>(state.range(0));
+  std::vector<GumbelOptions> options;
+  for (int i = 0; i < trees; ++i)
+    options.push_back({.simulations = 16, .seed = static_cast<std::uint64_t>(i)});
+  BatchedGumbel batched(options);
+  const std::vector<Vec> observations(static_cast<std::size_t>(trees), kObservation);
+  long long simulations = 0;
+  for (auto _ : state) {
+    const auto results = batched.search_from_observations(net, observations);
+    for (const SearchResult& r : results) simulations += r.simulations;
+    benchmark::DoNotOptimize(results.front().action);
+  }
+  state.counters["simulations_per_second"] =
+      benchmark::Counter(static_cast<double>(simulations), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_gumbel_muzero_batched)
+    ->ArgsProduct({{1, 64}, {0, 1}})
+    ->ArgNames({"trees", "float32"})
+    ->Unit(benchmark::kMicrosecond);
 #endif
 
 }  // namespace

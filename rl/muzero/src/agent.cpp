@@ -145,6 +145,13 @@ search::PuctOptions Agent::next_puct_options(bool greedy) {
   return o;
 }
 
+search::GumbelOptions Agent::next_gumbel_options(bool greedy) {
+  search::GumbelOptions o = options_.gumbel;
+  o.seed = mix_seed(episode_seed_, ++move_);
+  if (greedy) o.gumbel_scale = 0.0;
+  return o;
+}
+
 Decision Agent::act(MuZeroNetworks& networks, const Vec& observation, double temperature) {
   if (!(temperature >= 0.0) || !std::isfinite(temperature))
     throw make_error("Agent::act: temperature = ", temperature, " must be finite and >= 0");
@@ -153,18 +160,16 @@ Decision Agent::act(MuZeroNetworks& networks, const Vec& observation, double tem
     return decide(
         search::Puct(next_puct_options(greedy)).search_from_observation(networks, observation),
         temperature);
+  if (options_.mode == ActingMode::Gumbel)
+    return decide(search::GumbelSearch(next_gumbel_options(greedy))
+                      .search_from_observation(networks, observation),
+                  temperature);
   const std::uint64_t search_seed = mix_seed(episode_seed_, ++move_);
   search::SearchResult r;
   switch (options_.mode) {
     case ActingMode::Mcts:
+    case ActingMode::Gumbel:
       break;  // above
-    case ActingMode::Gumbel: {
-      search::GumbelOptions o = options_.gumbel;
-      o.seed = search_seed;
-      if (greedy) o.gumbel_scale = 0.0;
-      r = search::GumbelSearch(o).search_from_observation(networks, observation);
-      break;
-    }
     case ActingMode::Naive: {
       search::DepthSearchOptions o = options_.depth;
       o.seed = search_seed;
@@ -211,23 +216,34 @@ void act_batch(std::span<Agent* const> agents, MuZeroNetworks& networks,
   for (double t : temperatures)
     if (!(t >= 0.0) || !std::isfinite(t))
       throw make_error("act_batch: temperature = ", t, " must be finite and >= 0");
+  const ActingMode mode = agents[0]->options_.mode;
+  for (std::size_t i = 1; i < agents.size(); ++i)
+    if (agents[i]->options_.mode != mode)
+      throw make_error("act_batch: agent ", i, " acts by ",
+                       acting_mode_name(agents[i]->options_.mode), ", agent 0 by ",
+                       acting_mode_name(mode));
   // One agent, or a mode without a batched search: one act() after the other.
-  if (agents.size() == 1 || agents[0]->options_.mode != ActingMode::Mcts) {
+  if (agents.size() == 1 || (mode != ActingMode::Mcts && mode != ActingMode::Gumbel)) {
     for (std::size_t i = 0; i < agents.size(); ++i)
       out[i] = agents[i]->act(networks, observations[i], temperatures[i]);
     return;
   }
-  std::vector<search::PuctOptions> options;
-  options.reserve(agents.size());
-  for (std::size_t i = 0; i < agents.size(); ++i) {
-    if (agents[i]->options_.mode != ActingMode::Mcts)
-      throw make_error("act_batch: agent ", i, " acts by ",
-                       acting_mode_name(agents[i]->options_.mode), ", agent 0 by mcts");
-    options.push_back(agents[i]->next_puct_options(temperatures[i] == 0.0));
+  std::vector<search::SearchResult> results;
+  if (mode == ActingMode::Mcts) {
+    std::vector<search::PuctOptions> options;
+    options.reserve(agents.size());
+    for (std::size_t i = 0; i < agents.size(); ++i)
+      options.push_back(agents[i]->next_puct_options(temperatures[i] == 0.0));
+    results =
+        search::BatchedPuct(std::move(options)).search_from_observations(networks, observations);
+  } else {
+    std::vector<search::GumbelOptions> options;
+    options.reserve(agents.size());
+    for (std::size_t i = 0; i < agents.size(); ++i)
+      options.push_back(agents[i]->next_gumbel_options(temperatures[i] == 0.0));
+    results =
+        search::BatchedGumbel(std::move(options)).search_from_observations(networks, observations);
   }
-  search::BatchedPuct batched(std::move(options));
-  const std::vector<search::SearchResult> results =
-      batched.search_from_observations(networks, observations);
   for (std::size_t i = 0; i < agents.size(); ++i)
     out[i] = agents[i]->decide(results[i], temperatures[i]);
 }

@@ -248,7 +248,7 @@ int GumbelSearch::select_puct(int node) {
   return best;
 }
 
-void GumbelSearch::simulate(SearchModel& model, int simulation) {
+bool GumbelSearch::select(int simulation) {
   detail::PriorTree& tree = *tree_;
   // Selection: the halving schedule at the root, the interior rule below.
   tree.select_leaf([this, simulation](int node) {
@@ -256,40 +256,58 @@ void GumbelSearch::simulate(SearchModel& model, int simulation) {
            : options_.interior == GumbelInterior::Deterministic ? select_deterministic(node)
                                                                 : select_puct(node);
   });
-  const int node = tree.leaf();
-  const int depth = tree.leaf_depth();
-  trace({Phase::Selection, simulation, node, depth, -1, 0.0});
+  leaf_node_ = tree.leaf();
+  leaf_depth_ = tree.leaf_depth();
+  trace({Phase::Selection, simulation, leaf_node_, leaf_depth_, -1, 0.0});
+  return tree.leaf_needs_model();
+}
 
-  double value = 0.0;
-  if (tree.leaf_needs_model()) {
-    model.recurrent_inference(tree.leaf_parent_state(), tree.leaf_action(), inference_);
-    check_inference(model, inference_);
-    value = tree.expand_leaf(inference_);
-    trace({Phase::Expansion, simulation, node, depth, tree.leaf_action(), 0.0});
-  } else {
-    value = tree.revisited_leaf_value();
-  }
-  trace({Phase::Simulation, simulation, node, depth, -1, value});
-  tree.backup(value);
-  trace({Phase::Backup, simulation, 0, 0, -1, tree.node(0).value()});
+void GumbelSearch::expand(const Inference& inference, int simulation) {
+  const double value = tree_->expand_leaf(inference);
+  trace({Phase::Expansion, simulation, leaf_node_, leaf_depth_, tree_->leaf_action(), 0.0});
+  back_up(value, simulation);
+}
+
+void GumbelSearch::revisit(int simulation) {
+  back_up(tree_->revisited_leaf_value(), simulation);
+}
+
+void GumbelSearch::back_up(double value, int simulation) {
+  trace({Phase::Simulation, simulation, leaf_node_, leaf_depth_, -1, value});
+  tree_->backup(value);
+  trace({Phase::Backup, simulation, 0, 0, -1, tree_->node(0).value()});
 }
 
 SearchResult GumbelSearch::run_fresh(SearchModel& model) {
-  const Inference& top = root_inference();
-  num_actions_ = model.num_actions();
+  if (!start(root_inference(), model.num_actions())) return finish();
+  for (int s = 0; s < options_.simulations; ++s) {
+    if (select(s)) {
+      model.recurrent_inference(tree_->leaf_parent_state(), tree_->leaf_action(), inference_);
+      check_inference(model, inference_);
+      expand(inference_, s);
+    } else {
+      revisit(s);
+    }
+  }
+  return finish();
+}
+
+bool GumbelSearch::start(const Inference& top, int num_actions) {
+  num_actions_ = num_actions;
   const auto b = static_cast<std::size_t>(num_actions_);
-  const double root_model_value = top.value;
+  root_model_value_ = top.value;
   tree_->reset(top, num_actions_, options_.max_tree_depth, options_.discount,
                1 + static_cast<std::size_t>(options_.simulations + 1) * b);
 
-  SearchResult result;
-  result.visit_counts.assign(b, 0);
-  result.q_values.assign(b, 0.0);
-  result.root_prior = top.prior;
+  result_ = SearchResult{};
+  result_.visit_counts.assign(b, 0);
+  result_.q_values.assign(b, 0.0);
+  result_.root_prior = top.prior;
   stats_ = {};
-  if (tree_->node(0).first_child < 0) {  // terminal root: nothing to search
-    result.nodes = 1;
-    return result;
+  searchable_ = tree_->node(0).first_child >= 0;
+  if (!searchable_) {  // terminal root: nothing to search
+    result_.nodes = 1;
+    return false;
   }
 
   // Gumbel-top-m: the m largest g(a) + logit(a) are a sample of m actions
@@ -299,13 +317,13 @@ SearchResult GumbelSearch::run_fresh(SearchModel& model) {
   stats_.gumbel.resize(b);
   stats_.sigma.assign(b, 0.0);
   for (std::size_t a = 0; a < b; ++a) {
-    const double p = result.root_prior[a];
+    const double p = result_.root_prior[a];
     stats_.logits[a] = p > 0 ? std::log(p) : kNegInf;
     stats_.gumbel[a] = options_.gumbel_scale * sample_gumbel(rng_);
   }
   std::vector<int> order;
   for (int a = 0; a < num_actions_; ++a)
-    if (result.root_prior[static_cast<std::size_t>(a)] > 0) order.push_back(a);
+    if (result_.root_prior[static_cast<std::size_t>(a)] > 0) order.push_back(a);
   const auto m = std::min(order.size(), static_cast<std::size_t>(options_.max_considered_actions));
   std::stable_sort(order.begin(), order.end(), [this](int x, int y) {
     const auto i = static_cast<std::size_t>(x);
@@ -315,14 +333,19 @@ SearchResult GumbelSearch::run_fresh(SearchModel& model) {
   order.resize(m);
   stats_.considered = order;
   stats_.schedule = sequential_halving_schedule(static_cast<int>(m), options_.simulations);
+  return true;
+}
 
-  for (int s = 0; s < options_.simulations; ++s) simulate(model, s);
-
+SearchResult GumbelSearch::finish() {
+  SearchResult result = std::move(result_);
+  result_ = SearchResult{};
+  if (!searchable_) return result;
+  const auto b = static_cast<std::size_t>(num_actions_);
   const detail::PriorNode& root = tree_->node(0);
   result.simulations = options_.simulations;
   result.nodes = tree_->size();
   result.max_depth = tree_->max_depth();
-  result.root_value = root.visits > 0 ? root.value() : root_model_value;
+  result.root_value = root.visits > 0 ? root.value() : root_model_value_;
   int max_visits = 0;
   for (int a = 0; a < num_actions_; ++a) {
     const detail::PriorNode& c = tree_->child(0, a);
@@ -359,6 +382,86 @@ SearchResult GumbelSearch::run_fresh(SearchModel& model) {
 TreeShape GumbelSearch::tree_shape() const {
   return detail::shape_of_pool(tree_->nodes(), num_actions_,
                                [](const detail::PriorNode& n) { return n.state >= 0; });
+}
+
+BatchedGumbel::BatchedGumbel(std::vector<GumbelOptions> options) {
+  if (options.empty()) throw make_error("BatchedGumbel: needs at least one tree, got 0 options");
+  searches_.reserve(options.size());
+  for (const GumbelOptions& o : options) searches_.emplace_back(o);
+}
+
+BatchedGumbel::~BatchedGumbel() = default;
+BatchedGumbel::BatchedGumbel(BatchedGumbel&&) noexcept = default;
+BatchedGumbel& BatchedGumbel::operator=(BatchedGumbel&&) noexcept = default;
+
+const GumbelRootStats& BatchedGumbel::root_stats(int i) const {
+  if (i < 0 || i >= trees())
+    throw make_error("BatchedGumbel::root_stats: tree ", i, " of ", trees());
+  return searches_[static_cast<std::size_t>(i)].root_stats();
+}
+
+std::vector<SearchResult> BatchedGumbel::search(SearchModel& model,
+                                                std::span<const Environment* const> roots) {
+  if (roots.size() != searches_.size())
+    throw make_error("BatchedGumbel: ", roots.size(), " roots for ", searches_.size(), " trees");
+  model.begin_search();
+  inferences_.resize(searches_.size());
+  model.initial_inference_batch(roots, inferences_);
+  return run(model);
+}
+
+std::vector<SearchResult> BatchedGumbel::search_from_observations(
+    SearchModel& model, std::span<const Vec> observations) {
+  if (observations.size() != searches_.size())
+    throw make_error("BatchedGumbel: ", observations.size(), " observations for ", searches_.size(),
+                     " trees");
+  model.begin_search();
+  inferences_.resize(searches_.size());
+  model.initial_inference_batch(observations, inferences_);
+  return run(model);
+}
+
+std::vector<SearchResult> BatchedGumbel::run(SearchModel& model) {
+  const int b = model.num_actions();
+  if (b < 1) throw make_error(model.name(), ": num_actions() = ", b);
+  live_.assign(searches_.size(), 0);
+  int most = 0;
+  for (std::size_t i = 0; i < searches_.size(); ++i) {
+    check_inference(model, inferences_[i]);
+    live_[i] = searches_[i].start(inferences_[i], b) ? 1 : 0;
+    most = std::max(most, searches_[i].options().simulations);
+  }
+  batch_calls_ = 0;
+  batched_leaves_ = 0;
+  for (int s = 0; s < most; ++s) {
+    waiting_.clear();
+    states_.clear();
+    actions_.clear();
+    for (std::size_t i = 0; i < searches_.size(); ++i) {
+      GumbelSearch& g = searches_[i];
+      if (!live_[i] || s >= g.options().simulations) continue;
+      if (g.select(s)) {
+        waiting_.push_back(static_cast<int>(i));
+        states_.push_back(g.tree_->leaf_parent_state());
+        actions_.push_back(g.tree_->leaf_action());
+      } else {
+        g.revisit(s);
+      }
+    }
+    if (waiting_.empty()) continue;
+    const std::span<Inference> out(inferences_.data(), waiting_.size());
+    model.recurrent_inference_batch(states_, actions_, out);
+    ++batch_calls_;
+    batched_leaves_ += static_cast<long long>(waiting_.size());
+    for (std::size_t k = 0; k < waiting_.size(); ++k) {
+      check_inference(model, out[k]);
+      searches_[static_cast<std::size_t>(waiting_[k])].expand(out[k], s);
+    }
+  }
+  std::vector<SearchResult> results;
+  results.reserve(searches_.size());
+  for (GumbelSearch& g : searches_) results.push_back(g.finish());
+  return results;
 }
 
 }  // namespace lookahead::search

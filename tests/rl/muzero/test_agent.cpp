@@ -127,32 +127,40 @@ BOOST_AUTO_TEST_CASE(same_seed_same_decisions_and_greedy_is_argmax) {
 
 BOOST_AUTO_TEST_CASE(act_batch_acts_as_each_agent_would) {
   // Five agents with their own episode seeds and temperatures, acting
-  // together (one BatchedPuct) over three moves: the same actions and visit
-  // policies as each acting alone, root values up to the batched
-  // inferences' rounding; a batch of one is act() itself.
+  // together (one BatchedPuct, or one BatchedGumbel) over three moves: the
+  // same actions and policies as each acting alone (pUCT's visit policies
+  // exactly), values up to the batched inferences' rounding; a batch of one
+  // is act() itself.
   MuZeroNetworks net = small_networks(9);
   const std::vector<double> temperatures{1.0, 0.0, 0.5, 1.0, 0.25};
   const std::size_t n = temperatures.size();
-  std::vector<Agent> together(n, Agent(options_for(ActingMode::Mcts)));
-  std::vector<Agent> alone = together;
-  for (std::size_t i = 0; i < n; ++i) {
-    together[i].begin_episode(100 + i);
-    alone[i].begin_episode(100 + i);
-  }
-  std::vector<Agent*> agents;
-  for (Agent& a : together) agents.push_back(&a);
   std::vector<Decision> decisions;
-  for (int move = 0; move < 3; ++move) {
-    std::vector<Vec> observations;
-    for (std::size_t i = 0; i < n; ++i)
-      observations.push_back(observation() * (1.0 + 0.1 * static_cast<double>(i + move)));
-    act_batch(agents, net, observations, temperatures, decisions);
-    BOOST_REQUIRE_EQUAL(decisions.size(), n);
-    for (std::size_t i = 0; i < n; ++i) {
-      const Decision d = alone[i].act(net, observations[i], temperatures[i]);
-      BOOST_TEST(decisions[i].action == d.action, "move " << move << " agent " << i);
-      BOOST_TEST((decisions[i].policy - d.policy).cwiseAbs().maxCoeff() == 0.0);
-      BOOST_TEST(std::fabs(decisions[i].root_value - d.root_value) < 1e-9);
+  for (const ActingMode mode : {ActingMode::Mcts, ActingMode::Gumbel}) {
+    BOOST_TEST_CONTEXT(acting_mode_name(mode)) {
+      std::vector<Agent> together(n, Agent(options_for(mode)));
+      std::vector<Agent> alone = together;
+      for (std::size_t i = 0; i < n; ++i) {
+        together[i].begin_episode(100 + i);
+        alone[i].begin_episode(100 + i);
+      }
+      std::vector<Agent*> agents;
+      for (Agent& a : together) agents.push_back(&a);
+      for (int move = 0; move < 3; ++move) {
+        std::vector<Vec> observations;
+        for (std::size_t i = 0; i < n; ++i)
+          observations.push_back(observation() * (1.0 + 0.1 * static_cast<double>(i + move)));
+        act_batch(agents, net, observations, temperatures, decisions);
+        BOOST_REQUIRE_EQUAL(decisions.size(), n);
+        for (std::size_t i = 0; i < n; ++i) {
+          const Decision d = alone[i].act(net, observations[i], temperatures[i]);
+          BOOST_TEST(decisions[i].action == d.action, "move " << move << " agent " << i);
+          // Visit counts are exact; Gumbel's improved policy is a softmax
+          // of values, so it carries their rounding.
+          BOOST_TEST((decisions[i].policy - d.policy).cwiseAbs().maxCoeff() <=
+                     (mode == ActingMode::Mcts ? 0.0 : 1e-12));
+          BOOST_TEST(std::fabs(decisions[i].root_value - d.root_value) < 1e-9);
+        }
+      }
     }
   }
   Agent single(options_for(ActingMode::Mcts)), reference(options_for(ActingMode::Mcts));

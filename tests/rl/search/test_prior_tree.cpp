@@ -163,6 +163,48 @@ BOOST_AUTO_TEST_CASE(batched_trees_equal_separate_searches) {
   BOOST_CHECK_THROW(BatchedPuct({PuctOptions{.simulations = 0}}), Error);
 }
 
+BOOST_AUTO_TEST_CASE(batched_gumbel_trees_equal_separate_searches) {
+  // Five Gumbel searches with their own seeds, budgets, interiors and
+  // considered actions, searched together: each tree's result and root
+  // statistics equal its own GumbelSearch to the last bit.
+  const int trees = 5;
+  std::vector<GumbelOptions> options;
+  for (int i = 0; i < trees; ++i)
+    options.push_back({.simulations = 16 + 8 * i,
+                       .max_considered_actions = i == 3 ? 2 : 16,
+                       .discount = 0.95,
+                       .interior = i % 2 ? GumbelInterior::Puct : GumbelInterior::Deterministic,
+                       .seed = 200 + static_cast<std::uint64_t>(i)});
+  std::vector<Vec> observations;
+  for (int i = 0; i < trees; ++i) observations.push_back(Vec::Constant(2, 0.1 * i));
+  HashModel batched_model(3);
+  BatchedGumbel batched(options);
+  const std::vector<SearchResult> together =
+      batched.search_from_observations(batched_model, observations);
+  BOOST_TEST(batched.batch_calls() == 48);  // the largest budget
+  for (int i = 0; i < trees; ++i) {
+    HashModel model(3);
+    GumbelSearch alone(options[static_cast<std::size_t>(i)]);
+    const SearchResult r =
+        alone.search_from_observation(model, observations[static_cast<std::size_t>(i)]);
+    const SearchResult& t = together[static_cast<std::size_t>(i)];
+    BOOST_TEST(r.action == t.action);
+    BOOST_TEST(r.visit_counts == t.visit_counts, boost::test_tools::per_element());
+    BOOST_TEST(r.q_values == t.q_values, boost::test_tools::per_element());
+    BOOST_TEST(r.policy == t.policy, boost::test_tools::per_element());
+    BOOST_TEST(r.root_prior == t.root_prior, boost::test_tools::per_element());
+    BOOST_TEST(r.root_value == t.root_value);
+    BOOST_TEST(r.nodes == t.nodes);
+    BOOST_TEST(alone.root_stats().survivors == batched.root_stats(i).survivors,
+               boost::test_tools::per_element());
+  }
+  BOOST_CHECK_THROW(
+      batched.search_from_observations(batched_model, std::span(observations).first(2)), Error);
+  BOOST_CHECK_THROW(batched.root_stats(5), Error);
+  BOOST_CHECK_THROW(BatchedGumbel(std::vector<GumbelOptions>{}), Error);
+  BOOST_CHECK_THROW(BatchedGumbel({GumbelOptions{.simulations = 0}}), Error);
+}
+
 BOOST_AUTO_TEST_CASE(batched_trees_over_the_simulator) {
   // Environments as roots, through the default initial_inference_batch.
   auto env = make_cartpole();

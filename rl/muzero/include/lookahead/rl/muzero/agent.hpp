@@ -104,6 +104,8 @@ class Agent {
                         std::vector<Decision>& out);
   /// The options of this move's pUCT search (advances the move counter).
   search::PuctOptions next_puct_options(bool greedy);
+  /// The options of this move's Gumbel search (advances the move counter).
+  search::GumbelOptions next_gumbel_options(bool greedy);
   /// The move drawn from a search's result.
   Decision decide(const search::SearchResult& result, double temperature);
 
@@ -117,8 +119,9 @@ class Agent {
 /// agents[i]'s decision at observations[i] with temperatures[i] (all agents
 /// share one AgentOptions, networks and search precision). In "mcts" mode the
 /// searches run together as one search::BatchedPuct (one
-/// recurrent_inference_batch per simulation for all the trees); the other
-/// modes act one agent after the other. Each agent draws exactly what its
+/// recurrent_inference_batch per simulation for all the trees), in "gumbel"
+/// mode one search::BatchedGumbel; the other modes act one agent after the
+/// other. All agents must act by the same mode. Each agent draws exactly what its
 /// act() would; the decisions equal act()'s except for the rounding of the
 /// batched inferences (a batch of one is act() itself). Error for mismatched
 /// sizes or a negative temperature.

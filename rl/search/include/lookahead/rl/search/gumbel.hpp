@@ -125,8 +125,19 @@ class GumbelSearch final : public TreeSearch {
   const MinMaxStats& min_max() const;
 
  private:
+  friend class BatchedGumbel;
   SearchResult run_fresh(SearchModel& model) override;
-  void simulate(SearchModel& model, int simulation);
+  // The steps of one search, which run_fresh and BatchedGumbel drive in the
+  // same order (so both make the same draws): start() from the root's
+  // checked inference (false for a terminal root: nothing to search), then
+  // per simulation select(s) (true when the leaf needs the model) and
+  // expand() with the model's checked answer or revisit(), then finish().
+  bool start(const Inference& top, int num_actions);
+  bool select(int simulation);
+  void expand(const Inference& inference, int simulation);
+  void revisit(int simulation);
+  void back_up(double value, int simulation);
+  SearchResult finish();
   int select_root(int simulation);
   int select_deterministic(int node);
   int select_puct(int node);
@@ -151,6 +162,49 @@ class GumbelSearch final : public TreeSearch {
   double local_max_ = 0.0;
   GumbelRootStats stats_;
   Inference inference_;  // a leaf's recurrent inference
+  SearchResult result_;  // the search under way (start to finish)
+  double root_model_value_ = 0.0;
+  bool searchable_ = false;
+  int leaf_node_ = 0;  // the leaf select() reached, for the trace
+  int leaf_depth_ = 0;
+};
+
+/// B Gumbel searches together: each simulation selects a leaf in every tree
+/// and evaluates all leaves that need the model in one
+/// SearchModel::recurrent_inference_batch call (the roots in one
+/// initial_inference_batch). Tree i's result equals a GumbelSearch(options[i])
+/// search with the same model answers (bit for bit when the model's batch
+/// answers equal its single ones). Not traced.
+class BatchedGumbel {
+ public:
+  /// One tree per entry; throws Error for an empty list or invalid options.
+  explicit BatchedGumbel(std::vector<GumbelOptions> options);
+  ~BatchedGumbel();
+  BatchedGumbel(BatchedGumbel&&) noexcept;
+  BatchedGumbel& operator=(BatchedGumbel&&) noexcept;
+
+  int trees() const { return static_cast<int>(searches_.size()); }
+  /// One search per root (roots.size() == trees(), Error otherwise).
+  std::vector<SearchResult> search(SearchModel& model, std::span<const Environment* const> roots);
+  std::vector<SearchResult> search_from_observations(SearchModel& model,
+                                                     std::span<const Vec> observations);
+  /// Tree i's root statistics of the last search.
+  const GumbelRootStats& root_stats(int i) const;
+  /// Model calls of the last search: batched calls and the leaves they held.
+  long long batch_calls() const { return batch_calls_; }
+  long long batched_leaves() const { return batched_leaves_; }
+
+ private:
+  std::vector<SearchResult> run(SearchModel& model);
+
+  std::vector<GumbelSearch> searches_;
+  std::vector<Inference> inferences_;
+  std::vector<StateHandle> states_;
+  std::vector<int> actions_;
+  std::vector<int> waiting_;  // trees whose leaf is in the current batch
+  std::vector<char> live_;    // trees with a non-terminal root
+  long long batch_calls_ = 0;
+  long long batched_leaves_ = 0;
 };
 
 }  // namespace lookahead::search
