@@ -151,6 +151,24 @@ BENCHMARK(BM_MuZeroRecurrentInference)
     ->ArgNames({"latent", "width"})
     ->Unit(benchmark::kMicrosecond);
 
+// Times a batched search (BatchedPuct or BatchedGumbel) over one tree per
+// option from CartPole's observation.
+template <class Batched, class Options>
+void time_batched(benchmark::State& state, muzero::MuZeroNetworks& net,
+                  std::vector<Options> options) {
+  const std::size_t trees = options.size();
+  Batched batched(std::move(options));
+  const std::vector<Vec> observations(trees, kObservation);
+  long long simulations = 0;
+  for (auto _ : state) {
+    const auto results = batched.search_from_observations(net, observations);
+    for (const SearchResult& r : results) simulations += r.simulations;
+    benchmark::DoNotOptimize(results.front().action);
+  }
+  state.counters["simulations_per_second"] =
+      benchmark::Counter(static_cast<double>(simulations), benchmark::Counter::kIsRate);
+}
+
 // BatchedPuct over B trees on MuZeroNetworks itself: each simulation step
 // is one recurrent_inference_batch, i.e. one matrix product per layer for
 // the B leaves, in the search precision (0: float64, 1: float32).
@@ -163,16 +181,7 @@ void BM_puct_muzero_batched(benchmark::State& state) {
   for (int i = 0; i < trees; ++i)
     options.push_back(
         {.simulations = 200, .discount = 0.997, .seed = static_cast<std::uint64_t>(i)});
-  BatchedPuct batched(options);
-  const std::vector<Vec> observations(static_cast<std::size_t>(trees), kObservation);
-  long long simulations = 0;
-  for (auto _ : state) {
-    const auto results = batched.search_from_observations(net, observations);
-    for (const SearchResult& r : results) simulations += r.simulations;
-    benchmark::DoNotOptimize(results.front().action);
-  }
-  state.counters["simulations_per_second"] =
-      benchmark::Counter(static_cast<double>(simulations), benchmark::Counter::kIsRate);
+  time_batched<BatchedPuct>(state, net, std::move(options));
 }
 BENCHMARK(BM_puct_muzero_batched)
     ->ArgsProduct({{32}, {64}, {1, 16, 64}, {0, 1}})
@@ -188,16 +197,7 @@ void BM_gumbel_muzero_batched(benchmark::State& state) {
   std::vector<GumbelOptions> options;
   for (int i = 0; i < trees; ++i)
     options.push_back({.simulations = 16, .seed = static_cast<std::uint64_t>(i)});
-  BatchedGumbel batched(options);
-  const std::vector<Vec> observations(static_cast<std::size_t>(trees), kObservation);
-  long long simulations = 0;
-  for (auto _ : state) {
-    const auto results = batched.search_from_observations(net, observations);
-    for (const SearchResult& r : results) simulations += r.simulations;
-    benchmark::DoNotOptimize(results.front().action);
-  }
-  state.counters["simulations_per_second"] =
-      benchmark::Counter(static_cast<double>(simulations), benchmark::Counter::kIsRate);
+  time_batched<BatchedGumbel>(state, net, std::move(options));
 }
 BENCHMARK(BM_gumbel_muzero_batched)
     ->ArgsProduct({{1, 64}, {0, 1}})

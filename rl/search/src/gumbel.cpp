@@ -9,6 +9,7 @@
 #include <lookahead/rl/search/puct.hpp>
 #include <lookahead/rl/search/sampling.hpp>
 
+#include "batched_driver.hpp"
 #include "prior_tree.hpp"
 #include "tree_shape.hpp"
 
@@ -384,7 +385,8 @@ TreeShape GumbelSearch::tree_shape() const {
                                [](const detail::PriorNode& n) { return n.state >= 0; });
 }
 
-BatchedGumbel::BatchedGumbel(std::vector<GumbelOptions> options) {
+BatchedGumbel::BatchedGumbel(std::vector<GumbelOptions> options)
+    : buffers_(std::make_unique<detail::BatchBuffers>()) {
   if (options.empty()) throw make_error("BatchedGumbel: needs at least one tree, got 0 options");
   searches_.reserve(options.size());
   for (const GumbelOptions& o : options) searches_.emplace_back(o);
@@ -394,6 +396,14 @@ BatchedGumbel::~BatchedGumbel() = default;
 BatchedGumbel::BatchedGumbel(BatchedGumbel&&) noexcept = default;
 BatchedGumbel& BatchedGumbel::operator=(BatchedGumbel&&) noexcept = default;
 
+long long BatchedGumbel::batch_calls() const {
+  return buffers_->calls;
+}
+
+long long BatchedGumbel::batched_leaves() const {
+  return buffers_->leaves;
+}
+
 const GumbelRootStats& BatchedGumbel::root_stats(int i) const {
   if (i < 0 || i >= trees())
     throw make_error("BatchedGumbel::root_stats: tree ", i, " of ", trees());
@@ -402,24 +412,32 @@ const GumbelRootStats& BatchedGumbel::root_stats(int i) const {
 
 std::vector<SearchResult> BatchedGumbel::search(SearchModel& model,
                                                 std::span<const Environment* const> roots) {
-  if (roots.size() != searches_.size())
-    throw make_error("BatchedGumbel: ", roots.size(), " roots for ", searches_.size(), " trees");
-  model.begin_search();
-  inferences_.resize(searches_.size());
-  model.initial_inference_batch(roots, inferences_);
+  detail::infer_roots(model, roots, searches_.size(), *buffers_, "BatchedGumbel", "roots");
   return run(model);
 }
 
 std::vector<SearchResult> BatchedGumbel::search_from_observations(
     SearchModel& model, std::span<const Vec> observations) {
-  if (observations.size() != searches_.size())
-    throw make_error("BatchedGumbel: ", observations.size(), " observations for ", searches_.size(),
-                     " trees");
-  model.begin_search();
-  inferences_.resize(searches_.size());
-  model.initial_inference_batch(observations, inferences_);
+  detail::infer_roots(model, observations, searches_.size(), *buffers_, "BatchedGumbel",
+                      "observations");
   return run(model);
 }
+
+// A GumbelSearch's steps for the shared batched loop.
+struct BatchedGumbel::Steps {
+  std::vector<GumbelSearch>& searches;
+  const std::vector<char>& live_roots;
+  bool live(std::size_t i, int s) const {
+    return live_roots[i] && s < searches[i].options().simulations;
+  }
+  bool select(std::size_t i, int s) { return searches[i].select(s); }
+  StateHandle parent(std::size_t i) { return searches[i].tree_->leaf_parent_state(); }
+  int action(std::size_t i) { return searches[i].tree_->leaf_action(); }
+  void expand(std::size_t i, const Inference& inference, int s) {
+    searches[i].expand(inference, s);
+  }
+  void revisit(std::size_t i, int s) { searches[i].revisit(s); }
+};
 
 std::vector<SearchResult> BatchedGumbel::run(SearchModel& model) {
   const int b = model.num_actions();
@@ -427,37 +445,12 @@ std::vector<SearchResult> BatchedGumbel::run(SearchModel& model) {
   live_.assign(searches_.size(), 0);
   int most = 0;
   for (std::size_t i = 0; i < searches_.size(); ++i) {
-    check_inference(model, inferences_[i]);
-    live_[i] = searches_[i].start(inferences_[i], b) ? 1 : 0;
+    check_inference(model, buffers_->inferences[i]);
+    live_[i] = searches_[i].start(buffers_->inferences[i], b) ? 1 : 0;
     most = std::max(most, searches_[i].options().simulations);
   }
-  batch_calls_ = 0;
-  batched_leaves_ = 0;
-  for (int s = 0; s < most; ++s) {
-    waiting_.clear();
-    states_.clear();
-    actions_.clear();
-    for (std::size_t i = 0; i < searches_.size(); ++i) {
-      GumbelSearch& g = searches_[i];
-      if (!live_[i] || s >= g.options().simulations) continue;
-      if (g.select(s)) {
-        waiting_.push_back(static_cast<int>(i));
-        states_.push_back(g.tree_->leaf_parent_state());
-        actions_.push_back(g.tree_->leaf_action());
-      } else {
-        g.revisit(s);
-      }
-    }
-    if (waiting_.empty()) continue;
-    const std::span<Inference> out(inferences_.data(), waiting_.size());
-    model.recurrent_inference_batch(states_, actions_, out);
-    ++batch_calls_;
-    batched_leaves_ += static_cast<long long>(waiting_.size());
-    for (std::size_t k = 0; k < waiting_.size(); ++k) {
-      check_inference(model, out[k]);
-      searches_[static_cast<std::size_t>(waiting_[k])].expand(out[k], s);
-    }
-  }
+  Steps steps{searches_, live_};
+  detail::run_simulations(model, most, searches_.size(), steps, *buffers_);
   std::vector<SearchResult> results;
   results.reserve(searches_.size());
   for (GumbelSearch& g : searches_) results.push_back(g.finish());

@@ -7,6 +7,7 @@
 #include <lookahead/dynamics/error.hpp>
 #include <lookahead/rl/search/sampling.hpp>
 
+#include "batched_driver.hpp"
 #include "puct_core.hpp"
 #include "tree_shape.hpp"
 
@@ -117,7 +118,8 @@ TreeShape Puct::tree_shape() const {
                                [](const detail::PriorNode& n) { return n.state >= 0; });
 }
 
-BatchedPuct::BatchedPuct(std::vector<PuctOptions> options) {
+BatchedPuct::BatchedPuct(std::vector<PuctOptions> options)
+    : buffers_(std::make_unique<detail::BatchBuffers>()) {
   if (options.empty()) throw make_error("BatchedPuct: needs at least one tree, got 0 options");
   for (const PuctOptions& o : options) {
     o.validate();
@@ -129,64 +131,53 @@ BatchedPuct::~BatchedPuct() = default;
 BatchedPuct::BatchedPuct(BatchedPuct&&) noexcept = default;
 BatchedPuct& BatchedPuct::operator=(BatchedPuct&&) noexcept = default;
 
+long long BatchedPuct::batch_calls() const {
+  return buffers_->calls;
+}
+
+long long BatchedPuct::batched_leaves() const {
+  return buffers_->leaves;
+}
+
 std::vector<SearchResult> BatchedPuct::search(SearchModel& model,
                                               std::span<const Environment* const> roots) {
-  if (roots.size() != cores_.size())
-    throw make_error("BatchedPuct: ", roots.size(), " roots for ", cores_.size(), " trees");
-  model.begin_search();
-  inferences_.resize(cores_.size());
-  model.initial_inference_batch(roots, inferences_);
+  detail::infer_roots(model, roots, cores_.size(), *buffers_, "BatchedPuct", "roots");
   return run(model);
 }
 
 std::vector<SearchResult> BatchedPuct::search_from_observations(SearchModel& model,
                                                                 std::span<const Vec> observations) {
-  if (observations.size() != cores_.size())
-    throw make_error("BatchedPuct: ", observations.size(), " observations for ", cores_.size(),
-                     " trees");
-  model.begin_search();
-  inferences_.resize(cores_.size());
-  model.initial_inference_batch(observations, inferences_);
+  detail::infer_roots(model, observations, cores_.size(), *buffers_, "BatchedPuct", "observations");
   return run(model);
 }
+
+namespace {
+
+// A PuctCore's steps for the shared batched loop.
+struct PuctSteps {
+  std::vector<std::unique_ptr<detail::PuctCore>>& cores;
+  detail::PuctCore& at(std::size_t i) { return *cores[i]; }
+  bool live(std::size_t i, int s) { return s < at(i).options().simulations && at(i).searchable(); }
+  bool select(std::size_t i, int) { return at(i).select(); }
+  StateHandle parent(std::size_t i) { return at(i).tree().leaf_parent_state(); }
+  int action(std::size_t i) { return at(i).tree().leaf_action(); }
+  void expand(std::size_t i, const Inference& inference, int) { at(i).finish_expanded(inference); }
+  void revisit(std::size_t i, int) { at(i).finish_revisited(); }
+};
+
+}  // namespace
 
 std::vector<SearchResult> BatchedPuct::run(SearchModel& model) {
   const int b = model.num_actions();
   if (b < 1) throw make_error(model.name(), ": num_actions() = ", b);
-  for (std::size_t i = 0; i < cores_.size(); ++i) {
-    check_inference(model, inferences_[i]);
-    cores_[i]->start_fresh(b, inferences_[i]);
-  }
-  batch_calls_ = 0;
-  batched_leaves_ = 0;
   int most = 0;
-  for (const auto& c : cores_) most = std::max(most, c->options().simulations);
-  for (int s = 0; s < most; ++s) {
-    // Traverse every tree; the leaves that need the model wait for one call.
-    waiting_.clear();
-    states_.clear();
-    actions_.clear();
-    for (std::size_t i = 0; i < cores_.size(); ++i) {
-      detail::PuctCore& c = *cores_[i];
-      if (s >= c.options().simulations || !c.searchable()) continue;
-      if (c.select()) {
-        waiting_.push_back(static_cast<int>(i));
-        states_.push_back(c.tree().leaf_parent_state());
-        actions_.push_back(c.tree().leaf_action());
-      } else {
-        c.finish_revisited();
-      }
-    }
-    if (waiting_.empty()) continue;
-    const std::span<Inference> out(inferences_.data(), waiting_.size());
-    model.recurrent_inference_batch(states_, actions_, out);
-    ++batch_calls_;
-    batched_leaves_ += static_cast<long long>(waiting_.size());
-    for (std::size_t k = 0; k < waiting_.size(); ++k) {
-      check_inference(model, out[k]);
-      cores_[static_cast<std::size_t>(waiting_[k])]->finish_expanded(out[k]);
-    }
+  for (std::size_t i = 0; i < cores_.size(); ++i) {
+    check_inference(model, buffers_->inferences[i]);
+    cores_[i]->start_fresh(b, buffers_->inferences[i]);
+    most = std::max(most, cores_[i]->options().simulations);
   }
+  PuctSteps steps{cores_};
+  detail::run_simulations(model, most, cores_.size(), steps, *buffers_);
   std::vector<SearchResult> results;
   results.reserve(cores_.size());
   for (const auto& c : cores_) results.push_back(c->result());

@@ -101,7 +101,8 @@ struct GumbelRootStats {
 
 namespace detail {
 class PriorTree;
-}
+struct BatchBuffers;
+}  // namespace detail
 
 /// Gumbel MuZero search over any SearchModel. SearchResult::policy holds the
 /// improved policy softmax(logits + σ(completed Q)) (the training target),
@@ -191,20 +192,16 @@ class BatchedGumbel {
   /// Tree i's root statistics of the last search.
   const GumbelRootStats& root_stats(int i) const;
   /// Model calls of the last search: batched calls and the leaves they held.
-  long long batch_calls() const { return batch_calls_; }
-  long long batched_leaves() const { return batched_leaves_; }
+  long long batch_calls() const;
+  long long batched_leaves() const;
 
  private:
+  struct Steps;  // the searches' steps for the shared batched loop
   std::vector<SearchResult> run(SearchModel& model);
 
   std::vector<GumbelSearch> searches_;
-  std::vector<Inference> inferences_;
-  std::vector<StateHandle> states_;
-  std::vector<int> actions_;
-  std::vector<int> waiting_;  // trees whose leaf is in the current batch
-  std::vector<char> live_;    // trees with a non-terminal root
-  long long batch_calls_ = 0;
-  long long batched_leaves_ = 0;
+  std::vector<char> live_;  // trees with a non-terminal root
+  std::unique_ptr<detail::BatchBuffers> buffers_;
 };
 
 }  // namespace lookahead::search

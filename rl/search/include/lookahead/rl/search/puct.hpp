@@ -62,7 +62,8 @@ double puct_score(double q_normalized, double prior, int parent_visits, int chil
 
 namespace detail {
 class PuctCore;
-}
+struct BatchBuffers;
+}  // namespace detail
 
 /// MuZero's search over any SearchModel. The tree is a flat node pool kept
 /// between searches, so after the first search the hot loop does not allocate.
@@ -121,19 +122,14 @@ class BatchedPuct {
   std::vector<SearchResult> search_from_observations(SearchModel& model,
                                                      std::span<const Vec> observations);
   /// Model calls of the last search: batched calls and the leaves they held.
-  long long batch_calls() const { return batch_calls_; }
-  long long batched_leaves() const { return batched_leaves_; }
+  long long batch_calls() const;
+  long long batched_leaves() const;
 
  private:
   std::vector<SearchResult> run(SearchModel& model);
 
   std::vector<std::unique_ptr<detail::PuctCore>> cores_;
-  std::vector<Inference> inferences_;
-  std::vector<StateHandle> states_;
-  std::vector<int> actions_;
-  std::vector<int> waiting_;  // trees whose leaf is in the current batch
-  long long batch_calls_ = 0;
-  long long batched_leaves_ = 0;
+  std::unique_ptr<detail::BatchBuffers> buffers_;
 };
 
 }  // namespace lookahead::search
