@@ -5,6 +5,7 @@ lookahead_add_module(rl_muzero
   src/replay_buffer.cpp
   src/training.cpp
   src/agent.cpp
+  src/selfplay.cpp
   src/trainer.cpp
   src/checkpoint.cpp
   PUBLIC lookahead::rl_nn lookahead::rl_search

@@ -84,6 +84,15 @@ bool same_row(const LogRow& a, const LogRow& b) {
          same(a.eval_mean_return, b.eval_mean_return);
 }
 
+// Two runs that must be one: the same log, row by row, and the same weights.
+void check_same_run(const Trainer& a, const Trainer& b) {
+  BOOST_REQUIRE_EQUAL(a.log().size(), b.log().size());
+  for (std::size_t i = 0; i < b.log().size(); ++i)
+    BOOST_TEST(same_row(a.log()[i], b.log()[i]), "log row " << i);
+  BOOST_TEST(
+      (a.networks().all_parameters() - b.networks().all_parameters()).cwiseAbs().maxCoeff() == 0.0);
+}
+
 // CartPole whose rewards become 1e300 from the `poison_from`-th reset on
 // (counted across clones), so the training loss overflows.
 class PoisonedCartPole final : public Environment {
@@ -234,12 +243,7 @@ BOOST_AUTO_TEST_CASE(rounds_played_by_actors_equal_rounds_played_by_the_trainer)
   BOOST_TEST(bytes > 0u);
   BOOST_TEST(dealt.summary().env_steps == self.summary().env_steps);
   BOOST_TEST(dealt.summary().training_steps == self.summary().training_steps);
-  BOOST_REQUIRE_EQUAL(dealt.log().size(), self.log().size());
-  for (std::size_t i = 0; i < self.log().size(); ++i)
-    BOOST_TEST(same_row(dealt.log()[i], self.log()[i]), "log row " << i);
-  BOOST_TEST((dealt.networks().all_parameters() - self.networks().all_parameters())
-                 .cwiseAbs()
-                 .maxCoeff() == 0.0);
+  check_same_run(dealt, self);
   // Training happens once per round: only every third row has losses.
   for (std::size_t i = 0; i + 1 < self.log().size(); ++i)
     BOOST_TEST(std::isnan(self.log()[i].loss_total) == (i % 3 != 2), "log row " << i);
@@ -294,12 +298,7 @@ BOOST_AUTO_TEST_CASE(batched_selfplay_deals_whole_groups_and_resumes_exactly) {
     return out;
   });
   dealt.run();
-  BOOST_REQUIRE_EQUAL(dealt.log().size(), self.log().size());
-  for (std::size_t i = 0; i < self.log().size(); ++i)
-    BOOST_TEST(same_row(dealt.log()[i], self.log()[i]), "log row " << i);
-  BOOST_TEST((dealt.networks().all_parameters() - self.networks().all_parameters())
-                 .cwiseAbs()
-                 .maxCoeff() == 0.0);
+  check_same_run(dealt, self);
 
   const fs::path dir = temp_dir("resume_batched");
   o.checkpoint_interval_episodes = 4;
