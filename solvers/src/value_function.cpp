@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <numbers>
 #include <sstream>
 #include <vector>
 
@@ -18,6 +19,8 @@
 namespace lookahead {
 
 namespace {
+
+constexpr double kTwoPi = 2 * std::numbers::pi;
 
 constexpr const char* kMagic = "lookahead-value-function";
 // 2 added the basis-version line; a version-1 file's basis is version 1.
@@ -134,7 +137,6 @@ struct GridCell {
   bool clamped;
 };
 GridCell grid_cell(const ValueBasis& b, double theta, double speed) {
-  constexpr double kTwoPi = 6.283185307179586;
   const int nt = b.theta_cells, ns = b.speed_cells;
   double a = std::fmod((theta + kTwoPi / 2) / kTwoPi * nt, nt);
   if (a < 0) a += nt;
@@ -165,7 +167,6 @@ void PeriodicValueFunction::evaluate_basis(const Vec& x, Vec& f, Vec& df, Vec& d
     throw make_error("PeriodicValueFunction: state has ", x.size(),
                      " entries, expected 2 (theta, thetadot)");
   if (basis_.kind == ValueBasisKind::BSpline) {
-    constexpr double kTwoPi = 6.283185307179586;
     const int nt = basis_.theta_cells, ns = basis_.speed_cells;
     double a = std::fmod(x(0) / kTwoPi * nt, nt);
     if (a < 0) a += nt;
@@ -269,7 +270,6 @@ void PeriodicValueFunction::features(const Vec& x, Vec& phi) const {
 double PeriodicValueFunction::value(const Vec& x) const {
   if (basis_.kind == ValueBasisKind::BSpline && x.size() == 2) {
     // 16 active weights, no allocation: searches call this at every leaf.
-    constexpr double kTwoPi = 6.283185307179586;
     const int nt = basis_.theta_cells, ns = basis_.speed_cells, nc = ns + 3;
     double a = std::fmod(x(0) / kTwoPi * nt, nt);
     if (a < 0) a += nt;
@@ -357,7 +357,6 @@ void PeriodicValueFunction::grid_derivatives(const Vec& x, TerminalDerivatives& 
   if (x.size() != 2)
     throw make_error("PeriodicValueFunction: state has ", x.size(),
                      " entries, expected 2 (theta, thetadot)");
-  constexpr double kTwoPi = 6.283185307179586;
   // Central differences over kGridDerivativeNodes node spacings: the limited
   // interpolant is only piecewise smooth, and iLQR's quadratic model of V
   // should hold over its steps, not within one cell.
