@@ -162,7 +162,6 @@ muzero::TrainerOptions read_config(ConfigFile& file, const std::string& env, int
   ev.read("stop_when_solved", o.stop_when_solved);
 
   ConfigSection sp = root.section("selfplay");
-  o.selfplay_batch = muzero::kDefaultSelfPlayBatch;
   sp.read("batch", o.selfplay_batch, 1, muzero::kMaxSelfPlayBatch);
   int per_round = 0;
   sp.read("episodes_per_round", per_round, 0, 100000);

@@ -24,7 +24,7 @@ inline constexpr int kMaxEvalEpisodes = 100000;  // eval.episodes, eval --episod
 /// errors about the file itself (a directory, a device). `actors`: the
 /// self-play processes of the run (the MPI worker ranks, 1 without mpirun):
 /// selfplay.episodes_per_round = 0 (the default) means actors x
-/// selfplay.batch (default muzero::kDefaultSelfPlayBatch).
+/// selfplay.batch.
 muzero::TrainerOptions load_config(const std::string& path, const std::string& env,
                                    const std::string& flag, bool use_file, int actors = 1);
 

@@ -111,11 +111,11 @@ struct TrainerOptions {
   /// is cut into groups of this many consecutive episodes (the last group may
   /// be smaller; a round smaller than the batch is one group), and a group's
   /// episodes are played in lockstep on one process, each move one batched
-  /// search over the group's live trees (act_batch: in "mcts" mode one
-  /// search::BatchedPuct, one recurrent_inference_batch per simulation). The
+  /// search over the group's live trees (act_batch: one search::BatchedPuct
+  /// or BatchedGumbel, one recurrent_inference_batch per simulation). The
   /// episodes keep their own seeds, so the numbers equal those of serial play
   /// but for the batched inferences' rounding (the same as serial at 1, the
-  /// default here; `lookahead muzero train` defaults to kDefaultSelfPlayBatch).
+  /// default, chosen by measurement on CartPole-v1: docs/rl.md).
   /// Actors in other processes are dealt whole groups (SelfPlayActor::play
   /// cuts its orders the same way), so the numbers depend on this value and
   /// episodes_per_round, not on who played.
@@ -132,9 +132,6 @@ struct TrainerOptions {
   void validate() const;
 };
 
-/// The self-play batch `lookahead muzero train` uses by default (its
-/// `[selfplay] batch`), chosen by measurement on CartPole-v1 (docs/rl.md).
-inline constexpr int kDefaultSelfPlayBatch = 1;
 /// The largest TrainerOptions::selfplay_batch.
 inline constexpr int kMaxSelfPlayBatch = 1024;
 
