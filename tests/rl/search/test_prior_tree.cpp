@@ -64,6 +64,19 @@ class NanRewardModel final : public SearchModel {
   }
 };
 
+// A batched tree's result against the same search run alone: equal to the
+// last bit.
+void check_same_result(const SearchResult& r, const SearchResult& t) {
+  BOOST_TEST(r.action == t.action);
+  BOOST_TEST(r.visit_counts == t.visit_counts, boost::test_tools::per_element());
+  BOOST_TEST(r.q_values == t.q_values, boost::test_tools::per_element());
+  BOOST_TEST(r.policy == t.policy, boost::test_tools::per_element());
+  BOOST_TEST(r.root_prior == t.root_prior, boost::test_tools::per_element());
+  BOOST_TEST(r.root_value == t.root_value);
+  BOOST_TEST(r.nodes == t.nodes);
+  BOOST_TEST(r.max_depth == t.max_depth);
+}
+
 }  // namespace
 
 BOOST_AUTO_TEST_SUITE(rl_search_prior_tree)
@@ -149,13 +162,7 @@ BOOST_AUTO_TEST_CASE(batched_trees_equal_separate_searches) {
     const SearchResult r =
         alone.search_from_observation(model, observations[static_cast<std::size_t>(i)]);
     const SearchResult& t = together[static_cast<std::size_t>(i)];
-    BOOST_TEST(r.action == t.action);
-    BOOST_TEST(r.visit_counts == t.visit_counts, boost::test_tools::per_element());
-    BOOST_TEST(r.q_values == t.q_values, boost::test_tools::per_element());
-    BOOST_TEST(r.root_prior == t.root_prior, boost::test_tools::per_element());
-    BOOST_TEST(r.root_value == t.root_value);
-    BOOST_TEST(r.nodes == t.nodes);
-    BOOST_TEST(r.max_depth == t.max_depth);
+    check_same_result(r, t);
   }
   BOOST_CHECK_THROW(
       batched.search_from_observations(batched_model, std::span(observations).first(2)), Error);
@@ -188,13 +195,7 @@ BOOST_AUTO_TEST_CASE(batched_gumbel_trees_equal_separate_searches) {
     const SearchResult r =
         alone.search_from_observation(model, observations[static_cast<std::size_t>(i)]);
     const SearchResult& t = together[static_cast<std::size_t>(i)];
-    BOOST_TEST(r.action == t.action);
-    BOOST_TEST(r.visit_counts == t.visit_counts, boost::test_tools::per_element());
-    BOOST_TEST(r.q_values == t.q_values, boost::test_tools::per_element());
-    BOOST_TEST(r.policy == t.policy, boost::test_tools::per_element());
-    BOOST_TEST(r.root_prior == t.root_prior, boost::test_tools::per_element());
-    BOOST_TEST(r.root_value == t.root_value);
-    BOOST_TEST(r.nodes == t.nodes);
+    check_same_result(r, t);
     BOOST_TEST(alone.root_stats().survivors == batched.root_stats(i).survivors,
                boost::test_tools::per_element());
   }
