@@ -29,8 +29,10 @@ set(LOOKAHEAD_PYTHON_INSTALL_DIR "lib/python3/dist-packages" CACHE STRING
 
 pybind11_add_module(lookahead_python MODULE
   src/module.cpp
+  src/convert.cpp
   src/errors.cpp
   src/mpc.cpp
+  src/solvers.cpp
   src/worlds.cpp)
 set_target_properties(lookahead_python PROPERTIES
   OUTPUT_NAME _lookahead

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include <lookahead/dynamics/error.hpp>
+#include <lookahead/dynamics/interrupt.hpp>
 
 namespace lookahead {
 
@@ -127,6 +128,7 @@ ClosedLoopResult run_closed_loop(Environment& env, MpcController& controller, in
   ClosedLoopResult r;
   r.states.push_back(env.state());
   for (int k = 0; k < max_steps; ++k) {
+    poll_interrupt();
     const auto t0 = std::chrono::steady_clock::now();
     const Vec u = controller.act(env.state());
     r.solve_seconds.push_back(

@@ -9,6 +9,7 @@ namespace lookahead::python {
 void bind_errors(pybind11::module_& m);
 void bind_worlds(pybind11::module_& m);
 void bind_mpc(pybind11::module_& m);
+void bind_solvers(pybind11::module_& m);
 void bind_dyna(pybind11::module_& m);
 
 }  // namespace lookahead::python

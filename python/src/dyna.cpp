@@ -16,6 +16,7 @@
 #include <lookahead/rl/tabular/shaping.hpp>
 
 #include "bindings.hpp"
+#include "interrupt.hpp"
 
 namespace py = pybind11;
 
@@ -81,7 +82,8 @@ py::dict dyna_train(const std::string& map, const std::string& maze, bool slippe
   c.validate();
   tabular::DynaRun run;
   {
-    py::gil_scoped_release release;
+    const InterruptScope interrupt;
+    const py::gil_scoped_release release;
     run = tabular::run_dyna(c);
   }
   const tabular::DynaSummary& s = run.summary;

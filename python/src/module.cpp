@@ -16,6 +16,7 @@ PYBIND11_MODULE(_lookahead, m) {
   lookahead::python::bind_errors(m);
   lookahead::python::bind_worlds(m);
   lookahead::python::bind_mpc(m);
+  lookahead::python::bind_solvers(m);
 #ifdef LOOKAHEAD_HAVE_RL_TABULAR
   lookahead::python::bind_dyna(m);
 #endif

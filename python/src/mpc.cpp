@@ -16,8 +16,10 @@
 #include <lookahead/dynamics/error.hpp>
 #include <lookahead/mpc/mpc_controller.hpp>
 #include <lookahead/mpc/pendulum_mpc.hpp>
+#include <lookahead/mpc/terminal_value.hpp>
 
 #include "bindings.hpp"
+#include "interrupt.hpp"
 
 namespace py = pybind11;
 
@@ -49,9 +51,12 @@ class PendulumMpc {
  public:
   PendulumMpc(const std::string& solver, int horizon, std::optional<int> iterations,
               std::optional<double> eps, std::optional<int> samples, const std::string& model,
-              const std::string& plant, std::uint64_t seed)
-      : config_(make_config(solver, horizon, iterations, eps, samples, model, plant, seed)),
-        controller_(pendulum_mpc_problem(config_, &report_), make_solver(config_.solver)) {}
+              const std::string& plant, std::uint64_t seed, const std::string& terminal_value,
+              int cold_start_iterations, int switch_restarts)
+      : config_(make_config(solver, horizon, iterations, eps, samples, model, plant, seed,
+                            terminal_value, cold_start_iterations, switch_restarts)),
+        controller_(pendulum_mpc_problem(config_, &report_), make_solver(config_.solver),
+                    options(config_)) {}
 
   double act(py::handle state) {
     const Vec x = pendulum_state(state, "state");
@@ -69,13 +74,73 @@ class PendulumMpc {
     const Vec x0 = pendulum_state(init, "init");
     ClosedLoopResult r;
     {
-      py::gil_scoped_release release;
+      const InterruptScope interrupt;
+      const py::gil_scoped_release release;
       TimeLimit env(make_pendulum_plant(config_), steps);
       env.reset(config_.seed);
       env.set_state(x0);
       controller_.reset();
       r = run_closed_loop(env, controller_, steps);
     }
+    return episode_dict(r);
+  }
+
+  // `episodes` closed loops of `steps` steps on `threads` threads, as
+  // `lookahead mpc --batch`: episode 0 from `init`, episode i > 0 from the
+  // plant's reset(seed + i); each with its own controller (the model of this
+  // one, fitted again for a learned model from the same data).
+  py::dict run_batch(py::handle init, int steps, int episodes, int threads) {
+    if (steps < 1 || steps > 10000000)
+      throw make_error("PendulumMpc.run_batch: steps = ", steps, " must be in [1, 10000000]");
+    if (episodes < 1 || episodes > 100000)
+      throw make_error("PendulumMpc.run_batch: episodes = ", episodes, " must be in [1, 100000]");
+    if (threads < 1 || threads > 256)
+      throw make_error("PendulumMpc.run_batch: threads = ", threads, " must be in [1, 256]");
+    PendulumMpcConfig c = config_;
+    c.init = pendulum_state(init, "init");
+    c.steps = steps;
+    c.batch = episodes;
+    c.threads = threads;
+    c.validate();
+    PendulumMpcRun run;
+    {
+      const InterruptScope interrupt;
+      const py::gil_scoped_release release;
+      run = run_pendulum_mpc(c);
+    }
+    py::list list;
+    py::array_t<double> totals(static_cast<py::ssize_t>(run.episodes.size()));
+    for (std::size_t i = 0; i < run.episodes.size(); ++i) {
+      list.append(episode_dict(run.episodes[i]));
+      totals.mutable_at(static_cast<py::ssize_t>(i)) = run.episodes[i].total_reward;
+    }
+    py::dict out;
+    out["episodes"] = list;
+    out["total_rewards"] = totals;
+    out["total_reward_mean"] = run.batch_reward_mean;
+    out["problems_per_second"] = run.problems_per_second;
+    out["wall_seconds"] = run.wall_seconds;
+    return out;
+  }
+
+  void reset() { controller_.reset(); }
+  std::string solver_name() { return controller_.solver().name(); }
+  int horizon() const { return config_.horizon; }
+  py::dict learned_model() const {
+    py::dict d;
+    if (!is_learned(config_.model)) return d;
+    d["samples"] = report_.samples;
+    d["one_step_rmse"] = report_.one_step_rmse;
+    d["multi_step_rmse_20"] = report_.multi_step_rmse;
+    if (config_.model == PendulumModel::LearnedParams) {
+      d["g"] = report_.g;
+      d["l"] = report_.l;
+    }
+    return d;
+  }
+
+ private:
+  static py::dict episode_dict(const ClosedLoopResult& r) {
     const auto n = static_cast<py::ssize_t>(r.actions.size());
     py::array_t<double> states({n + 1, py::ssize_t{2}});
     py::array_t<double> actions(n), rewards(n), solve_seconds(n);
@@ -102,27 +167,12 @@ class PendulumMpc {
     return out;
   }
 
-  void reset() { controller_.reset(); }
-  std::string solver_name() { return controller_.solver().name(); }
-  int horizon() const { return config_.horizon; }
-  py::dict learned_model() const {
-    py::dict d;
-    if (!is_learned(config_.model)) return d;
-    d["samples"] = report_.samples;
-    d["one_step_rmse"] = report_.one_step_rmse;
-    d["multi_step_rmse_20"] = report_.multi_step_rmse;
-    if (config_.model == PendulumModel::LearnedParams) {
-      d["g"] = report_.g;
-      d["l"] = report_.l;
-    }
-    return d;
-  }
-
- private:
   static PendulumMpcConfig make_config(const std::string& solver, int horizon,
                                        std::optional<int> iterations, std::optional<double> eps,
                                        std::optional<int> samples, const std::string& model,
-                                       const std::string& plant, std::uint64_t seed) {
+                                       const std::string& plant, std::uint64_t seed,
+                                       const std::string& terminal_value, int cold_start_iterations,
+                                       int switch_restarts) {
     PendulumMpcConfig c;
     c.solver.name = solver;
     c.solver.iterations = iterations;
@@ -133,8 +183,21 @@ class PendulumMpc {
     c.model = parse_pendulum_model(model, "model");
     c.plant = parse_pendulum_plant(plant, "plant");
     c.seed = seed;
+    if (!terminal_value.empty())
+      c.terminal_value = std::make_shared<PeriodicValueFunction>(
+          PeriodicValueFunction::load(terminal_value, pendulum_dynamics_tag()));
+    c.cold_start_iterations = cold_start_iterations;
+    c.switch_restarts = switch_restarts;
     c.validate();
     return c;
+  }
+
+  static MpcOptions options(const PendulumMpcConfig& c) {
+    MpcOptions o;
+    o.fill = c.fill;
+    o.switch_restarts = c.switch_restarts;
+    o.cold_start_iterations = c.cold_start_iterations;
+    return o;
   }
 
   PendulumMpcConfig config_;
@@ -147,11 +210,15 @@ class PendulumMpc {
 void bind_mpc(py::module_& m) {
   py::class_<PendulumMpc>(m, "PendulumMpc")
       .def(py::init<const std::string&, int, std::optional<int>, std::optional<double>,
-                    std::optional<int>, const std::string&, const std::string&, std::uint64_t>(),
+                    std::optional<int>, const std::string&, const std::string&, std::uint64_t,
+                    const std::string&, int, int>(),
            py::arg("solver"), py::arg("horizon"), py::arg("iterations"), py::arg("eps"),
-           py::arg("samples"), py::arg("model"), py::arg("plant"), py::arg("seed"))
+           py::arg("samples"), py::arg("model"), py::arg("plant"), py::arg("seed"),
+           py::arg("terminal_value"), py::arg("cold_start_iterations"), py::arg("switch_restarts"))
       .def("act", &PendulumMpc::act, py::arg("state"))
       .def("run", &PendulumMpc::run, py::arg("init"), py::arg("steps"))
+      .def("run_batch", &PendulumMpc::run_batch, py::arg("init"), py::arg("steps"),
+           py::arg("episodes"), py::arg("threads"))
       .def("reset", &PendulumMpc::reset)
       .def_property_readonly("solver_name", &PendulumMpc::solver_name)
       .def_property_readonly("horizon", &PendulumMpc::horizon)

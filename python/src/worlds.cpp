@@ -24,6 +24,7 @@
 #include <lookahead/dynamics/registry.hpp>
 
 #include "bindings.hpp"
+#include "convert.hpp"
 
 namespace py = pybind11;
 
@@ -36,62 +37,6 @@ using Params = std::map<std::string, double>;
 double param(const Params& params, const char* key, double fallback) {
   const auto it = params.find(key);
   return it == params.end() ? fallback : it->second;
-}
-
-std::string type_name(py::handle h) {
-  return py::str(py::type::handle_of(h).attr("__name__")).cast<std::string>();
-}
-
-std::string shape_text(const py::array& a) {
-  std::string out = "(";
-  for (py::ssize_t i = 0; i < a.ndim(); ++i) {
-    out += std::to_string(a.shape(i));
-    if (a.ndim() == 1 || i + 1 < a.ndim()) out += a.ndim() == 1 ? "," : ", ";
-  }
-  return out + ")";
-}
-
-// A real-valued vector of `size` entries from whatever array-like Python
-// passes: any integer or float dtype, shape (size,) or, for size 1, a scalar.
-// Anything else names `who`, `what` and the offending shape or type.
-Vec real_vector(py::handle value, Eigen::Index size, const std::string& who,
-                const std::string& what) {
-  py::array a = py::array::ensure(value);
-  if (!a) {
-    PyErr_Clear();
-    throw py::type_error(who + ": " + what + " must be an array of numbers, got " +
-                         type_name(value));
-  }
-  const char kind = a.dtype().kind();
-  if (kind != 'f' && kind != 'i' && kind != 'u')
-    throw py::type_error(who + ": " + what + " must hold real numbers, got dtype " +
-                         py::str(a.dtype()).cast<std::string>());
-  const bool scalar_ok = a.ndim() == 0 && size == 1;
-  if (!(a.ndim() == 1 && a.shape(0) == size) && !scalar_ok)
-    throw make_error(who, ": ", what, " has shape ", shape_text(a), ", expected (", size, ",)");
-  const auto d = py::array_t<double, py::array::forcecast>::ensure(a);
-  Vec v(size);
-  const double* data = d.data();
-  for (Eigen::Index i = 0; i < size; ++i) v(i) = data[i];
-  return v;
-}
-
-// An integer action or state index: int, numpy integer, 0-d integer array
-// (what operator.index accepts). Floats are refused, as Gymnasium's
-// Discrete.contains refuses them.
-long long integer_value(py::handle value, const std::string& who, const std::string& what) {
-  PyObject* index = PyNumber_Index(value.ptr());
-  if (index == nullptr) {
-    PyErr_Clear();
-    throw py::type_error(who + ": " + what + " must be an integer, got " + type_name(value) + " " +
-                         py::repr(value).cast<std::string>());
-  }
-  int overflow = 0;
-  const long long v = PyLong_AsLongLongAndOverflow(index, &overflow);
-  Py_DECREF(index);
-  if (overflow != 0)
-    throw make_error(who, ": ", what, " ", py::repr(value).cast<std::string>(), " is out of range");
-  return v;
 }
 
 enum class WorldKind { Pendulum, CartPole, FrozenLake };

@@ -8,6 +8,7 @@
 
 #include <lookahead/dynamics/csv.hpp>
 #include <lookahead/dynamics/error.hpp>
+#include <lookahead/dynamics/interrupt.hpp>
 
 #include "selfplay.hpp"
 
@@ -313,6 +314,7 @@ void Trainer::train_until_ratio(LogRow& row) {
   const auto reanalysed = static_cast<int>(
       std::lround(options_.reanalyse_fraction * static_cast<double>(options_.batch_size)));
   while (learner_.steps() < target) {
+    poll_interrupt();
     Batch batch = replay_.sample(options_.batch_size);
     if (reanalysed > 0)
       summary_.reanalysed_targets += reanalyse_value_targets(batch, replay_, networks_, reanalysed);
@@ -373,6 +375,7 @@ TrainerSummary Trainer::run() {
   };
   summary_.status = TrainerStatus::Running;
   for (;;) {
+    poll_interrupt();
     update_wall();
     if (options_.max_env_steps > 0 && summary_.env_steps >= options_.max_env_steps) {
       summary_.status = TrainerStatus::EnvStepLimit;

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include <lookahead/dynamics/error.hpp>
+#include <lookahead/dynamics/interrupt.hpp>
 #include <lookahead/rl/tabular/dyna_q.hpp>
 
 namespace lookahead::tabular {
@@ -60,6 +61,7 @@ TrainingResult train(TabularAgent& agent, Environment& env, const TrainOptions& 
   std::optional<int> first_goal;
   Vec action(1);
   for (int episode = 1; episode <= options.episodes; ++episode) {
+    poll_interrupt();
     EpisodeRecord record;
     record.episode = episode;
     int s = static_cast<int>(
