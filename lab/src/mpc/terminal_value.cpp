@@ -116,6 +116,14 @@ std::vector<Finding> findings(const CsvTable& t, const std::vector<int>& ts, dou
     first = false;
   }
   q << ".";
+  // Whether a longer horizon with the grid value is ever worse than T = 10.
+  bool longer_no_worse = true;
+  for (const auto& row : t.rows)
+    if (row[kWithValue] == kGridValue && row[kHorizon] > T10 &&
+        (row[kCost0] > grid0 || row[kCost1] > grid1))
+      longer_no_worse = false;
+  q << " Every horizon longer than T = " << std::to_string(static_cast<int>(T10)) << " was "
+    << (longer_no_worse ? "no worse" : "worse somewhere") << " than it from both starts.";
   out.push_back(q.done());
   return out;
 }
@@ -163,6 +171,9 @@ ExperimentResult run(const ExperimentSettings& s) {
   // The first tick's own cap (0: lqr_iter): from hanging at rest a few
   // iterations leave the first plan undecided between the two swings.
   const int cold = static_cast<int>(s.number("cold_start_iter", 0));
+  // Bang-bang restarts per tick (0: off): with 2 iterations and 8 restarts
+  // the long horizons stop riding the torque limit during the swing-up.
+  const int restarts = static_cast<int>(s.number("switch_restarts", 0));
   const int total = static_cast<int>(ts.size()) * 3;
   int done = 0;
   for (int T : ts)
@@ -171,6 +182,7 @@ ExperimentResult run(const ExperimentSettings& s) {
       c.horizon = T;
       c.solver.iterations = iterations;
       c.cold_start_iterations = cold;
+      c.switch_restarts = restarts;
       if (with == kSplineValue) c.terminal_value = value;
       if (with == kGridValue) c.terminal_value = grid;
       const EpisodeMetrics m0 = run_pendulum_mpc(c).metrics;
@@ -227,6 +239,7 @@ ExperimentSpec make_spec() {
               lqr_iter_param(),
               {"cold_start_iter", "iLQR iterations of the first tick (0: lqr_iter)", 0, 100000,
                true, false},
+              {"switch_restarts", "bang-bang restarts per tick (0: off)", 0, 1000, true, false},
               {"grid_angles", "angle nodes of the grid value's DP", 8, 4096, true, false},
               {"grid_speeds", "speed nodes of the grid value's DP", 3, 4096, true, false}};
   const auto panel = [](const std::string& cost, const std::string& optimum,
