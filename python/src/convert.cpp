@@ -117,6 +117,35 @@ long long integer_value(py::handle value, const std::string& who, const std::str
   return v;
 }
 
+double param(const Params& params, const char* key, double fallback) {
+  const auto it = params.find(key);
+  return it == params.end() ? fallback : it->second;
+}
+
+PendulumParams pendulum_params(const Params& params) {
+  PendulumParams p;
+  p.g = param(params, "g", p.g);
+  p.m = param(params, "m", p.m);
+  p.l = param(params, "l", p.l);
+  p.dt = param(params, "dt", p.dt);
+  p.max_speed = param(params, "max_speed", p.max_speed);
+  p.max_torque = param(params, "max_torque", p.max_torque);
+  return p;
+}
+
+CartPoleParams cartpole_params(const Params& params) {
+  CartPoleParams p;
+  p.gravity = param(params, "gravity", p.gravity);
+  p.masscart = param(params, "masscart", p.masscart);
+  p.masspole = param(params, "masspole", p.masspole);
+  p.length = param(params, "length", p.length);
+  p.force_mag = param(params, "force_mag", p.force_mag);
+  p.tau = param(params, "tau", p.tau);
+  p.theta_threshold = param(params, "theta_threshold", p.theta_threshold);
+  p.x_threshold = param(params, "x_threshold", p.x_threshold);
+  return p;
+}
+
 py::array_t<double> rows_array(const std::vector<Vec>& rows, Eigen::Index dim) {
   const auto n = static_cast<py::ssize_t>(rows.size());
   py::array_t<double> out({n, static_cast<py::ssize_t>(dim)});

@@ -5,12 +5,15 @@
 // argument and the shape or type), integers the way operator.index takes
 // them, and numpy arrays of the results.
 
+#include <map>
 #include <string>
 #include <vector>
 
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <lookahead/dynamics/cartpole.hpp>
+#include <lookahead/dynamics/pendulum.hpp>
 #include <lookahead/dynamics/types.hpp>
 
 namespace lookahead::python {
@@ -37,6 +40,18 @@ std::vector<Vec> finite_rows(pybind11::handle value, Eigen::Index cols, std::siz
 /// An integer (int, numpy integer, 0-d integer array; floats are refused with
 /// TypeError).
 long long integer_value(pybind11::handle value, const std::string& who, const std::string& what);
+
+/// Keyword arguments of numbers, by name.
+using Params = std::map<std::string, double>;
+/// params[key], or `fallback` when it is not there.
+double param(const Params& params, const char* key, double fallback);
+/// Pendulum-v1's constants from keyword arguments (g, m, l, dt, max_speed,
+/// max_torque; the others keep Gymnasium's values). Names are the caller's
+/// to check; values are checked by validate() where the constants are used.
+PendulumParams pendulum_params(const Params& params);
+/// CartPole's constants likewise (gravity, masscart, masspole, length,
+/// force_mag, tau, theta_threshold, x_threshold).
+CartPoleParams cartpole_params(const Params& params);
 
 /// (n, dim) float64 array of n vectors of one size `dim` (n may be 0).
 pybind11::array_t<double> rows_array(const std::vector<Vec>& rows, Eigen::Index dim);

@@ -9,6 +9,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -49,8 +50,6 @@ namespace {
 constexpr int kMaxDimension = 1000;
 constexpr std::size_t kMaxBatch = 1000000;
 constexpr int kMaxThreads = 256;
-
-using Params = std::map<std::string, double>;
 
 py::array_t<double> vector_array(const Vec& v) {
   py::array_t<double> out(static_cast<py::ssize_t>(v.size()));
@@ -123,53 +122,27 @@ struct Dynamics {
   const PythonDynamics* python = nullptr;  // set for a Python callable
 };
 
-double take(Params& params, const char* key, double fallback) {
-  const auto it = params.find(key);
-  if (it == params.end()) return fallback;
-  const double v = it->second;
-  params.erase(it);
-  return v;
-}
-
-PendulumParams pendulum_params(const std::string& who, Params params) {
-  check_parameter_names(who, params, {"g", "m", "l", "dt", "max_speed", "max_torque"});
-  PendulumParams p;
-  p.g = take(params, "g", p.g);
-  p.m = take(params, "m", p.m);
-  p.l = take(params, "l", p.l);
-  p.dt = take(params, "dt", p.dt);
-  p.max_speed = take(params, "max_speed", p.max_speed);
-  p.max_torque = take(params, "max_torque", p.max_torque);
-  p.validate();
-  return p;
-}
-
 Dynamics builtin_dynamics(const std::string& name, const Params& params) {
   if (name == "pendulum") {
-    return {std::make_shared<GymPendulumDynamics>(pendulum_params("pendulum dynamics", params))};
+    check_parameter_names("pendulum dynamics", params,
+                          {"g", "m", "l", "dt", "max_speed", "max_torque"});
+    const PendulumParams p = pendulum_params(params);
+    p.validate();
+    return {std::make_shared<GymPendulumDynamics>(p)};
   }
   if (name == "pendulum-cvode") {
     check_parameter_names("pendulum-cvode dynamics", params, {"g", "m", "l", "dt"});
-    Params p = params;
-    GymPendulumOdeParams ode;
-    ode.g = take(p, "g", ode.g);
-    ode.m = take(p, "m", ode.m);
-    ode.l = take(p, "l", ode.l);
-    const double dt = take(p, "dt", 0.05);
+    const PendulumParams p = pendulum_params(params);
+    const GymPendulumOdeParams ode{.g = p.g, .m = p.m, .l = p.l};
     ode.validate();
-    return {std::make_shared<CvodeDynamics>(std::make_shared<GymPendulumOde>(ode), dt)};
+    if (!(p.dt > 0) || !std::isfinite(p.dt))
+      throw make_error("pendulum-cvode dynamics: dt = ", p.dt, " must be finite and > 0");
+    return {std::make_shared<CvodeDynamics>(std::make_shared<GymPendulumOde>(ode), p.dt)};
   }
   if (name == "cartpole") {
     check_parameter_names("cartpole dynamics", params,
                           {"gravity", "masscart", "masspole", "length", "force_mag", "tau"});
-    Params p = params;
-    CartPoleParams c;
-    c.gravity = take(p, "gravity", c.gravity);
-    c.masscart = take(p, "masscart", c.masscart);
-    c.masspole = take(p, "masspole", c.masspole);
-    c.length = take(p, "length", c.length);
-    c.force_mag = take(p, "force_mag", c.force_mag);
-    c.tau = take(p, "tau", c.tau);
+    const CartPoleParams c = cartpole_params(params);
     c.validate();
     return {std::make_shared<CartPoleDynamics>(c)};
   }

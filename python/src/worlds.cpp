@@ -32,13 +32,6 @@ namespace lookahead::python {
 
 namespace {
 
-using Params = std::map<std::string, double>;
-
-double param(const Params& params, const char* key, double fallback) {
-  const auto it = params.find(key);
-  return it == params.end() ? fallback : it->second;
-}
-
 enum class WorldKind { Pendulum, CartPole, FrozenLake };
 
 // One world and, when it has one, its time limit. `inner_` points into
@@ -181,14 +174,8 @@ class World {
 
 World make_pendulum(const Params& params, int time_limit) {
   check_parameter_names("Pendulum-v1", params, parameter_names("pendulum"));
-  PendulumParams p;
-  p.g = param(params, "g", p.g);
-  p.m = param(params, "m", p.m);
-  p.l = param(params, "l", p.l);
-  p.dt = param(params, "dt", p.dt);
-  p.max_speed = param(params, "max_speed", p.max_speed);
-  p.max_torque = param(params, "max_torque", p.max_torque);
-  return World(std::make_unique<PendulumEnv>(p), WorldKind::Pendulum, time_limit);
+  return World(std::make_unique<PendulumEnv>(pendulum_params(params)), WorldKind::Pendulum,
+               time_limit);
 }
 
 World make_cartpole(const std::string& id, const Params& params, bool sutton_barto_reward,
@@ -196,15 +183,7 @@ World make_cartpole(const std::string& id, const Params& params, bool sutton_bar
   if (id != "CartPole-v1" && id != "CartPole-v0")
     throw make_error("unknown CartPole id '", id, "' (valid: CartPole-v1, CartPole-v0)");
   check_parameter_names(id, params, parameter_names("cartpole"));
-  CartPoleParams p;
-  p.gravity = param(params, "gravity", p.gravity);
-  p.masscart = param(params, "masscart", p.masscart);
-  p.masspole = param(params, "masspole", p.masspole);
-  p.length = param(params, "length", p.length);
-  p.force_mag = param(params, "force_mag", p.force_mag);
-  p.tau = param(params, "tau", p.tau);
-  p.theta_threshold = param(params, "theta_threshold", p.theta_threshold);
-  p.x_threshold = param(params, "x_threshold", p.x_threshold);
+  CartPoleParams p = cartpole_params(params);
   p.sutton_barto_reward = sutton_barto_reward;
   return World(std::make_unique<CartPoleEnv>(p, id), WorldKind::CartPole, time_limit);
 }
