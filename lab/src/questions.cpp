@@ -52,6 +52,9 @@ const std::vector<Claim>& claims() {
       {"slippery-model-wrong",
        "on the slippery lake the deterministic model is wrong and success falls"},
       {"slippery-shrink-n", "shrinking n when the model keeps changing limits the damage"},
+      {"slippery-more-planning-worse",
+       "with the deterministic model unchanged, more planning on the slippery lake is worse (the "
+       "official answer)"},
       {"slippery-target",
        "the issue's slippery 8x8 target: greedy success >= 0.89 within 2000 episodes (median of "
        "10 seeds)"},
@@ -309,7 +312,8 @@ const std::vector<Question>& questions() {
          "2",
          "What happens when training on the slippery lake with the deterministic algorithm "
          "unchanged?",
-         {"slippery-model-wrong", "slippery-shrink-n", "slippery-target", "slippery-time-aware"}},
+         {"slippery-model-wrong", "slippery-more-planning-worse", "slippery-shrink-n",
+          "slippery-target", "slippery-time-aware"}},
         {"2.3",
          2,
          "3",

@@ -22,8 +22,9 @@ using lookahead::test::run_registered;
 
 namespace {
 
-const std::vector<std::string> names{"dyna-planning", "dyna-maze",         "dyna-ps-maze",
-                                     "dyna-slippery", "dyna-improvements", "dyna-changing-maze"};
+const std::vector<std::string> names{
+    "dyna-planning",     "dyna-maze",          "dyna-ps-maze",          "dyna-slippery",
+    "dyna-improvements", "dyna-changing-maze", "dyna-slippery-planning"};
 
 ExperimentSettings tiny() {
   ExperimentSettings s;
