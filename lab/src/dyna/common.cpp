@@ -49,6 +49,23 @@ std::vector<tabular::DynaRun> run_variants(const ExperimentSettings& s,
   return runs;
 }
 
+CsvTable median_greedy_success_curves(const std::vector<Variant>& variants,
+                                      const std::vector<tabular::DynaRun>& runs, int episodes) {
+  CsvTable curves;
+  curves.header = {"episode"};
+  for (const auto& v : variants) curves.header.push_back("greedy_success_" + v.label);
+  for (int ep = 0; ep < episodes; ++ep) {
+    std::vector<double> row{double(ep + 1)};
+    for (const tabular::DynaRun& r : runs) {
+      std::vector<std::optional<double>> g;
+      for (const auto& t : r.results) g.push_back(t.episodes[std::size_t(ep)].greedy_success);
+      row.push_back(tabular::median_or_never(g).value_or(0.0));
+    }
+    curves.rows.push_back(std::move(row));
+  }
+  return curves;
+}
+
 Maze load_maze(const std::string& name) {
   GridMazeEnv env = make_maze(name);
   tabular::TabularMdp mdp = tabular::TabularMdp::from_environment(env, env.num_states());

@@ -62,6 +62,11 @@ std::vector<tabular::DynaRun> run_variants(const ExperimentSettings& s,
                                            const tabular::DynaRunConfig& base,
                                            const std::vector<Variant>& variants);
 
+/// Per episode (rows), per variant (columns greedy_success_<label>): the
+/// median over seeds of the exact greedy success after that episode.
+CsvTable median_greedy_success_curves(const std::vector<Variant>& variants,
+                                      const std::vector<tabular::DynaRun>& runs, int episodes);
+
 /// A maze, its exact MDP (for the optimality check) and its shortest path.
 struct Maze {
   GridMazeEnv env;

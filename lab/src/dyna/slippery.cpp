@@ -103,18 +103,7 @@ ExperimentResult run(const ExperimentSettings& s) {
   const std::vector<dyna_common::Variant> variants = agents(base.planning);
   const std::vector<tabular::DynaRun> runs = dyna_common::run_variants(s, base, variants);
 
-  CsvTable curves;
-  curves.header = {"episode"};
-  for (const auto& v : variants) curves.header.push_back("greedy_success_" + v.label);
-  for (int ep = 0; ep < base.episodes; ++ep) {
-    std::vector<double> row{double(ep + 1)};
-    for (const tabular::DynaRun& r : runs) {
-      std::vector<std::optional<double>> g;
-      for (const auto& t : r.results) g.push_back(t.episodes[std::size_t(ep)].greedy_success);
-      row.push_back(tabular::median_or_never(g).value_or(0.0));
-    }
-    curves.rows.push_back(std::move(row));
-  }
+  CsvTable curves = dyna_common::median_greedy_success_curves(variants, runs, base.episodes);
   CsvTable sum;
   sum.header = {"final_success_median", "final_success_q1", "final_success_q3", "n1_median",
                 "total_updates",        "wall_seconds"};

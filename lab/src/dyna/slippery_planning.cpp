@@ -48,18 +48,7 @@ ExperimentResult run(const ExperimentSettings& s) {
   const std::vector<tabular::DynaRun> runs = dyna_common::run_variants(s, base, variants);
 
   const std::size_t nv = variants.size();
-  CsvTable curves;
-  curves.header = {"episode"};
-  for (const auto& v : variants) curves.header.push_back("greedy_success_" + v.label);
-  for (int ep = 0; ep < base.episodes; ++ep) {
-    std::vector<double> row{double(ep + 1)};
-    for (const tabular::DynaRun& r : runs) {
-      std::vector<std::optional<double>> g;
-      for (const auto& t : r.results) g.push_back(t.episodes[std::size_t(ep)].greedy_success);
-      row.push_back(tabular::median_or_never(g).value_or(0.0));
-    }
-    curves.rows.push_back(std::move(row));
-  }
+  CsvTable curves = dyna_common::median_greedy_success_curves(variants, runs, base.episodes);
   // Per seed: the final exact greedy success and its mean over all episodes.
   std::vector<std::vector<double>> finals(nv), means(nv);
   for (std::size_t k = 0; k < nv; ++k)
