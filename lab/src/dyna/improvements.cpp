@@ -71,6 +71,7 @@ std::vector<dyna_common::Variant> variants() {
        [](C& c) { c.shaping = tabular::ShapingKind::PotentialGrid; }},
       {"hole penalty (changes task)", [](C& c) { c.shaping = tabular::ShapingKind::HolePenalty; }},
       {"step penalty (changes task)", [](C& c) { c.shaping = tabular::ShapingKind::StepPenalty; }},
+      {"notebook reward (changes task)", [](C& c) { c.shaping = tabular::ShapingKind::Notebook; }},
       {"ps", [](C& c) { c.agent = tabular::DynaAgent::PrioritizedSweeping; }},
       {"ps optimistic",
        [](C& c) {
@@ -221,16 +222,16 @@ Finding n_over_time(const Compared& c) {
 }
 
 // The exact success probability of the optimal policy of the lake's task
-// with a step penalty (the shaped MDP solved by value iteration at the
-// agents' gamma): whether the penalty changes what is optimal, or only what
-// is learned.
-double step_penalty_optimum(double gamma) {
+// with the shaping `kind` (the shaped MDP solved by value iteration at the
+// agents' gamma): whether the new rewards change what is optimal, or only
+// what is learned.
+double shaped_task_optimum(tabular::ShapingKind kind, double gamma) {
   FrozenLakeOptions lake;
   lake.slippery = false;  // the experiment's lake
   const tabular::TabularMdp mdp =
       tabular::TabularMdp::from_frozen_lake(FrozenLakeEnv(FrozenLakeMap::named("8x8"), lake));
   tabular::ShapingOptions so;
-  so.kind = tabular::ShapingKind::StepPenalty;
+  so.kind = kind;
   so.gamma = gamma;
   const tabular::RewardShaping penalty(mdp, so);
   tabular::ValueIterationOptions vo;
@@ -243,6 +244,7 @@ Finding shaping(const Compared& c) {
   const tabular::DynaSummary& p = c.by.at("potential shaping");
   const tabular::DynaSummary& grid = c.by.at("potential shaping by grid distance (blind to holes)");
   const tabular::DynaSummary& step = c.by.at("step penalty (changes task)");
+  const tabular::DynaSummary& notebook = c.by.at("notebook reward (changes task)");
   FindingBuilder f;
   f << "Potential shaping (F = gamma Phi(s') - Phi(s), policy-preserving) with Phi = gamma^d, d "
        "the true shortest path around the holes (so Phi is V* of the lake: the answer given), "
@@ -254,7 +256,7 @@ Finding shaping(const Compared& c) {
     << num_or_never(f, "n1_grid", grid.n1_median) << " and the first optimal episode "
     << num_or_never(f, "first_optimal_grid", grid.first_optimal_episode_median)
     << ". A step penalty of 0.01 changes the rewards";
-  const double optimum = step_penalty_optimum(c.gamma);
+  const double optimum = shaped_task_optimum(tabular::ShapingKind::StepPenalty, c.gamma);
   if (optimum >= 1.0 - 1e-9)
     f << " but not what is optimal (its task's optimal policy still reaches the goal with "
          "probability "
@@ -265,7 +267,16 @@ Finding shaping(const Compared& c) {
   f << f.num("optimal_seeds_step_penalty", step.optimal_reached) << " of "
     << f.num("seeds", c.seeds)
     << " seeds end optimal: every tried action now looks worse than an untried one, and an "
-       "episode that ends in a hole costs less than a walk that has not yet found the goal.";
+       "episode that ends in a hole costs less than a walk that has not yet found the goal. "
+       "The homework notebook's rewards (-1 per step, +100 at the goal, -100 in a hole; the "
+       "optimum of that task reaches the goal with probability "
+    << f.num("notebook_optimum", shaped_task_optimum(tabular::ShapingKind::Notebook, c.gamma))
+    << ") give N1 " << num_or_never(f, "n1_notebook", notebook.n1_median)
+    << " and the first optimal episode "
+    << num_or_never(f, "first_optimal_notebook", notebook.first_optimal_episode_median) << " ("
+    << f.num("optimal_seeds_notebook", notebook.optimal_reached)
+    << " seeds optimal): -1 per step makes untried actions look better than tried ones, and a "
+       "hole now costs more than any walk.";
   f.add(c.earlier("log_first_gain",
                   "ln(first optimal episode), plain minus potential shaping (seed mean)",
                   "potential shaping"));

@@ -24,10 +24,18 @@ void ShapingOptions::validate() const {
   if (!(goal_scale > 0.0) || !std::isfinite(goal_scale)) {
     throw make_error("ShapingOptions: goal_scale = ", goal_scale, " must be finite and > 0");
   }
+  if (!(step_cost >= 0.0) || !std::isfinite(step_cost)) {
+    throw make_error("ShapingOptions: step_cost = ", step_cost, " must be finite and >= 0");
+  }
+  if (!(terminal_reward >= 0.0) || !std::isfinite(terminal_reward)) {
+    throw make_error("ShapingOptions: terminal_reward = ", terminal_reward,
+                     " must be finite and >= 0");
+  }
 }
 
 std::vector<std::string> shaping_names() {
-  return {"none", "potential", "potential-grid", "step-penalty", "hole-penalty", "scaled-goal"};
+  return {"none",         "potential",   "potential-grid", "step-penalty",
+          "hole-penalty", "scaled-goal", "notebook"};
 }
 
 std::string to_string(ShapingKind kind) {
@@ -44,14 +52,16 @@ std::string to_string(ShapingKind kind) {
       return "hole-penalty";
     case ShapingKind::ScaledGoal:
       return "scaled-goal";
+    case ShapingKind::Notebook:
+      return "notebook";
   }
   return "unknown";
 }
 
 ShapingKind shaping_from_string(const std::string& name) {
-  for (const ShapingKind k :
-       {ShapingKind::None, ShapingKind::Potential, ShapingKind::PotentialGrid,
-        ShapingKind::StepPenalty, ShapingKind::HolePenalty, ShapingKind::ScaledGoal}) {
+  for (const ShapingKind k : {ShapingKind::None, ShapingKind::Potential, ShapingKind::PotentialGrid,
+                              ShapingKind::StepPenalty, ShapingKind::HolePenalty,
+                              ShapingKind::ScaledGoal, ShapingKind::Notebook}) {
     if (to_string(k) == name) return k;
   }
   throw make_error("unknown shaping '", name, "' (valid: ", join(shaping_names()), ")");
@@ -162,6 +172,11 @@ double RewardShaping::reward(const Experience& e) const {
                  : e.reward;
     case ShapingKind::ScaledGoal:
       return e.terminated && goal_[next] ? e.reward * options_.goal_scale : e.reward;
+    case ShapingKind::Notebook:
+      // A terminal state's self-loop (an absorbing row of the MDP) earns nothing.
+      if (terminal_[static_cast<std::size_t>(e.state)]) return 0.0;
+      if (!e.terminated) return -options_.step_cost;
+      return goal_[next] ? options_.terminal_reward : -options_.terminal_reward;
   }
   return e.reward;
 }

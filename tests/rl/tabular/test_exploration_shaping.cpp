@@ -253,6 +253,18 @@ BOOST_AUTO_TEST_CASE(non_potential_shaping_changes_the_task) {
   so.kind = ShapingKind::ScaledGoal;
   const RewardShaping scaled(lake.mdp, so);
   BOOST_TEST(scaled.reward({14, 2, 1.0, 15, true}) == 10.0);
+  // The notebook's rewards replace the lake's: -1 a step, +-100 at the end,
+  // nothing on a terminal state's own loop.
+  so.kind = ShapingKind::Notebook;
+  BOOST_TEST(changes_task(so.kind));
+  BOOST_TEST(to_string(shaping_from_string("notebook")) == "notebook");
+  const RewardShaping notebook(lake.mdp, so);
+  BOOST_TEST(notebook.reward({0, 2, 0.0, 1, false}) == -1.0);
+  BOOST_TEST(notebook.reward({4, 2, 0.0, 5, true}) == -100.0);
+  BOOST_TEST(notebook.reward({14, 2, 1.0, 15, true}) == 100.0);
+  BOOST_TEST(notebook.reward({5, 0, 0.0, 5, true}) == 0.0);
+  so.terminal_reward = -1.0;
+  BOOST_CHECK_THROW(so.validate(), Error);
   BOOST_CHECK_EXCEPTION(shaping_from_string("distance"), Error, [](const Error& e) {
     return names(e, "potential, potential-grid, step-penalty");
   });
