@@ -299,6 +299,11 @@ Finding n1_and_n2(const Sweep& w) {
     << ") to " << num_or_never(f, "n2_n" + hi_n, optional_of(n2[w.last()])) << " (n = " << hi_n
     << "): planning helps only once there is a reward to propagate: the model carries "
        "the one success back along the path.";
+  // Without planning the second goal still comes sooner than the first.
+  if (lo_n == "0" && std::isfinite(n1[0]) && std::isfinite(n2[0]))
+    f << " Even at n = 0 N2 is " << f.num("n2_over_n1_n0", n2[0] / n1[0])
+      << " of N1: the one backup of the first success makes stepping into the goal the greedy "
+         "action at the cell before it, where random tie-breaking chose it 1 time in 4.";
   // N1 flat: ln(N1 at the last n / at the first) within ln 1.1; N2 cut:
   // ln(N2 first / N2 last) above ln 5. Medians' errors from their quartiles.
   const int seeds = w.base.seeds;

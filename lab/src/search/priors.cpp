@@ -143,11 +143,20 @@ ExperimentResult run(const ExperimentSettings& s) {
     << f.num("uniform_few", lo[1]) << " under a uniform one and " << f.num("misleading_few", lo[3])
     << " under a misleading one; at " << f.num("sims_many", hi[0]) << " simulations "
     << f.num("good_many", hi[2]) << ", " << f.num("uniform_many", hi[1]) << " and "
-    << f.num("misleading_many", hi[3])
-    << ". The prior decides where the first simulations go; the values catch up only as the "
-       "visits grow. Closed loop the good prior succeeded "
-    << f.num("good_success", hi[5]) << ", uniform " << f.num("uniform_success", hi[4])
-    << ", misleading " << f.num("misleading_success", hi[6]) << " of the time.";
+    << f.num("misleading_many", hi[3]) << ". The prior decides where the first simulations go";
+  // How far the values pulled the misleading prior's share toward the
+  // uniform prior's between the fewest and the most simulations (numbers
+  // quoted above).
+  if (lo[1] - lo[3] > 1e-9) {
+    const double closed = (hi[3] - lo[3]) / (lo[1] - lo[3]);
+    f << (closed >= 0.5 ? ", and the values catch up: the misleading prior's share moved more "
+                          "than half the way to the uniform prior's"
+                        : ", and the values do not catch up at these counts: the misleading "
+                          "prior's share moved less than half the way to the uniform prior's");
+  }
+  f << ". Closed loop the good prior succeeded " << f.num("good_success", hi[5]) << ", uniform "
+    << f.num("uniform_success", hi[4]) << ", misleading " << f.num("misleading_success", hi[6])
+    << " of the time.";
   // Columns 1..3 are the priors 0 (uniform), 1 (good), 2 (misleading).
   f.add(mean_difference("good_vs_uniform",
                         "share under the good prior minus the uniform, at the fewest simulations",
