@@ -39,7 +39,7 @@ def train(map: str = "8x8", *, agent: str = "dyna", planning: int = 10,
         --help``); ``epsilon``, ``temperature``, ``bonus``, ``q0`` override the
         preset.
     shaping: ``"none"``, ``"potential"``, ``"potential-grid"``, ``"step-penalty"``,
-        ``"hole-penalty"``, ``"scaled-goal"``, ``"notebook"`` (-1 per step, +100 at
+        ``"hole-penalty"``, ``"scaled-goal"``, ``"step-terminal"`` (-1 per step, +100 at
         the goal, -100 in a hole).
     time_limit: ``"registered"`` (100 on 4x4, 200 otherwise), ``None`` (no
         limit) or a number of steps.

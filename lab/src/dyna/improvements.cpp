@@ -71,7 +71,8 @@ std::vector<dyna_common::Variant> variants() {
        [](C& c) { c.shaping = tabular::ShapingKind::PotentialGrid; }},
       {"hole penalty (changes task)", [](C& c) { c.shaping = tabular::ShapingKind::HolePenalty; }},
       {"step penalty (changes task)", [](C& c) { c.shaping = tabular::ShapingKind::StepPenalty; }},
-      {"notebook reward (changes task)", [](C& c) { c.shaping = tabular::ShapingKind::Notebook; }},
+      {"notebook reward (changes task)",
+       [](C& c) { c.shaping = tabular::ShapingKind::StepTerminal; }},
       {"ps", [](C& c) { c.agent = tabular::DynaAgent::PrioritizedSweeping; }},
       {"ps optimistic",
        [](C& c) {
@@ -270,7 +271,7 @@ Finding shaping(const Compared& c) {
        "episode that ends in a hole costs less than a walk that has not yet found the goal. "
        "The homework notebook's rewards (-1 per step, +100 at the goal, -100 in a hole; the "
        "optimum of that task reaches the goal with probability "
-    << f.num("notebook_optimum", shaped_task_optimum(tabular::ShapingKind::Notebook, c.gamma))
+    << f.num("notebook_optimum", shaped_task_optimum(tabular::ShapingKind::StepTerminal, c.gamma))
     << ") give N1 " << num_or_never(f, "n1_notebook", notebook.n1_median)
     << " and the first optimal episode "
     << num_or_never(f, "first_optimal_notebook", notebook.first_optimal_episode_median) << " ("

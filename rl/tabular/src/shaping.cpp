@@ -35,7 +35,7 @@ void ShapingOptions::validate() const {
 
 std::vector<std::string> shaping_names() {
   return {"none",         "potential",   "potential-grid", "step-penalty",
-          "hole-penalty", "scaled-goal", "notebook"};
+          "hole-penalty", "scaled-goal", "step-terminal"};
 }
 
 std::string to_string(ShapingKind kind) {
@@ -52,8 +52,8 @@ std::string to_string(ShapingKind kind) {
       return "hole-penalty";
     case ShapingKind::ScaledGoal:
       return "scaled-goal";
-    case ShapingKind::Notebook:
-      return "notebook";
+    case ShapingKind::StepTerminal:
+      return "step-terminal";
   }
   return "unknown";
 }
@@ -61,7 +61,7 @@ std::string to_string(ShapingKind kind) {
 ShapingKind shaping_from_string(const std::string& name) {
   for (const ShapingKind k : {ShapingKind::None, ShapingKind::Potential, ShapingKind::PotentialGrid,
                               ShapingKind::StepPenalty, ShapingKind::HolePenalty,
-                              ShapingKind::ScaledGoal, ShapingKind::Notebook}) {
+                              ShapingKind::ScaledGoal, ShapingKind::StepTerminal}) {
     if (to_string(k) == name) return k;
   }
   throw make_error("unknown shaping '", name, "' (valid: ", join(shaping_names()), ")");
@@ -172,7 +172,7 @@ double RewardShaping::reward(const Experience& e) const {
                  : e.reward;
     case ShapingKind::ScaledGoal:
       return e.terminated && goal_[next] ? e.reward * options_.goal_scale : e.reward;
-    case ShapingKind::Notebook:
+    case ShapingKind::StepTerminal:
       // A terminal state's self-loop (an absorbing row of the MDP) earns nothing.
       if (terminal_[static_cast<std::size_t>(e.state)]) return 0.0;
       if (!e.terminated) return -options_.step_cost;

@@ -253,11 +253,11 @@ BOOST_AUTO_TEST_CASE(non_potential_shaping_changes_the_task) {
   so.kind = ShapingKind::ScaledGoal;
   const RewardShaping scaled(lake.mdp, so);
   BOOST_TEST(scaled.reward({14, 2, 1.0, 15, true}) == 10.0);
-  // The notebook's rewards replace the lake's: -1 a step, +-100 at the end,
+  // The new rewards's rewards replace the lake's: -1 a step, +-100 at the end,
   // nothing on a terminal state's own loop.
-  so.kind = ShapingKind::Notebook;
+  so.kind = ShapingKind::StepTerminal;
   BOOST_TEST(changes_task(so.kind));
-  BOOST_TEST(to_string(shaping_from_string("notebook")) == "notebook");
+  BOOST_TEST(to_string(shaping_from_string("step-terminal")) == "step-terminal");
   const RewardShaping notebook(lake.mdp, so);
   BOOST_TEST(notebook.reward({0, 2, 0.0, 1, false}) == -1.0);
   BOOST_TEST(notebook.reward({4, 2, 0.0, 5, true}) == -100.0);

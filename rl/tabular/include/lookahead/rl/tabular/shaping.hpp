@@ -32,10 +32,10 @@ enum class ShapingKind {
   /// The goal reward multiplied by `goal_scale` (changes the task's numbers;
   /// with 0/1 rewards and gamma < 1 it only rescales Q).
   ScaledGoal,
-  /// The homework notebook's reward in place of the lake's: -step_cost on
-  /// every step that does not end the episode, +terminal_reward on entering
-  /// a goal, -terminal_reward on entering a hole (changes the task).
-  Notebook,
+  /// New rewards in place of the lake's: -step_cost on every step that
+  /// does not end the episode, +terminal_reward on entering a goal,
+  /// -terminal_reward on entering a hole (changes the task).
+  StepTerminal,
 };
 
 struct ShapingOptions {
@@ -46,8 +46,8 @@ struct ShapingOptions {
   double step_penalty = 0.01;      ///< StepPenalty: >= 0
   double hole_penalty = 1.0;       ///< HolePenalty: >= 0
   double goal_scale = 10.0;        ///< ScaledGoal: > 0
-  double step_cost = 1.0;          ///< Notebook: >= 0
-  double terminal_reward = 100.0;  ///< Notebook: >= 0
+  double step_cost = 1.0;          ///< StepTerminal: >= 0
+  double terminal_reward = 100.0;  ///< StepTerminal: >= 0
   /// PotentialGrid: the grid's width (states are row-major cells); 0 = unknown.
   int grid_columns = 0;
   /// Throws Error naming the bad field and its value.
@@ -55,7 +55,7 @@ struct ShapingOptions {
 };
 
 /// "none", "potential", "potential-grid", "step-penalty", "hole-penalty", "scaled-goal",
-/// "notebook".
+/// "step-terminal".
 std::vector<std::string> shaping_names();
 std::string to_string(ShapingKind kind);
 /// Parses shaping_names(); throws Error listing the valid ones otherwise.
