@@ -35,8 +35,7 @@ namespace lookahead::cli {
 
 namespace {
 
-const std::vector<std::string> kEnvNames = {"cartpole", "cartpole-v0", "frozenlake",
-                                            "frozenlake8x8"};
+const std::vector<std::string>& kEnvNames = muzero::muzero_environment_names();
 
 // --max-memory: the GiB a run may hold by its pre-flight estimate, as the
 // other commands' (the built-in CartPole configuration needs about 0.03).
@@ -44,21 +43,14 @@ constexpr double kDefaultMaxMemoryGib = 4.0;
 // eval: episodes x steps x simulations, about a day at a few microseconds each.
 constexpr double kMaxEvalSimulations = 1e10;
 
-// What `muzero train` writes into its --out directory. The marker says the
-// directory is a run of this program: train refuses any other non-empty
-// directory, so a user's files are never replaced.
-constexpr const char* kRunMarker = ".lookahead-run";
-constexpr const char* kRunMarkerText = "kind = \"lookahead muzero train\"\nformat = 1\n";
-// checkpoint.bin and log.csv are the trainer's (rl/muzero checkpoint.cpp),
-// config.toml and run.toml what eval rebuilds the run from.
-const std::vector<std::string> kRunFiles = {"checkpoint.bin", "log.csv", "config.toml", "run.toml"};
+// What `muzero train` writes into its --out directory (rl/muzero config.hpp):
+// the marker says the directory is a run of this program, so train refuses
+// any other non-empty directory and a user's files are never replaced.
+using muzero::kRunMarker;
+using muzero::kRunMarkerText;
 
 std::unique_ptr<Environment> build_env(const std::string& name) {
-  EnvSpec spec;
-  spec.name = name;
-  // FrozenLake's observation is the state index; the networks get it one-hot.
-  spec.one_hot = name == "frozenlake" || name == "frozenlake8x8";
-  return make_environment(spec);
+  return muzero::make_muzero_environment(name);
 }
 
 nlohmann::json optional_json(const std::optional<std::int64_t>& v) {
@@ -168,53 +160,8 @@ void check_run_memory(const muzero::TrainerOptions& o, const Environment& env, i
 
 // -------------------------------------------------------- run directories
 
-// Error unless `out` may be a MuZero run directory: absent, empty, or marked
-// by an earlier `muzero train` (.lookahead-run). A directory written before
-// the marker existed (nothing but the run's own files, a checkpoint among
-// them) is a run too: --resume continues it, and without --resume its
-// checkpoint is refused as any run's is. Anything else is someone's
-// directory: it is refused, naming its first file, so nothing of theirs is
-// replaced.
 void check_run_directory(const std::string& out) {
-  namespace fs = std::filesystem;
-  check_output_directory("--out", out);
-  std::error_code ec;
-  if (!fs::exists(out, ec)) return;
-  std::vector<std::string> names;
-  fs::directory_iterator it(out, ec), end;
-  for (; !ec && it != end; it.increment(ec)) names.push_back(it->path().filename().string());
-  if (ec) throw make_error("--out: cannot list '", out, "': ", ec.message());
-  std::sort(names.begin(), names.end());
-  if (names.empty()) return;
-  if (std::find(names.begin(), names.end(), kRunMarker) != names.end()) {
-    const std::string marker = (fs::path(out) / kRunMarker).string();
-    std::string text;
-    std::error_code kind;
-    if (fs::is_regular_file(fs::symlink_status(marker, kind))) {
-      try {
-        text = read_text_file(marker);
-      } catch (const Error& e) {
-        throw make_error("--out: ", e.what());
-      }
-    }
-    if (text != kRunMarkerText)
-      throw make_error("--out: '", marker,
-                       "' is not the marker of a MuZero run of this format (expected: ",
-                       "kind = \"lookahead muzero train\", format = 1)");
-    return;
-  }
-  // A run's own file, or the temporary of one that a killed write left.
-  const auto own = [](const std::string& name) {
-    for (const std::string& f : kRunFiles)
-      if (name == f || name.rfind("." + f + ".tmp.", 0) == 0) return true;
-    return false;
-  };
-  const bool legacy = std::all_of(names.begin(), names.end(), own) &&
-                      std::find(names.begin(), names.end(), "checkpoint.bin") != names.end();
-  if (legacy) return;
-  throw make_error("--out: '", out, "' is not a MuZero run directory (it holds '", names.front(),
-                   "' and no ", kRunMarker,
-                   " marker); give a new or empty directory so nothing of yours is replaced");
+  muzero::check_run_directory(out, "--out");
 }
 
 // Error when the output `resolved` (of `flag`) is one of the run's files in
@@ -222,7 +169,7 @@ void check_run_directory(const std::string& out) {
 void refuse_run_file(const std::string& flag, const std::string& path, const std::string& resolved,
                      const std::string& dir, const std::string& dir_flag) {
   namespace fs = std::filesystem;
-  std::vector<std::string> files = kRunFiles;
+  std::vector<std::string> files = muzero::run_file_names();
   files.push_back(kRunMarker);
   for (const std::string& f : files) {
     std::error_code ec;
@@ -313,13 +260,9 @@ int run_train(const TrainArgs& a, const std::string& command_line) {
                      "directory");
   }
   // What eval needs to rebuild the run: the environment, the seed and the configuration.
-  std::ostringstream run;
-  run << "env = \"" << a.env << "\"\nseed = " << o.seed << "\n";
-  if (o.episodes_per_round != 1) run << "episodes_per_round = " << o.episodes_per_round << "\n";
-  if (o.selfplay_group() != 1) run << "selfplay_batch = " << o.selfplay_group() << "\n";
   start.set(marker, kRunMarkerText);
   start.set(config_copy, a.config_set ? read_text_file(a.config) : std::string());
-  start.set(run_file, run.str());
+  start.set(run_file, muzero::run_file_text(a.env, o));
   start.commit();
 
   const bool tty = ::isatty(2) == 1;
@@ -384,18 +327,6 @@ int run_eval(const EvalArgs& a, const std::string& command_line) {
   if (a.simulations && mode != muzero::ActingMode::Mcts && mode != muzero::ActingMode::Gumbel)
     throw make_error("--simulations: --search ", a.search,
                      " runs no simulations (only mcts and gumbel do)");
-  if (a.checkpoint.empty()) throw Error("--checkpoint: the path is empty");
-  std::error_code ec;
-  const auto kind = fs::status(a.checkpoint, ec).type();
-  if (kind != fs::file_type::not_found) {
-    if (ec) throw make_error("--checkpoint: cannot use '", a.checkpoint, "': ", ec.message());
-    if (kind != fs::file_type::directory)
-      throw make_error("--checkpoint: '", a.checkpoint,
-                       "' is not a directory (give a `muzero train --out` directory)");
-  }
-  const std::string run_path = (fs::path(a.checkpoint) / "run.toml").string();
-  if (fs::symlink_status(run_path, ec).type() == fs::file_type::not_found)
-    throw make_error("--checkpoint '", a.checkpoint, "': no run.toml (not a muzero train --out)");
   // The summary is checked before the work, and must not be one of the run's files.
   OutputSet outputs;
   std::optional<OutputSet::Handle> json;
@@ -403,32 +334,11 @@ int run_eval(const EvalArgs& a, const std::string& command_line) {
     json = outputs.add("--json", a.json);
     refuse_run_file("--json", a.json, outputs.resolved(*json), a.checkpoint, "--checkpoint");
   }
-  ConfigFile run = ConfigFile::load(run_path, "--checkpoint");
-  std::string env_name;
-  long long seed = 0;
-  run.root().read("env", env_name, kEnvNames);
-  // Whatever seed an earlier version wrote.
-  run.root().read("seed", seed, 0, std::numeric_limits<long long>::max());
-  // The round size and self-play batch the run trained with (each written
-  // when it was not 1).
-  int per_round = 1, batch = 1;
-  run.root().read("episodes_per_round", per_round, 1, 100000);
-  run.root().read("selfplay_batch", batch, 1, muzero::kMaxSelfPlayBatch);
-  run.finish();
-  const std::string config_path = (fs::path(a.checkpoint) / "config.toml").string();
-  // An empty config.toml is a run on the built-in configuration; anything
-  // else there (a link loop, a directory) is loaded and refused by name.
-  const auto config_kind = fs::symlink_status(config_path, ec).type();
-  const bool has_config =
-      config_kind != fs::file_type::not_found &&
-      !(config_kind == fs::file_type::regular && fs::file_size(config_path, ec) == 0);
-  muzero::TrainerOptions o = load_config(config_path, env_name, "--checkpoint", has_config);
-  o.seed = static_cast<std::uint64_t>(seed);
-  o.episodes_per_round = per_round;
-  o.selfplay_batch = batch;
+  const muzero::SavedRun saved = muzero::load_run(a.checkpoint, "--checkpoint");
+  const std::string& env_name = saved.env;
+  const muzero::TrainerOptions& o = saved.options;
   const auto env = build_env(env_name);
-  check_run_memory(o, *env, registered_time_limit(env_name), has_config ? config_path : run_path,
-                   a.max_memory_gib);
+  check_run_memory(o, *env, registered_time_limit(env_name), saved.source, a.max_memory_gib);
   muzero::Trainer trainer(*env, o);
   trainer.load_checkpoint(a.checkpoint);
   muzero::AgentOptions agent = o.agent;
@@ -482,6 +392,11 @@ int run_eval(const EvalArgs& a, const std::string& command_line) {
 }
 
 }  // namespace
+
+void check_muzero_config(const std::string& text, const std::string& source,
+                         const std::string& env) {
+  muzero::parse_trainer_config(text, source, env);
+}
 
 Runner add_muzero_command(CLI::App& app, const std::string& command_line) {
   auto* cmd = app.add_subcommand(

@@ -16,6 +16,7 @@ lookahead_add_module(dynamics
   src/output_set.cpp
   src/rollout.cpp
   src/cpu.cpp
+  src/config_file.cpp
   PUBLIC Eigen3::Eigen
   PRIVATE SUNDIALS::cvodes SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense
 )

@@ -8,5 +8,6 @@ lookahead_add_module(rl_muzero
   src/selfplay.cpp
   src/trainer.cpp
   src/checkpoint.cpp
+  src/config.cpp
   PUBLIC lookahead::rl_nn lookahead::rl_search
 )

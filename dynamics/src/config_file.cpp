@@ -1,4 +1,7 @@
-#include "config.hpp"
+// toml++ is compiled in header-only mode here (its default without the
+// pkg-config flags): the library then needs no toml++ at link time, and the
+// installed package none at all.
+#include <lookahead/dynamics/config_file.hpp>
 
 #include <algorithm>
 #include <cerrno>
@@ -15,7 +18,7 @@
 #include <lookahead/dynamics/csv.hpp>
 #include <lookahead/dynamics/error.hpp>
 
-namespace lookahead::cli {
+namespace lookahead {
 
 struct ConfigSection::Impl {
   std::string source;
@@ -295,4 +298,4 @@ void ConfigFile::finish() const {
                    join(unknown, "; "));
 }
 
-}  // namespace lookahead::cli
+}  // namespace lookahead

@@ -1,15 +1,19 @@
-// `lookahead muzero`'s configuration: muzero_config.hpp.
-#include "muzero_config.hpp"
+// MuZero's configuration file and run directories: config.hpp.
+#include <lookahead/rl/muzero/config.hpp>
 
+#include <algorithm>
 #include <cstdint>
+#include <filesystem>
+#include <limits>
+#include <sstream>
 #include <vector>
 
+#include <lookahead/dynamics/csv.hpp>
 #include <lookahead/dynamics/error.hpp>
+#include <lookahead/dynamics/output_set.hpp>
+#include <lookahead/dynamics/registry.hpp>
 
-#include "commands.hpp"
-#include "config.hpp"
-
-namespace lookahead::cli {
+namespace lookahead::muzero {
 
 namespace {
 
@@ -17,18 +21,13 @@ void read_ints(ConfigSection& s, const std::string& key, std::vector<int>& v, in
   if (s.has(key)) s.read(key, v, lo, hi);
 }
 
-// Reads every key of a MuZero configuration file into options that start
-// from muzero::default_trainer_options(env); unknown keys are errors.
-// `path` empty: the built-in configuration; `flag` names the file's origin
-// in errors about the file itself (a directory, a device).
-// `actors`: the self-play processes of this run (the MPI worker ranks, 1
-// without mpirun): selfplay.episodes_per_round = 0 (the default) means
-// actors x selfplay.batch (one batch per actor and round).
-muzero::TrainerOptions read_config(ConfigFile& file, const std::string& env, int actors) {
-  muzero::TrainerOptions o = muzero::default_trainer_options(env);
+}  // namespace
+
+TrainerOptions read_trainer_config(ConfigFile& file, const std::string& env, int actors) {
+  TrainerOptions o = default_trainer_options(env);
   ConfigSection root = file.root();
   long long seed = static_cast<long long>(o.seed);
-  root.read("seed", seed, 0, kMaxRunSeed);
+  root.read("seed", seed, 0, kMaxConfigSeed);
   o.seed = static_cast<std::uint64_t>(seed);
 
   ConfigSection net = root.section("network");
@@ -36,9 +35,9 @@ muzero::TrainerOptions read_config(ConfigFile& file, const std::string& env, int
   read_ints(net, "representation_hidden", o.networks.representation_hidden, 1, 4096);
   read_ints(net, "dynamics_hidden", o.networks.dynamics_hidden, 1, 4096);
   read_ints(net, "prediction_hidden", o.networks.prediction_hidden, 1, 4096);
-  std::string activation = muzero::to_string(o.networks.activation);
+  std::string activation = to_string(o.networks.activation);
   net.read("activation", activation, {"relu", "elu", "tanh"});
-  o.networks.activation = muzero::parse_activation(activation, "network.activation");
+  o.networks.activation = parse_activation(activation, "network.activation");
   net.read("layer_norm", o.networks.layer_norm);
   net.read("value_support", o.networks.value_support, 0, 1000);
   net.read("reward_support", o.networks.reward_support, 0, 1000);
@@ -72,8 +71,8 @@ muzero::TrainerOptions read_config(ConfigFile& file, const std::string& env, int
   tr.read("value_loss_weight", o.training.value_loss_weight, 0.0, 1e6);
   tr.read("reward_loss_weight", o.training.reward_loss_weight, 0.0, 1e6);
   tr.read("dynamics_gradient_scale", o.training.dynamics_gradient_scale, 0.0, 1.0);
-  tr.read("shards", o.training.shards, 1, muzero::kMaxTrainingShards);
-  tr.read("threads", o.training.threads, 1, muzero::kMaxTrainingShards);
+  tr.read("shards", o.training.shards, 1, kMaxTrainingShards);
+  tr.read("threads", o.training.threads, 1, kMaxTrainingShards);
   std::string schedule = o.training.schedule ? "cosine" : "constant";
   if (o.training.schedule && o.training.schedule->kind == nn::LrSchedule::Kind::Step)
     schedule = "step";
@@ -100,9 +99,9 @@ muzero::TrainerOptions read_config(ConfigFile& file, const std::string& env, int
   }
 
   ConfigSection ag = root.section("agent");
-  std::string search = muzero::acting_mode_name(o.agent.mode);
+  std::string search = acting_mode_name(o.agent.mode);
   ag.read("search", search, {"mcts", "gumbel", "naive", "policy"});
-  o.agent.mode = muzero::parse_acting_mode(search);
+  o.agent.mode = parse_acting_mode(search);
   ag.read("simulations", o.agent.puct.simulations, 1, kMaxSimulations);
   ag.read("c1", o.agent.puct.c1, 1e-9, 1e6);
   ag.read("c2", o.agent.puct.c2, 1e-9, 1e12);
@@ -118,9 +117,9 @@ muzero::TrainerOptions read_config(ConfigFile& file, const std::string& env, int
   o.search_precision = nn::parse_precision(precision, "agent.search_precision");
 
   ConfigSection te = root.section("temperature");
-  std::string by = muzero::schedule_by_name(o.temperature.by);
+  std::string by = schedule_by_name(o.temperature.by);
   te.read("by", by, {"episode", "training_step"});
-  o.temperature.by = muzero::parse_schedule_by(by);
+  o.temperature.by = parse_schedule_by(by);
   te.read("initial", o.temperature.initial, 0.0, 1e6);
   std::vector<int> thresholds;
   std::vector<double> values;
@@ -162,7 +161,7 @@ muzero::TrainerOptions read_config(ConfigFile& file, const std::string& env, int
   ev.read("stop_when_solved", o.stop_when_solved);
 
   ConfigSection sp = root.section("selfplay");
-  sp.read("batch", o.selfplay_batch, 1, muzero::kMaxSelfPlayBatch);
+  sp.read("batch", o.selfplay_batch, 1, kMaxSelfPlayBatch);
   int per_round = 0;
   sp.read("episodes_per_round", per_round, 0, 100000);
   if (per_round == 0) {
@@ -189,18 +188,134 @@ muzero::TrainerOptions read_config(ConfigFile& file, const std::string& env, int
   return o;
 }
 
-}  // namespace
-
-muzero::TrainerOptions load_config(const std::string& path, const std::string& env,
+TrainerOptions load_trainer_config(const std::string& path, const std::string& env,
                                    const std::string& flag, bool use_file, int actors) {
   ConfigFile file = use_file ? ConfigFile::load(path, flag) : ConfigFile();
-  return read_config(file, env, actors);
+  return read_trainer_config(file, env, actors);
 }
 
-void check_muzero_config(const std::string& text, const std::string& source,
-                         const std::string& env) {
+TrainerOptions parse_trainer_config(const std::string& text, const std::string& source,
+                                    const std::string& env, int actors) {
   ConfigFile file = ConfigFile::parse(text, source);
-  read_config(file, env, 1);
+  return read_trainer_config(file, env, actors);
 }
 
-}  // namespace lookahead::cli
+const std::vector<std::string>& muzero_environment_names() {
+  static const std::vector<std::string> names = {"cartpole", "cartpole-v0", "frozenlake",
+                                                 "frozenlake8x8"};
+  return names;
+}
+
+std::unique_ptr<Environment> make_muzero_environment(const std::string& name) {
+  const auto& names = muzero_environment_names();
+  if (std::find(names.begin(), names.end(), name) == names.end())
+    throw make_error("MuZero trains on a discrete world: env '", name,
+                     "' is not one (valid: ", join(names), ")");
+  EnvSpec spec;
+  spec.name = name;
+  // FrozenLake's observation is the state index; the networks get it one-hot.
+  spec.one_hot = name == "frozenlake" || name == "frozenlake8x8";
+  return make_environment(spec);
+}
+
+const std::vector<std::string>& run_file_names() {
+  // checkpoint.bin and log.csv are the trainer's (checkpoint.cpp), config.toml
+  // and run.toml what load_run rebuilds the run from.
+  static const std::vector<std::string> files = {"checkpoint.bin", "log.csv", "config.toml",
+                                                 "run.toml"};
+  return files;
+}
+
+void check_run_directory(const std::string& out, const std::string& flag) {
+  namespace fs = std::filesystem;
+  check_output_directory(flag, out);
+  std::error_code ec;
+  if (!fs::exists(out, ec)) return;
+  std::vector<std::string> names;
+  fs::directory_iterator it(out, ec), end;
+  for (; !ec && it != end; it.increment(ec)) names.push_back(it->path().filename().string());
+  if (ec) throw make_error(flag, ": cannot list '", out, "': ", ec.message());
+  std::sort(names.begin(), names.end());
+  if (names.empty()) return;
+  if (std::find(names.begin(), names.end(), kRunMarker) != names.end()) {
+    const std::string marker = (fs::path(out) / kRunMarker).string();
+    std::string text;
+    std::error_code kind;
+    if (fs::is_regular_file(fs::symlink_status(marker, kind))) {
+      try {
+        text = read_text_file(marker);
+      } catch (const Error& e) {
+        throw make_error(flag, ": ", e.what());
+      }
+    }
+    if (text != kRunMarkerText)
+      throw make_error(flag, ": '", marker,
+                       "' is not the marker of a MuZero run of this format (expected: ",
+                       "kind = \"lookahead muzero train\", format = 1)");
+    return;
+  }
+  // A run's own file, or the temporary of one that a killed write left.
+  const auto own = [](const std::string& name) {
+    for (const std::string& f : run_file_names())
+      if (name == f || name.rfind("." + f + ".tmp.", 0) == 0) return true;
+    return false;
+  };
+  const bool legacy = std::all_of(names.begin(), names.end(), own) &&
+                      std::find(names.begin(), names.end(), "checkpoint.bin") != names.end();
+  if (legacy) return;
+  throw make_error(flag, ": '", out, "' is not a MuZero run directory (it holds '", names.front(),
+                   "' and no ", kRunMarker,
+                   " marker); give a new or empty directory so nothing of yours is replaced");
+}
+
+std::string run_file_text(const std::string& env, const TrainerOptions& options) {
+  std::ostringstream run;
+  run << "env = \"" << env << "\"\nseed = " << options.seed << "\n";
+  if (options.episodes_per_round != 1)
+    run << "episodes_per_round = " << options.episodes_per_round << "\n";
+  if (options.selfplay_group() != 1) run << "selfplay_batch = " << options.selfplay_group() << "\n";
+  return run.str();
+}
+
+SavedRun load_run(const std::string& dir, const std::string& flag) {
+  namespace fs = std::filesystem;
+  if (dir.empty()) throw make_error(flag, ": the path is empty");
+  std::error_code ec;
+  const auto kind = fs::status(dir, ec).type();
+  if (kind != fs::file_type::not_found) {
+    if (ec) throw make_error(flag, ": cannot use '", dir, "': ", ec.message());
+    if (kind != fs::file_type::directory)
+      throw make_error(flag, ": '", dir,
+                       "' is not a directory (give a `muzero train --out` directory)");
+  }
+  const std::string run_path = (fs::path(dir) / "run.toml").string();
+  if (fs::symlink_status(run_path, ec).type() == fs::file_type::not_found)
+    throw make_error(flag, " '", dir, "': no run.toml (not a muzero train --out)");
+  ConfigFile run = ConfigFile::load(run_path, flag);
+  SavedRun out;
+  long long seed = 0;
+  run.root().read("env", out.env, muzero_environment_names());
+  // Whatever seed an earlier version wrote.
+  run.root().read("seed", seed, 0, std::numeric_limits<long long>::max());
+  // The round size and self-play batch the run trained with (each written
+  // when it was not 1).
+  int per_round = 1, batch = 1;
+  run.root().read("episodes_per_round", per_round, 1, 100000);
+  run.root().read("selfplay_batch", batch, 1, kMaxSelfPlayBatch);
+  run.finish();
+  const std::string config_path = (fs::path(dir) / "config.toml").string();
+  // An empty config.toml is a run on the built-in configuration; anything
+  // else there (a link loop, a directory) is loaded and refused by name.
+  const auto config_kind = fs::symlink_status(config_path, ec).type();
+  const bool has_config =
+      config_kind != fs::file_type::not_found &&
+      !(config_kind == fs::file_type::regular && fs::file_size(config_path, ec) == 0);
+  out.options = load_trainer_config(config_path, out.env, flag, has_config);
+  out.options.seed = static_cast<std::uint64_t>(seed);
+  out.options.episodes_per_round = per_round;
+  out.options.selfplay_batch = batch;
+  out.source = has_config ? config_path : run_path;
+  return out;
+}
+
+}  // namespace lookahead::muzero
