@@ -43,6 +43,20 @@ if(TARGET lookahead_rl_tabular)
   target_link_libraries(lookahead_python PRIVATE lookahead::rl_tabular)
   target_compile_definitions(lookahead_python PRIVATE LOOKAHEAD_HAVE_RL_TABULAR)
 endif()
+# Tree search over the true simulator (lookahead.search) and MuZero
+# (lookahead.muzero) when rl/search and rl/muzero are built.
+if(TARGET lookahead_rl_search)
+  set_target_properties(lookahead_rl_search lookahead_solvers PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  target_sources(lookahead_python PRIVATE src/search.cpp)
+  target_link_libraries(lookahead_python PRIVATE lookahead::rl_search)
+  target_compile_definitions(lookahead_python PRIVATE LOOKAHEAD_HAVE_RL_SEARCH)
+endif()
+if(TARGET lookahead_rl_muzero)
+  set_target_properties(lookahead_rl_muzero lookahead_rl_nn PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  target_sources(lookahead_python PRIVATE src/muzero.cpp)
+  target_link_libraries(lookahead_python PRIVATE lookahead::rl_muzero)
+  target_compile_definitions(lookahead_python PRIVATE LOOKAHEAD_HAVE_RL_MUZERO)
+endif()
 lookahead_project_options(lookahead_python)
 
 # The package's Python files are copied next to the extension on every build

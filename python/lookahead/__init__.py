@@ -5,7 +5,12 @@ FrozenLake-v1 and FrozenLake8x8-v1 with Gymnasium's interface (``reset``,
 ``step``, spaces, ``spec``, ``render``), computed by lookahead's C++ worlds.
 MPC: ``lookahead.mpc.PendulumMpc`` is the pendulum swing-up controller of
 ``lookahead mpc``. Dyna: ``lookahead.dyna.train`` trains the agents of
-``lookahead dyna`` on FrozenLake with the exact oracle. See docs/python.md.
+``lookahead dyna`` on FrozenLake with the exact oracle. Search:
+``lookahead.search.search(env)`` searches from a world's state by UCT, pUCT,
+Gumbel or naive depth search over the true simulator, as ``lookahead
+search``. MuZero: ``lookahead.muzero.train(config)`` and
+``lookahead.muzero.load(run)`` are ``lookahead muzero train|eval``. See
+docs/python.md.
 
 Errors: every misuse raises ``lookahead.Error``, a subclass of ``ValueError``,
 with the C++ library's one-line message; a value of the wrong type (a str
@@ -19,6 +24,8 @@ from .registration import EnvSpec, generate_random_map, make, registry, spec
 from . import gym
 from . import mpc
 from . import dyna
+from . import search
+from . import muzero
 
 __version__ = "0.1.0"
 
@@ -37,4 +44,6 @@ __all__ = [
     "gym",
     "mpc",
     "dyna",
+    "search",
+    "muzero",
 ]

@@ -19,4 +19,10 @@ PYBIND11_MODULE(_lookahead, m) {
 #ifdef LOOKAHEAD_HAVE_RL_TABULAR
   lookahead::python::bind_dyna(m);
 #endif
+#ifdef LOOKAHEAD_HAVE_RL_SEARCH
+  lookahead::python::bind_search(m);
+#endif
+#ifdef LOOKAHEAD_HAVE_RL_MUZERO
+  lookahead::python::bind_muzero(m);
+#endif
 }

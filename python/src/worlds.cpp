@@ -152,6 +152,8 @@ class World {
   }
 
   std::string name() const { return env_->name(); }
+  /// The C++ world with its time limit, for the other areas (search).
+  const Environment& environment() const { return *env_; }
   int max_episode_steps() const { return limit_ != nullptr ? limit_->max_steps() : 0; }
   int elapsed_steps() const { return env_->elapsed_steps(); }
   bool discrete_actions() const { return action_.is_discrete(); }
@@ -281,6 +283,12 @@ World make_frozen_lake(const std::string& id, const std::string& map_text, bool 
 }
 
 }  // namespace
+
+const Environment& world_environment(py::handle world) {
+  if (!py::isinstance<World>(world))
+    throw py::type_error("expected a lookahead env (lookahead.make(...)), got " + type_name(world));
+  return world.cast<const World&>().environment();
+}
 
 void bind_worlds(py::module_& m) {
   py::class_<World>(m, "World", "One C++ world (and its time limit); wrapped by lookahead.Env.")
