@@ -4,7 +4,8 @@
 // summary and the log as numpy arrays, writing the same run directory as
 // the program (so `lookahead muzero eval` reads it, and `load` reads the
 // program's). `_lookahead.MuZeroAgent` is a trained run loaded back, acting
-// from observations by the configured search.
+// from observations by the configured search. Training and evaluation run
+// without the GIL and stop at Ctrl-C (KeyboardInterrupt).
 
 #include <cmath>
 #include <cstdint>
@@ -26,6 +27,7 @@
 #include <lookahead/rl/muzero/trainer.hpp>
 
 #include "bindings.hpp"
+#include "interrupt.hpp"
 
 namespace py = pybind11;
 
@@ -139,7 +141,9 @@ py::dict muzero_train(const std::string& env_name, std::optional<std::string> co
   }
   muzero::TrainerSummary s;
   {
-    py::gil_scoped_release release;
+    // Ctrl-C: the trainer polls between episodes and training steps.
+    const InterruptScope interrupt;
+    const py::gil_scoped_release release;
     s = trainer.run();
   }
   py::dict d = summary_dict(env->name(), o.seed, s);
@@ -263,7 +267,8 @@ class MuZeroAgent {
                        muzero::kMaxEvalEpisodes, "]");
     muzero::EvaluationResult e;
     {
-      py::gil_scoped_release release;
+      const InterruptScope interrupt;
+      const py::gil_scoped_release release;
       e = muzero::evaluate(trainer_->networks(), *env_, agent_options_, episodes,
                            saved_.options.replay.stack_frames,
                            muzero::derive_seed(saved_.options.seed, 99));

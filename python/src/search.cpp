@@ -4,7 +4,7 @@
 // SimulatorModel, so successive searches continue the same random streams
 // (and pUCT's kept tree) exactly as the program's episodes do. Pendulum-v1
 // is searched through a finite torque set with a fitted cost-to-go at the
-// leaves. The search runs without the GIL.
+// leaves. The search runs without the GIL; Ctrl-C stops it.
 
 #include <cstdint>
 #include <memory>
@@ -23,6 +23,7 @@
 #include <lookahead/solvers/value_function.hpp>
 
 #include "bindings.hpp"
+#include "interrupt.hpp"
 
 namespace py = pybind11;
 
@@ -112,7 +113,9 @@ class Searcher {
     }
     search::SearchResult r;
     {
-      py::gil_scoped_release release;
+      // Ctrl-C: the model polls once per transition (SimulatorModel).
+      const InterruptScope interrupt;
+      const py::gil_scoped_release release;
       r = search_->search(*model_, root);
     }
     py::dict out;

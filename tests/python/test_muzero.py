@@ -14,9 +14,11 @@ import json
 import math
 import os
 import pathlib
+import signal
 import subprocess
 import sys
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -223,3 +225,20 @@ def test_the_example_solves_cartpole():
     assert "solved after" in out
     steps = int(out.split("greedy episode: ")[1].split()[0])
     assert steps >= 475
+
+
+@pytest.mark.skipif(threading.current_thread() is not threading.main_thread(),
+                    reason="signals reach only the main thread")
+def test_ctrl_c_stops_training(tmp_path):
+    timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
+    timer.start()
+    start = time.monotonic()
+    with pytest.raises(KeyboardInterrupt):
+        # Minutes uninterrupted.
+        lookahead.muzero.train(dict(TINY, budget={"max_env_steps": 1000000}), out=tmp_path / "run")
+    timer.join()
+    assert time.monotonic() - start < 3.0
+    # The run directory holds only whole files: its last checkpoint, if any, loads.
+    assert not [p for p in (tmp_path / "run").iterdir() if ".tmp." in p.name]
+    if (tmp_path / "run" / "checkpoint.bin").exists():
+        assert lookahead.muzero.load(tmp_path / "run").summary["episodes"] > 0

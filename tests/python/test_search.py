@@ -10,8 +10,10 @@ values and types raise lookahead.Error / TypeError naming them.
 
 import json
 import os
+import signal
 import subprocess
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -172,3 +174,20 @@ def test_bad_names_values_and_types():
         searcher.search(lake)
     assert lookahead.search.algorithm_names() == ["uct", "puct", "gumbel", "depth", "prior"]
     assert lookahead.search.Searcher("naive").algorithm == "depth"
+
+
+@pytest.mark.skipif(threading.current_thread() is not threading.main_thread(),
+                    reason="signals reach only the main thread")
+def test_ctrl_c_stops_a_long_search():
+    env = lookahead.make("CartPole-v1")
+    env.reset(seed=0)
+    # About a minute uninterrupted: a million simulations with 100-step rollouts.
+    timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
+    timer.start()
+    start = time.monotonic()
+    with pytest.raises(KeyboardInterrupt):
+        lookahead.search.search(env, algorithm="uct", simulations=1000000, rollout_depth=100)
+    timer.join()
+    assert time.monotonic() - start < 3.0
+    # Nothing is left tripped.
+    assert lookahead.search.search(env, simulations=10)["simulations"] == 10

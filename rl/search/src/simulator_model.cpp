@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include <lookahead/dynamics/error.hpp>
+#include <lookahead/dynamics/interrupt.hpp>
 
 namespace lookahead::search {
 
@@ -45,6 +46,10 @@ void SimulatorModel::initial_inference(const Environment& root, Inference& out) 
 }
 
 void SimulatorModel::recurrent_inference(StateHandle state, int action, Inference& out) {
+  // Once per tree transition (a simulation, or a node of a depth search): a
+  // long search stops when its caller is interrupted (one thread-local load
+  // otherwise, against a clone and a step).
+  poll_interrupt();
   const Environment& from = environment(state);
   if (action < 0 || action >= num_actions_)
     throw make_error(name(), ": action ", action, " is not in [0, ", num_actions_, ")");
