@@ -147,11 +147,13 @@ def test_lake_agent_takes_state_indices(tmp_path):
 
 
 def test_two_threads_train_in_parallel_to_the_numbers_of_one():
-    alone = lookahead.muzero.train(TINY, seed=3)
+    # Long enough (about 0.3 s each) for the two runs to overlap.
+    config = dict(TINY, budget={"max_env_steps": 3000}, eval={"interval_steps": 1000, "episodes": 2})
+    alone = lookahead.muzero.train(config, seed=3)
     out = [None, None]
 
     def work(i):
-        out[i] = lookahead.muzero.train(TINY, seed=3)
+        out[i] = lookahead.muzero.train(config, seed=3)
 
     threads = [threading.Thread(target=work, args=(i,)) for i in range(2)]
     for t in threads:
