@@ -7,6 +7,7 @@
 // from observations by the configured search. Training and evaluation run
 // without the GIL and stop at Ctrl-C (KeyboardInterrupt).
 
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -200,6 +201,22 @@ Vec observation_vector(py::handle value, Eigen::Index size, bool one_hot) {
   return v;
 }
 
+// Marks an object in use for a call that releases the GIL: its networks'
+// buffers are one thread's, so a second thread's call is refused, not raced.
+class Busy {
+ public:
+  explicit Busy(std::atomic<bool>& flag) : flag_(flag) {
+    if (flag_.exchange(true))
+      throw Error("MuZeroAgent: in use by another thread (load one agent per thread)");
+  }
+  ~Busy() { flag_ = false; }
+  Busy(const Busy&) = delete;
+  Busy& operator=(const Busy&) = delete;
+
+ private:
+  std::atomic<bool>& flag_;
+};
+
 // A trained run loaded back: its networks (from checkpoint.bin), the
 // environment it trained on and an agent acting by its configured search
 // (or another: `search`, `simulations`, as `muzero eval`'s flags).
@@ -230,11 +247,13 @@ class MuZeroAgent {
   }
 
   void reset(std::uint64_t seed) {
+    const Busy busy(busy_);
     agent_->begin_episode(seed);
     history_.observations.clear();
   }
 
   py::dict decide(py::handle observation, double temperature) {
+    const Busy busy(busy_);
     if (!std::isfinite(temperature) || temperature < 0)
       throw make_error("MuZeroAgent.act: temperature = ", temperature, " must be >= 0");
     const bool one_hot = saved_.env == "frozenlake" || saved_.env == "frozenlake8x8";
@@ -265,6 +284,7 @@ class MuZeroAgent {
     if (episodes < 1 || episodes > muzero::kMaxEvalEpisodes)
       throw make_error("evaluate: episodes = ", episodes, " is out of range [1, ",
                        muzero::kMaxEvalEpisodes, "]");
+    const Busy busy(busy_);
     muzero::EvaluationResult e;
     {
       const InterruptScope interrupt;
@@ -301,6 +321,7 @@ class MuZeroAgent {
   muzero::AgentOptions agent_options_;
   std::unique_ptr<muzero::Agent> agent_;
   muzero::Trajectory history_;  // the episode's last observations, for stacking
+  std::atomic<bool> busy_{false};
 };
 
 }  // namespace

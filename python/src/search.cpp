@@ -6,6 +6,7 @@
 // is searched through a finite torque set with a fitted cost-to-go at the
 // leaves. The search runs without the GIL; Ctrl-C stops it.
 
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -111,6 +112,14 @@ class Searcher {
       throw make_error("search: this Searcher searches ", env_name_, ", not ", root.name(),
                        " (make one Searcher per world)");
     }
+    // The search and its model are one thread's: a second thread's call
+    // while the GIL is released is refused, not raced.
+    if (busy_.exchange(true))
+      throw Error("search: this Searcher is searching in another thread (make one per thread)");
+    const struct Release {
+      std::atomic<bool>& flag;
+      ~Release() { flag = false; }
+    } release_busy{busy_};
     search::SearchResult r;
     {
       // Ctrl-C: the model polls once per transition (SimulatorModel).
@@ -134,7 +143,10 @@ class Searcher {
     return out;
   }
 
-  void advance(int action) { search_->advance(action); }
+  void advance(int action) {
+    if (busy_) throw Error("search: this Searcher is searching in another thread");
+    search_->advance(action);
+  }
   std::string algorithm() const {
     return std::string(search::search_algorithm_name(config_.algorithm));
   }
@@ -149,6 +161,7 @@ class Searcher {
   std::string value_path_;
   std::string env_name_;
   int torques_ = 5;
+  std::atomic<bool> busy_{false};
 };
 
 }  // namespace

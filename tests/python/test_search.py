@@ -97,7 +97,7 @@ def test_pendulum_with_a_value_file_equals_the_program(tmp_path):
     # One search: the torque is one of the set's.
     env.reset(seed=0)
     r = lookahead.search.search(env, simulations=20, value=value, torques=7)
-    assert r["torque"] in list(np.linspace(-2, 2, 7)) or abs(r["torque"]) <= 2
+    assert np.isclose(np.linspace(-2, 2, 7), r["torque"]).any()
     assert len(r["visit_counts"]) == 7
 
 
@@ -117,7 +117,7 @@ def test_one_search_leaves_the_env_and_repeats_for_a_seed():
     assert a["action"] == int(np.argmax(a["visit_counts"]))
     assert np.isclose(a["policy"].sum(), 1.0)
     c = lookahead.search.search(env, algorithm="puct", simulations=64, seed=9)
-    assert c["visit_counts"].sum() in (63, 64)  # the root's own evaluation may count as one
+    assert c["visit_counts"].sum() == 64 == c["simulations"]
     assert c["nodes"] >= 2 and c["max_depth"] >= 1
 
 
@@ -191,3 +191,24 @@ def test_ctrl_c_stops_a_long_search():
     assert time.monotonic() - start < 3.0
     # Nothing is left tripped.
     assert lookahead.search.search(env, simulations=10)["simulations"] == 10
+
+
+def test_one_searcher_is_one_threads():
+    # A second thread's call while a search runs is refused, not raced.
+    env = lookahead.make("CartPole-v1")
+    env.reset(seed=0)
+    searcher = lookahead.search.Searcher("uct", simulations=100000, rollout_depth=100)
+    errors = []
+
+    def other():
+        time.sleep(0.05)
+        try:
+            searcher.search(lookahead.make("CartPole-v1"))
+        except lookahead.Error as e:
+            errors.append(str(e))
+
+    t = threading.Thread(target=other)
+    t.start()
+    searcher.search(env)
+    t.join()
+    assert errors == ["search: this Searcher is searching in another thread (make one per thread)"]
