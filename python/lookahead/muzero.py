@@ -147,6 +147,8 @@ def train(config: Union[None, Mapping[str, Any], PathLike] = None, *, env: str =
         config_path = _path(config, "config")
     if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer))):
         raise TypeError(f"muzero.train: seed must be an int or None, got {type(seed).__name__}")
+    if seed is not None and not -2**63 <= int(seed) < 2**63:
+        raise Error(f"muzero.train: seed = {seed} is out of range")
     for name, flag in (("stop_when_solved", stop_when_solved), ("resume", resume)):
         if not isinstance(flag, bool):
             raise TypeError(f"muzero.train: {name} must be a bool, got {type(flag).__name__}")
@@ -212,6 +214,8 @@ class MuZeroAgent:
         seed: ``returns``, ``lengths`` (numpy), ``mean_return``, ``std_return``."""
         if isinstance(episodes, bool) or not isinstance(episodes, (int, np.integer)):
             raise TypeError(f"MuZeroAgent.evaluate: episodes must be an int, got {type(episodes).__name__}")
+        if not -2**31 <= int(episodes) < 2**31:
+            raise Error(f"MuZeroAgent.evaluate: episodes = {episodes} is out of range")
         return self._agent.evaluate(int(episodes))
 
     @property
@@ -238,5 +242,7 @@ def load(checkpoint: PathLike, *, search: Optional[str] = None,
         raise TypeError(f"muzero.load: search must be a str, got {type(search).__name__}")
     if simulations is not None and (isinstance(simulations, bool) or not isinstance(simulations, (int, np.integer))):
         raise TypeError(f"muzero.load: simulations must be an int, got {type(simulations).__name__}")
+    if simulations is not None and not -2**31 <= int(simulations) < 2**31:
+        raise Error(f"muzero.load: simulations = {simulations} is out of range")
     return MuZeroAgent(_lookahead.MuZeroAgent(_path(checkpoint, "checkpoint"), search,
                                               None if simulations is None else int(simulations)))

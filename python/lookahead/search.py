@@ -40,6 +40,18 @@ def algorithm_names() -> List[str]:
 def _integer(name: str, value: Any) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
         raise TypeError(f"search: {name} must be an integer, got {type(value).__name__} {value!r}")
+    # Beyond a C++ int the ranges of the C++ side cannot be reached; say so here
+    # rather than as pybind11's "incompatible function arguments".
+    if not -2**31 <= int(value) < 2**31:
+        raise Error(f"search: {name} = {value} is out of range")
+    return int(value)
+
+
+def _seed(value: Any) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise TypeError(f"search: seed must be an integer, got {type(value).__name__} {value!r}")
+    if not -2**63 <= int(value) < 2**63:
+        raise Error(f"search: seed = {value} is out of range")
     return int(value)
 
 
@@ -100,7 +112,7 @@ class Searcher:
             None if exploration is None else _real("exploration", exploration),
             _real("discount", discount), _real("c1", c1),
             _integer("rollouts_per_leaf", rollouts_per_leaf), reuse_tree,
-            _integer("seed", seed), value, _integer("torques", torques))
+            _seed(seed), value, _integer("torques", torques))
 
     @property
     def algorithm(self) -> str:

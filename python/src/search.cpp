@@ -52,7 +52,7 @@ class Searcher {
  public:
   Searcher(const std::string& algorithm, int simulations, int depth, int rollout_depth,
            std::optional<double> exploration, double discount, double c1, int rollouts_per_leaf,
-           bool reuse_tree, std::uint64_t seed, std::optional<std::string> value, int torques) {
+           bool reuse_tree, long long seed, std::optional<std::string> value, int torques) {
     check_range("simulations", simulations, 1, 1000000);
     check_range("depth", depth, 1, 100);
     check_range("rollout_depth", rollout_depth, 1, 1000000);
@@ -60,13 +60,13 @@ class Searcher {
     check_range("discount", discount, 0.0, 1.0);
     check_range("c1", c1, 1e-9, 1e6);
     check_range("rollouts_per_leaf", rollouts_per_leaf, 1, 10000);
-    check_range("seed", seed, std::uint64_t{0}, std::uint64_t{4294967295ULL});
+    check_range("seed", seed, 0LL, 4294967295LL);  // the program's seed range
     check_range("torques", torques, 2, 1000);
     if (value && value->empty()) throw Error("search: value: the path is empty");
     // As search_command.cpp builds its searcher.
     config_.algorithm = search::parse_search_algorithm(algorithm);
     config_.uct.simulations = config_.puct.simulations = config_.gumbel.simulations = simulations;
-    config_.uct.seed = config_.puct.seed = config_.gumbel.seed = seed;
+    config_.uct.seed = config_.puct.seed = config_.gumbel.seed = static_cast<std::uint64_t>(seed);
     config_.uct.discount = config_.puct.discount = config_.gumbel.discount = discount;
     if (exploration) config_.uct.exploration = *exploration;
     config_.puct.reuse_tree = reuse_tree;
@@ -74,7 +74,7 @@ class Searcher {
     config_.depth.depth = depth;
     model_options_.rollout_depth = rollout_depth;
     model_options_.discount = discount;
-    model_options_.seed = seed;
+    model_options_.seed = static_cast<std::uint64_t>(seed);
     model_options_.rollouts_per_leaf = rollouts_per_leaf;
     torques_ = torques;
     if (value) {
@@ -170,7 +170,7 @@ void bind_search(py::module_& m) {
   py::class_<Searcher>(m, "Searcher",
                        "One tree search over the true simulator; wrapped by lookahead.search.")
       .def(py::init<const std::string&, int, int, int, std::optional<double>, double, double, int,
-                    bool, std::uint64_t, std::optional<std::string>, int>(),
+                    bool, long long, std::optional<std::string>, int>(),
            py::arg("algorithm"), py::arg("simulations"), py::arg("depth"), py::arg("rollout_depth"),
            py::arg("exploration"), py::arg("discount"), py::arg("c1"), py::arg("rollouts_per_leaf"),
            py::arg("reuse_tree"), py::arg("seed"), py::arg("value"), py::arg("torques"))

@@ -175,8 +175,10 @@ def test_bad_configurations_raise_naming_the_key(tmp_path):
         lookahead.muzero.train({"train": {"batch_size": 16.5}})
     with pytest.raises(TypeError, match=r"train.batch_size = .* is not a TOML value"):
         lookahead.muzero.train({"train": {"batch_size": object()}})
-    with pytest.raises(lookahead.Error, match=r"seed = -1 is out of range"):
+    with pytest.raises(lookahead.Error, match=r"seed = -1 is out of range \[0, 4294967295\]"):
         lookahead.muzero.train(TINY, seed=-1)
+    with pytest.raises(lookahead.Error, match=r"seed = 36893488147419103232 is out of range"):
+        lookahead.muzero.train(TINY, seed=2**65)
     with pytest.raises(lookahead.Error, match=r"unknown environment 'pendulum' \(valid: cartpole, cartpole-v0, frozenlake, frozenlake8x8\)"):
         lookahead.muzero.train(TINY, env="pendulum")
     with pytest.raises(lookahead.Error, match=r"cannot read"):

@@ -212,3 +212,14 @@ def test_one_searcher_is_one_threads():
     searcher.search(env)
     t.join()
     assert errors == ["search: this Searcher is searching in another thread (make one per thread)"]
+
+
+def test_out_of_range_integers_name_the_argument():
+    with pytest.raises(lookahead.Error, match=r"search: seed = -1 is out of range \[0, 4294967295\]"):
+        lookahead.search.Searcher(seed=-1)
+    with pytest.raises(lookahead.Error, match=r"search: seed = 4294967296 is out of range"):
+        lookahead.search.Searcher(seed=2**32)
+    with pytest.raises(lookahead.Error, match=r"search: simulations = 1180591620717411303424 is out of range"):
+        lookahead.search.Searcher(simulations=2**70)
+    with pytest.raises(lookahead.Error, match=r"search: torques = 1 is out of range \[2, 1000\]"):
+        lookahead.search.Searcher(torques=1)
