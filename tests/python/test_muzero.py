@@ -246,3 +246,15 @@ def test_ctrl_c_stops_training(tmp_path):
     assert not [p for p in (tmp_path / "run").iterdir() if ".tmp." in p.name]
     if (tmp_path / "run" / "checkpoint.bin").exists():
         assert lookahead.muzero.load(tmp_path / "run").summary["episodes"] > 0
+
+
+def test_resume_continues_the_run_exactly(tmp_path):
+    whole = lookahead.muzero.train(TINY, seed=4)
+    lookahead.muzero.train(dict(TINY, budget={"max_env_steps": 200}), seed=4, out=tmp_path / "run")
+    resumed = lookahead.muzero.train(TINY, seed=4, out=tmp_path / "run", resume=True)
+    assert_same_log(whole["log"], resumed["log"])
+    with pytest.raises(lookahead.Error, match=r"already holds a checkpoint: pass resume=True"):
+        lookahead.muzero.train(TINY, seed=4, out=tmp_path / "run")
+    with pytest.raises(lookahead.Error, match=r"resume: no checkpoint in"):
+        lookahead.muzero.train(TINY, seed=4, out=tmp_path / "new", resume=True)
+    assert not (tmp_path / "new").exists()  # nothing written before the refusal
