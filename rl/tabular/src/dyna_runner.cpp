@@ -223,6 +223,7 @@ DynaRun run_dyna(const DynaRunConfig& config) {
   sum.optimal_success_probability = optimal_success_probability(mdp, limit);
 
   run.results.resize(static_cast<std::size_t>(config.seeds));
+  run.agents.resize(static_cast<std::size_t>(config.seeds));
   parallel_for(config.seeds, config.threads, [&](int i) {
     const std::uint64_t seed = config.seed + static_cast<std::uint64_t>(i);
     std::unique_ptr<Environment> env = prototype->clone();
@@ -237,6 +238,7 @@ DynaRun run_dyna(const DynaRunConfig& config) {
     t.optimality_tolerance = 1e-7;
     t.shaping = shaping_options.kind == ShapingKind::None ? nullptr : &shaping;
     run.results[static_cast<std::size_t>(i)] = train(*agent, *env, t);
+    run.agents[static_cast<std::size_t>(i)] = std::move(agent);
   });
 
   std::vector<std::optional<double>> n1, n2, first_optimal, updates_to_optimal;

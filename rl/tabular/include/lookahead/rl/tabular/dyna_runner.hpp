@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -110,6 +111,9 @@ struct DynaSummary {
 struct DynaRun {
   DynaRunConfig config;
   std::vector<TrainingResult> results;  ///< one per seed, in seed order
+  /// The trained agents (their Q tables, greedy policies), one per seed in
+  /// seed order, as they were after the last episode.
+  std::vector<std::shared_ptr<const TabularAgent>> agents;
   DynaSummary summary;
 };
 

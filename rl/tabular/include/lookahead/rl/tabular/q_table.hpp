@@ -31,6 +31,9 @@ class QTable {
   int argmax_random(int s, Rng& rng) const;
   /// argmax_first for every state.
   std::vector<int> greedy_policy() const;
+  /// The entries row by row (Q(s, a) at s * num_actions + a), for views that
+  /// do not copy (the Python package's numpy array).
+  const double* data() const { return q_.data(); }
 
  private:
   std::size_t index(int s, int a) const {
