@@ -2,16 +2,18 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
-# The program's parts that unit tests exercise directly (not installed).
-add_library(lookahead_cli_support STATIC config.cpp report_document.cpp)
+# The program's parts that unit tests exercise directly (not installed); the
+# report's document renderers they test are the lab's (lookahead::lab_report).
+add_library(lookahead_cli_support STATIC config.cpp)
 target_include_directories(lookahead_cli_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(lookahead_cli_support PUBLIC lookahead::dynamics PRIVATE PkgConfig::TOMLPP)
+target_link_libraries(lookahead_cli_support PUBLIC lookahead::dynamics lookahead::lab_report
+  PRIVATE PkgConfig::TOMLPP)
 lookahead_project_options(lookahead_cli_support)
-add_executable(lookahead main.cpp cpu_guard.cpp cli_util.cpp plot.cpp rollout_command.cpp mpc_command.cpp
-  experiment_command.cpp value_command.cpp experiment_output.cpp
-  report_command.cpp report_plan.cpp report_run.cpp report_build.cpp report_summary.cpp
-  report_install.cpp sweep_command.cpp sweep_plan.cpp)
-target_link_libraries(lookahead PRIVATE lookahead_cli_support lookahead::lab_all lookahead::dist lookahead::mpc CLI11::CLI11
+add_executable(lookahead main.cpp cpu_guard.cpp cli_util.cpp rollout_command.cpp mpc_command.cpp
+  experiment_command.cpp value_command.cpp report_command.cpp report_plan.cpp report_ranks.cpp
+  sweep_command.cpp sweep_plan.cpp)
+target_link_libraries(lookahead PRIVATE lookahead_cli_support lookahead::lab_all lookahead::lab_report
+  lookahead::dist lookahead::mpc CLI11::CLI11
   nlohmann_json::nlohmann_json PkgConfig::TOMLPP)
 # `dyna` and the Dyna-Q experiments need rl/tabular (LOOKAHEAD_BUILD_RL).
 if(TARGET lookahead::rl_tabular)

@@ -19,12 +19,13 @@
 #include <lookahead/dynamics/error.hpp>
 #include <lookahead/lab/experiment.hpp>
 
+#include <lookahead/lab/experiment_output.hpp>
+#include <lookahead/lab/plot.hpp>
+
 #include "cli_util.hpp"
 #include "commands.hpp"
-#include "experiment_output.hpp"
 #include "flags.hpp"
-#include "plot.hpp"
-#include "report.hpp"
+#include "report_cli.hpp"
 
 namespace lookahead::cli {
 
@@ -86,8 +87,8 @@ std::map<std::string, std::vector<double>> parse_sets(const std::string& name,
     if (list.back() == ',') throw make_error(what, ": '", list, "' ends in ','");
     std::vector<double> values;
     for (const std::string& v : split(list, ',')) values.push_back(parse_number(v, what));
-    if (values.size() > kMaxSettingValues)
-      throw make_error(what, ": ", values.size(), " values, more than ", kMaxSettingValues,
+    if (values.size() > lab::kMaxSettingValues)
+      throw make_error(what, ": ", values.size(), " values, more than ", lab::kMaxSettingValues,
                        " (each is a run of the sweep)");
     params[key] = values;
   }
@@ -127,27 +128,30 @@ int run_experiment(const ExperimentArgs& a) {
     return 0;
   }
   std::optional<dist::Scheduler> remote;
-  if (world.size > 1) remote.emplace();  // stops the workers on every way out
+  std::optional<report::RankCells> ranks;
+  if (world.size > 1) {
+    remote.emplace();  // stops the workers on every way out
+    ranks.emplace(*remote);
+  }
   // Everything the outputs need is checked before the experiment runs: a
   // full-profile run is minutes of work that an unusable --out would lose.
   const std::string png_dir = a.no_plot ? "" : a.out;
-  check_experiment_files(spec, a.out, png_dir);
-  if (!a.no_plot && !gnuplot_available())
+  lab::check_experiment_files(spec, a.out, png_dir);
+  if (!a.no_plot && !lab::gnuplot_available())
     throw Error(
         "gnuplot is not installed: pass --no-plot for the CSV only, or run scripts/setup "
         "(Debian package gnuplot-nox)");
   lab::ExperimentResult e;
   if (remote) {
-    const std::vector<report::Outcome> outcomes =
-        report::run_plan(plan, 1, true, nullptr, &*remote);
+    const std::vector<report::Outcome> outcomes = report::run_plan(plan, 1, true, nullptr, &*ranks);
     remote->stop();
     if (!outcomes[0].error.empty()) throw Error(outcomes[0].error);
     e = outcomes[0].result;
   } else {
     e = lab::run_experiment(spec, s);
   }
-  const auto files = write_experiment_files(spec, e, a.out, png_dir);
-  if (!a.quiet) std::cout << describe_experiment(spec, e, files);
+  const auto files = lab::write_experiment_files(spec, e, a.out, png_dir);
+  if (!a.quiet) std::cout << lab::describe_experiment(spec, e, files);
   return 0;
 }
 
@@ -171,7 +175,7 @@ Runner add_experiment_command(CLI::App& app) {
   add_number(cmd, "--threads", args->threads,
              "Threads an experiment may use (across seeds, batches or solves; default 2; the "
              "range of a report config's [experiment.<name>] threads)",
-             1, kMaxThreads);
+             1, lab::kMaxThreads);
   cmd->add_flag("--no-plot", args->no_plot, "Write the CSV only");
   cmd->add_flag("--quiet", args->quiet, "No progress or summary");
   cmd->add_option("--set", args->sets,

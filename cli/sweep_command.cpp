@@ -32,11 +32,11 @@
 #include <lookahead/dynamics/error.hpp>
 #include <lookahead/dynamics/output_set.hpp>
 #include <lookahead/dynamics/statistics.hpp>
+#include <lookahead/lab/plot.hpp>
 
 #include "cli_util.hpp"
 #include "commands.hpp"
 #include "flags.hpp"
-#include "plot.hpp"
 #include "sweep.hpp"
 
 extern char** environ;
@@ -230,7 +230,7 @@ int run_sweep(const Args& a, const std::string& command_line) {
   const auto cells_csv = outputs.add("--out", (out / "cells.csv").string());
   const auto json = outputs.add("--out", (out / "summary.json").string());
   const bool plot = !a.no_plot;
-  if (plot && !gnuplot_available())
+  if (plot && !lab::gnuplot_available())
     throw Error("sweep: gnuplot is not installed (run scripts/setup, or pass --no-plot)");
   const auto png = plot ? outputs.add("--out", (out / "summary.png").string()) : kNoOutput;
   fs::create_directories(out / "cells", ec);
@@ -428,7 +428,7 @@ int run_sweep(const Args& a, const std::string& command_line) {
         bars, series("median", "median", lab::Series::Style::Points),
         series("mean", "mean of the seeds that reached it", lab::Series::Style::Points)};
     fig.panels = {panel};
-    outputs.set(png, render_png(fig, drawn, (out / "summary.png").string()));
+    outputs.set(png, lab::render_png(fig, drawn, (out / "summary.png").string()));
   }
   outputs.commit();
   if (!a.quiet) {

@@ -56,3 +56,17 @@ foreach(family IN LISTS LOOKAHEAD_LAB_FAMILIES)
     lab_family(${family} ${lab_needs_${family}})
   endif()
 endforeach()
+
+# The report (lookahead/lab/report.hpp): the plan, running it on jobs (or on
+# remote workers the program brings: MPI ranks), the document in Markdown,
+# HTML and LaTeX, summary.json, the experiments' CSV files and gnuplot
+# figures, installing it in place. Shared by `lookahead report` /
+# `lookahead experiment` (cli/) and the Python package's lookahead.report();
+# it knows no MPI and no command line.
+find_package(nlohmann_json REQUIRED)
+file(GLOB lab_report_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/report/*.cpp")
+add_library(lookahead_lab_report STATIC ${lab_report_sources})
+add_library(lookahead::lab_report ALIAS lookahead_lab_report)
+target_link_libraries(lookahead_lab_report PUBLIC lookahead::lab nlohmann_json::nlohmann_json)
+target_compile_definitions(lookahead_lab_report PRIVATE LOOKAHEAD_VERSION="${PROJECT_VERSION}")
+lookahead_project_options(lookahead_lab_report)

@@ -43,6 +43,21 @@ if(TARGET lookahead_rl_tabular)
   target_link_libraries(lookahead_python PRIVATE lookahead::rl_tabular)
   target_compile_definitions(lookahead_python PRIVATE LOOKAHEAD_HAVE_RL_TABULAR)
 endif()
+# The lab (lookahead.experiment, lookahead.report): every experiment family
+# of this build, the libraries they measure, and the lab's report (not the
+# program: the report's machinery is a library of lab/).
+if(TARGET lookahead_lab_all)
+  foreach(lib lookahead_lab lookahead_lab_report lookahead_lab_mpc lookahead_lab_dyna lookahead_lab_search
+      lookahead_lab_muzero lookahead_rl_nn lookahead_rl_search lookahead_rl_muzero)
+    if(TARGET ${lib})
+      set_target_properties(${lib} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+    endif()
+  endforeach()
+  target_sources(lookahead_python PRIVATE src/lab.cpp)
+  target_link_libraries(lookahead_python PRIVATE lookahead::lab_all lookahead::lab_report)
+  target_compile_definitions(lookahead_python PRIVATE LOOKAHEAD_HAVE_LAB
+    LOOKAHEAD_VERSION="${PROJECT_VERSION}")
+endif()
 lookahead_project_options(lookahead_python)
 
 # The package's Python files are copied next to the extension on every build

@@ -5,7 +5,9 @@ FrozenLake-v1 and FrozenLake8x8-v1 with Gymnasium's interface (``reset``,
 ``step``, spaces, ``spec``, ``render``), computed by lookahead's C++ worlds.
 MPC: ``lookahead.mpc.PendulumMpc`` is the pendulum swing-up controller of
 ``lookahead mpc``. Dyna: ``lookahead.dyna.train`` trains the agents of
-``lookahead dyna`` on FrozenLake with the exact oracle. See docs/python.md.
+``lookahead dyna`` on FrozenLake with the exact oracle. The lab:
+``lookahead.experiment(name)`` runs one of its experiments and
+``lookahead.report(out=...)`` writes its report. See docs/python.md.
 
 Errors: every misuse raises ``lookahead.Error``, a subclass of ``ValueError``,
 with the C++ library's one-line message; a value of the wrong type (a str
@@ -19,6 +21,8 @@ from .registration import EnvSpec, generate_random_map, make, registry, spec
 from . import gym
 from . import mpc
 from . import dyna
+from . import lab
+from .lab import experiment, experiment_names, experiment_spec, report
 
 __version__ = "0.1.0"
 
@@ -37,4 +41,9 @@ __all__ = [
     "gym",
     "mpc",
     "dyna",
+    "lab",
+    "experiment",
+    "experiment_names",
+    "experiment_spec",
+    "report",
 ]

@@ -10,5 +10,6 @@ void bind_errors(pybind11::module_& m);
 void bind_worlds(pybind11::module_& m);
 void bind_mpc(pybind11::module_& m);
 void bind_dyna(pybind11::module_& m);
+void bind_lab(pybind11::module_& m);
 
 }  // namespace lookahead::python

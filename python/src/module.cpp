@@ -19,4 +19,7 @@ PYBIND11_MODULE(_lookahead, m) {
 #ifdef LOOKAHEAD_HAVE_RL_TABULAR
   lookahead::python::bind_dyna(m);
 #endif
+#ifdef LOOKAHEAD_HAVE_LAB
+  lookahead::python::bind_lab(m);
+#endif
 }

@@ -1,13 +1,14 @@
 // The TOML config reader and the report's document renderers.
 #include <boost/test/unit_test.hpp>
 
+#include <lookahead/lab/report_document.hpp>
 #include "../test_support.hpp"
 #include "config.hpp"
-#include "report_document.hpp"
 
 using lookahead::test::contains;
 using lookahead::test::error_of;
 using namespace lookahead::cli;
+using namespace lookahead::lab;
 
 BOOST_AUTO_TEST_SUITE(config)
 

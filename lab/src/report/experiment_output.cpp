@@ -1,4 +1,4 @@
-#include "experiment_output.hpp"
+#include <lookahead/lab/experiment_output.hpp>
 
 #include <sstream>
 
@@ -7,10 +7,9 @@
 
 #include <lookahead/lab/questions.hpp>
 
-#include "cli_util.hpp"
-#include "plot.hpp"
+#include <lookahead/lab/plot.hpp>
 
-namespace lookahead::cli {
+namespace lookahead::lab {
 
 std::string table_stem(const std::string& name, const std::string& suffix) {
   return suffix.empty() ? name : name + "-" + suffix;
@@ -74,4 +73,4 @@ std::string describe_experiment(const lab::ExperimentSpec& spec, const lab::Expe
   return os.str();
 }
 
-}  // namespace lookahead::cli
+}  // namespace lookahead::lab

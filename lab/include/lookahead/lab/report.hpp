@@ -1,10 +1,14 @@
 #pragma once
-// The parts of `lookahead report` (internal to the program): the plan read
-// from flags and the config file (report_plan.cpp), running it on parallel
-// jobs (report_run.cpp), the document organised by the questions
-// (report_build.cpp), summary.json (report_summary.cpp), and installing the
-// finished report in place of an earlier one (report_install.cpp). Nothing
-// here knows an experiment by name: everything comes from the specs.
+/// \file
+/// The report of `lookahead report` and `lookahead.report()`: the plan
+/// (which experiments, with which settings), running it on parallel jobs
+/// (report_run.cpp; other processes through RemoteCells), the document
+/// organised by the questions (report_build.cpp), summary.json
+/// (report_summary.cpp), installing the finished report in place of an
+/// earlier one (report_install.cpp), and the whole single-process flow
+/// (write_report, report_write.cpp). Nothing here knows an experiment by
+/// name, nor MPI: everything comes from the specs, and the program (cli/)
+/// reads flags and config files and brings the MPI ranks.
 
 #include <filesystem>
 #include <map>
@@ -16,16 +20,10 @@
 
 #include <lookahead/lab/cells.hpp>
 #include <lookahead/lab/experiment.hpp>
+#include <lookahead/lab/experiment_output.hpp>
+#include <lookahead/lab/report_document.hpp>
 
-#include "cli_util.hpp"
-#include "experiment_output.hpp"
-#include "report_document.hpp"
-
-namespace lookahead::dist {
-class Scheduler;
-}
-
-namespace lookahead::cli::report {
+namespace lookahead::lab::report {
 
 inline constexpr const char* kSchema = "lookahead-report/1";
 /// The report's own file in its directory: the first line names the format,
@@ -35,24 +33,9 @@ inline constexpr const char* kManifestName = ".lookahead-report";
 inline constexpr const char* kManifestFormat = "lookahead-report-manifest/1";
 /// `--jobs` and a config's `jobs`: experiments side by side.
 inline constexpr int kMaxJobs = 64;
-/// `--seed` and a config's `seed`: the base seed, in the program's seed range.
-inline constexpr long long kMaxReportSeed = static_cast<long long>(kMaxFlagSeed);
-
-struct ReportArgs {
-  std::string profile = "quick";
-  std::string out = "results/report";
-  int seeds = 0;
-  int jobs = 2;
-  long long seed = 0;
-  std::string config;
-  std::string only;
-  bool quiet = false;
-  bool latex = false;
-  // Which flags were given (they override the config file; a given --only or
-  // --config must not be empty).
-  bool profile_set = false, seeds_set = false, jobs_set = false, seed_set = false;
-  bool only_set = false, config_set = false;
-};
+/// `--seed` and a config's `seed`: the base seed, in the program's seed
+/// range (2^32 - 1, the CLI's largest --seed).
+inline constexpr long long kMaxReportSeed = 4294967295LL;
 
 struct Planned {
   const lab::ExperimentSpec* spec = nullptr;
@@ -84,9 +67,35 @@ struct ReportConfig {
   nlohmann::json as_json;  // what was run, for summary.json
 };
 
-/// The plan: flags over the config file over the specs' defaults. Error
-/// naming the flag, file and key for anything unknown or out of range.
-ReportConfig load_report_config(const ReportArgs& a);
+/// One experiment's entry of a config ([experiment.<name>]): what it
+/// changes from the spec's defaults.
+struct ExperimentEntry {
+  bool enabled = true;
+  std::optional<int> threads;  ///< else the spec's default_threads
+  std::optional<int> seeds;    ///< else the report's
+  std::map<std::string, std::vector<double>> params;
+};
+
+/// What a report is asked to run, before it is checked against the specs.
+struct ReportRequest {
+  std::string source = "(defaults)";  ///< the config file, named in errors and summary.json
+  ExperimentProfile profile = ExperimentProfile::Quick;
+  int seeds = 0, jobs = 2;
+  long long seed = 0;
+  /// Experiment or family names to run; nullopt: all. Given, it must name
+  /// something (an empty list is an error, not "everything").
+  std::optional<std::vector<std::string>> only;
+  std::string only_flag = "--only";  ///< names `only` in errors
+  /// By experiment name; an experiment not listed keeps its spec's defaults.
+  std::map<std::string, ExperimentEntry> experiments;
+};
+
+/// The plan from a request: every experiment of the build that `only`
+/// selects and its entry enables, in experiments() order. Error naming the
+/// field and value for an unknown name in `only` or `experiments` (listing
+/// the valid ones), a setting the spec refuses (validate_params), seeds,
+/// jobs, seed or threads out of range, or an empty selection.
+ReportConfig plan_report(const ReportRequest& request);
 
 /// The order in which experiments start: by `weight` (expected seconds),
 /// the longest first, so that the last one to finish is a short one.
@@ -106,19 +115,31 @@ struct PlanCell {
 /// The same plan gives the same list on every rank.
 std::vector<PlanCell> plan_cells(const std::vector<Planned>& plan,
                                  std::vector<std::string>& errors);
-/// An MPI worker rank's part of a report: runs the cells rank 0 sends (by
-/// their index in plan_cells) until it says stop; returns how many.
-std::size_t serve_plan(const std::vector<Planned>& plan);
+/// Workers in other processes that run cells of the plan (the MPI ranks of
+/// `mpirun lookahead report`: cli/ implements it over dist/). Each worker
+/// runs one cell at a time; run() may be called from several threads at
+/// once, each with its own worker.
+class RemoteCells {
+ public:
+  virtual ~RemoteCells() = default;
+  /// How many workers there are (>= 1).
+  virtual int workers() const = 0;
+  /// Has worker `worker` (0-based) run cell `index` of plan_cells() of the
+  /// same plan and returns its output as encode_result() text; Error when it
+  /// failed there.
+  virtual std::string run(int worker, std::size_t index) = 0;
+  /// The worker as messages name it ("rank 3").
+  virtual std::string name(int worker) const = 0;
+};
 
 /// Every experiment runs as its cells (lab/cells.hpp). With a store, a cell
 /// it holds for the same key is reused and every cell run is put there as
 /// soon as it finishes, so a killed report rerun with the same command only
 /// runs what is left.
-/// With `remote` (rank 0 of an MPI run) the cells run on the worker ranks,
-/// one at a time each, in place of `jobs` local threads.
+/// With `remote` the cells run on its workers, one at a time each, in place
+/// of `jobs` local threads.
 std::vector<Outcome> run_plan(std::vector<Planned>& plan, int jobs, bool quiet,
-                              const lab::CellStore* store = nullptr,
-                              dist::Scheduler* remote = nullptr);
+                              const lab::CellStore* store = nullptr, RemoteCells* remote = nullptr);
 
 struct ReportInputs {
   const ReportConfig* config = nullptr;
@@ -181,4 +202,32 @@ int remove_stale_temporaries(const std::filesystem::path& dir);
 std::optional<std::filesystem::path> install_report(const std::filesystem::path& tmp,
                                                     const std::filesystem::path& dir);
 
-}  // namespace lookahead::cli::report
+/// How write_report runs and what it records.
+struct ReportOutput {
+  std::string out = "results/report";  ///< the report directory, as given (--out)
+  bool quiet = false;                  ///< no progress lines on stderr
+  bool latex = false;                  ///< also report.tex (and report.pdf with pdflatex)
+  std::string command_line;            ///< recorded in summary.json and the document
+  /// Identifies the code that computes the numbers (version and a hash of
+  /// the program or module): cells stored by another build are not reused.
+  std::string identity;
+};
+
+/// Where write_report put the report.
+struct ReportWritten {
+  std::filesystem::path directory;  ///< the report directory (links followed)
+  std::string latex_note;           ///< on report.tex / report.pdf; "" without latex
+};
+
+/// Runs the plan and writes the report (index.md, index.html, summary.json,
+/// figures/, data/, with latex report.tex) into a temporary directory beside
+/// `output.out`, then swaps it into place. Every check of the output (the
+/// directory, gnuplot) comes before the first experiment, so a bad --out
+/// costs no work and writes nothing. Finished cells are kept beside the
+/// report (cells_directory_for) until it is installed, so a killed run,
+/// rerun alike, runs only what is left. Error when the output is refused,
+/// or naming every experiment that failed (then no report is written).
+ReportWritten write_report(ReportConfig& config, const ReportOutput& output,
+                           RemoteCells* remote = nullptr);
+
+}  // namespace lookahead::lab::report

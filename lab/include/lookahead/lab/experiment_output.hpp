@@ -8,7 +8,7 @@
 
 #include <lookahead/lab/experiment.hpp>
 
-namespace lookahead::cli {
+namespace lookahead::lab {
 
 /// "<name>" or "<name>-<suffix>": the stem of a table's files.
 std::string table_stem(const std::string& name, const std::string& suffix);
@@ -54,4 +54,4 @@ inline constexpr int kMaxSeeds = 100;
 std::string describe_experiment(const lab::ExperimentSpec& spec, const lab::ExperimentResult& e,
                                 const std::vector<WrittenTable>& files);
 
-}  // namespace lookahead::cli
+}  // namespace lookahead::lab

@@ -1,4 +1,4 @@
-#include "plot.hpp"
+#include <lookahead/lab/plot.hpp>
 
 #include <cerrno>
 #include <cstdlib>
@@ -11,7 +11,7 @@
 #include <lookahead/dynamics/csv.hpp>
 #include <lookahead/dynamics/error.hpp>
 
-namespace lookahead::cli {
+namespace lookahead::lab {
 
 namespace {
 
@@ -193,4 +193,4 @@ std::string render_png(const lab::Figure& f, const CsvTable& table, const std::s
   return read_text_file(png.string());
 }
 
-}  // namespace lookahead::cli
+}  // namespace lookahead::lab

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-namespace lookahead::cli {
+namespace lookahead::lab {
 
 struct ReportBlock {
   enum class Kind { Heading, Paragraph, Bullets, Figure, Table, Code, Contents };
@@ -48,4 +48,4 @@ std::string render_latex(const ReportDocument& doc);
 /// Base64 (RFC 4648, with padding).
 std::string base64(const std::string& bytes);
 
-}  // namespace lookahead::cli
+}  // namespace lookahead::lab

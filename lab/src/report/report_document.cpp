@@ -1,4 +1,4 @@
-#include "report_document.hpp"
+#include <lookahead/lab/report_document.hpp>
 
 #include <algorithm>
 #include <cctype>
@@ -6,7 +6,7 @@
 
 #include <lookahead/dynamics/csv.hpp>
 
-namespace lookahead::cli {
+namespace lookahead::lab {
 
 void ReportDocument::heading(int level, std::string text, std::string anchor) {
   ReportBlock b;
@@ -530,4 +530,4 @@ std::string render_latex(const ReportDocument& doc) {
   return os.str();
 }
 
-}  // namespace lookahead::cli
+}  // namespace lookahead::lab

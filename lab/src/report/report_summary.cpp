@@ -10,9 +10,9 @@
 
 #include <lookahead/lab/questions.hpp>
 
-#include "report.hpp"
+#include <lookahead/lab/report.hpp>
 
-namespace lookahead::cli::report {
+namespace lookahead::lab::report {
 
 nlohmann::json machine_json() {
   nlohmann::json j;
@@ -172,4 +172,4 @@ nlohmann::json summary_json(const ReportInputs& in) {
   return j;
 }
 
-}  // namespace lookahead::cli::report
+}  // namespace lookahead::lab::report

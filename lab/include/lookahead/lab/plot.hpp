@@ -8,7 +8,7 @@
 #include <lookahead/dynamics/csv.hpp>
 #include <lookahead/lab/experiment.hpp>
 
-namespace lookahead::cli {
+namespace lookahead::lab {
 
 /// True when a `gnuplot` program is on the PATH.
 bool gnuplot_available();
@@ -25,4 +25,4 @@ std::vector<std::string> plot_clauses(const lab::Panel& panel, const CsvTable& t
 /// gnuplot's complaint when it fails, or saying how to install it.
 std::string render_png(const lab::Figure& figure, const CsvTable& table, const std::string& where);
 
-}  // namespace lookahead::cli
+}  // namespace lookahead::lab

@@ -21,9 +21,9 @@
 #include <lookahead/dynamics/error.hpp>
 #include <lookahead/dynamics/output_set.hpp>
 
-#include "report.hpp"
+#include <lookahead/lab/report.hpp>
 
-namespace lookahead::cli::report {
+namespace lookahead::lab::report {
 
 namespace fs = std::filesystem;
 
@@ -240,4 +240,4 @@ int remove_stale_temporaries(const fs::path& dir) {
   return removed;
 }
 
-}  // namespace lookahead::cli::report
+}  // namespace lookahead::lab::report

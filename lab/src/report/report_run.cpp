@@ -14,12 +14,11 @@
 
 #include <unistd.h>
 
-#include <lookahead/dist/ranks.hpp>
 #include <lookahead/dynamics/error.hpp>
 
-#include "report.hpp"
+#include <lookahead/lab/report.hpp>
 
-namespace lookahead::cli::report {
+namespace lookahead::lab::report {
 
 namespace {
 
@@ -61,18 +60,6 @@ std::vector<PlanCell> plan_cells(const std::vector<Planned>& plan,
   return items;
 }
 
-std::size_t serve_plan(const std::vector<Planned>& plan) {
-  std::vector<std::string> errors;
-  const std::vector<PlanCell> items = plan_cells(plan, errors);
-  return dist::serve([&](std::uint64_t k) {
-    if (k >= items.size())
-      throw make_error("task ", k, " is past this rank's ", items.size(), " cells");
-    const PlanCell& it = items[k];
-    return lab::encode_result(
-        lab::run_cell(*plan[it.experiment].spec, plan[it.experiment].settings, it.cell));
-  });
-}
-
 namespace {
 
 using Item = PlanCell;
@@ -88,7 +75,7 @@ struct Progress {
 }  // namespace
 
 std::vector<Outcome> run_plan(std::vector<Planned>& plan, int jobs, bool quiet,
-                              const lab::CellStore* store, dist::Scheduler* remote) {
+                              const lab::CellStore* store, RemoteCells* remote) {
   const std::size_t n = plan.size();
   std::vector<Outcome> outcomes(n);
   std::vector<Progress> progress(n);
@@ -223,11 +210,11 @@ std::vector<Outcome> run_plan(std::vector<Planned>& plan, int jobs, bool quiet,
       std::string error;
       const auto cell_start = Clock::now();
       try {
-        // On its own thread here, or on MPI rank job + 1 (the same cell of
-        // the same plan there) with its output sent back as exact text.
-        part = remote ? lab::decode_result(remote->run(job + 1, k),
-                                           "rank " + std::to_string(job + 1) + " cell " +
-                                               plan[i].spec->name + "/" + it.cell.id)
+        // On its own thread here, or on remote worker `job` (the same cell
+        // of the same plan there) with its output sent back as exact text.
+        part = remote ? lab::decode_result(
+                            remote->run(job, k),
+                            remote->name(job) + " cell " + plan[i].spec->name + "/" + it.cell.id)
                       : lab::run_cell(*plan[i].spec, plan[i].settings, it.cell);
         if (store) store->put(it.key, part);
       } catch (const std::exception& e) {
@@ -315,4 +302,4 @@ std::vector<Outcome> run_plan(std::vector<Planned>& plan, int jobs, bool quiet,
   return outcomes;
 }
 
-}  // namespace lookahead::cli::report
+}  // namespace lookahead::lab::report

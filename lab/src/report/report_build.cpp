@@ -9,9 +9,9 @@
 
 #include <lookahead/lab/questions.hpp>
 
-#include "report.hpp"
+#include <lookahead/lab/report.hpp>
 
-namespace lookahead::cli::report {
+namespace lookahead::lab::report {
 
 namespace {
 
@@ -237,4 +237,4 @@ ReportDocument build_document(const ReportInputs& in) {
   return doc;
 }
 
-}  // namespace lookahead::cli::report
+}  // namespace lookahead::lab::report
