@@ -27,6 +27,7 @@
 #include <lookahead/rl/tabular/tabular_mdp.hpp>
 
 #include "bindings.hpp"
+#include "interrupt.hpp"
 
 namespace py = pybind11;
 
@@ -144,7 +145,8 @@ py::dict dyna_train(const std::string& map, const std::string& maze, bool slippe
   c.validate();
   tabular::DynaRun run;
   {
-    py::gil_scoped_release release;
+    const InterruptScope interrupt;
+    const py::gil_scoped_release release;
     run = tabular::run_dyna(c);
   }
   const tabular::DynaSummary& s = run.summary;
