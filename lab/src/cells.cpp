@@ -17,6 +17,7 @@
 #include <lookahead/dynamics/csv.hpp>
 #include <lookahead/dynamics/error.hpp>
 #include <lookahead/dynamics/hash.hpp>
+#include <lookahead/dynamics/parallel.hpp>
 
 namespace lookahead::lab {
 
@@ -199,36 +200,17 @@ ExperimentResult run_cells(const ExperimentSpec& spec, const ExperimentSettings&
     return cells[a].expected_seconds > cells[b].expected_seconds;
   });
   std::vector<ExperimentResult> parts(cells.size());
-  std::atomic<std::size_t> next{0};
-  std::atomic<int> done{0};
+  int done = 0;
   std::mutex m;
-  std::exception_ptr first;
-  const auto work = [&] {
-    for (;;) {
-      const std::size_t k = next++;
-      if (k >= order.size()) return;
-      {
-        const std::lock_guard<std::mutex> lock(m);
-        if (first) return;
-      }
-      try {
-        parts[order[k]] = run_cell(spec, settings, cells[order[k]]);
-      } catch (...) {
-        const std::lock_guard<std::mutex> lock(m);
-        if (!first) first = std::current_exception();
-        return;
-      }
-      const int d = ++done;
-      const std::lock_guard<std::mutex> lock(m);
-      settings.report_progress(d, static_cast<int>(cells.size()));
-    }
-  };
-  const int threads = std::min<int>(settings.threads, static_cast<int>(cells.size()));
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
-  work();
-  for (auto& th : pool) th.join();
-  if (first) std::rethrow_exception(first);
+  // parallel_for: after a failure no further cell starts and the first
+  // exception is rethrown; an interrupt check of the caller (Ctrl-C in the
+  // Python package) is polled before each cell and while the cells run.
+  parallel_for(static_cast<int>(order.size()), settings.threads, [&](int k) {
+    const std::size_t c = order[static_cast<std::size_t>(k)];
+    parts[c] = run_cell(spec, settings, cells[c]);
+    const std::lock_guard<std::mutex> lock(m);
+    settings.report_progress(++done, static_cast<int>(cells.size()));
+  });
   return combine_cells(spec, settings, parts);
 }
 

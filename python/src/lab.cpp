@@ -1,7 +1,8 @@
 // The lab as `_lookahead.lab_experiment` (one experiment of the lab at a
 // profile, its tables, findings and metadata) and `_lookahead.lab_report`
 // (the report of `lookahead report`, single process). Both run without the
-// GIL; the names, settings and their checks are the lab's own.
+// GIL and stop on Ctrl-C (KeyboardInterrupt); the names, settings and their
+// checks are the lab's own.
 
 #include <chrono>
 #include <cmath>
@@ -20,6 +21,7 @@
 #include <lookahead/lab/report.hpp>
 
 #include "bindings.hpp"
+#include "interrupt.hpp"
 
 namespace py = pybind11;
 
@@ -147,7 +149,8 @@ py::dict lab_experiment(const std::string& name, const std::string& profile,
   lab::ExperimentResult result;
   double seconds = 0.0;
   {
-    py::gil_scoped_release release;
+    const InterruptScope interrupt;  // Ctrl-C: KeyboardInterrupt
+    const py::gil_scoped_release release;
     const auto t0 = std::chrono::steady_clock::now();
     result = lab::run_experiment(spec, s);
     seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -194,7 +197,8 @@ py::dict lab_report(const std::string& profile, const std::string& out,
   output.identity = identity;
   lab::report::ReportWritten written;
   {
-    py::gil_scoped_release release;
+    const InterruptScope interrupt;  // Ctrl-C: KeyboardInterrupt, no report written
+    const py::gil_scoped_release release;
     written = lab::report::write_report(config, output);
   }
   py::dict d;

@@ -13,7 +13,10 @@ import json
 import math
 import os
 import pathlib
+import signal
 import subprocess
+import threading
+import time
 
 import numpy as np
 import pytest
@@ -206,3 +209,27 @@ def test_a_bad_report_raises_before_any_work_with_nothing_written(tmp_path):
         lookahead.report(profile="huge", out=out)
     assert sorted(tmp_path.rglob("*")) == before  # nothing written, nothing removed
     assert (mine / "thesis.txt").read_text() == "precious"
+
+
+@pytest.mark.skipif(threading.current_thread() is not threading.main_thread(),
+                    reason="signals reach only the main thread")
+def test_ctrl_c_stops_an_experiment_and_a_report_with_nothing_written(tmp_path):
+    out = tmp_path / "report"
+    calls = {
+        # Each runs for a minute or more at the full profile.
+        "experiment": lambda: lookahead.experiment("dyna-slippery", profile="full"),
+        "report": lambda: lookahead.report(profile="full", out=out, only="dyna-slippery,mpc",
+                                           jobs=2),
+    }
+    for name, call in calls.items():
+        timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
+        timer.start()
+        start = time.monotonic()
+        with pytest.raises(KeyboardInterrupt):
+            call()
+        timer.join()
+        assert time.monotonic() - start < 5.0, name
+    assert not out.exists()  # no report, and no half-written one
+    assert not list(tmp_path.glob(".report.tmp-*"))
+    # Nothing is left tripped: the next call runs normally.
+    assert lookahead.experiment("mpc-init")["findings"]

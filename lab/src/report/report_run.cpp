@@ -6,6 +6,7 @@
 #include <cmath>
 #include <condition_variable>
 #include <cstdio>
+#include <exception>
 #include <iostream>
 #include <memory>
 #include <mutex>
@@ -15,6 +16,7 @@
 #include <unistd.h>
 
 #include <lookahead/dynamics/error.hpp>
+#include <lookahead/dynamics/interrupt.hpp>
 
 #include <lookahead/lab/report.hpp>
 
@@ -165,7 +167,9 @@ std::vector<Outcome> run_plan(std::vector<Planned>& plan, int jobs, bool quiet,
   std::vector<int> running_of(n, 0);
   int running = 0;
   bool exclusive = false;
+  std::atomic<bool> stopping{false};     // interrupted: no cell starts any more
   auto pick = [&]() -> std::ptrdiff_t {  // under m; -1 none now, -2 none left
+    if (stopping) return -2;
     bool left = false;
     for (const std::size_t k : order) {
       if (taken[k]) continue;
@@ -183,12 +187,21 @@ std::vector<Outcome> run_plan(std::vector<Planned>& plan, int jobs, bool quiet,
   std::mutex monitor_mutex;
   std::condition_variable monitor_cv;
   const auto start = Clock::now();
+  // The caller's interrupt check (Ctrl-C in the Python package) goes with
+  // every worker, so a running cell stops at its next poll once it trips.
+  InterruptCheck* const check = current_interrupt_check();
+  int workers_done = 0;  // under m
   auto worker = [&](int job) {
+    const ScopedInterruptCheck scope(check);
     for (;;) {
       std::unique_lock<std::mutex> lock(m);
       std::ptrdiff_t picked;
       cv.wait(lock, [&] { return (picked = pick()) != -1; });
-      if (picked == -2) return;
+      if (picked == -2) {
+        ++workers_done;
+        cv.notify_all();
+        return;
+      }
       const auto k = static_cast<std::size_t>(picked);
       const Item& it = items[k];
       const std::size_t i = it.experiment;
@@ -275,7 +288,7 @@ std::vector<Outcome> run_plan(std::vector<Planned>& plan, int jobs, bool quiet,
       std::unique_lock<std::mutex> lock(monitor_mutex);
       int reported = 0;
       auto last_plain = Clock::now();
-      while (finished < static_cast<int>(n)) {
+      while (finished < static_cast<int>(n) && !stopping) {
         monitor_cv.wait_for(lock, std::chrono::milliseconds(tty ? 500 : 1000));
         const int f = finished;
         if (tty) {
@@ -294,11 +307,35 @@ std::vector<Outcome> run_plan(std::vector<Planned>& plan, int jobs, bool quiet,
   }
   std::vector<std::thread> workers;
   if (remote) jobs = remote->workers();
-  for (int j = 0; j < std::min<int>(jobs, static_cast<int>(items.size())); ++j)
-    workers.emplace_back(worker, j);
+  const int started = std::min<int>(jobs, static_cast<int>(items.size()));
+  for (int j = 0; j < started; ++j) workers.emplace_back(worker, j);
+  // While the workers run, this thread polls the interrupt check (only the
+  // calling thread can answer Python's signals). On an interrupt no cell
+  // starts any more, the running ones stop at their next poll (their
+  // failure is not stored), and Interrupted leaves after every thread ended.
+  std::exception_ptr interrupted;
+  if (check != nullptr) {
+    std::unique_lock<std::mutex> lock(m);
+    while (workers_done < started) {
+      if (cv.wait_for(lock, std::chrono::milliseconds(20), [&] { return workers_done == started; }))
+        break;
+      if (interrupted) continue;
+      lock.unlock();
+      try {
+        check->poll();
+      } catch (...) {
+        interrupted = std::current_exception();
+        stopping = true;
+      }
+      lock.lock();
+      if (interrupted) cv.notify_all();
+    }
+  }
   for (auto& w : workers) w.join();
+  stopping = stopping || interrupted != nullptr;
   monitor_cv.notify_all();
   if (monitor.joinable()) monitor.join();
+  if (interrupted) std::rethrow_exception(interrupted);
   return outcomes;
 }
 
