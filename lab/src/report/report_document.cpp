@@ -227,7 +227,7 @@ std::vector<TocEntry> toc_entries(const ReportDocument& doc) {
   return out;
 }
 
-// A number as format_quoted writes it ("-412.3", "1e-05", "nan"), or several
+// A number as format_quoted writes it ("-12.5", "1e-05", "nan"), or several
 // joined by " / " ("0 / 1"). The em dash (no value) is neither number nor text.
 bool is_number(const std::string& s) {
   std::size_t i = 0;
