@@ -29,13 +29,14 @@ if not hasattr(lookahead._lookahead, "lab_experiment"):
 CLI = os.environ.get("LOOKAHEAD_CLI")
 needs_cli = pytest.mark.skipif(not CLI, reason="LOOKAHEAD_CLI is not set (ctest sets it)")
 
-# Columns whose numbers are wall time: they differ between any two runs.
-TIMING_WORDS = ("wall", "second", "time", "per_s", "_us", "_ms", "ms_", "us_", "speed", "load",
-                "hardware_threads")
+# Numbers of wall time (columns, a finding's quoted numbers) by the tokens
+# of their names: they differ between any two runs.
+TIMING_TOKENS = {"us", "ms", "wall", "second", "seconds", "speedup", "pps", "load", "threads"}
 
 
 def is_timing(name):
-    return any(w in name for w in TIMING_WORDS)
+    tokens = set(name.split("_"))
+    return bool(tokens & TIMING_TOKENS) or "time_ratio" in name
 
 
 def read_csv(path):
@@ -122,15 +123,11 @@ def test_bad_names_and_settings_raise_listing_the_valid_ones():
         lookahead.experiment("mpc-lqr-iter", lqr_iter=[True])
 
 
-# The report: a few experiments of every family (the whole tiny report is
-# the CLI tests' to run).
-ONLY = ["mpc-init", "mpc-lqr-iter", "dyna-planning", "search-temperature"]
-
 
 def numbers_of(summary):
     """Every number summary.json records per experiment that is not a timing:
     table cells by column, and each finding's text, verdict and quoted
-    numbers by name (a finding on wall time - it records the load - aside)."""
+    numbers by name (a finding that quotes a wall time aside)."""
     out = {}
     for e in summary["experiments"]:
         for t in e["tables"]:
@@ -139,8 +136,7 @@ def numbers_of(summary):
                     continue
                 out[(e["name"], t["suffix"], column)] = [row[j] for row in t["rows"]]
         for k, f in enumerate(e["findings"]):
-            names = [n["name"] for n in f["numbers"]]
-            if "load_average" in names:  # a finding on wall time records the machine's load
+            if any(is_timing(n["name"]) for n in f["numbers"]):  # a finding on wall time
                 continue
             out[(e["name"], "finding", k, "text")] = f["text"]
             out[(e["name"], "finding", k, "verdict")] = f["verdict"]
@@ -152,11 +148,12 @@ def numbers_of(summary):
 @needs_cli
 def test_the_report_has_the_programs_numbers(tmp_path):
     cli_out, py_out = tmp_path / "cli", tmp_path / "py"
-    subprocess.run([CLI, "report", "--profile", "tiny", "--quiet", "--only", ",".join(ONLY),
-                    "--out", str(cli_out)], check=True)
-    written = lookahead.report(profile="tiny", out=py_out, only=ONLY, jobs=2)
+    # The whole tiny report (about 17 s each on two cores).
+    subprocess.run([CLI, "report", "--profile", "tiny", "--quiet", "--out", str(cli_out)],
+                   check=True)
+    written = lookahead.report(profile="tiny", out=py_out, jobs=2)
     assert written["out"] == str(py_out.resolve())
-    assert written["experiments"] == [n for n in lookahead.experiment_names() if n in ONLY]
+    assert written["experiments"] == lookahead.experiment_names()
     for f in ("index.md", "index.html", "summary.json", ".lookahead-report"):
         assert (py_out / f).exists(), f
     assert not (tmp_path / ".py.cells").exists()  # the cell store is gone once installed
@@ -166,7 +163,7 @@ def test_the_report_has_the_programs_numbers(tmp_path):
     assert got["schema"] == want["schema"] and got["profile"] == "tiny"
     assert got["command_line"].startswith("lookahead.report(")
     a, b = numbers_of(want), numbers_of(got)
-    assert a.keys() == b.keys() and len(a) > 50
+    assert a.keys() == b.keys() and len(a) > 500
     for key in a:
         x, y = a[key], b[key]
         if isinstance(x, list):
@@ -179,8 +176,9 @@ def test_the_report_has_the_programs_numbers(tmp_path):
     py_files = sorted(p.relative_to(py_out) for p in py_out.rglob("*") if p.is_file())
     assert cli_files == py_files
     # A second report replaces the first (it is a report: its manifest says so).
-    lookahead.report(profile="tiny", out=py_out, only="mpc-init")
-    assert json.loads((py_out / "summary.json").read_text())["experiments"][0]["name"] == "mpc-init"
+    again = lookahead.report(profile="tiny", out=py_out, only="mpc-init,search")
+    names = [e["name"] for e in again["summary"]["experiments"]]
+    assert names == ["mpc-init"] + [n for n in lookahead.experiment_names() if n.startswith("search-")]
     assert not (py_out / "data" / "dyna-planning.csv").exists()
 
 
