@@ -41,7 +41,8 @@ def _setting_values(name: str, key: str, value: Any) -> List[float]:
     if isinstance(value, numbers.Real):
         return [float(value)]
     try:
-        values = list(np.asarray(value).reshape(-1)) if isinstance(value, np.ndarray) else list(value)
+        values = (list(np.asarray(value).reshape(-1)) if isinstance(value, np.ndarray)
+                  else list(value))
     except TypeError:
         raise TypeError(
             f"{what} must be a number or a list of numbers, got {type(value).__name__}") from None

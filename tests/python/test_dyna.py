@@ -222,7 +222,8 @@ def test_a_map_by_its_rows_and_the_deterministic_shortest_path():
 
 
 def test_bad_policies_and_oracle_arguments_raise():
-    with pytest.raises(lookahead.Error, match=r"policy has 15 actions, expected one per state \(16\)"):
+    with pytest.raises(lookahead.Error,
+                       match=r"policy has 15 actions, expected one per state \(16\)"):
         lookahead.dyna.success_probability(np.zeros(15, dtype=int), "4x4")
     with pytest.raises(lookahead.Error, match=r"policy\[3\] = 4 is not an action in \[0, 4\)"):
         lookahead.dyna.success_probability(np.array([0, 0, 0, 4] + [0] * 12), "4x4")

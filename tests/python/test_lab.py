@@ -12,7 +12,6 @@ import csv
 import json
 import math
 import os
-import pathlib
 import signal
 import subprocess
 import threading
@@ -167,8 +166,9 @@ def test_the_report_has_the_programs_numbers(tmp_path):
     for key in a:
         x, y = a[key], b[key]
         if isinstance(x, list):
-            assert len(x) == len(y) and all(
-                (v is None and w is None) or same_number(float(v), float(w)) for v, w in zip(x, y)), key
+            assert len(x) == len(y), key
+            assert all((v is None and w is None) or same_number(float(v), float(w))
+                       for v, w in zip(x, y)), key
         else:
             assert x == y, key
     # The same data files and figures as the program's.
@@ -178,7 +178,8 @@ def test_the_report_has_the_programs_numbers(tmp_path):
     # A second report replaces the first (it is a report: its manifest says so).
     again = lookahead.report(profile="tiny", out=py_out, only="mpc-init,search")
     names = [e["name"] for e in again["summary"]["experiments"]]
-    assert names == ["mpc-init"] + [n for n in lookahead.experiment_names() if n.startswith("search-")]
+    searches = [n for n in lookahead.experiment_names() if n.startswith("search-")]
+    assert names == ["mpc-init"] + searches
     assert not (py_out / "data" / "dyna-planning.csv").exists()
 
 
