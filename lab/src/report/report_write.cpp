@@ -139,7 +139,8 @@ ReportConfig plan_report(const ReportRequest& r) {
       rc.plan.push_back(std::move(p));
     }
   }
-  if (rc.plan.empty()) throw Error("report: no experiment selected (check --only and 'enabled')");
+  if (rc.plan.empty())
+    throw make_error("report: no experiment selected (check ", r.only_flag, " and 'enabled')");
   rc.as_json = {{"source", rc.source}, {"profile", lab::to_string(rc.profile)},
                 {"seeds", rc.seeds},   {"seed", rc.seed},
                 {"jobs", rc.jobs},     {"experiments", run_list}};

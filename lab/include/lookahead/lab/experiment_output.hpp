@@ -1,7 +1,8 @@
 #pragma once
 // Writing an experiment's result: each table as CSV and (with gnuplot) the
 // figure its spec defines as PNG, and a short text summary with its
-// findings. Shared by `lookahead experiment` and `lookahead report`.
+// findings. Shared by `lookahead experiment`, `lookahead report` and the
+// Python package's lookahead.report().
 
 #include <string>
 #include <vector>
