@@ -146,6 +146,10 @@ py::dict lab_experiment(const std::string& name, const std::string& profile,
   s.threads = threads ? static_cast<int>(*threads) : spec.default_threads;
   s.params = params;
   lab::validate_params(name, s.params, spec.params);  // "<name>.<key>: ... (valid: ...)"
+  for (const auto& [key, values] : s.params)
+    if (values.size() > lab::kMaxSettingValues)
+      throw make_error(who, ": ", name, ".", key, " has ", values.size(), " values, more than ",
+                       lab::kMaxSettingValues, " (each is a run of the sweep)");
   lab::ExperimentResult result;
   double seconds = 0.0;
   {

@@ -116,6 +116,8 @@ def test_bad_names_and_settings_raise_listing_the_valid_ones():
         lookahead.experiment("mpc-init", seeds=0)
     with pytest.raises(lookahead.Error, match=r"threads = 0 is out of range"):
         lookahead.experiment("mpc-init", threads=0)
+    with pytest.raises(lookahead.Error, match=r"lqr_iter has 101 values, more than 100"):
+        lookahead.experiment("mpc-lqr-iter", lqr_iter=[1] * 101)
     with pytest.raises(TypeError, match="lqr_iter"):
         lookahead.experiment("mpc-lqr-iter", lqr_iter="3")
     with pytest.raises(TypeError, match="lqr_iter"):
