@@ -15,6 +15,7 @@ void bind_worlds(pybind11::module_& m);
 void bind_mpc(pybind11::module_& m);
 void bind_solvers(pybind11::module_& m);
 void bind_dyna(pybind11::module_& m);
+void bind_lab(pybind11::module_& m);
 void bind_search(pybind11::module_& m);
 void bind_muzero(pybind11::module_& m);
 

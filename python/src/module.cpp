@@ -26,4 +26,7 @@ PYBIND11_MODULE(_lookahead, m) {
 #ifdef LOOKAHEAD_HAVE_RL_MUZERO
   lookahead::python::bind_muzero(m);
 #endif
+#ifdef LOOKAHEAD_HAVE_LAB
+  lookahead::python::bind_lab(m);
+#endif
 }

@@ -1,14 +1,15 @@
 #pragma once
 // Writing an experiment's result: each table as CSV and (with gnuplot) the
 // figure its spec defines as PNG, and a short text summary with its
-// findings. Shared by `lookahead experiment` and `lookahead report`.
+// findings. Shared by `lookahead experiment`, `lookahead report` and the
+// Python package's lookahead.report().
 
 #include <string>
 #include <vector>
 
 #include <lookahead/lab/experiment.hpp>
 
-namespace lookahead::cli {
+namespace lookahead::lab {
 
 /// "<name>" or "<name>-<suffix>": the stem of a table's files.
 std::string table_stem(const std::string& name, const std::string& suffix);
@@ -54,4 +55,4 @@ inline constexpr int kMaxSeeds = 100;
 std::string describe_experiment(const lab::ExperimentSpec& spec, const lab::ExperimentResult& e,
                                 const std::vector<WrittenTable>& files);
 
-}  // namespace lookahead::cli
+}  // namespace lookahead::lab
