@@ -324,6 +324,11 @@ std::vector<std::string> series_columns(const Series& s, const CsvTable& table,
     need(s.y_low, "bar");
     need(s.y_high, "bar");
   }
+  if (s.style == Series::Style::Image) need(s.z, "cell-value");
+  if (s.style == Series::Style::Vectors) {
+    need(s.dx, "arrow");
+    need(s.dy, "arrow");
+  }
   if (!s.where.empty()) need(s.where, "filter");
   for (const auto& c : s.xtics) need(c, "tick-label");
   return out;

@@ -103,10 +103,20 @@ Series series(std::string x, std::string y, std::string title, Series::Style sty
   return s;
 }
 
-Panel labelled_panel(const std::string& column, const std::string& ylabel, bool logy) {
-  Series s = series("", column, column, Series::Style::Points);
-  s.xtics = {"label"};
-  return Panel{"", ylabel, {s}, false, logy};
+Panel labelled_panel(const std::string& column, const std::string& label, bool log) {
+  return labelled_panel({{column, ""}}, label, log);
+}
+
+Panel labelled_panel(const std::vector<std::pair<std::string, std::string>>& columns,
+                     const std::string& label, bool log) {
+  Panel p{label, "", {}, log, false};
+  p.horizontal = true;
+  for (const auto& [column, title] : columns) {
+    Series s = series("", column, title, Series::Style::Points);
+    s.xtics = {"label"};
+    p.series.push_back(s);
+  }
+  return p;
 }
 
 }  // namespace lookahead::lab::dyna_common

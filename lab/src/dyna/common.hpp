@@ -13,6 +13,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <lookahead/dynamics/maze.hpp>
@@ -90,7 +91,11 @@ tabular::DynaQOptions textbook_dyna(int n, double alpha);
 /// Figures: column `y` against column `x`.
 Series series(std::string x, std::string y, std::string title,
               Series::Style style = Series::Style::LinesPoints);
-/// A panel of `column` as points against the table's row labels.
-Panel labelled_panel(const std::string& column, const std::string& ylabel, bool logy = false);
+/// A panel of `column` as points against the table's row labels, the labels
+/// down the y axis (horizontal), the values along x (`label`, log with `log`).
+Panel labelled_panel(const std::string& column, const std::string& label, bool log = false);
+/// The same with several columns, each (column, legend entry).
+Panel labelled_panel(const std::vector<std::pair<std::string, std::string>>& columns,
+                     const std::string& label, bool log = false);
 
 }  // namespace lookahead::lab::dyna_common

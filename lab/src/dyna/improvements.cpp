@@ -408,9 +408,11 @@ ExperimentSpec make_spec() {
   s.figures = {
       {"",
        "Improvements against plain Dyna-Q on the non-slippery 8x8 (medians)",
-       {dyna_common::labelled_panel("n1_median", "N1 (episodes to the first goal)", true),
-        dyna_common::labelled_panel("first_optimal_median", "first optimal episode", true),
-        dyna_common::labelled_panel("updates_to_optimal_median", "updates to optimal", true)}}};
+       {dyna_common::labelled_panel(
+            {{"n1_median", "N1 (first goal)"}, {"first_optimal_median", "first optimal episode"}},
+            "episodes (log scale)", true),
+        dyna_common::labelled_panel({{"updates_to_optimal_median", "to the optimal policy"}},
+                                    "value updates (log scale)", true)}}};
   s.expected_seconds = {2, 4, 8};
   s.run = run;
   return s;

@@ -236,6 +236,17 @@ ExperimentResult run(const ExperimentSettings& s) {
   return e;
 }
 
+// The greedy-success curves of some agents, smoothed over 10 episodes.
+Panel curves(const std::vector<std::string>& labels, const std::string& xlabel) {
+  Panel p{"episode (" + xlabel + ")", "greedy success probability", {}};
+  for (const std::string& l : labels) {
+    Series c = dyna_common::series("episode", "greedy_success_" + l, l, Series::Style::Lines);
+    c.smooth = 10;
+    p.series.push_back(c);
+  }
+  return p;
+}
+
 ExperimentSpec make_spec() {
   ExperimentSpec s;
   s.name = "dyna-slippery";
@@ -256,21 +267,23 @@ ExperimentSpec make_spec() {
                1, 1000, true, false},
               {"episodes", "episodes per seed", 1, 100000, true, false}};
   using dyna_common::series;
-  s.figures = {{"",
-                "Slippery 8x8: exact greedy success within 200 steps (median over seeds)",
-                {{"episode",
-                  "greedy success probability",
-                  {series("episode", "greedy_success_*", "{}", Series::Style::Lines)}}}},
-               {"summary",
-                "Slippery 8x8: final greedy success and cost per agent",
-                {dyna_common::labelled_panel("final_success_median", "final greedy success"),
-                 dyna_common::labelled_panel("total_updates", "value updates (all seeds)", true)}},
-               {"gamma",
-                "Slippery 8x8: the exact optimal policy per discount (a perfect model's ceiling)",
-                {{"gamma",
-                  "success probability",
-                  {series("gamma", "exact_greedy_success_200", "within 200 steps"),
-                   series("gamma", "exact_greedy_success_no_limit", "without a limit")}}}}};
+  s.figures = {
+      {"",
+       "Slippery 8x8: exact greedy success within 200 steps (median over seeds, 10-episode "
+       "moving average)",
+       {curves({"dyna", "dyna-stoch", "dyna-stoch-expected", "ps-stoch", "dyna-confidence"},
+               "n fixed, epsilon-greedy"),
+        curves({"dyna", "tuned", "time-aware"}, "tuned agents (dyna for reference)")}},
+      {"summary",
+       "Slippery 8x8: final greedy success and cost per agent",
+       {dyna_common::labelled_panel("final_success_median", "final greedy success"),
+        dyna_common::labelled_panel("total_updates", "value updates (all seeds)", true)}},
+      {"gamma",
+       "Slippery 8x8: the exact optimal policy per discount (a perfect model's ceiling)",
+       {{"gamma",
+         "success probability",
+         {series("gamma", "exact_greedy_success_200", "within 200 steps"),
+          series("gamma", "exact_greedy_success_no_limit", "without a limit")}}}}};
   s.expected_seconds = {1, 22, 70};
   s.run = run;
   return s;

@@ -132,6 +132,12 @@ ExperimentResult run(const ExperimentSettings& s) {
   return e;
 }
 
+// The raw per-episode medians jump from episode to episode: 20-episode means.
+Series smoothed(Series s) {
+  s.smooth = 20;
+  return s;
+}
+
 ExperimentSpec make_spec() {
   ExperimentSpec s;
   s.name = "dyna-slippery-planning";
@@ -145,18 +151,19 @@ ExperimentSpec make_spec() {
   s.params = {{"planning", "planning steps n (0: Q-learning)", 0, 1000, true, true},
               {"episodes", "episodes per seed", 1, 100000, true, false}};
   using dyna_common::series;
-  s.figures = {{"",
-                "Slippery 8x8, deterministic model: exact greedy success within 200 steps "
-                "(median over seeds) per n",
-                {{"episode",
-                  "greedy success probability",
-                  {series("episode", "greedy_success_*", "{}", Series::Style::Lines)}}}},
-               {"summary",
-                "Slippery 8x8, deterministic model: final greedy success per n",
-                {{"planning steps n",
-                  "greedy success probability",
-                  {series("planning", "final_success_median", "final (median)"),
-                   series("planning", "mean_success_over_episodes", "mean over episodes")}}}}};
+  s.figures = {
+      {"",
+       "Slippery 8x8, deterministic model: exact greedy success within 200 steps "
+       "(median over seeds) per n",
+       {{"episode",
+         "greedy success probability (20-episode moving average)",
+         {smoothed(series("episode", "greedy_success_n*", "n = {}", Series::Style::Lines))}}}},
+      {"summary",
+       "Slippery 8x8, deterministic model: final greedy success per n",
+       {{"planning steps n",
+         "greedy success probability",
+         {series("planning", "final_success_median", "final (median)"),
+          series("planning", "mean_success_over_episodes", "mean over episodes")}}}}};
   s.expected_seconds = {1, 6, 12};
   s.run = run;
   return s;

@@ -73,6 +73,13 @@ ExperimentResult run(const ExperimentSettings& s) {
   return e;
 }
 
+// Throughput from 0, so that the ratios between the points read true.
+Panel batch_panel(const Series& pps, const Series& more) {
+  Panel p{"batch size", "problems per second", {only(pps, "threads", 1), more}, true};
+  p.include_zero = true;
+  return p;
+}
+
 ExperimentSpec make_spec() {
   ExperimentSpec s;
   s.name = "mpc-batch";
@@ -85,7 +92,7 @@ ExperimentSpec make_spec() {
   more.title = "more threads";
   s.figures = {{"",
                 "MPC: batches of closed-loop episodes (T = 10, 5 iterations)",
-                {{"batch size", "problems per second", {only(pps, "threads", 1), more}, true}}}};
+                {batch_panel(pps, more)}}};
   // Parallel hardware is the question.
   s.default_threads = 2;
   s.measures_time = true;  // throughput against threads

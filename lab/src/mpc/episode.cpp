@@ -1,6 +1,10 @@
 // mpc-episode: one episode's angle, action and reward at every step.
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
+#include <numbers>
+#include <sstream>
+#include <string>
 
 #include <lookahead/dynamics/pendulum.hpp>
 
@@ -11,6 +15,38 @@ namespace lookahead::lab {
 namespace {
 
 using namespace mpc_common;
+
+std::string two_decimals(double v) {
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(2) << v;
+  return o.str();
+}
+
+// Table "homework": the homework's exact setting (from (pi, 1), T = 10, 5
+// iLQR iterations per tick, eps 1e-2, 500 steps), per step, with the
+// reward so far; the caption quotes the total.
+ExperimentTable homework_episode() {
+  PendulumMpcConfig c = base_config();
+  c.horizon = 10;
+  c.solver.iterations = 5;
+  c.solver.eps = 1e-2;
+  c.steps = 500;
+  c.init = Vec{{std::numbers::pi, 1.0}};
+  const ClosedLoopResult r = run_pendulum_mpc(c).episodes.front();
+  CsvTable t;
+  t.header = {"step", "theta", "angle", "thetadot", "action", "reward", "total_reward"};
+  double total = 0.0;
+  for (int k = 0; k < r.steps; ++k) {
+    total += r.rewards[k];
+    t.rows.push_back({double(k), r.states[k](0), angle_normalize(r.states[k](0)), r.states[k](1),
+                      r.actions[k](0), r.rewards[k], total});
+  }
+  return {"homework",
+          "The homework's setting: from (pi, 1), T = 10, 5 iterations per tick, eps 1e-2, " +
+              std::to_string(r.steps) + " steps, total reward " + two_decimals(r.total_reward) +
+              ", per step",
+          std::move(t)};
+}
 
 ExperimentResult run(const ExperimentSettings& s) {
   CsvTable t;
@@ -79,7 +115,20 @@ ExperimentResult run(const ExperimentSettings& s) {
          .effect = r_late + 0.05,
          .deterministic = true});
   e.findings.push_back(f.judged("episode-actions-rewards"));
+  e.tables.push_back(homework_episode());
   return e;
+}
+
+Series plain(std::string x, std::string y, std::string title) {
+  Series s = line(std::move(x), std::move(y), std::move(title));
+  s.style = Series::Style::Lines;
+  return s;
+}
+
+Series dots(std::string x, std::string y, std::string title) {
+  Series s = line(std::move(x), std::move(y), std::move(title));
+  s.style = Series::Style::Points;
+  return s;
 }
 
 ExperimentSpec make_spec() {
@@ -93,7 +142,15 @@ ExperimentSpec make_spec() {
                 "MPC: one episode (T = 10, 5 iterations, from hanging down)",
                 {{"step", "angle [rad]", {line("step", "angle", "angle from upright")}},
                  {"step", "torque [N m]", {line("step", "action", "action")}},
-                 {"step", "reward", {line("step", "reward", "reward")}}}}};
+                 {"step", "reward", {line("step", "reward", "reward")}}}},
+               {"homework",
+                "MPC at the homework's setting: from (pi, 1), T = 10, 5 iterations, eps 1e-2, "
+                "500 steps",
+                {{"step", "angle [rad]", {plain("step", "angle", "angle from upright")}},
+                 {"step", "torque [N m]", {plain("step", "action", "action")}},
+                 {"angle from upright [rad]",
+                  "angular velocity [rad/s]",
+                  {dots("angle", "thetadot", "(theta, theta dot) per step")}}}}};
   s.run = run;
   return s;
 }

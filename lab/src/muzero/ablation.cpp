@@ -296,6 +296,15 @@ ExperimentResult combine(const ExperimentSettings& s, const std::vector<Experime
   return r;
 }
 
+// The final return's median with its quartiles over the seeds as bars.
+Panel final_with_quartiles() {
+  Panel p = labelled_panel("final_median", "final return (median, quartiles as bars)");
+  p.series.front().style = Series::Style::ErrorBars;
+  p.series.front().y_low = "final_q1";
+  p.series.front().y_high = "final_q3";
+  return p;
+}
+
 ExperimentSpec make_spec() {
   ExperimentSpec s;
   s.name = "muzero-ablation";
@@ -320,7 +329,7 @@ ExperimentSpec make_spec() {
       {"c1", "pUCT c1 values, one run each (default 1.25)", 1e-3, 1000, false, true});
   s.figures = {{"",
                 "MuZero ablation on CartPole-v1 (one knob changed at a time)",
-                {labelled_panel("final_median", "final return (median)"),
+                {final_with_quartiles(),
                  labelled_panel("auc_median", "mean return over the run (median)")}}};
   // Independent training runs over (setting, seed): two leave no core idle.
   s.default_threads = kDefaultThreads;

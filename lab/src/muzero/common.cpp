@@ -187,10 +187,11 @@ SettingStats stats_of(const std::vector<Curve>& runs) {
 Panel labelled_panel(const std::string& column, const std::string& ylabel) {
   Series s;
   s.y = column;
-  s.title = column;
   s.style = Series::Style::Points;
   s.xtics = {"label"};
-  return Panel{"", ylabel, {s}};
+  Panel p{ylabel, "", {s}};
+  p.horizontal = true;  // the settings' labels down the y axis
+  return p;
 }
 
 }  // namespace lookahead::lab::muzero_common

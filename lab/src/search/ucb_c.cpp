@@ -206,6 +206,15 @@ ExperimentResult run(const ExperimentSettings& s) {
   return out;
 }
 
+// c runs from 0 (no exploration) to 50: evenly spaced, labelled by value
+// (a log axis would lose c = 0, a linear one crowd 0, 0.5 and sqrt 2).
+const char* const kC = "exploration constant c (evenly spaced)";
+Series by_c(const std::string& y, const std::string& title) {
+  Series s = lp("", y, title);
+  s.xtics = {"c"};
+  return s;
+}
+
 ExperimentSpec make_spec() {
   ExperimentSpec s;
   s.name = "search-ucb-c";
@@ -222,15 +231,15 @@ ExperimentSpec make_spec() {
   s.figures = {
       {"",
        "UCT: exploration constant c against return and tree shape",
-       {{"c", "CartPole-v1 return", {lp("c", "cartpole_return", "mean return")}},
-        {"c", "FrozenLake 4x4 success", {lp("c", "lake_success", "success rate")}},
-        {"c",
+       {{kC, "CartPole-v1 return", {by_c("cartpole_return", "mean return")}},
+        {kC, "FrozenLake 4x4 success", {by_c("lake_success", "success rate")}},
+        {kC,
          "tree at the start",
-         {lp("c", "cartpole_max_depth", "CartPole max depth"),
-          lp("c", "lake_max_depth", "FrozenLake max depth")}},
-        {"c",
+         {by_c("cartpole_max_depth", "CartPole max depth"),
+          by_c("lake_max_depth", "FrozenLake max depth")}},
+        {kC,
          "visit share of the best root action",
-         {lp("c", "cartpole_best_share", "CartPole"), lp("c", "lake_best_share", "FrozenLake")}}}},
+         {by_c("cartpole_best_share", "CartPole"), by_c("lake_best_share", "FrozenLake")}}}},
       {"puct",
        "pUCT on CartPole-v1: c1 against return and tree depth",
        {{"c1", "mean return", {lp("c1", "cartpole_return", "return")}, true},

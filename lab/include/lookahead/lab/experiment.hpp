@@ -250,7 +250,9 @@ void add_load_note(Finding& f, const MachineLoad& load);
 
 /// One set of points of a panel: column `y` of a table against column `x`.
 struct Series {
-  enum class Style { LinesPoints, Lines, DashedLines, Points, Steps, ErrorBars };
+  /// Image: heat-map cells at (x, y) coloured by column `z` (a HeatMap
+  /// panel); Vectors: an arrow centred on (x, y) along (dx, dy) columns.
+  enum class Style { LinesPoints, Lines, DashedLines, Points, Steps, ErrorBars, Image, Vectors };
   /// Column of the x values; "" plots against the row number, with tick
   /// labels from `xtics`.
   std::string x;
@@ -268,6 +270,11 @@ struct Series {
   /// With x "": the columns whose values label the ticks ("label" for the
   /// table's label column), joined by ", ".
   std::vector<std::string> xtics;
+  /// > 1: y drawn as its trailing moving average over this many rows of the
+  /// table (moving_average in lab/plot.hpp; fewer rows at the start).
+  int smooth = 0;
+  std::string z;       ///< Image: the column of each cell's value
+  std::string dx, dy;  ///< Vectors: the columns of each arrow's direction
 };
 
 struct Panel {
@@ -276,6 +283,17 @@ struct Panel {
   std::vector<Series> series;
   bool logx = false;
   bool logy = false;
+  /// Plot: lines and points on autoscaled axes (a non-negative quantity's
+  /// axis starts at 0 or above, one within [0, 1] stays within it);
+  /// HeatMap: square cells (Image series) in row/column coordinates, row 0
+  /// at the top, one colour scale for every HeatMap panel of the figure.
+  enum class Kind { Plot, HeatMap } kind = Kind::Plot;
+  /// Series with x "" (categories): the categories down the y axis, first
+  /// at the top, their values along x (long labels stay readable).
+  bool horizontal = false;
+  /// The value axis reaches 0 (a rate whose differences a cut axis would
+  /// exaggerate).
+  bool include_zero = false;
 };
 
 /// The figure of one table of an experiment.
@@ -283,6 +301,7 @@ struct Figure {
   std::string table;  ///< the table's suffix ("" for the main table)
   std::string title;
   std::vector<Panel> panels;
+  int columns = 1;  ///< panels per row, left to right
 };
 
 /// The y columns of a series in `table` (a pattern in `y` expanded, in table
