@@ -311,8 +311,8 @@ std::vector<std::string> series_columns(const Series& s, const CsvTable& table,
   if (s.y.empty()) throw make_error(where, ": series '", s.title, "' has no y column");
   if (s.y.back() == '*') {
     const std::string prefix = s.y.substr(0, s.y.size() - 1);
-    for (const auto& h : table.header)
-      if (h.rfind(prefix, 0) == 0) out.push_back(h);
+    for (const auto& h : table.header)  // a '~' marks a figure's derived column
+      if (h.rfind(prefix, 0) == 0 && h.find('~') == std::string::npos) out.push_back(h);
     if (out.empty())
       throw make_error(where, ": series '", s.title, "' pattern '", s.y,
                        "' matches no column (columns: ", join(table.header), ")");

@@ -154,9 +154,9 @@ ExperimentSpec make_spec() {
   s.figures = {
       {"",
        "Slippery 8x8, deterministic model: exact greedy success within 200 steps "
-       "(median over seeds) per n",
+       "(median over seeds, 20-episode moving average) per n",
        {{"episode",
-         "greedy success probability (20-episode moving average)",
+         "greedy success probability",
          {smoothed(series("episode", "greedy_success_n*", "n = {}", Series::Style::Lines))}}}},
       {"summary",
        "Slippery 8x8, deterministic model: final greedy success per n",

@@ -170,9 +170,11 @@ std::string axis_range(const std::vector<double>& values, bool log, bool include
       hi = std::max(hi, v);
     }
   if (!(lo <= hi)) return "[*:*]";
-  if (log) {
-    const double f = std::max(1.2, std::pow(hi / lo, 0.05));
-    return "[" + number(lo / f) + ":" + number(hi * f) + "]";
+  if (log) {  // whole decades, so that the axis has at least two labelled tics
+    const double a = std::pow(10.0, std::floor(std::log10(lo) + 1e-9));
+    double b = std::pow(10.0, std::ceil(std::log10(hi) - 1e-9));
+    if (!(b > a)) b = a * 10;
+    return "[" + number(a) + ":" + number(b) + "]";
   }
   if (include_zero) {
     lo = std::min(lo, 0.0);

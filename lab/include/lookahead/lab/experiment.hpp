@@ -258,7 +258,8 @@ struct Series {
   std::string x;
   /// Column of the y values. A name ending in '*' is a pattern: one series
   /// per column that starts with the rest, in table order, each titled
-  /// `title` with "{}" replaced by what follows the prefix.
+  /// `title` with "{}" replaced by what follows the prefix (a column with a
+  /// '~' in its name, a figure's derived one, is never matched).
   std::string y;
   std::string title;  ///< legend entry
   Style style = Style::LinesPoints;
