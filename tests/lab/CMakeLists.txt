@@ -2,6 +2,8 @@
 # experiments at the tiny profile against their specs (tests/lab/<family>/).
 lookahead_add_test(test_lab SOURCES test_cells.cpp test_experiment.cpp test_questions.cpp
   LIBS lookahead::lab)
+# Figures: the gnuplot scripts of figure specs (no gnuplot needed).
+lookahead_add_test(test_lab_plot SOURCES test_plot.cpp LIBS lookahead::lab_report)
 
 # lab_family_test(<family> <labels>): every .cpp of tests/lab/<family>/ in one
 # suite test_lab_<family>, linked with the family's experiments whole (their
