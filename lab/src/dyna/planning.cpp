@@ -6,7 +6,9 @@
 // were run. Main table: per episode, the fraction of seeds that reached the
 // goal (moving average over 20 episodes) and the mean greedy success for each
 // n; table "n": N1, N2, first optimal episode, updates to optimal (median and
-// quartiles), episodes to 80% success, cost per step.
+// quartiles), episodes to 80% success, cost per step; table "q_map": the
+// first seed's max_a Q and greedy action per cell for the smallest and the
+// largest n, 10 episodes after its first goal and at the end (heat maps).
 #include <algorithm>
 #include <cmath>
 #include <limits>

@@ -1,4 +1,6 @@
-// mpc-episode: one episode's angle, action and reward at every step.
+// mpc-episode: one episode's angle, action and reward at every step; table
+// "homework": the same at the homework's exact setting (from (pi, 1), 500
+// steps, eps 1e-2), plotted with its phase portrait.
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
