@@ -117,6 +117,25 @@ BOOST_AUTO_TEST_CASE(categories_go_down_the_y_axis_in_a_horizontal_panel) {
   BOOST_TEST(contains(gp, "set lmargin 23"));  // the longest label fits
 }
 
+BOOST_AUTO_TEST_CASE(long_category_labels_turn_a_panel_horizontal) {
+  CsvTable t;
+  t.header = {"reward"};
+  t.labels = {"learned-features, 10, 200, 0.05", "learned-params, 2, 20, 0", "true, 0, 0, 0"};
+  t.rows = {{-410}, {-415}, {-560}};
+  Series s = series("", "reward", "total reward", Series::Style::Points);
+  s.xtics = {"label"};
+  const std::string gp = script(Figure{"", "toy", {{"run", "total reward", {s}}}}, t);
+  BOOST_TEST(contains(gp, "set yrange [2.5:-0.5]"));
+  BOOST_TEST(contains(gp, "set xlabel 'total reward'"));
+  BOOST_TEST(contains(gp, "set ylabel 'run'"));
+  BOOST_TEST(contains(gp, "DATA using (column(\"reward\")):0:ytic("));
+  // Short labels stay along x.
+  t.labels = {"a", "b", "c"};
+  const std::string upright = script(Figure{"", "toy", {{"run", "total reward", {s}}}}, t);
+  BOOST_TEST(contains(upright, "set xrange [-0.5:2.5]"));
+  BOOST_TEST(contains(upright, ":xtic("));
+}
+
 BOOST_AUTO_TEST_CASE(heat_maps_are_square_with_row_0_on_top_and_one_colour_scale) {
   CsvTable t;
   t.header = {"map", "row", "col", "v", "dx", "dy"};

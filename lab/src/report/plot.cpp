@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -135,8 +136,15 @@ std::size_t longest_tick(const lab::Panel& p, const CsvTable& t) {
     if (!s.x.empty() || s.xtics.empty()) continue;
     for (std::size_t r = 0; r < t.rows.size(); ++r) {
       std::size_t len = 0;
-      for (const auto& c : s.xtics)
-        len += (c == "label" ? (r < t.labels.size() ? t.labels[r].size() : 0) : 8) + 2;
+      for (const auto& c : s.xtics) {
+        if (c == "label") {
+          len += (r < t.labels.size() ? t.labels[r].size() : 0) + 2;
+        } else if (t.has_column(c)) {
+          char text[32];
+          std::snprintf(text, sizeof text, "%g", t.rows[r][t.column(c)]);
+          len += std::strlen(text) + 2;
+        }
+      }
       n = std::max(n, len);
     }
   }
@@ -270,11 +278,22 @@ std::string gnuplot_script(const lab::Figure& f, const CsvTable& data, const std
           key_chars = std::max(key_chars, s.title.size() + (s.y.back() == '*' ? y.size() : 0));
   const int columns = std::max(1, f.columns);
   const int width = 900;
-  const int n = static_cast<int>(f.panels.size());
+  // A category panel whose labels would collide along x (about 80
+  // characters fit) is drawn horizontal: the labels down the y axis, the
+  // axes' labels and log scales swapped with them.
+  std::vector<lab::Panel> panels = f.panels;
+  for (lab::Panel& p : panels)
+    if (p.kind == Kind::Plot && !p.horizontal && category_axis(p) &&
+        longest_tick(p, data) * data.rows.size() > 80 * static_cast<std::size_t>(columns)) {
+      p.horizontal = true;
+      std::swap(p.xlabel, p.ylabel);
+      std::swap(p.logx, p.logy);
+    }
+  const int n = static_cast<int>(panels.size());
   const int rows_of_panels = (n + columns - 1) / columns;
-  std::vector<int> height(f.panels.size());
-  for (std::size_t k = 0; k < f.panels.size(); ++k) {
-    const lab::Panel& p = f.panels[k];
+  std::vector<int> height(panels.size());
+  for (std::size_t k = 0; k < panels.size(); ++k) {
+    const lab::Panel& p = panels[k];
     height[k] = p.kind == Kind::HeatMap ? width / columns * 4 / 5 + 40
                 : p.horizontal          ? 90 + 18 * static_cast<int>(data.rows.size())
                                         : 280;
@@ -288,7 +307,7 @@ std::string gnuplot_script(const lab::Figure& f, const CsvTable& data, const std
   for (const int h : row_height) total += h;
   // One colour scale for the heat maps: every cell value of the figure.
   std::vector<double> cells;
-  for (const lab::Panel& p : f.panels)
+  for (const lab::Panel& p : panels)
     for (const lab::Series& s : p.series)
       if (s.style == lab::Series::Style::Image) collect(s, data, s.z, cells);
 
@@ -305,7 +324,7 @@ std::string gnuplot_script(const lab::Figure& f, const CsvTable& data, const std
   std::map<std::string, int> colours;
   int top = total - title_px;
   for (int k = 0; k < n; ++k) {
-    const lab::Panel& p = f.panels[std::size_t(k)];
+    const lab::Panel& p = panels[std::size_t(k)];
     const int r = k / columns, c = k % columns;
     if (c == 0 && r > 0) top -= row_height[std::size_t(r - 1)];
     const int h = row_height[std::size_t(r)];
@@ -336,7 +355,7 @@ std::string gnuplot_script(const lab::Figure& f, const CsvTable& data, const std
     } else {
       gp << "set grid\nset size noratio\nset key outside right top\n"
          << "set xtics autofreq\nset ytics autofreq\nset xtics norotate\n"
-         << "set rmargin " << key_chars + 8 << "\n";
+         << "set rmargin " << key_chars + 12 << "\n";
       const bool cat = category_axis(p);
       if (p.horizontal && cat) {
         gp << "set lmargin " << std::max<std::size_t>(12, longest_tick(p, data) + 2) << "\n"
@@ -346,7 +365,6 @@ std::string gnuplot_script(const lab::Figure& f, const CsvTable& data, const std
         gp << "set lmargin 12\n";
         if (cat) {
           gp << "set xrange [-0.5:" << number(categories - 0.5) << "]\n";
-          if (longest_tick(p, data) * data.rows.size() > 90) gp << "set xtics rotate by 30 right\n";
         } else {
           gp << "set xrange " << axis_range(xs, p.logx, false) << "\n";
         }

@@ -42,7 +42,8 @@ CsvTable figure_data(const lab::Figure& figure, const CsvTable& table, const std
 /// The gnuplot script drawing `figure` from `data` (figure_data of its
 /// table, written to `csv`) into `png`: panel by panel, each axis's range
 /// from axis_range (categories from -0.5 to n - 0.5), heat maps square with
-/// row 0 at the top and one colour scale.
+/// row 0 at the top and one colour scale; a category panel whose labels
+/// would collide along x is drawn horizontal (its axes swapped).
 std::string gnuplot_script(const lab::Figure& figure, const CsvTable& data, const std::string& csv,
                            const std::string& png, const std::string& where);
 
