@@ -57,7 +57,8 @@ BOOST_AUTO_TEST_CASE(axis_padding_never_crosses_zero_nor_leaves_the_unit_interva
   BOOST_TEST(axis_range({-1, 1}, false, false) == "[-1.1:1.1]");         // both signs: padded
   BOOST_TEST(axis_range({0, 0}, false, false) == "[0:1]");               // all zero
   BOOST_TEST(axis_range({100, 200}, false, true) == "[0:210]");          // include_zero
-  BOOST_TEST(axis_range({3, 700, 0, kNan}, true, false) == "[1:1000]");  // log: decades
+  BOOST_TEST(axis_range({3, 700, 0, kNan}, true, false) == "[2:1000]");  // log: 1, 2, 5 x 10^k
+  BOOST_TEST(axis_range({200, 300}, true, false) == "[100:1000]");       // a decade to label
   BOOST_TEST(axis_range({}, false, false) == "[*:*]");
 }
 

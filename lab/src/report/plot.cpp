@@ -178,10 +178,22 @@ std::string axis_range(const std::vector<double>& values, bool log, bool include
       hi = std::max(hi, v);
     }
   if (!(lo <= hi)) return "[*:*]";
-  if (log) {  // whole decades, so that the axis has at least two labelled tics
-    const double a = std::pow(10.0, std::floor(std::log10(lo) + 1e-9));
-    double b = std::pow(10.0, std::ceil(std::log10(hi) - 1e-9));
-    if (!(b > a)) b = a * 10;
+  if (log) {
+    // The nearest 1, 2 or 5 x 10^k beyond the data padded by 10%, or whole
+    // decades when that range would hold fewer than two decades to label.
+    const auto nice = [](double v, bool up) {
+      const double d = std::pow(10.0, std::floor(std::log10(v)));
+      for (const double m :
+           up ? std::vector<double>{1, 2, 5, 10} : std::vector<double>{10, 5, 2, 1})
+        if (up ? m * d >= v * (1 - 1e-12) : m * d <= v * (1 + 1e-12)) return m * d;
+      return up ? 10 * d : d;
+    };
+    double a = nice(lo / 1.1, false), b = nice(hi * 1.1, true);
+    if (std::floor(std::log10(b) + 1e-9) - std::ceil(std::log10(a) - 1e-9) < 1) {
+      a = std::pow(10.0, std::floor(std::log10(lo) + 1e-9));
+      b = std::pow(10.0, std::ceil(std::log10(hi) - 1e-9));
+      if (!(b > a)) b = a * 10;
+    }
     return "[" + number(a) + ":" + number(b) + "]";
   }
   if (include_zero) {

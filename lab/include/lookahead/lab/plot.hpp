@@ -32,7 +32,9 @@ std::vector<double> moving_average(const std::vector<double>& values, int window
 /// A gnuplot range "[a:b]" for an axis showing `values` (non-finite ones,
 /// and non-positive ones on a log axis, ignored): the data padded by 5% of
 /// its span, the padding never crossing 0 nor leaving [0, 1] when the data
-/// does not; with `include_zero`, 0 is in the range; "[*:*]" without data.
+/// does not; with `include_zero`, 0 is in the range; on a log axis the
+/// nearest 1, 2 or 5 x 10^k beyond the data (whole decades when fewer than
+/// two would be labelled); "[*:*]" without data.
 std::string axis_range(const std::vector<double>& values, bool log, bool include_zero);
 
 /// The table a figure's data file holds: `table` with one column per
