@@ -203,6 +203,7 @@ struct TrainArgs {
   bool resume = false;
   bool stop_when_solved = false;
   std::optional<long long> seed;
+  std::optional<long long> diagnostics;
   std::string json;
   bool json_set = false;
   bool quiet = false;
@@ -218,6 +219,7 @@ int run_train(const TrainArgs& a, const std::string& command_line) {
   muzero::TrainerOptions o = load_config(a.config, a.env, "--config", a.config_set, actors);
   if (a.seed) o.seed = static_cast<std::uint64_t>(*a.seed);
   if (a.stop_when_solved) o.stop_when_solved = true;
+  if (a.diagnostics) o.diagnostics_interval = *a.diagnostics;
   o.checkpoint_dir = a.out;
   const auto env = build_env(a.env);
   check_run_memory(o, *env, registered_time_limit(a.env), a.config_set ? a.config : "(defaults)",
@@ -239,6 +241,8 @@ int run_train(const TrainArgs& a, const std::string& command_line) {
   const auto run_file = start.add("--out", (fs::path(a.out) / "run.toml").string());
   for (const char* f : {"checkpoint.bin", "log.csv"})
     start.add("--out", (fs::path(a.out) / f).string());  // checked, written by the trainer
+  if (o.diagnostics_interval > 0)
+    start.add("--out", (fs::path(a.out) / "diagnostics.csv").string());
   OutputSet finish;
   std::optional<OutputSet::Handle> json;
   if (a.json_set) {
@@ -416,6 +420,11 @@ Runner add_muzero_command(CLI::App& app, const std::string& command_line) {
       ->required();
   t->add_flag("--resume", train->resume, "Continue the checkpoint in --out exactly");
   add_number(t, "--seed", train->seed, "Seed (overrides the file's)", 0LL, kMaxRunSeed);
+  add_number(t, "--diagnostics", train->diagnostics,
+             "Write diagnostics.csv in --out: losses, gradient norm, learning rate, value and "
+             "root-value errors against the n-step targets, priority quantiles and visit entropy "
+             "every N training steps (as log.diagnostics_interval; 0: off, the default)",
+             0LL, static_cast<long long>(muzero::kMaxDiagnosticsInterval));
   t->add_flag(
       "--stop-when-solved", train->stop_when_solved,
       "Stop at the first evaluation at or above the solve threshold (as eval.stop_when_solved)");

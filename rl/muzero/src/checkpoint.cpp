@@ -287,6 +287,11 @@ void Trainer::save_checkpoint(const std::string& dir) const {
   const auto log = out.add("checkpoint log", (std::filesystem::path(dir) / "log.csv").string());
   out.set(checkpoint, w.bytes());
   out.set(log, to_csv(log_table(log_)));
+  if (options_.diagnostics_interval > 0) {
+    const auto diagnostics = out.add("checkpoint diagnostics",
+                                     (std::filesystem::path(dir) / "diagnostics.csv").string());
+    out.set(diagnostics, to_csv(diagnostics_table(diagnostics_)));
+  }
   out.commit();
 }
 

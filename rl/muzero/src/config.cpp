@@ -181,6 +181,11 @@ TrainerOptions read_trainer_config(ConfigFile& file, const std::string& env, int
   ck.read("interval_episodes", every, 1, 1'000'000'000);
   o.checkpoint_interval_episodes = every;
 
+  ConfigSection lg = root.section("log");
+  long long diagnostics = o.diagnostics_interval;
+  lg.read("diagnostics_interval", diagnostics, 0, kMaxDiagnosticsInterval);
+  o.diagnostics_interval = diagnostics;
+
   file.finish();
   // The searches back up with the discount the value targets use.
   o.agent.puct.discount = o.agent.gumbel.discount = o.agent.depth.discount = o.replay.discount;
@@ -221,8 +226,8 @@ std::unique_ptr<Environment> make_muzero_environment(const std::string& name) {
 const std::vector<std::string>& run_file_names() {
   // checkpoint.bin and log.csv are the trainer's (checkpoint.cpp), config.toml
   // and run.toml what load_run rebuilds the run from.
-  static const std::vector<std::string> files = {"checkpoint.bin", "log.csv", "config.toml",
-                                                 "run.toml"};
+  static const std::vector<std::string> files = {"checkpoint.bin", "log.csv", "diagnostics.csv",
+                                                 "config.toml", "run.toml"};
   return files;
 }
 

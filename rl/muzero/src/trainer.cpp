@@ -114,6 +114,9 @@ void TrainerOptions::validate() const {
   if (selfplay_batch < 1 || selfplay_batch > kMaxSelfPlayBatch)
     throw make_error("TrainerOptions: selfplay_batch = ", selfplay_batch, " must be in [1, ",
                      kMaxSelfPlayBatch, "]");
+  if (diagnostics_interval < 0 || diagnostics_interval > kMaxDiagnosticsInterval)
+    throw make_error("TrainerOptions: diagnostics_interval = ", diagnostics_interval,
+                     " must be in [0, ", kMaxDiagnosticsInterval, "] (0: off)");
   if (checkpoint_interval_episodes < 1)
     throw make_error("TrainerOptions: checkpoint_interval_episodes = ",
                      checkpoint_interval_episodes, " must be >= 1");
@@ -134,6 +137,41 @@ CsvTable log_table(const std::vector<LogRow>& rows) {
                       static_cast<double>(r.episode_length), r.temperature, r.loss_total,
                       r.loss_policy, r.loss_value, r.loss_reward, r.eval_mean_return,
                       r.eval_std_return});
+  return t;
+}
+
+CsvTable diagnostics_table(const std::vector<DiagnosticsRow>& rows) {
+  CsvTable t;
+  t.header = {"training_step",       "env_steps",        "episode",         "learning_rate",
+              "loss_total",          "loss_policy",      "loss_value",      "loss_reward",
+              "gradient_norm",       "value_error_mean", "value_error_max", "root_error_mean",
+              "target_mean",         "root_value_mean",  "weight_min",      "priority_min",
+              "priority_q1",         "priority_median",  "priority_q3",     "priority_max",
+              "priority_top10_mass", "visit_entropy",    "visit_max_share"};
+  for (const DiagnosticsRow& r : rows)
+    t.rows.push_back({static_cast<double>(r.training_step),
+                      static_cast<double>(r.env_steps),
+                      static_cast<double>(r.episode),
+                      r.learning_rate,
+                      r.loss_total,
+                      r.loss_policy,
+                      r.loss_value,
+                      r.loss_reward,
+                      r.gradient_norm,
+                      r.value_error_mean,
+                      r.value_error_max,
+                      r.root_error_mean,
+                      r.target_mean,
+                      r.root_value_mean,
+                      r.weight_min,
+                      r.priority_min,
+                      r.priority_q1,
+                      r.priority_median,
+                      r.priority_q3,
+                      r.priority_max,
+                      r.priority_top10_mass,
+                      r.visit_entropy,
+                      r.visit_max_share});
   return t;
 }
 
@@ -318,6 +356,9 @@ void Trainer::train_until_ratio(LogRow& row) {
     Batch batch = replay_.sample(options_.batch_size);
     if (reanalysed > 0)
       summary_.reanalysed_targets += reanalyse_value_targets(batch, replay_, networks_, reanalysed);
+    const double rate_used = options_.training.schedule
+                                 ? options_.training.schedule->rate(learner_.steps())
+                                 : options_.training.adam.learning_rate;
     const LossParts parts = learner_.train_step(batch);
     if (!parts.applied) {
       summary_.status = TrainerStatus::NonFiniteLoss;
@@ -328,6 +369,11 @@ void Trainer::train_until_ratio(LogRow& row) {
               .what();
       break;
     }
+    // Diagnostics read the batch and the priorities it was drawn by, before
+    // the update below changes them.
+    const bool diagnose_now =
+        options_.diagnostics_interval > 0 && learner_.steps() % options_.diagnostics_interval == 0;
+    if (diagnose_now) diagnostics_.push_back(diagnose(batch, parts, rate_used));
     if (options_.replay.priority_alpha > 0.0)
       replay_.update_priorities(batch.positions, parts.value_errors);
     total += parts.total;
@@ -344,6 +390,73 @@ void Trainer::train_until_ratio(LogRow& row) {
     row.loss_value = value / dn;
     row.loss_reward = reward / dn;
   }
+}
+
+DiagnosticsRow Trainer::diagnose(const Batch& batch, const LossParts& parts, double rate) const {
+  DiagnosticsRow d;
+  d.training_step = learner_.steps();
+  d.env_steps = summary_.env_steps;
+  d.episode = summary_.episodes;
+  d.learning_rate = rate;
+  d.loss_total = parts.total;
+  d.loss_policy = parts.policy;
+  d.loss_value = parts.value;
+  d.loss_reward = parts.reward;
+  d.gradient_norm = parts.gradient_norm;
+  const auto b = static_cast<double>(batch.batch_size());
+  d.value_error_mean = parts.value_errors.size() ? parts.value_errors.mean() : kNaN;
+  d.value_error_max = parts.value_errors.size() ? parts.value_errors.maxCoeff() : kNaN;
+  double root_error = 0.0, target = 0.0, root = 0.0;
+  for (std::size_t i = 0; i < batch.positions.size(); ++i) {
+    const SamplePosition& p = batch.positions[i];
+    const double v = replay_.trajectory(p.trajectory).root_values.at(p.step);
+    const double z = batch.target_values(0, static_cast<Eigen::Index>(i));
+    root_error += std::abs(v - z);
+    target += z;
+    root += v;
+  }
+  d.root_error_mean = root_error / b;
+  d.target_mean = target / b;
+  d.root_value_mean = root / b;
+  d.weight_min = batch.weights.size() ? batch.weights.minCoeff() : 1.0;
+  std::vector<double> pr;
+  pr.reserve(static_cast<std::size_t>(replay_.num_steps()));
+  for (std::size_t i = 0; i < replay_.num_trajectories(); ++i)
+    for (double p : replay_.priorities(i)) pr.push_back(p);
+  std::sort(pr.begin(), pr.end());
+  // Linear interpolation between order statistics.
+  const auto quantile = [&pr](double q) {
+    const double h = q * static_cast<double>(pr.size() - 1);
+    const auto lo = static_cast<std::size_t>(std::floor(h));
+    const std::size_t hi = std::min(lo + 1, pr.size() - 1);
+    return pr[lo] + (h - static_cast<double>(lo)) * (pr[hi] - pr[lo]);
+  };
+  d.priority_min = pr.front();
+  d.priority_q1 = quantile(0.25);
+  d.priority_median = quantile(0.5);
+  d.priority_q3 = quantile(0.75);
+  d.priority_max = pr.back();
+  // The sampling mass P(i) = p^alpha / sum p^alpha on the top 10% of steps.
+  const double alpha = options_.replay.priority_alpha;
+  const std::size_t top = std::max<std::size_t>(1, pr.size() / 10);
+  double all = 0.0, high = 0.0;
+  for (std::size_t i = 0; i < pr.size(); ++i) {
+    const double m = alpha > 0.0 ? std::pow(pr[i], alpha) : 1.0;
+    all += m;
+    if (i >= pr.size() - top) high += m;
+  }
+  d.priority_top10_mass = high / all;
+  const Trajectory& newest = replay_.trajectory(replay_.num_trajectories() - 1);
+  double entropy = 0.0, share = 0.0;
+  for (const Vec& pi : newest.policies) {
+    for (Eigen::Index a = 0; a < pi.size(); ++a)
+      if (pi(a) > 0.0) entropy -= pi(a) * std::log(pi(a));
+    share += pi.maxCoeff();
+  }
+  const auto moves = static_cast<double>(std::max<std::size_t>(1, newest.policies.size()));
+  d.visit_entropy = entropy / moves;
+  d.visit_max_share = share / moves;
+  return d;
 }
 
 void Trainer::maybe_evaluate(LogRow& row) {

@@ -18,6 +18,7 @@
 #include <lookahead/dynamics/csv.hpp>
 #include <lookahead/dynamics/error.hpp>
 #include <lookahead/dynamics/registry.hpp>
+#include <lookahead/rl/muzero/config.hpp>
 #include <lookahead/rl/muzero/trainer.hpp>
 
 #include "trainer_test_support.hpp"
@@ -184,6 +185,84 @@ BOOST_AUTO_TEST_CASE(prioritised_replay_changes_the_run) {
   BOOST_TEST((prioritised.networks().all_parameters() - p).norm() > 0.0);
   BOOST_TEST((reanalysed.networks().all_parameters() - p).norm() > 0.0);
   BOOST_TEST(plain.summary().reanalysed_targets == 0);
+}
+
+BOOST_AUTO_TEST_CASE(diagnostics_change_no_number_and_have_their_columns) {
+  // Diagnostics only read: a run with them equals one without, bit for bit
+  // (log, weights, priorities); the file beside log.csv has its columns and
+  // one row every `interval` training steps.
+  const auto env = cartpole();
+  TrainerOptions o = tiny_options();
+  o.replay.priority_alpha = 0.5;
+  o.max_env_steps = 200;
+  Trainer plain(*env, o);
+  plain.run();
+  BOOST_TEST(plain.diagnostics().empty());
+  const fs::path dir = temp_dir("diagnostics");
+  o.diagnostics_interval = 3;
+  o.checkpoint_dir = dir.string();
+  Trainer diagnosed(*env, o);
+  diagnosed.run();
+  check_same_run(plain, diagnosed);
+  for (std::size_t i = 0; i < plain.replay().num_trajectories(); ++i)
+    BOOST_TEST(plain.replay().priorities(i) == diagnosed.replay().priorities(i));
+  const auto& rows = diagnosed.diagnostics();
+  BOOST_TEST(static_cast<std::int64_t>(rows.size()) == diagnosed.summary().training_steps / 3);
+  BOOST_REQUIRE(!rows.empty());
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const DiagnosticsRow& r = rows[i];
+    BOOST_TEST(r.training_step == 3 * static_cast<std::int64_t>(i + 1));
+    BOOST_TEST(r.learning_rate == o.training.adam.learning_rate);
+    BOOST_TEST(std::isfinite(r.loss_total));
+    BOOST_TEST(r.gradient_norm > 0.0);
+    BOOST_TEST(r.value_error_max >= r.value_error_mean);
+    BOOST_TEST(r.root_error_mean >= 0.0);
+    BOOST_TEST(r.priority_min <= r.priority_q1);
+    BOOST_TEST(r.priority_q1 <= r.priority_median);
+    BOOST_TEST(r.priority_median <= r.priority_q3);
+    BOOST_TEST(r.priority_q3 <= r.priority_max);
+    BOOST_TEST(r.priority_top10_mass > 0.0);
+    BOOST_TEST(r.priority_top10_mass <= 1.0);
+    BOOST_TEST(r.weight_min > 0.0);
+    BOOST_TEST(r.weight_min <= 1.0);
+    // Two actions: entropy in [0, log 2], the largest share in [1/2, 1].
+    BOOST_TEST(r.visit_entropy >= 0.0);
+    BOOST_TEST(r.visit_entropy <= std::log(2.0) + 1e-12);
+    BOOST_TEST(r.visit_max_share >= 0.5);
+    BOOST_TEST(r.visit_max_share <= 1.0);
+  }
+  const CsvTable t = read_csv((dir / "diagnostics.csv").string());
+  const std::vector<std::string> header = {
+      "training_step",       "env_steps",        "episode",         "learning_rate",
+      "loss_total",          "loss_policy",      "loss_value",      "loss_reward",
+      "gradient_norm",       "value_error_mean", "value_error_max", "root_error_mean",
+      "target_mean",         "root_value_mean",  "weight_min",      "priority_min",
+      "priority_q1",         "priority_median",  "priority_q3",     "priority_max",
+      "priority_top10_mass", "visit_entropy",    "visit_max_share"};
+  BOOST_TEST(t.header == header, boost::test_tools::per_element());
+  BOOST_TEST(t.rows.size() == rows.size());
+  // Off (the default) writes no file.
+  const fs::path off = temp_dir("diagnostics_off");
+  o.diagnostics_interval = 0;
+  o.checkpoint_dir = off.string();
+  Trainer(*env, o).run();
+  BOOST_TEST(!fs::exists(off / "diagnostics.csv"));
+  BOOST_TEST(fs::exists(off / "log.csv"));
+  o.diagnostics_interval = -1;
+  const std::string bad = error_of([&] { o.validate(); });
+  BOOST_TEST(bad.find("diagnostics_interval = -1") != std::string::npos, bad);
+  // The configuration key: read as given, refused out of range by name.
+  BOOST_TEST(parse_trainer_config("", "c.toml", "cartpole").diagnostics_interval == 0);
+  BOOST_TEST(parse_trainer_config("[log]\ndiagnostics_interval = 25\n", "c.toml", "cartpole")
+                 .diagnostics_interval == 25);
+  const std::string range = error_of(
+      [] { parse_trainer_config("[log]\ndiagnostics_interval = -2\n", "c.toml", "cartpole"); });
+  BOOST_TEST(range.find("diagnostics_interval") != std::string::npos, range);
+  const std::string unknown =
+      error_of([] { parse_trainer_config("[log]\ninterval = 2\n", "c.toml", "cartpole"); });
+  BOOST_TEST(unknown.find("interval") != std::string::npos, unknown);
+  fs::remove_all(dir);
+  fs::remove_all(off);
 }
 
 BOOST_AUTO_TEST_CASE(damaged_and_mismatched_checkpoints_are_errors) {

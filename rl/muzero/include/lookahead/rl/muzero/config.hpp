@@ -54,7 +54,7 @@ std::unique_ptr<Environment> make_muzero_environment(const std::string& name);
 inline constexpr const char* kRunMarker = ".lookahead-run";
 inline constexpr const char* kRunMarkerText = "kind = \"lookahead muzero train\"\nformat = 1\n";
 const std::vector<std::string>&
-run_file_names();  ///< checkpoint.bin, log.csv, config.toml, run.toml
+run_file_names();  ///< checkpoint.bin, log.csv, diagnostics.csv, config.toml, run.toml
 
 /// Error unless `out` may be a run directory: absent, empty, or marked by an
 /// earlier run (kRunMarker). A directory written before the marker existed

@@ -99,6 +99,13 @@ struct TrainerOptions {
   /// atomically every checkpoint_interval episodes (>= 1) and at the end.
   std::string checkpoint_dir;
   std::int64_t checkpoint_interval_episodes = 20;
+  /// Diagnostics (issue 20): every this many training steps (0: off, the
+  /// default; at most kMaxDiagnosticsInterval) the step's DiagnosticsRow is
+  /// kept, and with a checkpoint_dir written beside log.csv as
+  /// `diagnostics.csv`. Only reads the state: the run's numbers are the same
+  /// with any interval. Not part of the checkpoint (nor its fingerprint): a
+  /// resumed run's file holds the rows from the resume on.
+  std::int64_t diagnostics_interval = 0;
   /// Seeds the networks, the replay buffer, the episodes and the agent.
   std::uint64_t seed = 0;
   /// Self-play episodes per round, 1-100000: a round's episodes are all
@@ -131,6 +138,9 @@ struct TrainerOptions {
   /// Throws Error naming the bad field and its value.
   void validate() const;
 };
+
+/// The largest TrainerOptions::diagnostics_interval.
+inline constexpr std::int64_t kMaxDiagnosticsInterval = 1'000'000'000;
 
 /// The largest TrainerOptions::selfplay_batch.
 inline constexpr int kMaxSelfPlayBatch = 1024;
@@ -177,6 +187,46 @@ struct LogRow {
 };
 /// The log as a CSV table (column names as the LogRow fields).
 CsvTable log_table(const std::vector<LogRow>& rows);
+
+/// One training step seen from inside (TrainerOptions::diagnostics_interval).
+struct DiagnosticsRow {
+  std::int64_t training_step = 0;  ///< 1-based: the step just applied
+  std::int64_t env_steps = 0;
+  std::int64_t episode = 0;    ///< episodes stored when the step ran
+  double learning_rate = 0.0;  ///< the rate the step used
+  double loss_total = 0.0;     ///< the step's loss (importance-weighted with priorities)
+  double loss_policy = 0.0;
+  double loss_value = 0.0;
+  double loss_reward = 0.0;
+  double gradient_norm = 0.0;  ///< before clipping
+  /// |decoded v_0 - z_0| over the batch (the prediction against its n-step
+  /// target; what priorities are set from): mean and largest.
+  double value_error_mean = 0.0;
+  double value_error_max = 0.0;
+  /// |stored search root value at t - z_0| over the batch, mean: how far
+  /// the value the search found when the move was played is from the target.
+  double root_error_mean = 0.0;
+  /// Mean of the batch's n-step targets z_0 and of its stored root values.
+  double target_mean = 0.0;
+  double root_value_mean = 0.0;
+  /// Smallest importance weight of the batch (1 when uniform).
+  double weight_min = 0.0;
+  /// Every stored step's priority: smallest, quartiles, median, largest,
+  /// and the share of the sampling mass on the top 10% of steps (0.1 when
+  /// all priorities are equal or replay is uniform).
+  double priority_min = 0.0;
+  double priority_q1 = 0.0;
+  double priority_median = 0.0;
+  double priority_q3 = 0.0;
+  double priority_max = 0.0;
+  double priority_top10_mass = 0.0;
+  /// Mean entropy (nats) of the root visit distributions of the newest
+  /// stored episode (the most recent searches), and their mean largest share.
+  double visit_entropy = 0.0;
+  double visit_max_share = 0.0;
+};
+/// The diagnostics as a CSV table (column names as the DiagnosticsRow fields).
+CsvTable diagnostics_table(const std::vector<DiagnosticsRow>& rows);
 
 /// Counters and results of a run so far.
 struct TrainerSummary {
@@ -271,6 +321,8 @@ class Trainer {
   void set_budget(std::int64_t max_env_steps, std::int64_t max_episodes, double max_wall_seconds);
   const TrainerSummary& summary() const { return summary_; }
   const std::vector<LogRow>& log() const { return log_; }
+  /// The diagnostics rows of this session (TrainerOptions::diagnostics_interval).
+  const std::vector<DiagnosticsRow>& diagnostics() const { return diagnostics_; }
   MuZeroNetworks& networks() { return networks_; }
   const MuZeroNetworks& networks() const { return networks_; }
   const ReplayBuffer& replay() const { return replay_; }
@@ -281,6 +333,7 @@ class Trainer {
  private:
   void train_until_ratio(LogRow& row);
   void maybe_evaluate(LogRow& row);
+  DiagnosticsRow diagnose(const Batch& batch, const LossParts& parts, double rate) const;
 
   std::unique_ptr<Environment> env_;
   TrainerOptions options_;
@@ -290,6 +343,7 @@ class Trainer {
   std::vector<Agent> agents_;  // one per episode of a self-play group
   TrainerSummary summary_;
   std::vector<LogRow> log_;
+  std::vector<DiagnosticsRow> diagnostics_;
   std::int64_t next_eval_at_ = 0;
   ProgressCallback progress_;
   RoundPlayer round_player_;
