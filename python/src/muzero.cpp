@@ -123,6 +123,9 @@ py::dict muzero_train(const std::string& env_name, std::optional<std::string> co
     run_file = start.add("out", (fs::path(*out) / "run.toml").string());
     for (const char* f : {"checkpoint.bin", "log.csv"})
       start.add("out", (fs::path(*out) / f).string());  // checked, written by the trainer
+    if (o.diagnostics_interval > 0)
+      start.add("out",
+                (fs::path(*out) / "diagnostics.csv").string());  // [log] diagnostics_interval
   }
   muzero::Trainer trainer(*env, o);
   if (out) {
