@@ -1,11 +1,12 @@
 #!/usr/bin/env python3
 """Per-seed table of a `lookahead sweep` of `muzero train` cells (issue 20).
 
-  python3 docs/figures/muzero_stalls/seed_table.py SWEEP_DIR [THRESHOLD]
+  python3 docs/figures/muzero_stalls/seed_table.py SWEEP_DIR [THRESHOLD] [BUDGET]
 
 For every finished cell (cells/<id>/result.json): env steps to the first
 solved evaluation, the last evaluation's mean and the best; then the solved
-count, the median and quartiles of env steps to solve with a seed that never
+count (a first solve after BUDGET env steps, default 10,000 — the evaluation
+that closes the episode running past the budget — does not count), the median and quartiles of env steps to solve with a seed that never
 solved counted as +inf (linear interpolation between order statistics; a
 quantile touching +inf is reported as "inf"), and the distribution of the
 last evaluation (how many >= THRESHOLD, default 475; min, quartiles, median).
@@ -30,6 +31,7 @@ def quantile(values, q):
 def main():
     root = pathlib.Path(sys.argv[1])
     threshold = float(sys.argv[2]) if len(sys.argv) > 2 else 475.0
+    budget = float(sys.argv[3]) if len(sys.argv) > 3 else 10000.0
     rows = []
     for result in sorted(root.glob("cells/*/result.json")):
         j = json.loads(result.read_text())
@@ -39,12 +41,13 @@ def main():
     print("seed\tenv_steps_to_solve\tlast_eval\tbest_eval\tcell")
     for seed, solve, last, best, cell in rows:
         print(f"{seed}\t{solve if solve is not None else '-'}\t{last}\t{best}\t{cell}")
-    steps = [math.inf if s is None else float(s) for _, s, _, _, _ in rows]
+    steps = [math.inf if s is None or s > budget else float(s) for _, s, _, _, _ in rows]
     last = [float(l) for _, _, l, _, _ in rows]
     n = len(rows)
     if n == 0:
         return
-    print(f"\ncells {n}; solved {sum(1 for s in steps if s != math.inf)} / {n}")
+    print(f"\ncells {n}; solved within {budget:g} env steps "
+          f"{sum(1 for s in steps if s != math.inf)} / {n}")
     print("env steps to solve: median {} q1 {} q3 {}".format(
         quantile(steps, 0.5), quantile(steps, 0.25), quantile(steps, 0.75)))
     print("last eval: >= {} on {} / {}; min {} q1 {} median {} q3 {}".format(
