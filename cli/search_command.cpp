@@ -116,6 +116,7 @@ int run_search(const SearchArgs& a, const std::string& command_line) {
   config.puct.c1 = config.gumbel.c1 = a.c1;
   if (pendulum) config.puct.dirichlet_fraction = 0.0;  // a deterministic control task
   config.depth.depth = a.depth;
+  config.depth.discount = a.discount;
   const auto searcher = search::make_search(config);
   search::SimulatorModelOptions mo;
   mo.rollout_depth = a.rollout_depth;

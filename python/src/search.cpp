@@ -72,6 +72,7 @@ class Searcher {
     config_.puct.reuse_tree = reuse_tree;
     config_.puct.c1 = config_.gumbel.c1 = c1;
     config_.depth.depth = depth;
+    config_.depth.discount = discount;
     model_options_.rollout_depth = rollout_depth;
     model_options_.discount = discount;
     model_options_.seed = static_cast<std::uint64_t>(seed);

@@ -125,9 +125,12 @@ def test_lake_search_finds_the_way_out_of_a_corner():
     env = lookahead.make("FrozenLake-v1", is_slippery=False)
     env.reset(seed=0)
     env.unwrapped.state = 14  # next to the goal at 15
-    r = lookahead.search.search(env, algorithm="depth", depth=1, seed=0)
+    # Discounted, the goal now beats the rollouts' later successes (undiscounted,
+    # every move that can still reach the goal ties at 1).
+    r = lookahead.search.search(env, algorithm="depth", depth=1, seed=0, discount=0.99)
     assert r["action"] == 2  # right
     assert r["values"][2] == 1.0
+    assert max(r["values"][a] for a in (0, 1, 3)) < 1.0
 
 
 def test_two_threads_search_in_parallel():
