@@ -18,6 +18,17 @@ from typing import Any, Callable, Dict, List, Optional, Sequence
 from . import _lookahead
 
 
+def _value_path(terminal_value: Any, who: str) -> str:
+    """A terminal value file's name for the extension ("" for none); an empty
+    name is refused rather than read as none."""
+    if terminal_value is None:
+        return ""
+    path = str(terminal_value)  # a pathlib.Path too
+    if path == "":
+        raise _lookahead.Error(f"{who}: terminal_value must be a file name or None")
+    return path
+
+
 class PendulumMpc:
     """A pendulum swing-up controller.
 
@@ -48,12 +59,8 @@ class PendulumMpc:
                  samples: Optional[int] = None, model: str = "true", plant: str = "gym",
                  seed: int = 0, terminal_value: Optional[str] = None,
                  cold_start_iterations: int = 0, switch_restarts: int = 0) -> None:
-        if terminal_value is not None and not isinstance(terminal_value, str):
-            terminal_value = str(terminal_value)  # a pathlib.Path
-        if terminal_value == "":
-            raise _lookahead.Error("PendulumMpc: terminal_value must be a file name or None")
         self._c = _lookahead.PendulumMpc(solver, horizon, iterations, eps, samples, model,
-                                         plant, seed, terminal_value or "",
+                                         plant, seed, _value_path(terminal_value, "PendulumMpc"),
                                          cold_start_iterations, switch_restarts)
 
     def act(self, state: Any) -> float:
@@ -179,8 +186,8 @@ class ShootingProblem:
         model by name (``"true"``, ``"cvode"``, ``"learned-params"``,
         ``"learned-features"``) and an optional terminal value file."""
         problem = cls.__new__(cls)
-        problem._p = _lookahead.swingup_problem(horizon, model, str(terminal_value or ""),
-                                                seed)
+        problem._p = _lookahead.swingup_problem(
+            horizon, model, _value_path(terminal_value, "ShootingProblem.pendulum_swingup"), seed)
         return problem
 
     @property
