@@ -76,6 +76,7 @@ nlohmann::json summary_json(const std::string& env, std::uint64_t seed,
   j["training_steps"] = s.training_steps;
   j["evaluations"] = s.evaluations;
   j["reanalysed_targets"] = s.reanalysed_targets;
+  j["reanalysed_searches"] = s.reanalysed_searches;
   j["wall_seconds"] = s.wall_seconds;
   j["eval_mean_return"] = number_json(s.eval_mean_return);
   j["best_eval_mean_return"] = number_json(s.best_eval_mean_return);

@@ -55,6 +55,7 @@ py::dict summary_dict(const std::string& env, std::uint64_t seed, const muzero::
   d["training_steps"] = s.training_steps;
   d["evaluations"] = s.evaluations;
   d["reanalysed_targets"] = s.reanalysed_targets;
+  d["reanalysed_searches"] = s.reanalysed_searches;
   d["wall_seconds"] = s.wall_seconds;
   d["eval_mean_return"] = s.eval_mean_return;
   d["best_eval_mean_return"] = s.best_eval_mean_return;

@@ -120,8 +120,9 @@ BOOST_AUTO_TEST_CASE(unknown_or_out_of_range_config_keys_are_named) {
   BOOST_TEST(r2.code == 2);
   BOOST_TEST(r2.err.find("replay.unroll_steps") != std::string::npos, r2.err);
   // The prioritised-replay and reanalyse keys are range-checked the same way.
-  for (const std::string key : {"priority_alpha = 1.5", "priority_beta = -0.1",
-                                "reanalyse_fraction = 2", "capacity_trajectories = -1"}) {
+  for (const std::string key :
+       {"priority_alpha = 1.5", "priority_beta = -0.1", "reanalyse_fraction = 2",
+        "capacity_trajectories = -1", "reanalyse_search_rate = 65", "reanalyse_simulations = -2"}) {
     const std::string name = key.substr(0, key.find(' '));
     const std::string file = write_config(name + ".toml", "[replay]\n" + key + "\n");
     const test::CliRun r3 = test::run_cli(

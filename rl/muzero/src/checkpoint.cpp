@@ -6,7 +6,8 @@
 //   3 x str: the representation, dynamics and prediction networks (serialize_mlp) |
 //   i64 learner steps | 3 x Adam state (vec m, vec v, i64 t, f64 beta1^t, f64 beta2^t) |
 //   4 x u64 replay generator state | u64 T | T x trajectory | f64 replay max priority |
-//   the summary | i64 next evaluation | u64 R | R x log row | u64 FNV-1a-64 of all before.
+//   u64 reanalyse cursor | the summary | i64 next evaluation | u64 R | R x log row | u64 FNV-1a-64
+//   of all before.
 // A trajectory: u64 steps n | (n + 1) x vec observation |
 //   n x (i64 action, f64 reward, f64 root value, vec policy) |
 //   u32 terminated | f64 final value | n x f64 priority.
@@ -37,7 +38,11 @@ using nn::BinaryWriter;
 
 constexpr char kMagic[8] = {'L', 'K', 'H', 'D', 'M', 'Z', 'C', 'K'};
 // 2: replay priorities, their running maximum and the reanalyse counter.
-constexpr std::uint32_t kCheckpointVersion = 2;
+// 3: full reanalyse's cursor (after the replay's maximum priority) and its
+// counter (after the reanalyse counter). Version 2 files load exactly: they
+// were written before full reanalyse existed, so both are 0.
+constexpr std::uint32_t kCheckpointVersion = 3;
+constexpr std::uint32_t kOldestReadableVersion = 2;
 constexpr const char* kCheckpointFile = "checkpoint.bin";
 // Where the total length sits: after the magic and the version.
 constexpr std::size_t kLengthOffset = sizeof kMagic + sizeof(std::uint32_t);
@@ -95,11 +100,13 @@ void write_replay(BinaryWriter& w, const ReplayBuffer& replay) {
     for (const double p : replay.priorities(i)) w.f64(p);
   }
   w.f64(replay.max_priority());
+  w.u64(replay.reanalyse_cursor());
 }
 
 // Fills `replay` (empty, of the trainer's shape) with the stored trajectories;
 // add() validates each one.
-void read_replay(BinaryReader& r, const std::string& path, ReplayBuffer& replay) {
+void read_replay(BinaryReader& r, const std::string& path, std::uint32_t version,
+                 ReplayBuffer& replay) {
   Rng::State rs{};
   for (std::uint64_t& s : rs.s) s = r.u64();
   const std::size_t n = r.count(8);
@@ -114,6 +121,13 @@ void read_replay(BinaryReader& r, const std::string& path, ReplayBuffer& replay)
     replay.set_priorities(i, priorities);
   }
   replay.set_max_priority(r.f64());
+  if (version >= 3) {
+    const std::uint64_t cursor = r.u64();
+    if (cursor > static_cast<std::uint64_t>(replay.num_steps()))
+      throw make_error(path, ": reanalyse cursor ", cursor, " beyond the ", replay.num_steps(),
+                       " stored steps (damaged checkpoint)");
+    replay.set_reanalyse_cursor(static_cast<std::size_t>(cursor));
+  }
   Rng rng;
   rng.set_state(rs);
   replay.set_rng(rng);
@@ -128,6 +142,7 @@ void write_summary(BinaryWriter& w, const TrainerSummary& s) {
   w.i64(s.training_steps);
   w.i64(s.evaluations);
   w.i64(s.reanalysed_targets);
+  w.i64(s.reanalysed_searches);
   w.f64(s.wall_seconds);
   w.f64(s.eval_mean_return);
   w.f64(s.best_eval_mean_return);
@@ -136,7 +151,8 @@ void write_summary(BinaryWriter& w, const TrainerSummary& s) {
   write_optional(w, s.wall_seconds_to_solve);
 }
 
-void read_summary(BinaryReader& r, const std::string& path, TrainerSummary& s) {
+void read_summary(BinaryReader& r, const std::string& path, std::uint32_t version,
+                  TrainerSummary& s) {
   const std::int64_t status = r.i64();
   if (status < 0 || status > static_cast<std::int64_t>(TrainerStatus::NonFiniteLoss))
     throw make_error(path, ": bad status ", status, " (damaged checkpoint)");
@@ -146,6 +162,10 @@ void read_summary(BinaryReader& r, const std::string& path, TrainerSummary& s) {
   s.training_steps = r.i64();
   s.evaluations = r.i64();
   s.reanalysed_targets = r.i64();
+  s.reanalysed_searches = version >= 3 ? r.i64() : 0;
+  if (s.reanalysed_searches < 0)
+    throw make_error(path, ": reanalysed searches ", s.reanalysed_searches,
+                     " < 0 (damaged checkpoint)");
   s.wall_seconds = r.f64();
   s.eval_mean_return = r.f64();
   s.best_eval_mean_return = r.f64();
@@ -224,7 +244,7 @@ void check_fingerprint(BinaryReader& r, const std::string& path,
 
 // Magic, version, length and checksum, in that order, so that the error names
 // the first thing wrong with a file.
-void check_frame(std::string_view bytes, const std::string& path) {
+std::uint32_t check_frame(std::string_view bytes, const std::string& path) {
   if (bytes.size() < kHeaderBytes + kChecksumBytes)
     throw make_error(path, ": truncated (", bytes.size(), " bytes; damaged checkpoint)");
   if (std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0)
@@ -232,15 +252,17 @@ void check_frame(std::string_view bytes, const std::string& path) {
   BinaryReader r(bytes, path, kWhat);
   r.skip(sizeof kMagic);
   const std::uint32_t version = r.u32();
-  if (version != kCheckpointVersion)
+  if (version < kOldestReadableVersion || version > kCheckpointVersion)
     throw make_error(path, ": unsupported checkpoint version ", version, " (this build reads ",
-                     kCheckpointVersion, "; written by another lookahead version)");
+                     kOldestReadableVersion, " to ", kCheckpointVersion,
+                     "; written by another lookahead version)");
   const std::uint64_t total = r.u64();
   if (total != bytes.size())
     throw make_error(path, ": truncated or extended (", bytes.size(), " bytes, header says ", total,
                      "; damaged checkpoint)");
   if (!nn::ends_with_checksum(bytes))
     throw make_error(path, ": checksum mismatch (damaged checkpoint)");
+  return version;
 }
 
 }  // namespace
@@ -307,7 +329,7 @@ void Trainer::load_checkpoint(const std::string& dir) {
   if (!S_ISREG(st.st_mode))
     throw make_error("'", path, "' is not a regular file (not a checkpoint)");
   const std::string bytes = read_text_file(path);
-  check_frame(bytes, path);
+  const std::uint32_t version = check_frame(bytes, path);
   BinaryReader r(std::string_view(bytes).substr(0, bytes.size() - kChecksumBytes), path, kWhat);
   r.skip(kHeaderBytes);
   // The budget is not part of the configuration: a resumed run may go further.
@@ -328,9 +350,9 @@ void Trainer::load_checkpoint(const std::string& dir) {
   ls.prediction = read_adam(r);
   ReplayBuffer replay(networks_.observation_size() / options_.replay.stack_frames,
                       networks_.num_actions(), options_.replay, 0);
-  read_replay(r, path, replay);
+  read_replay(r, path, version, replay);
   TrainerSummary s = summary_;
-  read_summary(r, path, s);
+  read_summary(r, path, version, s);
   const std::int64_t next_eval = r.i64();
   std::vector<LogRow> log = read_log(r);
   if (!r.at_end()) throw make_error(path, ": trailing bytes (damaged checkpoint)");

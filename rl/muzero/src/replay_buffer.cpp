@@ -143,11 +143,61 @@ void ReplayBuffer::add(Trajectory trajectory) {
             static_cast<std::int64_t>(trajectories_.size()) > options_.capacity_trajectories);
   };
   while (trajectories_.size() > 1 && over()) {
-    num_steps_ -= static_cast<std::int64_t>(trajectories_.front().steps());
+    const std::size_t dropped = trajectories_.front().steps();
+    num_steps_ -= static_cast<std::int64_t>(dropped);
+    // The cursor keeps pointing at the same step, or at the oldest one kept.
+    reanalyse_cursor_ = reanalyse_cursor_ > dropped ? reanalyse_cursor_ - dropped : 0;
     trajectories_.pop_front();
     priorities_.pop_front();
   }
   rebuild_index();
+}
+
+std::vector<SamplePosition> ReplayBuffer::next_reanalyse_positions(std::size_t count) {
+  std::vector<SamplePosition> out;
+  const std::size_t n = starts_.back();
+  if (n == 0) return out;
+  out.reserve(count);
+  for (std::size_t i = 0; i < count; ++i) {
+    if (reanalyse_cursor_ >= n) reanalyse_cursor_ = 0;
+    const std::size_t flat = reanalyse_cursor_++;
+    // starts_ is sorted: the trajectory is the last start <= flat.
+    const auto it = std::upper_bound(starts_.begin(), starts_.end(), flat);
+    const auto t = static_cast<std::size_t>(it - starts_.begin()) - 1;
+    out.push_back({t, flat - starts_[t]});
+  }
+  return out;
+}
+
+void ReplayBuffer::set_search_statistics(const SamplePosition& position, double root_value,
+                                         const Vec& policy) {
+  const char* who = "ReplayBuffer::set_search_statistics";
+  flat_index(position, who);
+  if (!std::isfinite(root_value))
+    throw make_error(who, ": root value ", root_value, " is not finite");
+  if (policy.size() != num_actions_)
+    throw make_error(who, ": a policy of ", policy.size(), " entries for ", num_actions_,
+                     " actions");
+  if (!policy.allFinite() || (policy.array() < 0.0).any() || std::fabs(policy.sum() - 1.0) > 1e-6)
+    throw make_error(who, ": the policy is not a distribution (sum ", policy.sum(), ")");
+  Trajectory& tr = trajectories_[position.trajectory];
+  tr.root_values[position.step] = root_value;
+  tr.policies[position.step] = policy;
+}
+
+void ReplayBuffer::set_final_value(std::size_t i, double value) {
+  if (i >= trajectories_.size())
+    throw make_error("ReplayBuffer::set_final_value: trajectory ", i, " of ", trajectories_.size());
+  if (!std::isfinite(value))
+    throw make_error("ReplayBuffer::set_final_value: ", value, " is not finite");
+  trajectories_[i].final_value = value;
+}
+
+void ReplayBuffer::set_reanalyse_cursor(std::size_t cursor) {
+  if (cursor > starts_.back())
+    throw make_error("ReplayBuffer::set_reanalyse_cursor: ", cursor, " beyond the ", starts_.back(),
+                     " stored steps");
+  reanalyse_cursor_ = cursor;
 }
 
 void ReplayBuffer::rebuild_index() {

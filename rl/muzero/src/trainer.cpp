@@ -93,6 +93,12 @@ void TrainerOptions::validate() const {
   if (!(reanalyse_fraction >= 0.0 && reanalyse_fraction <= 1.0))
     throw make_error("TrainerOptions: reanalyse_fraction = ", reanalyse_fraction,
                      " must be in [0, 1]");
+  if (!(reanalyse_search_rate >= 0.0 && reanalyse_search_rate <= kMaxReanalyseRate))
+    throw make_error("TrainerOptions: reanalyse_search_rate = ", reanalyse_search_rate,
+                     " must be in [0, ", kMaxReanalyseRate, "]");
+  if (reanalyse_simulations < 0 || reanalyse_simulations > kMaxReanalyseSimulations)
+    throw make_error("TrainerOptions: reanalyse_simulations = ", reanalyse_simulations,
+                     " must be in [0, ", kMaxReanalyseSimulations, "] (0: the agent's)");
   if (max_env_steps < 0)
     throw make_error("TrainerOptions: max_env_steps = ", max_env_steps, " must be >= 0");
   if (max_episodes < 0)
@@ -232,6 +238,12 @@ Trainer::Trainer(const Environment& environment, TrainerOptions options)
       options_.solve_threshold ? *options_.solve_threshold : default_solve_threshold(env_->name());
   summary_.eval_mean_return = kNaN;
   summary_.best_eval_mean_return = kNaN;
+  if (options_.reanalyse_search_rate > 0.0) {
+    AgentOptions a = options_.agent;
+    if (options_.reanalyse_simulations > 0)
+      a.puct.simulations = a.gumbel.simulations = options_.reanalyse_simulations;
+    reanalysers_.assign(kReanalyseBatch, Agent(a));
+  }
   next_eval_at_ = options_.eval_interval_steps;
   networks_.set_search_precision(options_.search_precision);
 }
@@ -333,6 +345,10 @@ std::vector<std::pair<std::string, std::string>> Trainer::fingerprint() const {
   if (o.training.shards != 1) f.emplace_back("train.shards", std::to_string(o.training.shards));
   if (o.search_precision != nn::Precision::Float64)
     f.emplace_back("agent.search_precision", nn::to_string(o.search_precision));
+  if (o.reanalyse_search_rate > 0.0) {
+    f.emplace_back("replay.reanalyse_search_rate", num(o.reanalyse_search_rate));
+    f.emplace_back("replay.reanalyse_simulations", std::to_string(o.reanalyse_simulations));
+  }
   std::string steps;
   for (const auto& [threshold, value] : o.temperature.steps)
     steps += (steps.empty() ? "" : ";") + std::to_string(threshold) + ":" + num(value);
@@ -390,6 +406,60 @@ void Trainer::train_until_ratio(LogRow& row) {
     row.loss_value = value / dn;
     row.loss_reward = reward / dn;
   }
+}
+
+void Trainer::reanalyse_searches() {
+  if (!(options_.reanalyse_search_rate > 0.0)) return;
+  const auto due_total = static_cast<std::int64_t>(
+      std::floor(options_.reanalyse_search_rate * static_cast<double>(summary_.env_steps)));
+  const std::int64_t due = due_total - summary_.reanalysed_searches;
+  if (due <= 0) return;
+  const std::vector<SamplePosition> positions =
+      replay_.next_reanalyse_positions(static_cast<std::size_t>(due));
+  // Each position's observation, and o_T after the last step of a truncation.
+  struct Item {
+    SamplePosition at;
+    bool final;
+  };
+  std::vector<Item> items;
+  items.reserve(positions.size());
+  for (const SamplePosition& p : positions) {
+    items.push_back({p, false});
+    const Trajectory& tr = replay_.trajectory(p.trajectory);
+    if (!tr.terminated && p.step + 1 == tr.steps()) items.push_back({p, true});
+  }
+  const int frames = options_.replay.stack_frames;
+  const std::uint64_t base =
+      derive_seed(options_.seed, 8, static_cast<std::uint64_t>(summary_.reanalysed_searches));
+  std::vector<Agent*> acting;
+  std::vector<Vec> inputs;
+  std::vector<double> temperatures;
+  std::vector<Decision> decisions;
+  for (std::size_t from = 0; from < items.size(); from += kReanalyseBatch) {
+    poll_interrupt();
+    const std::size_t to = std::min(items.size(), from + kReanalyseBatch);
+    acting.clear();
+    inputs.clear();
+    for (std::size_t i = from; i < to; ++i) {
+      Agent& agent = reanalysers_[i - from];
+      agent.begin_episode(derive_seed(base, 0, i));
+      acting.push_back(&agent);
+      const Item& it = items[i];
+      const Trajectory& tr = replay_.trajectory(it.at.trajectory);
+      inputs.push_back(stack_observations(tr, it.final ? tr.steps() : it.at.step, frames));
+    }
+    temperatures.assign(acting.size(), 0.0);
+    act_batch(acting, networks_, inputs, temperatures, decisions);
+    for (std::size_t i = from; i < to; ++i) {
+      const Item& it = items[i];
+      const Decision& d = decisions[i - from];
+      if (it.final)
+        replay_.set_final_value(it.at.trajectory, d.root_value);
+      else
+        replay_.set_search_statistics(it.at, d.root_value, d.policy);
+    }
+  }
+  summary_.reanalysed_searches = due_total;
 }
 
 DiagnosticsRow Trainer::diagnose(const Batch& batch, const LossParts& parts, double rate) const {
@@ -535,6 +605,7 @@ TrainerSummary Trainer::run() {
       replay_.add(std::move(tr));
       const bool last = j + 1 == played.size();
       if (last) {
+        reanalyse_searches();
         train_until_ratio(row);
       } else {
         row.loss_total = row.loss_policy = row.loss_value = row.loss_reward = kNaN;

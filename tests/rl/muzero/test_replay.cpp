@@ -2,7 +2,8 @@
 // padding), batches at given positions, frame stacking, capacity in steps and
 // in trajectories, seeded sampling (uniform exactly as before priorities
 // existed), prioritised sampling against p^alpha, importance weights by hand,
-// priority updates, and malformed trajectories or options.
+// priority updates, full reanalyse's cursor and stored-search replacement,
+// and malformed trajectories or options.
 #include <boost/test/unit_test.hpp>
 
 #include <cmath>
@@ -227,6 +228,71 @@ BOOST_AUTO_TEST_CASE(capacity_in_trajectories_drops_the_oldest) {
   for (int i = 0; i < 3; ++i) one.add(hand_trajectory(true));
   BOOST_TEST(one.num_trajectories() == 1u);
   BOOST_TEST(one.num_steps() == 4);
+}
+
+BOOST_AUTO_TEST_CASE(reanalyse_cursor_cycles_in_storage_order_and_follows_drops) {
+  ReplayBuffer empty(1, 2, {}, 0);
+  BOOST_TEST(empty.next_reanalyse_positions(3).empty());
+  ReplayBuffer buffer(1, 2, {.capacity_trajectories = 2}, 0);
+  buffer.add(hand_trajectory(true));
+  buffer.add(hand_trajectory(false));
+  const auto as_pairs = [](const std::vector<SamplePosition>& ps) {
+    std::vector<std::pair<std::size_t, std::size_t>> out;
+    for (const SamplePosition& p : ps) out.emplace_back(p.trajectory, p.step);
+    return out;
+  };
+  using P = std::vector<std::pair<std::size_t, std::size_t>>;
+  BOOST_TEST((as_pairs(buffer.next_reanalyse_positions(3)) == P{{0, 0}, {0, 1}, {0, 2}}));
+  // On through the newest and round to the oldest again.
+  BOOST_TEST((as_pairs(buffer.next_reanalyse_positions(6)) ==
+              P{{0, 3}, {1, 0}, {1, 1}, {1, 2}, {1, 3}, {0, 0}}));
+  BOOST_TEST(buffer.reanalyse_cursor() == 1u);
+  // More than is stored: positions repeat in the same order.
+  BOOST_TEST(buffer.next_reanalyse_positions(17).size() == 17u);
+  BOOST_TEST(buffer.reanalyse_cursor() == 2u);
+  // Dropping the oldest trajectory (4 steps): a cursor at step 6 stays on
+  // the same step, now flat index 2; one inside the dropped one goes to 0.
+  buffer.set_reanalyse_cursor(6);
+  buffer.add(hand_trajectory(true));
+  BOOST_TEST(buffer.reanalyse_cursor() == 2u);
+  BOOST_TEST((as_pairs(buffer.next_reanalyse_positions(1)) == P{{0, 2}}));
+  buffer.set_reanalyse_cursor(1);
+  buffer.add(hand_trajectory(true));
+  BOOST_TEST(buffer.reanalyse_cursor() == 0u);
+  BOOST_CHECK_EXCEPTION(buffer.set_reanalyse_cursor(9), Error,
+                        [](const Error& e) { return has(e, "beyond the 8 stored steps"); });
+}
+
+BOOST_AUTO_TEST_CASE(search_statistics_are_replaced_and_checked) {
+  ReplayBuffer buffer(1, 2, {.td_steps = 2, .discount = 1.0}, 0);
+  buffer.add(hand_trajectory(false));
+  Vec pi(2);
+  pi << 0.25, 0.75;
+  buffer.set_search_statistics({0, 2}, 33.0, pi);
+  BOOST_TEST(buffer.trajectory(0).root_values[2] == 33.0);
+  BOOST_TEST(buffer.trajectory(0).policies[2](1) == 0.75);
+  // The value target bootstraps from the new root value: z_0 = 1 + 2 + 33.
+  BOOST_TEST(n_step_value_target(buffer.trajectory(0), 0, 2, 1.0) == 36.0);
+  buffer.set_final_value(0, 7.0);
+  BOOST_TEST(n_step_value_target(buffer.trajectory(0), 3, 2, 1.0) == 4.0 + 7.0);
+  const auto refused = [&](const SamplePosition& p, double v, const Vec& policy,
+                           const std::string& part) {
+    BOOST_CHECK_EXCEPTION(buffer.set_search_statistics(p, v, policy), Error,
+                          [&](const Error& e) { return has(e, part); });
+  };
+  refused({0, 4}, 1.0, pi, "step 4 of a 4-step trajectory");
+  refused({1, 0}, 1.0, pi, "trajectory 1 of 1");
+  refused({0, 0}, std::nan(""), pi, "root value nan is not finite");
+  refused({0, 0}, 1.0, Vec::Constant(3, 1.0 / 3.0), "a policy of 3 entries for 2 actions");
+  refused({0, 0}, 1.0, Vec::Constant(2, 0.6), "not a distribution");
+  Vec negative(2);
+  negative << -0.5, 1.5;
+  refused({0, 0}, 1.0, negative, "not a distribution");
+  BOOST_CHECK_THROW(buffer.set_final_value(0, INFINITY), Error);
+  BOOST_CHECK_THROW(buffer.set_final_value(1, 0.0), Error);
+  // Nothing refused was stored.
+  BOOST_TEST(buffer.trajectory(0).root_values[0] == 10.0);
+  BOOST_TEST(buffer.trajectory(0).final_value == 7.0);
 }
 
 BOOST_AUTO_TEST_CASE(uniform_sampling_is_the_old_draw) {

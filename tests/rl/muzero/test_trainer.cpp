@@ -167,6 +167,102 @@ BOOST_AUTO_TEST_CASE(resume_with_priorities_and_reanalyse_is_exact) {
   fs::remove_all(dir);
 }
 
+BOOST_AUTO_TEST_CASE(full_reanalyse_stores_a_fresh_greedy_search) {
+  // One round of 20 episodes with training held off (warm-up past the
+  // budget): the network never changes and the round's single reanalyse
+  // searches the first half of the stored steps, position i by an agent
+  // seeded derive_seed(derive_seed(seed, 8, 0), 0, i). So each refreshed
+  // position must hold exactly what such a greedy search of that network
+  // finds there; the others keep self-play's noisy 6-simulation search.
+  const auto env = cartpole();
+  TrainerOptions o = tiny_options();
+  o.warmup_steps = 1'000'000;
+  o.eval_interval_steps = 0;
+  o.max_env_steps = 0;
+  o.max_episodes = 20;
+  o.episodes_per_round = 20;
+  o.reanalyse_search_rate = 0.5;
+  o.reanalyse_simulations = 9;
+  Trainer t(*env, o);
+  const TrainerSummary s = t.run();
+  BOOST_TEST(s.training_steps == 0);
+  BOOST_TEST(s.reanalysed_searches == static_cast<std::int64_t>(std::floor(0.5 * s.env_steps)));
+  AgentOptions greedy = o.agent;
+  greedy.puct.simulations = 9;
+  Agent agent(greedy);
+  const ReplayBuffer& replay = t.replay();
+  const std::size_t refreshed = replay.reanalyse_cursor();
+  BOOST_REQUIRE(refreshed == static_cast<std::size_t>(s.reanalysed_searches));
+  const std::uint64_t base = derive_seed(o.seed, 8, 0);
+  std::size_t flat = 0, same = 0, checked = 0;
+  for (std::size_t i = 0; i < replay.num_trajectories(); ++i) {
+    const Trajectory& tr = replay.trajectory(i);
+    BOOST_TEST(tr.terminated);  // no o_T searched in between
+    for (std::size_t step = 0; step < tr.steps(); ++step, ++flat) {
+      agent.begin_episode(derive_seed(base, 0, flat));
+      const Decision d = agent.act(t.networks(), stack_observations(tr, step, 1), 0.0);
+      const bool fresh = std::abs(d.root_value - tr.root_values[step]) < 1e-9 &&
+                         (d.policy - tr.policies[step]).cwiseAbs().maxCoeff() < 1e-12;
+      if (flat < refreshed) {
+        BOOST_TEST(fresh, "refreshed position " << flat << ": " << d.root_value << " vs "
+                                                 << tr.root_values[step] << ", policy "
+                                                 << d.policy.transpose() << " vs "
+                                                 << tr.policies[step].transpose());
+        ++checked;
+      } else {
+        same += fresh;
+      }
+    }
+  }
+  BOOST_TEST(checked == refreshed);
+  // Self-play searched with root noise and 6 simulations: few coincide.
+  BOOST_TEST(same < (flat - refreshed) / 4);
+
+  // The rate and simulations are part of the configuration.
+  const fs::path dir = temp_dir("reanalyse_search");
+  t.save_checkpoint(dir.string());
+  TrainerOptions other = o;
+  other.reanalyse_simulations = 10;
+  const std::string mismatch = load_error(*env, other, dir);
+  BOOST_TEST(mismatch.find("replay.reanalyse_simulations") != std::string::npos, mismatch);
+  other.reanalyse_search_rate = 0.0;
+  const std::string off = load_error(*env, other, dir);
+  BOOST_TEST(off.find("replay.reanalyse_search_rate") != std::string::npos, off);
+  fs::remove_all(dir);
+}
+
+BOOST_AUTO_TEST_CASE(resume_with_full_reanalyse_is_exact) {
+  const auto env = cartpole();
+  const fs::path dir = temp_dir("resume_reanalyse_search");
+  TrainerOptions o = tiny_options();
+  o.replay.priority_alpha = 0.5;
+  o.replay.capacity_trajectories = 12;  // drops trajectories under the cursor
+  o.reanalyse_search_rate = 1.5;        // more than one pass over the buffer
+  check_exact_resume(*env, o, dir, [](const Trainer& whole, const Trainer& resumed) {
+    BOOST_TEST(whole.summary().reanalysed_searches ==
+               static_cast<std::int64_t>(std::floor(1.5 * whole.summary().env_steps)));
+    BOOST_REQUIRE_EQUAL(resumed.replay().num_trajectories(), whole.replay().num_trajectories());
+    for (std::size_t i = 0; i < whole.replay().num_trajectories(); ++i) {
+      BOOST_TEST(
+          resumed.replay().trajectory(i).root_values == whole.replay().trajectory(i).root_values,
+          boost::test_tools::per_element());
+      BOOST_TEST(resumed.replay().trajectory(i).final_value ==
+                 whole.replay().trajectory(i).final_value);
+    }
+  });
+  // Full reanalyse changes the run (against the same options without it).
+  TrainerOptions plain = o;
+  plain.reanalyse_search_rate = 0.0;
+  plain.max_env_steps = 600;
+  o.max_env_steps = 600;
+  Trainer a(*env, o), b(*env, plain);
+  a.run();
+  b.run();
+  BOOST_TEST((a.networks().all_parameters() - b.networks().all_parameters()).cwiseAbs().maxCoeff() >
+             0.0);
+  fs::remove_all(dir);
+}
+
 BOOST_AUTO_TEST_CASE(prioritised_replay_changes_the_run) {
   // alpha > 0 must actually change what is trained on (and alpha = 0 is the default run).
   const auto env = cartpole();
@@ -411,6 +507,14 @@ BOOST_AUTO_TEST_CASE(invalid_options_name_the_field) {
   o = tiny_options();
   o.reanalyse_fraction = 1.5;
   BOOST_TEST(error_of([&] { Trainer t(*env, o); }).find("reanalyse_fraction = 1.5") !=
+             std::string::npos);
+  o = tiny_options();
+  o.reanalyse_search_rate = 65.0;
+  BOOST_TEST(error_of([&] { Trainer t(*env, o); }).find("reanalyse_search_rate = 65") !=
+             std::string::npos);
+  o = tiny_options();
+  o.reanalyse_simulations = -1;
+  BOOST_TEST(error_of([&] { Trainer t(*env, o); }).find("reanalyse_simulations = -1") !=
              std::string::npos);
   o = tiny_options();
   o.replay.priority_beta = 2.0;

@@ -112,6 +112,8 @@ inline void check_exact_resume(Environment& env, TrainerOptions o, const fs::pat
   BOOST_TEST(resumed.summary().training_steps == whole.summary().training_steps);
   BOOST_TEST(resumed.summary().evaluations == whole.summary().evaluations);
   BOOST_TEST(resumed.summary().reanalysed_targets == whole.summary().reanalysed_targets);
+  BOOST_TEST(resumed.summary().reanalysed_searches == whole.summary().reanalysed_searches);
+  BOOST_TEST(resumed.replay().reanalyse_cursor() == whole.replay().reanalyse_cursor());
   check_same_run(resumed, whole);
   BOOST_TEST(resumed.replay().num_steps() == whole.replay().num_steps());
   more(whole, resumed);

@@ -169,6 +169,26 @@ class ReplayBuffer {
   void set_priorities(std::size_t i, const std::vector<double>& priorities);
   void set_max_priority(double value);
 
+  /// Full reanalyse: the next `count` stored positions in storage order
+  /// (oldest trajectory first), continuing where the last call stopped and
+  /// wrapping round to the oldest after the newest; so every stored step is
+  /// refreshed once before any twice. Dropping old trajectories moves the
+  /// cursor with the steps that stay. count may exceed the stored steps
+  /// (positions then repeat); empty when nothing is stored.
+  std::vector<SamplePosition> next_reanalyse_positions(std::size_t count);
+  /// Replaces the search's root value and visit policy stored at `position`.
+  /// Error for a position outside the buffer, a non-finite value, or a
+  /// policy of the wrong size, with a negative or non-finite entry, or not
+  /// summing to 1 (within 1e-6).
+  void set_search_statistics(const SamplePosition& position, double root_value, const Vec& policy);
+  /// Replaces trajectory i's final_value (the value at o_T after a
+  /// truncation). Error if it is not finite or i is outside the buffer.
+  void set_final_value(std::size_t i, double value);
+  /// The reanalyse cursor: a flat index over the stored steps (checkpoints).
+  std::size_t reanalyse_cursor() const { return reanalyse_cursor_; }
+  /// Error if `cursor` exceeds the stored steps.
+  void set_reanalyse_cursor(std::size_t cursor);
+
   /// The sampling generator (for checkpoints).
   const Rng& rng() const { return rng_; }
   void set_rng(const Rng& rng) { rng_ = rng; }
@@ -188,6 +208,7 @@ class ReplayBuffer {
   std::deque<std::vector<double>> priorities_;
   std::int64_t num_steps_ = 0;
   double max_priority_ = 1.0;
+  std::size_t reanalyse_cursor_ = 0;
   // starts_[i]: flat index of trajectory i's first step; starts_.back() = N.
   std::vector<std::size_t> starts_;
   // Sum tree (prioritised only): node 1 is the root, node j has children 2j

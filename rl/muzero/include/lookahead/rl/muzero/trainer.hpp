@@ -75,6 +75,21 @@ struct TrainerOptions {
   /// rebootstrapped from the current network's prediction instead of the
   /// stored search values (reanalyse_value_targets in training.hpp).
   double reanalyse_fraction = 0.0;
+  /// Full reanalyse (MuZero Reanalyse), in [0, kMaxReanalyseRate] (0: off):
+  /// stored positions searched again with the current network, per
+  /// environment step. Before each round's training, the positions due
+  /// (floor(rate * env_steps) less those searched so far) are taken in
+  /// storage order, oldest first and round again
+  /// (ReplayBuffer::next_reanalyse_positions), searched greedily (no root
+  /// noise) by the agent's own search, kReanalyseBatch at a time, and their
+  /// stored root value and visit policy replaced: the value targets then
+  /// bootstrap from fresh root values and the policy targets are fresh
+  /// visit distributions. At the last step of a truncated episode, o_T is
+  /// searched too and refreshes final_value.
+  double reanalyse_search_rate = 0.0;
+  /// Simulations of those searches, 0..kMaxReanalyseSimulations (0: the
+  /// agent's own simulations, agent.simulations or agent.gumbel_simulations).
+  int reanalyse_simulations = 0;
 
   /// Budget: the run stops at the first episode boundary where one is reached
   /// (0 turns a limit off; at least one of steps and episodes must be on).
@@ -138,6 +153,12 @@ struct TrainerOptions {
   /// Throws Error naming the bad field and its value.
   void validate() const;
 };
+
+/// The largest TrainerOptions::reanalyse_search_rate and reanalyse_simulations.
+inline constexpr double kMaxReanalyseRate = 64.0;
+inline constexpr int kMaxReanalyseSimulations = 100000;
+/// Positions a full reanalyse searches together (one batched search).
+inline constexpr int kReanalyseBatch = 64;
 
 /// The largest TrainerOptions::diagnostics_interval.
 inline constexpr std::int64_t kMaxDiagnosticsInterval = 1'000'000'000;
@@ -237,6 +258,9 @@ struct TrainerSummary {
   std::int64_t evaluations = 0;
   /// Value targets recomputed by reanalyse so far.
   std::int64_t reanalysed_targets = 0;
+  /// Stored positions searched again by full reanalyse so far (the o_T of
+  /// truncated episodes not counted).
+  std::int64_t reanalysed_searches = 0;
   /// Wall time of the training so far, across resumed sessions.
   double wall_seconds = 0.0;
   /// The last evaluation's mean return (NaN before the first).
@@ -332,6 +356,7 @@ class Trainer {
 
  private:
   void train_until_ratio(LogRow& row);
+  void reanalyse_searches();
   void maybe_evaluate(LogRow& row);
   DiagnosticsRow diagnose(const Batch& batch, const LossParts& parts, double rate) const;
 
@@ -340,7 +365,8 @@ class Trainer {
   MuZeroNetworks networks_;
   ReplayBuffer replay_;
   Learner learner_;
-  std::vector<Agent> agents_;  // one per episode of a self-play group
+  std::vector<Agent> agents_;       // one per episode of a self-play group
+  std::vector<Agent> reanalysers_;  // one per position of a full reanalyse batch
   TrainerSummary summary_;
   std::vector<LogRow> log_;
   std::vector<DiagnosticsRow> diagnostics_;
