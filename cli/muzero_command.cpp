@@ -80,6 +80,9 @@ nlohmann::json summary_json(const std::string& env, std::uint64_t seed,
   j["wall_seconds"] = s.wall_seconds;
   j["eval_mean_return"] = number_json(s.eval_mean_return);
   j["best_eval_mean_return"] = number_json(s.best_eval_mean_return);
+  j["final_eval_mean_return"] = number_json(s.final_eval_mean_return);
+  j["final_eval_std_return"] = number_json(s.final_eval_std_return);
+  j["kept_at_env_steps"] = optional_json(s.kept_at_env_steps);
   j["solve_threshold"] = s.solve_threshold;
   j["env_steps_to_solve"] = optional_json(s.env_steps_to_solve);
   j["episodes_to_solve"] = optional_json(s.episodes_to_solve);
@@ -346,6 +349,8 @@ int run_eval(const EvalArgs& a, const std::string& command_line) {
   check_run_memory(o, *env, registered_time_limit(env_name), saved.source, a.max_memory_gib);
   muzero::Trainer trainer(*env, o);
   trainer.load_checkpoint(a.checkpoint);
+  // The network a user of the run gets: the kept best with eval.keep_best.
+  trainer.networks().set_all_parameters(trainer.deployed_parameters());
   muzero::AgentOptions agent = o.agent;
   agent.mode = mode;
   if (a.simulations) agent.puct.simulations = agent.gumbel.simulations = *a.simulations;

@@ -125,7 +125,9 @@ def train(config: Union[None, Mapping[str, Any], PathLike] = None, *, env: str =
     Returns a dict: the keys of ``lookahead muzero train --json`` (``status``,
     ``env_steps``, ``episodes``, ``training_steps``, ``evaluations``,
     ``wall_seconds``, ``eval_mean_return`` (NaN before the first
-    evaluation), ``best_eval_mean_return``, ``solve_threshold``,
+    evaluation), ``best_eval_mean_return``, ``final_eval_mean_return`` (with
+    ``eval.keep_best``: the kept network on held-out episodes, else NaN),
+    ``solve_threshold``,
     ``env_steps_to_solve`` (None when never), ``episodes_to_solve``,
     ``wall_seconds_to_solve``, ``message``, ...) and ``log``: numpy arrays with
     one entry per episode, the columns of log.csv (``episode``,

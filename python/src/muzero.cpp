@@ -59,6 +59,9 @@ py::dict summary_dict(const std::string& env, std::uint64_t seed, const muzero::
   d["wall_seconds"] = s.wall_seconds;
   d["eval_mean_return"] = s.eval_mean_return;
   d["best_eval_mean_return"] = s.best_eval_mean_return;
+  d["final_eval_mean_return"] = s.final_eval_mean_return;
+  d["final_eval_std_return"] = s.final_eval_std_return;
+  d["kept_at_env_steps"] = optional_number(s.kept_at_env_steps);
   d["solve_threshold"] = s.solve_threshold;
   d["env_steps_to_solve"] = optional_number(s.env_steps_to_solve);
   d["episodes_to_solve"] = optional_number(s.episodes_to_solve);
@@ -235,6 +238,8 @@ class MuZeroAgent {
     if (!muzero::Trainer::has_checkpoint(dir))
       throw make_error("checkpoint '", dir, "': no checkpoint.bin (the run never saved one)");
     trainer_->load_checkpoint(dir);
+    // The network a user of the run gets: the kept best with eval.keep_best.
+    trainer_->networks().set_all_parameters(trainer_->deployed_parameters());
     if (search) agent_options_.mode = muzero::parse_acting_mode(*search);
     if (simulations) {
       const muzero::ActingMode mode = agent_options_.mode;

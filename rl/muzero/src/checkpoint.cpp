@@ -39,8 +39,10 @@ using nn::BinaryWriter;
 constexpr char kMagic[8] = {'L', 'K', 'H', 'D', 'M', 'Z', 'C', 'K'};
 // 2: replay priorities, their running maximum and the reanalyse counter.
 // 3: full reanalyse's cursor (after the replay's maximum priority) and its
-// counter (after the reanalyse counter). Version 2 files load exactly: they
-// were written before full reanalyse existed, so both are 0.
+// counter (after the reanalyse counter); keep_best's final evaluation and
+// where it kept (after the solve fields) and the kept weights (after the
+// log). Version 2 files load exactly: they were written before either
+// existed, so the counters are 0 and nothing was kept.
 constexpr std::uint32_t kCheckpointVersion = 3;
 constexpr std::uint32_t kOldestReadableVersion = 2;
 constexpr const char* kCheckpointFile = "checkpoint.bin";
@@ -149,6 +151,9 @@ void write_summary(BinaryWriter& w, const TrainerSummary& s) {
   write_optional(w, s.env_steps_to_solve);
   write_optional(w, s.episodes_to_solve);
   write_optional(w, s.wall_seconds_to_solve);
+  w.f64(s.final_eval_mean_return);
+  w.f64(s.final_eval_std_return);
+  write_optional(w, s.kept_at_env_steps);
 }
 
 void read_summary(BinaryReader& r, const std::string& path, std::uint32_t version,
@@ -172,6 +177,11 @@ void read_summary(BinaryReader& r, const std::string& path, std::uint32_t versio
   s.env_steps_to_solve = read_optional_i64(r);
   s.episodes_to_solve = read_optional_i64(r);
   s.wall_seconds_to_solve = read_optional_f64(r);
+  if (version >= 3) {
+    s.final_eval_mean_return = r.f64();
+    s.final_eval_std_return = r.f64();
+    s.kept_at_env_steps = read_optional_i64(r);
+  }
 }
 
 // 13 fields of 8 bytes: what read_log's count checks against.
@@ -299,6 +309,8 @@ void Trainer::save_checkpoint(const std::string& dir) const {
   write_summary(w, summary_);
   w.i64(next_eval_at_);
   write_log(w, log_);
+  w.u32(kept_parameters_.size() > 0 ? 1 : 0);
+  w.vec(kept_parameters_);
   w.set_u64_at(kLengthOffset, w.size() + kChecksumBytes);
   w.append_checksum();
   // The checkpoint and its log replace their predecessors together, or
@@ -355,6 +367,17 @@ void Trainer::load_checkpoint(const std::string& dir) {
   read_summary(r, path, version, s);
   const std::int64_t next_eval = r.i64();
   std::vector<LogRow> log = read_log(r);
+  Vec kept;
+  if (version >= 3) {
+    const bool has_kept = r.u32() != 0;
+    kept = r.vec();
+    if (has_kept != (kept.size() > 0) ||
+        (has_kept && kept.size() != networks_.all_parameters().size()))
+      throw make_error(path, ": kept weights of ", kept.size(), " numbers for a network of ",
+                       networks_.all_parameters().size(), " (damaged checkpoint)");
+    if (has_kept != s.kept_at_env_steps.has_value())
+      throw make_error(path, ": kept weights and their env steps disagree (damaged checkpoint)");
+  }
   if (!r.at_end()) throw make_error(path, ": trailing bytes (damaged checkpoint)");
   if (ls.steps != s.training_steps)
     throw make_error(path, ": optimiser steps ", ls.steps, " != training steps ", s.training_steps,
@@ -368,6 +391,7 @@ void Trainer::load_checkpoint(const std::string& dir) {
   summary_ = s;
   next_eval_at_ = next_eval;
   log_ = std::move(log);
+  kept_parameters_ = std::move(kept);
 }
 
 }  // namespace lookahead::muzero

@@ -161,6 +161,7 @@ TrainerOptions read_trainer_config(ConfigFile& file, const std::string& env, int
     o.solve_threshold = threshold;
   }
   ev.read("stop_when_solved", o.stop_when_solved);
+  ev.read("keep_best", o.keep_best);
 
   ConfigSection sp = root.section("selfplay");
   sp.read("batch", o.selfplay_batch, 1, kMaxSelfPlayBatch);

@@ -238,6 +238,7 @@ Trainer::Trainer(const Environment& environment, TrainerOptions options)
       options_.solve_threshold ? *options_.solve_threshold : default_solve_threshold(env_->name());
   summary_.eval_mean_return = kNaN;
   summary_.best_eval_mean_return = kNaN;
+  summary_.final_eval_mean_return = summary_.final_eval_std_return = kNaN;
   if (options_.reanalyse_search_rate > 0.0) {
     AgentOptions a = options_.agent;
     if (options_.reanalyse_simulations > 0)
@@ -345,6 +346,7 @@ std::vector<std::pair<std::string, std::string>> Trainer::fingerprint() const {
   if (o.training.shards != 1) f.emplace_back("train.shards", std::to_string(o.training.shards));
   if (o.search_precision != nn::Precision::Float64)
     f.emplace_back("agent.search_precision", nn::to_string(o.search_precision));
+  if (o.keep_best) f.emplace_back("eval.keep_best", "true");
   if (o.reanalyse_search_rate > 0.0) {
     f.emplace_back("replay.reanalyse_search_rate", num(o.reanalyse_search_rate));
     f.emplace_back("replay.reanalyse_simulations", std::to_string(o.reanalyse_simulations));
@@ -540,6 +542,12 @@ void Trainer::maybe_evaluate(LogRow& row) {
   row.eval_mean_return = e.mean_return;
   row.eval_std_return = e.std_return;
   summary_.eval_mean_return = e.mean_return;
+  // Ties keep the later network: it has trained on more.
+  if (options_.keep_best &&
+      (kept_parameters_.size() == 0 || e.mean_return >= summary_.best_eval_mean_return)) {
+    kept_parameters_ = networks_.all_parameters();
+    summary_.kept_at_env_steps = summary_.env_steps;
+  }
   if (!(summary_.best_eval_mean_return >= e.mean_return))
     summary_.best_eval_mean_return = e.mean_return;
   if (!summary_.env_steps_to_solve && e.mean_return >= summary_.solve_threshold) {
@@ -547,6 +555,22 @@ void Trainer::maybe_evaluate(LogRow& row) {
     summary_.episodes_to_solve = summary_.episodes;
     summary_.wall_seconds_to_solve = summary_.wall_seconds;
   }
+}
+
+Vec Trainer::deployed_parameters() const {
+  return kept_parameters_.size() > 0 ? kept_parameters_ : networks_.all_parameters();
+}
+
+void Trainer::final_evaluation() {
+  if (!options_.keep_best || kept_parameters_.size() == 0) return;
+  // A copy of the networks with the kept weights: the trainer's own go on
+  // training if run() is called again.
+  MuZeroNetworks kept = networks_;
+  kept.set_all_parameters(kept_parameters_);
+  const EvaluationResult e = evaluate(kept, *env_, options_.agent, options_.eval_episodes,
+                                      options_.replay.stack_frames, derive_seed(options_.seed, 9));
+  summary_.final_eval_mean_return = e.mean_return;
+  summary_.final_eval_std_return = e.std_return;
 }
 
 TrainerSummary Trainer::run() {
@@ -618,6 +642,7 @@ TrainerSummary Trainer::run() {
         row.wall_seconds = summary_.wall_seconds;
         row.eval_mean_return = row.eval_std_return = kNaN;
         log_.push_back(row);
+        final_evaluation();
         // No checkpoint: the one on disk is the last good state.
         return summary_;
       }
@@ -639,6 +664,8 @@ TrainerSummary Trainer::run() {
     if (!options_.checkpoint_dir.empty() && summary_.episodes / every > episodes_before / every)
       save_checkpoint(options_.checkpoint_dir);
   }
+  final_evaluation();
+  update_wall();
   if (!options_.checkpoint_dir.empty()) save_checkpoint(options_.checkpoint_dir);
   return summary_;
 }

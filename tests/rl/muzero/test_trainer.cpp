@@ -205,9 +205,9 @@ BOOST_AUTO_TEST_CASE(full_reanalyse_stores_a_fresh_greedy_search) {
                          (d.policy - tr.policies[step]).cwiseAbs().maxCoeff() < 1e-12;
       if (flat < refreshed) {
         BOOST_TEST(fresh, "refreshed position " << flat << ": " << d.root_value << " vs "
-                                                 << tr.root_values[step] << ", policy "
-                                                 << d.policy.transpose() << " vs "
-                                                 << tr.policies[step].transpose());
+                                                << tr.root_values[step] << ", policy "
+                                                << d.policy.transpose() << " vs "
+                                                << tr.policies[step].transpose());
         ++checked;
       } else {
         same += fresh;
@@ -260,6 +260,70 @@ BOOST_AUTO_TEST_CASE(resume_with_full_reanalyse_is_exact) {
   b.run();
   BOOST_TEST((a.networks().all_parameters() - b.networks().all_parameters()).cwiseAbs().maxCoeff() >
              0.0);
+  fs::remove_all(dir);
+}
+
+BOOST_AUTO_TEST_CASE(keep_best_deploys_the_best_evaluated_network) {
+  // The deployed weights are those of the last evaluation at the best mean:
+  // evaluated again from that evaluation's seed they score exactly that
+  // mean, and the final evaluation is theirs on the held-out seed.
+  const auto env = cartpole();
+  TrainerOptions o = tiny_options();
+  o.keep_best = true;
+  o.max_env_steps = 600;
+  Trainer t(*env, o);
+  const TrainerSummary s = t.run();
+  std::int64_t k = -1, kept_k = -1, kept_at = 0;
+  double best = -1.0;
+  for (const LogRow& r : t.log()) {
+    if (std::isnan(r.eval_mean_return)) continue;
+    ++k;
+    if (r.eval_mean_return >= best) {
+      best = r.eval_mean_return;
+      kept_k = k;
+      kept_at = r.env_steps;
+    }
+  }
+  BOOST_REQUIRE(kept_k >= 0);
+  BOOST_TEST(s.best_eval_mean_return == best);
+  BOOST_REQUIRE(s.kept_at_env_steps.has_value());
+  BOOST_TEST(*s.kept_at_env_steps == kept_at);
+  MuZeroNetworks kept = t.networks();
+  kept.set_all_parameters(t.deployed_parameters());
+  const EvaluationResult again =
+      evaluate(kept, *env, o.agent, o.eval_episodes, 1,
+               derive_seed(o.seed, 5, static_cast<std::uint64_t>(kept_k)));
+  BOOST_TEST(again.mean_return == best);
+  const EvaluationResult held_out =
+      evaluate(kept, *env, o.agent, o.eval_episodes, 1, derive_seed(o.seed, 9));
+  BOOST_TEST(s.final_eval_mean_return == held_out.mean_return);
+  BOOST_TEST(s.final_eval_std_return == held_out.std_return);
+  // Training went on from the current weights, which moved past the kept ones
+  // unless the last evaluation was the kept one.
+  if (kept_at != s.env_steps)
+    BOOST_TEST((t.deployed_parameters() - t.networks().all_parameters()).cwiseAbs().maxCoeff() >
+               0.0);
+  // The same options without keep_best give the same run (it only reads),
+  // deploy the last weights and run no final evaluation.
+  TrainerOptions off = o;
+  off.keep_best = false;
+  Trainer u(*env, off);
+  const TrainerSummary su = u.run();
+  check_same_run(t, u);
+  BOOST_TEST(std::isnan(su.final_eval_mean_return));
+  BOOST_TEST(!su.kept_at_env_steps.has_value());
+  BOOST_TEST((u.deployed_parameters() - u.networks().all_parameters()).cwiseAbs().maxCoeff() ==
+             0.0);
+  // keep_best is part of the configuration; the kept weights survive a resume.
+  const fs::path dir = temp_dir("keep_best");
+  check_exact_resume(*env, o, dir, [](const Trainer& whole, const Trainer& resumed) {
+    BOOST_TEST(
+        (whole.deployed_parameters() - resumed.deployed_parameters()).cwiseAbs().maxCoeff() == 0.0);
+    BOOST_TEST(whole.summary().final_eval_mean_return == resumed.summary().final_eval_mean_return);
+    BOOST_TEST(*whole.summary().kept_at_env_steps == *resumed.summary().kept_at_env_steps);
+  });
+  const std::string mismatch = load_error(*env, off, dir);
+  BOOST_TEST(mismatch.find("eval.keep_best") != std::string::npos, mismatch);
   fs::remove_all(dir);
 }
 

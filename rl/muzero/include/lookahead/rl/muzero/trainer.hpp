@@ -85,7 +85,9 @@ struct TrainerOptions {
   /// stored root value and visit policy replaced: the value targets then
   /// bootstrap from fresh root values and the policy targets are fresh
   /// visit distributions. At the last step of a truncated episode, o_T is
-  /// searched too and refreshes final_value.
+  /// searched too and refreshes final_value. The i-th search of a round
+  /// (o_T searches counted) is seeded derive_seed(derive_seed(seed, 8, c), 0,
+  /// i), c the positions searched before the round.
   double reanalyse_search_rate = 0.0;
   /// Simulations of those searches, 0..kMaxReanalyseSimulations (0: the
   /// agent's own simulations, agent.simulations or agent.gumbel_simulations).
@@ -109,6 +111,15 @@ struct TrainerOptions {
   std::optional<double> solve_threshold;
   /// Stop at the first solved evaluation.
   bool stop_when_solved = false;
+  /// Keep the best-evaluated network as the one deployed (eval.keep_best):
+  /// at each evaluation whose mean is at least the best so far, the current
+  /// weights are kept (Trainer::deployed_parameters); training goes on from
+  /// the current ones. When run() returns, the kept network is evaluated once
+  /// more on eval_episodes episodes of seeds no periodic evaluation uses
+  /// (TrainerSummary::final_eval_mean_return): the score of what a user
+  /// deploys, measured on episodes it was not selected on. Off: the last
+  /// network is deployed and no final evaluation runs.
+  bool keep_best = false;
 
   /// A directory for checkpoints ("" for none): `checkpoint.bin` is rewritten
   /// atomically every checkpoint_interval episodes (>= 1) and at the end.
@@ -267,6 +278,11 @@ struct TrainerSummary {
   double eval_mean_return = 0.0;
   double best_eval_mean_return = 0.0;
   double solve_threshold = 0.0;
+  /// keep_best: the kept network's final evaluation (NaN otherwise, or
+  /// before any evaluation) and the env steps at which it was kept.
+  double final_eval_mean_return = 0.0;
+  double final_eval_std_return = 0.0;
+  std::optional<std::int64_t> kept_at_env_steps;
   /// The first solved evaluation, if any.
   std::optional<std::int64_t> env_steps_to_solve;
   std::optional<std::int64_t> episodes_to_solve;
@@ -344,6 +360,11 @@ class Trainer {
   /// only; Error if it is invalid.
   void set_budget(std::int64_t max_env_steps, std::int64_t max_episodes, double max_wall_seconds);
   const TrainerSummary& summary() const { return summary_; }
+  /// The weights a user of the run gets (MuZeroNetworks::all_parameters
+  /// layout): with keep_best those of the best evaluation so far (the
+  /// current ones before any), otherwise the current ones. `muzero eval`
+  /// and a loaded run act with these.
+  Vec deployed_parameters() const;
   const std::vector<LogRow>& log() const { return log_; }
   /// The diagnostics rows of this session (TrainerOptions::diagnostics_interval).
   const std::vector<DiagnosticsRow>& diagnostics() const { return diagnostics_; }
@@ -358,6 +379,7 @@ class Trainer {
   void train_until_ratio(LogRow& row);
   void reanalyse_searches();
   void maybe_evaluate(LogRow& row);
+  void final_evaluation();
   DiagnosticsRow diagnose(const Batch& batch, const LossParts& parts, double rate) const;
 
   std::unique_ptr<Environment> env_;
@@ -371,6 +393,7 @@ class Trainer {
   std::vector<LogRow> log_;
   std::vector<DiagnosticsRow> diagnostics_;
   std::int64_t next_eval_at_ = 0;
+  Vec kept_parameters_;  // keep_best: the best evaluation's weights (empty before one)
   ProgressCallback progress_;
   RoundPlayer round_player_;
 };
