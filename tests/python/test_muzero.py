@@ -258,3 +258,29 @@ def test_resume_continues_the_run_exactly(tmp_path):
     with pytest.raises(lookahead.Error, match=r"resume: no checkpoint in"):
         lookahead.muzero.train(TINY, seed=4, out=tmp_path / "new", resume=True)
     assert not (tmp_path / "new").exists()  # nothing written before the refusal
+
+
+def test_full_reanalyse_and_the_kept_network_reach_the_summary(tmp_path):
+    # Full reanalyse searches floor(rate * env steps) stored positions; with
+    # keep_best the kept network gets a final evaluation, and a loaded run
+    # acts with it (the program's muzero eval scores the same episodes).
+    config = {**TINY, "replay": {**TINY["replay"], "reanalyse_search_rate": 0.5,
+                                 "reanalyse_simulations": 4},
+              "eval": {**TINY["eval"], "keep_best": True}}
+    s = lookahead.muzero.train(config, seed=2, out=tmp_path / "run")
+    assert s["reanalysed_searches"] == math.floor(0.5 * s["env_steps"])
+    assert math.isfinite(s["final_eval_mean_return"])
+    assert 0 < s["kept_at_env_steps"] <= s["env_steps"]
+    plain = lookahead.muzero.train(TINY, seed=2)
+    assert math.isnan(plain["final_eval_mean_return"]) and plain["kept_at_env_steps"] is None
+    with pytest.raises(lookahead.Error, match="reanalyse_search_rate"):
+        lookahead.muzero.train({**TINY, "replay": {"reanalyse_search_rate": 100}}, seed=2)
+    cli = os.environ.get("LOOKAHEAD_CLI")
+    if cli:
+        out = subprocess.run([cli, "muzero", "eval", "--checkpoint", str(tmp_path / "run"),
+                              "--episodes", "3", "--json", str(tmp_path / "eval.json")],
+                             capture_output=True, text=True)
+        assert out.returncode == 0, out.stderr
+        want = json.loads((tmp_path / "eval.json").read_text())["eval_mean_return"]
+        got = lookahead.muzero.load(tmp_path / "run").evaluate(3)
+        assert got["mean_return"] == want
