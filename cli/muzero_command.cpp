@@ -53,16 +53,6 @@ std::unique_ptr<Environment> build_env(const std::string& name) {
   return muzero::make_muzero_environment(name);
 }
 
-nlohmann::json optional_json(const std::optional<std::int64_t>& v) {
-  return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
-}
-nlohmann::json optional_json(const std::optional<double>& v) {
-  return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
-}
-nlohmann::json number_json(double v) {
-  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
-}
-
 nlohmann::json summary_json(const std::string& env, std::uint64_t seed,
                             const muzero::TrainerSummary& s, const std::string& command_line) {
   nlohmann::json j;
@@ -70,25 +60,20 @@ nlohmann::json summary_json(const std::string& env, std::uint64_t seed,
   j["version"] = LOOKAHEAD_VERSION;
   j["env"] = env;
   j["seed"] = seed;
-  j["status"] = muzero::trainer_status_name(s.status);
-  j["env_steps"] = s.env_steps;
-  j["episodes"] = s.episodes;
-  j["training_steps"] = s.training_steps;
-  j["evaluations"] = s.evaluations;
-  j["reanalysed_targets"] = s.reanalysed_targets;
-  j["reanalysed_searches"] = s.reanalysed_searches;
-  j["wall_seconds"] = s.wall_seconds;
-  j["eval_mean_return"] = number_json(s.eval_mean_return);
-  j["best_eval_mean_return"] = number_json(s.best_eval_mean_return);
-  j["final_eval_mean_return"] = number_json(s.final_eval_mean_return);
-  j["final_eval_std_return"] = number_json(s.final_eval_std_return);
-  j["kept_at_env_steps"] = optional_json(s.kept_at_env_steps);
-  j["solve_threshold"] = s.solve_threshold;
-  j["env_steps_to_solve"] = optional_json(s.env_steps_to_solve);
-  j["episodes_to_solve"] = optional_json(s.episodes_to_solve);
-  j["wall_seconds_to_solve"] = optional_json(s.wall_seconds_to_solve);
+  for (const muzero::SummaryEntry& e : muzero::summary_entries(s)) {
+    nlohmann::json& v = j[e.key];
+    if (const auto* i = std::get_if<std::int64_t>(&e.value)) v = *i;
+    // A number not finite yet (no evaluation) is null, as an unset optional.
+    else if (const auto* d = std::get_if<double>(&e.value))
+      v = std::isfinite(*d) ? nlohmann::json(*d) : nlohmann::json(nullptr);
+    else if (const auto* t = std::get_if<std::string>(&e.value))
+      v = *t;
+    else
+      v = nullptr;
+  }
+  // The message only when there is one.
+  if (s.message.empty()) j.erase("message");
   j["machine"] = {{"hardware_threads", std::thread::hardware_concurrency()}};
-  if (!s.message.empty()) j["message"] = s.message;
   return j;
 }
 

@@ -36,37 +36,23 @@ namespace lookahead::python {
 
 namespace {
 
-py::object optional_number(const std::optional<std::int64_t>& v) {
-  return v ? py::object(py::int_(*v)) : py::object(py::none());
-}
-py::object optional_number(const std::optional<double>& v) {
-  return v ? py::object(py::float_(*v)) : py::object(py::none());
-}
-
 // The summary with the keys of `lookahead muzero train --json`; a number
-// that is not finite yet (no evaluation) is NaN.
+// that is not finite yet (no evaluation) is NaN, an unset optional None.
 py::dict summary_dict(const std::string& env, std::uint64_t seed, const muzero::TrainerSummary& s) {
   py::dict d;
   d["env"] = env;
   d["seed"] = seed;
-  d["status"] = muzero::trainer_status_name(s.status);
-  d["env_steps"] = s.env_steps;
-  d["episodes"] = s.episodes;
-  d["training_steps"] = s.training_steps;
-  d["evaluations"] = s.evaluations;
-  d["reanalysed_targets"] = s.reanalysed_targets;
-  d["reanalysed_searches"] = s.reanalysed_searches;
-  d["wall_seconds"] = s.wall_seconds;
-  d["eval_mean_return"] = s.eval_mean_return;
-  d["best_eval_mean_return"] = s.best_eval_mean_return;
-  d["final_eval_mean_return"] = s.final_eval_mean_return;
-  d["final_eval_std_return"] = s.final_eval_std_return;
-  d["kept_at_env_steps"] = optional_number(s.kept_at_env_steps);
-  d["solve_threshold"] = s.solve_threshold;
-  d["env_steps_to_solve"] = optional_number(s.env_steps_to_solve);
-  d["episodes_to_solve"] = optional_number(s.episodes_to_solve);
-  d["wall_seconds_to_solve"] = optional_number(s.wall_seconds_to_solve);
-  d["message"] = s.message;
+  for (const muzero::SummaryEntry& e : muzero::summary_entries(s)) {
+    const char* key = e.key.c_str();
+    if (const auto* i = std::get_if<std::int64_t>(&e.value))
+      d[key] = *i;
+    else if (const auto* x = std::get_if<double>(&e.value))
+      d[key] = *x;
+    else if (const auto* t = std::get_if<std::string>(&e.value))
+      d[key] = *t;
+    else
+      d[key] = py::none();
+  }
   return d;
 }
 

@@ -557,6 +557,31 @@ void Trainer::maybe_evaluate(LogRow& row) {
   }
 }
 
+std::vector<SummaryEntry> summary_entries(const TrainerSummary& s) {
+  using Value = decltype(SummaryEntry::value);
+  const auto optional = [](const auto& v) { return v ? Value(*v) : Value(std::monostate{}); };
+  return {
+      {"status", trainer_status_name(s.status)},
+      {"env_steps", s.env_steps},
+      {"episodes", s.episodes},
+      {"training_steps", s.training_steps},
+      {"evaluations", s.evaluations},
+      {"reanalysed_targets", s.reanalysed_targets},
+      {"reanalysed_searches", s.reanalysed_searches},
+      {"wall_seconds", s.wall_seconds},
+      {"eval_mean_return", s.eval_mean_return},
+      {"best_eval_mean_return", s.best_eval_mean_return},
+      {"final_eval_mean_return", s.final_eval_mean_return},
+      {"final_eval_std_return", s.final_eval_std_return},
+      {"kept_at_env_steps", optional(s.kept_at_env_steps)},
+      {"solve_threshold", s.solve_threshold},
+      {"env_steps_to_solve", optional(s.env_steps_to_solve)},
+      {"episodes_to_solve", optional(s.episodes_to_solve)},
+      {"wall_seconds_to_solve", optional(s.wall_seconds_to_solve)},
+      {"message", s.message},
+  };
+}
+
 Vec Trainer::deployed_parameters() const {
   return kept_parameters_.size() > 0 ? kept_parameters_ : networks_.all_parameters();
 }

@@ -26,6 +26,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include <lookahead/dynamics/csv.hpp>
@@ -290,6 +291,19 @@ struct TrainerSummary {
   /// Describes the NonFiniteLoss stop (empty otherwise).
   std::string message;
 };
+
+/// One entry of a run's summary as the program's --json and the Python
+/// package report it: an integer, a number (not finite before the first
+/// evaluation: the writer decides how to show it), a text, or nothing (an
+/// optional field that is unset).
+struct SummaryEntry {
+  std::string key;
+  std::variant<std::monostate, std::int64_t, double, std::string> value;
+};
+/// The summary's entries, in a fixed order: status, counters, wall time,
+/// evaluations (last, best, keep_best's final and where it kept), the solve
+/// threshold and first solve, and the message ("" unless non_finite_loss).
+std::vector<SummaryEntry> summary_entries(const TrainerSummary& summary);
 
 /// Greedy evaluation of a fixed network.
 struct EvaluationResult {
