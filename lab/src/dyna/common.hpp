@@ -88,6 +88,16 @@ tabular::TrainingResult train_on_maze(const Maze& maze, tabular::TabularAgent& a
 /// The chapter's Dyna-Q: gamma 0.95, epsilon 0.1, Q0 = 0, `n` planning steps.
 tabular::DynaQOptions textbook_dyna(int n, double alpha);
 
+/// Table "q_map" (q_map.cpp): for each (n, run) — k-th in `runs` — the first
+/// seed's max_a Q and greedy action per cell of `map`, 10 episodes after its
+/// first goal (map 2k; a rerun of that seed, absent if it never reached the
+/// goal) and after the last episode (map 2k + 1). Arrows only where the
+/// actions' values differ; holes and the goal as their rows (NaN elsewhere).
+CsvTable q_map_table(const std::string& map,
+                     const std::vector<std::pair<int, const tabular::DynaRun*>>& runs);
+/// One map of that table: max_a Q as colour, greedy arrows, holes, goal.
+Panel q_map_panel(int map, const std::string& title);
+
 /// Figures: column `y` against column `x`.
 Series series(std::string x, std::string y, std::string title,
               Series::Style style = Series::Style::LinesPoints);

@@ -8,7 +8,8 @@
 // n; table "n": N1, N2, first optimal episode, updates to optimal (median and
 // quartiles), episodes to 80% success, cost per step; table "q_map": the
 // first seed's max_a Q and greedy action per cell for the smallest and the
-// largest n, 10 episodes after its first goal and at the end (heat maps).
+// largest n, 10 episodes after its first goal and at the end (heat maps,
+// dyna_common::q_map_table in q_map.cpp).
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -331,58 +332,6 @@ Finding n1_and_n2(const Sweep& w) {
   return f.judged("dyna-n1-n2");
 }
 
-// Table "q_map": the first seed's max_a Q and greedy action per cell for
-// the smallest and the largest n, kAfterGoal episodes after its first goal's
-// (a rerun of that seed for N1 + kAfterGoal episodes: training is
-// deterministic given the seed) and after the last. Map k = 2 * (0 smallest n, 1 largest) + (0
-// first goal, 1 end); arrows only where the actions' values differ (else no greedy choice), holes
-// and the goal as their rows (NaN elsewhere).
-constexpr int kAfterGoal = 10;
-
-CsvTable q_maps(const Sweep& w, const std::vector<tabular::DynaRun>& runs) {
-  CsvTable t;
-  t.header = {"map", "n", "episode", "row", "col", "max_q", "dx", "dy", "hole_row", "goal_row"};
-  const FrozenLakeMap lake = FrozenLakeMap::named(w.base.map);
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  const std::size_t picks[2] = {0, w.last()};
-  for (int which = 0; which < 2; ++which) {
-    const std::size_t k = picks[which];
-    const tabular::DynaRun& r = runs[k];
-    std::vector<std::pair<int, std::shared_ptr<const tabular::TabularAgent>>> stages;
-    if (r.results.front().n1) {
-      tabular::DynaRunConfig c = r.config;
-      c.seeds = 1;
-      c.threads = 1;
-      c.episodes = std::min(*r.results.front().n1 + kAfterGoal, r.config.episodes);
-      stages.push_back({c.episodes, tabular::run_dyna(c).agents.front()});
-    } else {
-      stages.push_back({0, nullptr});  // never reached the goal: no map
-    }
-    stages.push_back({r.config.episodes, r.agents.front()});
-    for (int stage = 0; stage < 2; ++stage) {
-      const auto& [episode, agent] = stages[std::size_t(stage)];
-      if (!agent) continue;
-      const tabular::QTable& q = agent->q();
-      for (int row = 0; row < lake.rows(); ++row)
-        for (int col = 0; col < lake.cols(); ++col) {
-          const int st = row * lake.cols() + col;
-          const char cell = lake.at(row, col);
-          const bool terminal = cell == 'H' || cell == 'G';
-          double lo = q(st, 0);
-          for (int a = 1; a < q.num_actions(); ++a) lo = std::min(lo, q(st, a));
-          const bool choice = !terminal && q.max(st) > lo;
-          const int a = q.argmax_first(st);
-          const double dx = a == 0 ? -1 : a == 2 ? 1 : 0, dy = a == 1 ? 1 : a == 3 ? -1 : 0;
-          t.rows.push_back({double(2 * which + stage), double(w.budgets[k]), double(episode),
-                            double(row), double(col), cell == 'H' ? nan : q.max(st),
-                            choice ? dx : nan, choice ? dy : nan, cell == 'H' ? row : nan,
-                            cell == 'G' ? row : nan});
-        }
-    }
-  }
-  return t;
-}
-
 ExperimentResult run(const ExperimentSettings& s) {
   const MachineLoad load = machine_load();
   Sweep w;
@@ -535,7 +484,8 @@ ExperimentResult run(const ExperimentSettings& s) {
                           w.labels.front() + " and n = " + w.labels.back() +
                           ", 10 episodes after its first goal and after the last (map = 2 x (0 "
                           "smallest n, 1 largest) + (0 after the first goal, 1 end))",
-                      q_maps(w, runs)});
+                      dyna_common::q_map_table(w.base.map, {{w.budgets.front(), &runs.front()},
+                                                            {w.budgets.back(), &runs.back()}})});
   return e;
 }
 
@@ -549,27 +499,6 @@ Series quartile_bars(const std::string& stem, const std::string& title) {
   s.y_low = stem + "_q1";
   s.y_high = stem + "_q3";
   return s;
-}
-
-// One map of table "q_map": max_a Q as colour, greedy arrows, holes, goal.
-Panel q_map_panel(int map, const std::string& title) {
-  const auto only = [map](Series x) {
-    x.where = "map";
-    x.value = map;
-    return x;
-  };
-  Series cells = dyna_common::series("col", "row", "max_a Q", Series::Style::Image);
-  cells.z = "max_q";
-  Series arrows = dyna_common::series("col", "row", "greedy action", Series::Style::Vectors);
-  arrows.dx = "dx";
-  arrows.dy = "dy";
-  Panel p{title,
-          "row",
-          {only(cells), only(arrows),
-           only(dyna_common::series("col", "hole_row", "hole", Series::Style::Points)),
-           only(dyna_common::series("col", "goal_row", "goal", Series::Style::Points))}};
-  p.kind = Panel::Kind::HeatMap;
-  return p;
 }
 
 ExperimentSpec make_spec() {
@@ -606,10 +535,10 @@ ExperimentSpec make_spec() {
       {"q_map",
        "Dyna-Q on the 8x8, first seed: max_a Q (colour) and greedy action (arrow; none where "
        "all actions tie)",
-       {q_map_panel(0, "smallest n, 10 episodes after the first goal"),
-        q_map_panel(1, "smallest n, after the last episode"),
-        q_map_panel(2, "largest n, 10 episodes after the first goal"),
-        q_map_panel(3, "largest n, after the last episode")},
+       {dyna_common::q_map_panel(0, "smallest n, 10 episodes after the first goal"),
+        dyna_common::q_map_panel(1, "smallest n, after the last episode"),
+        dyna_common::q_map_panel(2, "largest n, 10 episodes after the first goal"),
+        dyna_common::q_map_panel(3, "largest n, after the last episode")},
        2}};
   s.expected_seconds = {1, 1, 2};
   s.measures_time = true;  // the cost per real step against n
