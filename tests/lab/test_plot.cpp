@@ -59,7 +59,10 @@ BOOST_AUTO_TEST_CASE(axis_padding_never_crosses_zero_nor_leaves_the_unit_interva
   BOOST_TEST(axis_range({100, 200}, false, true) == "[0:210]");          // include_zero
   BOOST_TEST(axis_range({3, 700, 0, kNan}, true, false) == "[2:1000]");  // log: 1, 2, 5 x 10^k
   BOOST_TEST(axis_range({200, 300}, true, false) == "[100:1000]");       // a decade to label
-  BOOST_TEST(axis_range({}, false, false) == "[*:*]");
+  // Nothing to show (gnuplot cannot autoscale an axis without data).
+  BOOST_TEST(axis_range({}, false, false) == "[0:1]");
+  BOOST_TEST(axis_range({kNan, kNan}, false, true) == "[0:1]");
+  BOOST_TEST(axis_range({kNan, -3}, true, false) == "[1:10]");
 }
 
 BOOST_AUTO_TEST_CASE(a_figure_of_non_negative_data_gets_non_negative_ranges) {

@@ -83,6 +83,7 @@ Curve run_one(const TrainerOptions& o) {
     c.auc = sum / static_cast<double>(c.eval.size());
   }
   c.steps_to_solve = s.env_steps_to_solve;
+  c.kept_final_eval = s.final_eval_mean_return;
   c.wall_seconds = s.wall_seconds;
   c.training_steps = s.training_steps;
   return c;
@@ -115,10 +116,11 @@ ExperimentResult run_training_cell(const std::vector<TrainerOptions>& settings, 
   for (std::size_t k = 0; k < c.eval.size(); ++k)
     evals.table.rows.push_back({c.env_steps[k], c.wall[k], c.eval[k]});
   ExperimentTable run{"run", "the training run's summary", {}};
-  run.table.header = {"final_eval", "auc", "steps_to_solve", "wall_seconds", "training_steps"};
-  run.table.rows.push_back({c.final_eval, c.auc,
-                            c.steps_to_solve ? static_cast<double>(*c.steps_to_solve) : kNaN,
-                            c.wall_seconds, static_cast<double>(c.training_steps)});
+  run.table.header = {"final_eval",     "auc", "steps_to_solve", "wall_seconds", "training_steps",
+                      "kept_final_eval"};
+  run.table.rows.push_back(
+      {c.final_eval, c.auc, c.steps_to_solve ? static_cast<double>(*c.steps_to_solve) : kNaN,
+       c.wall_seconds, static_cast<double>(c.training_steps), c.kept_final_eval});
   ExperimentResult r;
   r.tables = {evals, run};
   return r;
@@ -142,6 +144,7 @@ Curve curve_of(const ExperimentResult& part) {
   if (!std::isnan(steps)) c.steps_to_solve = static_cast<std::int64_t>(steps);
   c.wall_seconds = x.at(run.column("wall_seconds"));
   c.training_steps = static_cast<std::int64_t>(x.at(run.column("training_steps")));
+  c.kept_final_eval = x.at(run.column("kept_final_eval"));
   return c;
 }
 

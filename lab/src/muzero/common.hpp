@@ -49,6 +49,9 @@ struct Curve {
   double final_eval = kNaN;
   double auc = kNaN;  ///< mean evaluation return over the run's evaluations
   std::optional<std::int64_t> steps_to_solve;
+  /// With eval.keep_best: the kept network's final evaluation on held-out
+  /// episodes (TrainerSummary::final_eval_mean_return); NaN otherwise.
+  double kept_final_eval = kNaN;
   double wall_seconds = 0.0;
   std::int64_t training_steps = 0;
 };

@@ -177,7 +177,9 @@ std::string axis_range(const std::vector<double>& values, bool log, bool include
       lo = std::min(lo, v);
       hi = std::max(hi, v);
     }
-  if (!(lo <= hi)) return "[*:*]";
+  // No value to show (every seed "never", say): a fixed empty range, since
+  // gnuplot refuses to autoscale an axis without data.
+  if (!(lo <= hi)) return log ? "[1:10]" : "[0:1]";
   if (log) {
     // The nearest 1, 2 or 5 x 10^k beyond the data padded by 10%, or whole
     // decades when that range would hold fewer than two decades to label.

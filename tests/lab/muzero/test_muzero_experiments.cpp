@@ -36,9 +36,9 @@ std::vector<std::string> registered_muzero_experiments() {
 
 BOOST_AUTO_TEST_SUITE(muzero_experiments)
 
-BOOST_AUTO_TEST_CASE(both_are_registered) {
+BOOST_AUTO_TEST_CASE(all_three_are_registered) {
   BOOST_TEST(registered_muzero_experiments() ==
-                 (std::vector<std::string>{"muzero-ablation", "muzero-agents"}),
+                 (std::vector<std::string>{"muzero-ablation", "muzero-agents", "muzero-seeds"}),
              boost::test_tools::per_element());
 }
 
@@ -76,6 +76,38 @@ BOOST_AUTO_TEST_CASE(tiny_profiles_run_and_are_thread_independent) {
     }
   }
   BOOST_CHECK_THROW(run_registered("muzero-nothing", lab::ExperimentSettings{}), Error);
+}
+
+BOOST_AUTO_TEST_CASE(seeds_summary_counts_its_own_rows) {
+  // Two tiny runs with keep_best and full reanalyse: the summary's counts are
+  // those of the per-seed rows, and each run has a held-out kept score.
+  lab::ExperimentSettings s;
+  s.profile = lab::ExperimentProfile::Tiny;
+  s.threads = 2;
+  s.seeds = 2;
+  s.params["keep_best"] = {1};
+  s.params["reanalyse_search_rate"] = {1};
+  s.params["env_steps"] = {300};
+  const lab::ExperimentResult r = run_registered("muzero-seeds", s);
+  const CsvTable& per_seed = r.table("").table;
+  const CsvTable& summary = r.table("summary").table;
+  BOOST_REQUIRE_EQUAL(per_seed.rows.size(), 2u);
+  BOOST_REQUIRE_EQUAL(summary.rows.size(), 1u);
+  double solved = 0, last_ok = 0, kept_ok = 0;
+  for (const auto& row : per_seed.rows) {
+    solved += !std::isnan(row[per_seed.column("steps_to_solve")]);
+    last_ok += row[per_seed.column("last_eval")] >= 475;
+    const double kept = row[per_seed.column("kept_final_eval")];
+    BOOST_TEST(std::isfinite(kept));
+    kept_ok += kept >= 475;
+    BOOST_TEST(row[per_seed.column("best_eval")] >= row[per_seed.column("last_eval")]);
+  }
+  const auto& x = summary.rows.front();
+  BOOST_TEST(x[summary.column("seeds")] == 2.0);
+  BOOST_TEST(x[summary.column("solved")] == solved);
+  BOOST_TEST(x[summary.column("last_at_least")] == last_ok);
+  BOOST_TEST(x[summary.column("kept_at_least")] == kept_ok);
+  for (const lab::Finding& f : r.findings) test::check_quoted_numbers(f);
 }
 
 BOOST_AUTO_TEST_CASE(an_ablation_without_the_default_sweeps_adapts_the_findings) {
