@@ -153,7 +153,12 @@ const std::map<std::string, std::string>& answers() {
        "(p, v) = f(s), trained unrolled K steps against the search's visit policy, the observed "
        "rewards and n-step value targets z_t = Σ_{i<n} γ^i r_{t+i} + γ^n v_{t+n}. The MCTS agent "
        "acts by pUCT over the learned model, the naive agent by a full-width depth search over "
-       "it, the policy agent by p alone."},
+       "it, the policy agent by p alone. The homework trains on CartPole-v0 (episodes end at 200 "
+       "steps, solved at a mean of 195); the experiments here use CartPole-v1 (500 steps, solved "
+       "at 475), whose longer episodes separate the agents and settings that all reach v0's "
+       "ceiling. The homework's own v0 settings (40 simulations, K = 7, n = 15, γ = 0.99, its "
+       "temperature schedule; examples/configs/muzero_cartpole_v0_homework.toml) reach a "
+       "200-step self-play episode within 100 episodes on 5 of 5 seeds (docs/rl.md)."},
       {"2.1",
        "Dyna-Q: after each real step the Q-learning update Q(s, a) ← Q(s, a) + α[r + γ max_a′ "
        "Q(s′, a′) − Q(s, a)] and the model update Model(s, a) ← (r, s′), then n planning steps "

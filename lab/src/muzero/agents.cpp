@@ -109,6 +109,28 @@ ExperimentResult combine(const ExperimentSettings& s, const std::vector<Experime
     steps_table.table.rows.push_back(row);
     wall_table.table.rows.push_back(wrow);
   }
+  ExperimentTable losses{"losses",
+                         "training losses (policy cross-entropy, value and reward losses on "
+                         "their supports) at each evaluation: median over seeds of each run's "
+                         "mean since the previous evaluation",
+                         {}};
+  losses.table.header = {"eval", "env_steps"};
+  const std::vector<std::pair<const char*, const std::vector<double> Curve::*>> kinds = {
+      {"policy", &Curve::loss_policy},
+      {"value", &Curve::loss_value},
+      {"reward", &Curve::loss_reward}};
+  for (ActingMode mode : kModes)
+    for (const auto& [kind, field] : kinds)
+      losses.table.header.push_back(muzero::acting_mode_name(mode) + "_" + kind);
+  for (std::size_t k = 0; k < evals; ++k) {
+    std::vector<double> row{
+        static_cast<double>(k + 1),
+        static_cast<double>((k + 1) * static_cast<std::size_t>(b.eval_interval))};
+    for (std::size_t m = 0; m < kModes.size(); ++m)
+      for (const auto& [kind, field] : kinds)
+        row.push_back(median(at_eval(slice(all, m, b.seeds), k, field)));
+    losses.table.rows.push_back(row);
+  }
   ExperimentTable summary{"summary",
                           "per agent: final and mean evaluation return (median over "
                           "seeds), seeds solved (eval >= 475), wall time",
@@ -126,7 +148,7 @@ ExperimentResult combine(const ExperimentSettings& s, const std::vector<Experime
                                   1000.0 * x.wall_median / static_cast<double>(b.env_steps)});
   }
   ExperimentResult r;
-  r.tables = {steps_table, wall_table, summary};
+  r.tables = {steps_table, wall_table, losses, summary};
   r.findings = findings(st, b);
   return r;
 }
@@ -159,8 +181,22 @@ ExperimentSpec make_spec() {
     w.title = a;
     wall.series.push_back(w);
   }
+  std::vector<Panel> loss_panels;
+  for (const char* kind : {"policy", "value", "reward"}) {
+    Panel p{"environment steps", std::string(kind) + " loss (median over seeds)", {}};
+    for (ActingMode mode : kModes) {
+      Series l;
+      l.x = "env_steps";
+      l.y = muzero::acting_mode_name(mode) + "_" + kind;
+      l.title = muzero::acting_mode_name(mode);
+      p.series.push_back(l);
+    }
+    p.logy = std::string(kind) != "policy";  // value and reward losses span decades
+    loss_panels.push_back(p);
+  }
   s.figures = {
       {"", "MuZero on CartPole-v1: the homework's three agents", {steps}},
+      {"losses", "MuZero on CartPole-v1: training losses of the three agents", loss_panels},
       {"wall", "MuZero on CartPole-v1: return against wall time (median over seeds)", {wall}},
       {"summary",
        "MuZero agents: final and mean evaluation return",

@@ -70,11 +70,27 @@ Curve run_one(const TrainerOptions& o) {
   muzero::Trainer trainer(*env, o);
   const muzero::TrainerSummary s = trainer.run();
   Curve c;
+  // The losses of the episodes since the previous evaluation, averaged over
+  // those that trained.
+  double policy = 0.0, value = 0.0, reward = 0.0;
+  int trained = 0;
   for (const muzero::LogRow& r : trainer.log()) {
+    if (!std::isnan(r.loss_total)) {
+      policy += r.loss_policy;
+      value += r.loss_value;
+      reward += r.loss_reward;
+      ++trained;
+    }
     if (std::isnan(r.eval_mean_return)) continue;
     c.env_steps.push_back(static_cast<double>(r.env_steps));
     c.wall.push_back(r.wall_seconds);
     c.eval.push_back(r.eval_mean_return);
+    const double n = trained > 0 ? trained : kNaN;
+    c.loss_policy.push_back(policy / n);
+    c.loss_value.push_back(value / n);
+    c.loss_reward.push_back(reward / n);
+    policy = value = reward = 0.0;
+    trained = 0;
   }
   if (!c.eval.empty()) {
     c.final_eval = c.eval.back();
@@ -112,9 +128,10 @@ ExperimentResult run_training_cell(const std::vector<TrainerOptions>& settings, 
   o.seed = muzero::derive_seed(s.seed, 7, cell.index % static_cast<std::size_t>(seeds));
   const Curve c = run_one(o);
   ExperimentTable evals{"evals", "greedy evaluations of one training run", {}};
-  evals.table.header = {"env_steps", "wall_s", "eval"};
+  evals.table.header = {"env_steps", "wall_s", "eval", "loss_policy", "loss_value", "loss_reward"};
   for (std::size_t k = 0; k < c.eval.size(); ++k)
-    evals.table.rows.push_back({c.env_steps[k], c.wall[k], c.eval[k]});
+    evals.table.rows.push_back({c.env_steps[k], c.wall[k], c.eval[k], c.loss_policy[k],
+                                c.loss_value[k], c.loss_reward[k]});
   ExperimentTable run{"run", "the training run's summary", {}};
   run.table.header = {"final_eval",     "auc", "steps_to_solve", "wall_seconds", "training_steps",
                       "kept_final_eval"};
@@ -136,6 +153,9 @@ Curve curve_of(const ExperimentResult& part) {
     c.env_steps.push_back(row.at(evals.column("env_steps")));
     c.wall.push_back(row.at(evals.column("wall_s")));
     c.eval.push_back(row.at(evals.column("eval")));
+    c.loss_policy.push_back(row.at(evals.column("loss_policy")));
+    c.loss_value.push_back(row.at(evals.column("loss_value")));
+    c.loss_reward.push_back(row.at(evals.column("loss_reward")));
   }
   const auto& x = run.rows.front();
   c.final_eval = x.at(run.column("final_eval"));

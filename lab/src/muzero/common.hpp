@@ -46,6 +46,9 @@ struct Curve {
   std::vector<double> env_steps;  ///< at each evaluation
   std::vector<double> wall;
   std::vector<double> eval;
+  /// Training losses at each evaluation: the mean over the episodes since the
+  /// previous one (NaN when none of them trained).
+  std::vector<double> loss_policy, loss_value, loss_reward;
   double final_eval = kNaN;
   double auc = kNaN;  ///< mean evaluation return over the run's evaluations
   std::optional<std::int64_t> steps_to_solve;
