@@ -34,6 +34,35 @@ std::vector<Finding> findings(const std::vector<SettingStats>& st, const Budget&
     out.push_back(f.done());
   }
   {
+    // A ranking only where the seeds' spreads say so: quartile ranges of the
+    // final returns that do not overlap, over at least 3 seeds.
+    FindingBuilder f;
+    const char* names[] = {"MCTS", "naive depth search", "policy-only acting"};
+    const char* starts[] = {"MCTS", "Naive depth search", "Policy-only acting"};
+    const char* keys[] = {"mcts", "naive", "policy"};
+    f << "Final returns over the " << f.num("seeds_ranked", b.seeds) << " seeds (quartiles): ";
+    for (std::size_t m = 0; m < st.size(); ++m)
+      f << (m ? ", " : "") << names[m] << " " << f.num(std::string(keys[m]) + "_q1", st[m].final_q1)
+        << "-" << f.num(std::string(keys[m]) + "_q3", st[m].final_q3);
+    f << ".";
+    if (b.seeds < 3) {
+      f << " Too few seeds to rank the agents (3 or more needed).";
+    } else {
+      for (std::size_t m = 0; m + 1 < st.size(); ++m) {
+        const bool above = st[m].final_q1 > st[m + 1].final_q3;
+        const bool below = st[m].final_q3 < st[m + 1].final_q1;
+        f << " " << starts[m]
+          << (above   ? " ranks above "
+              : below ? " ranks below "
+                      : " cannot be ranked against ")
+          << names[m + 1]
+          << (above || below ? " (the quartile ranges do not overlap)."
+                             : " (the quartile ranges overlap: more seeds or env steps needed).");
+      }
+    }
+    out.push_back(f.done());
+  }
+  {
     FindingBuilder f;
     f << "Wall time per 1,000 environment steps (self-play, training and evaluation) is "
       << f.num("mcts_wall", 1000.0 * st[0].wall_median / steps) << " s for MCTS, "
