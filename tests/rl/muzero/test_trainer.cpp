@@ -17,6 +17,7 @@
 
 #include <lookahead/dynamics/csv.hpp>
 #include <lookahead/dynamics/error.hpp>
+#include <lookahead/dynamics/hash.hpp>
 #include <lookahead/dynamics/registry.hpp>
 #include <lookahead/rl/muzero/config.hpp>
 #include <lookahead/rl/muzero/trainer.hpp>
@@ -499,6 +500,56 @@ BOOST_AUTO_TEST_CASE(damaged_and_mismatched_checkpoints_are_errors) {
   fs::create_symlink("/dev/zero", file);
   BOOST_TEST(error_of([&] { t1.load_checkpoint(dir.string()); }).find("not a regular file") !=
              std::string::npos);
+  fs::remove_all(dir);
+}
+
+BOOST_AUTO_TEST_CASE(a_version_2_checkpoint_loads_exactly) {
+  // A version-2 file is a version-3 file without full reanalyse's cursor and
+  // counter, keep_best's final evaluation and kept weights (checkpoint.cpp's
+  // layout). Cut those out of a run's file (neither mechanism on, so they
+  // hold 0, NaN and nothing), mark it version 2, and the loaded state must
+  // save to the original version-3 bytes again.
+  const auto env = cartpole();
+  TrainerOptions o = tiny_options();
+  o.max_env_steps = 150;
+  const fs::path dir = temp_dir("version2");
+  o.checkpoint_dir = dir.string();
+  Trainer t(*env, o);
+  t.run();
+  const fs::path file = dir / "checkpoint.bin";
+  const std::string v3 = read_text_file(file.string());
+  // From the end: checksum 8, kept weights (u32 flag, u64 count 0) 12, the
+  // log (u64 count, 13 fields of 8 per row), the next evaluation 8, then the
+  // summary's tail: final mean and std 16 and the kept-at optional 12.
+  const std::size_t rows = t.log().size();
+  const std::size_t end = v3.size() - 8;
+  const std::size_t log_start = end - 12 - (8 + rows * 13 * 8);
+  const std::size_t summary_end = log_start - 8;
+  const std::size_t tail_start = summary_end - 28;
+  // The summary: 6 counters, the searches counter, then wall, eval, best (3 x
+  // 8) and three optionals (3 x 12) before the tail; the cursor just before it.
+  const std::size_t searches_at = tail_start - 36 - 24 - 8;
+  const std::size_t summary_start = searches_at - 48;
+  const std::size_t cursor_at = summary_start - 8;
+  std::string v2 = v3.substr(0, cursor_at) + v3.substr(summary_start, searches_at - summary_start) +
+                   v3.substr(searches_at + 8, tail_start - (searches_at + 8)) +
+                   v3.substr(summary_end, end - 12 - summary_end);
+  const std::uint32_t two = 2;
+  std::memcpy(v2.data() + 8, &two, sizeof two);
+  const std::uint64_t total = v2.size() + 8;
+  std::memcpy(v2.data() + 12, &total, sizeof total);
+  const std::uint64_t sum = fnv1a64(v2);
+  v2.append(reinterpret_cast<const char*>(&sum), sizeof sum);
+  write_file_atomic(file.string(), v2);
+  Trainer old(*env, o);
+  old.load_checkpoint(dir.string());
+  BOOST_TEST(old.summary().episodes == t.summary().episodes);
+  BOOST_TEST(old.summary().reanalysed_searches == 0);
+  BOOST_TEST(std::isnan(old.summary().final_eval_mean_return));
+  BOOST_TEST(!old.summary().kept_at_env_steps.has_value());
+  BOOST_TEST(old.replay().reanalyse_cursor() == 0u);
+  old.save_checkpoint(dir.string());
+  BOOST_TEST((read_text_file(file.string()) == v3));
   fs::remove_all(dir);
 }
 
