@@ -9,7 +9,8 @@ count (a first solve after BUDGET env steps, default 10,000 — the evaluation
 that closes the episode running past the budget — does not count), the median and quartiles of env steps to solve with a seed that never
 solved counted as +inf (linear interpolation between order statistics; a
 quantile touching +inf is reported as "inf"), and the distribution of the
-last evaluation (how many >= THRESHOLD, default 475; min, quartiles, median).
+last evaluation (how many >= THRESHOLD, default 475; min, quartiles, median)
+and, for runs with eval.keep_best, of the kept network's held-out score.
 Only the standard library.
 """
 import json
@@ -35,14 +36,18 @@ def main():
     rows = []
     for result in sorted(root.glob("cells/*/result.json")):
         j = json.loads(result.read_text())
+        # The kept network's held-out score (eval.keep_best; null otherwise).
+        kept = j.get("final_eval_mean_return")
         rows.append((j["seed"], j["env_steps_to_solve"], j["eval_mean_return"],
-                     j["best_eval_mean_return"], result.parent.name))
+                     j["best_eval_mean_return"], kept, result.parent.name))
     rows.sort()
-    print("seed\tenv_steps_to_solve\tlast_eval\tbest_eval\tcell")
-    for seed, solve, last, best, cell in rows:
-        print(f"{seed}\t{solve if solve is not None else '-'}\t{last}\t{best}\t{cell}")
-    steps = [math.inf if s is None or s > budget else float(s) for _, s, _, _, _ in rows]
-    last = [float(l) for _, _, l, _, _ in rows]
+    print("seed\tenv_steps_to_solve\tlast_eval\tbest_eval\tkept_final_eval\tcell")
+    for seed, solve, last, best, kept, cell in rows:
+        print(f"{seed}\t{solve if solve is not None else '-'}\t{last}\t{best}\t"
+              f"{kept if kept is not None else '-'}\t{cell}")
+    steps = [math.inf if r[1] is None or r[1] > budget else float(r[1]) for r in rows]
+    last = [float(r[2]) for r in rows]
+    kept = [float(r[4]) for r in rows if r[4] is not None]
     n = len(rows)
     if n == 0:
         return
@@ -53,6 +58,10 @@ def main():
     print("last eval: >= {} on {} / {}; min {} q1 {} median {} q3 {}".format(
         threshold, sum(1 for l in last if l >= threshold), n, min(last),
         quantile(last, 0.25), quantile(last, 0.5), quantile(last, 0.75)))
+    if kept:
+        print("kept network (held-out): >= {} on {} / {}; min {} q1 {} median {} q3 {}".format(
+            threshold, sum(1 for k in kept if k >= threshold), len(kept), min(kept),
+            quantile(kept, 0.25), quantile(kept, 0.5), quantile(kept, 0.75)))
 
 
 if __name__ == "__main__":
