@@ -96,6 +96,8 @@ BOOST_AUTO_TEST_CASE(bad_settings_name_the_key) {
         "search-temperature.temperature: needs at least 2");
   fails("dyna-maze --set planning=5", "none", "dyna-maze.planning: unknown setting");
   fails("muzero-agents --set eval_interval=0", "muzero", "muzero-agents.eval_interval = 0");
+  fails("muzero-seeds --set eval_interval=20000", "seeds", "muzero-seeds.eval_interval = 20000");
+  fails("muzero-seeds --set keep_best=2", "keep", "muzero-seeds.keep_best");
 }
 
 BOOST_AUTO_TEST_CASE(every_key_of_the_shipped_config_is_valid) {

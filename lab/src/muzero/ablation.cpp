@@ -254,19 +254,19 @@ std::string cell_name(std::string label) {
 }
 
 std::vector<Cell> cells(const ExperimentSettings& s) {
-  const Budget b = budget_for(s, true);
+  const Budget b = budget_for(s, true, "muzero-ablation");
   std::vector<std::string> names;
   for (const Variant& v : variants_for(s, b, defaults_of(b))) names.push_back(cell_name(v.label));
   return training_cells(names, b.seeds, kExpected.at(s.profile) * kDefaultThreads);
 }
 
 ExperimentResult run_cell(const ExperimentSettings& s, const Cell& cell) {
-  const Budget b = budget_for(s, true);
+  const Budget b = budget_for(s, true, "muzero-ablation");
   return run_training_cell(trainers(variants_for(s, b, defaults_of(b)), b), b.seeds, s, cell);
 }
 
 ExperimentResult combine(const ExperimentSettings& s, const std::vector<ExperimentResult>& parts) {
-  const Budget b = budget_for(s, true);
+  const Budget b = budget_for(s, true, "muzero-ablation");
   const Defaults d = defaults_of(b);
   const std::vector<Variant> variants = variants_for(s, b, d);
   const std::vector<Curve> all = curves_of(parts);

@@ -87,19 +87,19 @@ std::vector<muzero::TrainerOptions> trainers(const Budget& b) {
 }
 
 std::vector<Cell> cells(const ExperimentSettings& s) {
-  const Budget b = budget_for(s, false);
+  const Budget b = budget_for(s, false, "muzero-agents");
   std::vector<std::string> names;
   for (ActingMode mode : kModes) names.push_back(muzero::acting_mode_name(mode));
   return training_cells(names, b.seeds, kExpected.at(s.profile) * kDefaultThreads);
 }
 
 ExperimentResult run_cell(const ExperimentSettings& s, const Cell& cell) {
-  const Budget b = budget_for(s, false);
+  const Budget b = budget_for(s, false, "muzero-agents");
   return run_training_cell(trainers(b), b.seeds, s, cell);
 }
 
 ExperimentResult combine(const ExperimentSettings& s, const std::vector<ExperimentResult>& parts) {
-  const Budget b = budget_for(s, false);
+  const Budget b = budget_for(s, false, "muzero-agents");
   const std::vector<Curve> all = curves_of(parts);
 
   std::size_t evals = 0;

@@ -11,7 +11,7 @@ namespace lookahead::lab::muzero_common {
 
 using muzero::TrainerOptions;
 
-Budget budget_for(const ExperimentSettings& s, bool ablation) {
+Budget budget_for(const ExperimentSettings& s, bool ablation, const char* experiment) {
   Budget b;
   switch (s.profile) {
     case ExperimentProfile::Tiny:
@@ -31,9 +31,9 @@ Budget budget_for(const ExperimentSettings& s, bool ablation) {
   b.eval_episodes = static_cast<int>(s.number("eval_episodes", b.eval_episodes));
   b.simulations = static_cast<int>(s.number("simulations", b.simulations));
   if (b.eval_interval > b.env_steps)
-    throw make_error(
-        ablation ? "muzero-ablation" : "muzero-agents", ".eval_interval = ", b.eval_interval,
-        " is more than env_steps = ", b.env_steps, ": the run would never be evaluated");
+    throw make_error(experiment, ".eval_interval = ", b.eval_interval,
+                     " is more than env_steps = ", b.env_steps,
+                     ": the run would never be evaluated");
   return b;
 }
 

@@ -31,7 +31,7 @@ struct Budget {
 /// The profile's budget (the ablation's is smaller) with the settings'
 /// overrides; Error naming "<experiment>.eval_interval" when no evaluation
 /// would fall in the run.
-Budget budget_for(const ExperimentSettings& s, bool ablation);
+Budget budget_for(const ExperimentSettings& s, bool ablation, const char* experiment);
 /// default_trainer_options("cartpole") under the budget.
 muzero::TrainerOptions base_options(const Budget& b);
 /// The settings both experiments take: env_steps, eval_interval,

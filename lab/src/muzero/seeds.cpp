@@ -33,7 +33,7 @@ Budget seeds_budget(const ExperimentSettings& s) {
     t.seeds = s.profile == ExperimentProfile::Full    ? 20
               : s.profile == ExperimentProfile::Quick ? 2
                                                       : 1;
-  return budget_for(t, false);
+  return budget_for(t, false, "muzero-seeds");
 }
 
 muzero::TrainerOptions trainer(const ExperimentSettings& s, const Budget& b) {
