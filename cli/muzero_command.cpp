@@ -369,6 +369,7 @@ int run_eval(const EvalArgs& a, const std::string& command_line) {
     j["eval_mean_return"] = e.mean_return;
     j["eval_std_return"] = e.std_return;
     j["eval_returns"] = e.returns;
+    j["eval_lengths"] = e.lengths;
     j["eval_wall_seconds"] = seconds;
     outputs.set(*json, dump(j));
     outputs.commit();

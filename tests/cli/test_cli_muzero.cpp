@@ -97,6 +97,7 @@ BOOST_AUTO_TEST_CASE(train_resume_and_eval_on_a_tiny_budget) {
       BOOST_TEST(ev["search"] == search);
       BOOST_TEST(ev["eval_episodes"] == 2);
       BOOST_TEST(ev["eval_returns"].size() == 2u);
+      BOOST_TEST(ev["eval_lengths"].size() == 2u);
       BOOST_TEST(ev["env_steps"] == j2["env_steps"]);
       BOOST_TEST(e.out.find("mean return") != std::string::npos, e.out);
     }

@@ -109,6 +109,8 @@ TrainerOptions read_trainer_config(ConfigFile& file, const std::string& env, int
   ag.read("c2", o.agent.puct.c2, 1e-9, 1e12);
   ag.read("dirichlet_alpha", o.agent.puct.dirichlet_alpha, 1e-9, 1e6);
   ag.read("dirichlet_fraction", o.agent.puct.dirichlet_fraction, 0.0, 1.0);
+  ag.read("min_max_range", o.agent.puct.min_max_range, 0.0, 1e6);
+  o.agent.gumbel.min_max_range = o.agent.puct.min_max_range;
   ag.read("gumbel_simulations", o.agent.gumbel.simulations, 1, kMaxSimulations);
   ag.read("gumbel_considered", o.agent.gumbel.max_considered_actions, 1, 1000);
   ag.read("gumbel_scale", o.agent.gumbel.gumbel_scale, 0.0, 1e6);

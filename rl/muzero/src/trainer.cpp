@@ -347,6 +347,10 @@ std::vector<std::pair<std::string, std::string>> Trainer::fingerprint() const {
   if (o.search_precision != nn::Precision::Float64)
     f.emplace_back("agent.search_precision", nn::to_string(o.search_precision));
   if (o.keep_best) f.emplace_back("eval.keep_best", "true");
+  if (a.puct.min_max_range > 0.0 || a.gumbel.min_max_range > 0.0) {
+    f.emplace_back("agent.min_max_range", num(a.puct.min_max_range));
+    f.emplace_back("agent.gumbel_min_max_range", num(a.gumbel.min_max_range));
+  }
   if (o.reanalyse_search_rate > 0.0) {
     f.emplace_back("replay.reanalyse_search_rate", num(o.reanalyse_search_rate));
     f.emplace_back("replay.reanalyse_simulations", std::to_string(o.reanalyse_simulations));

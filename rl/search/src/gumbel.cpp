@@ -51,6 +51,8 @@ void GumbelOptions::validate() const {
     throw make_error("GumbelOptions: gumbel_scale = ", gumbel_scale, " must be >= 0 and finite");
   check_positive("c1", c1);
   check_positive("c2", c2);
+  if (!std::isfinite(min_max_range) || min_max_range < 0)
+    throw make_error("GumbelOptions: min_max_range = ", min_max_range, " must be >= 0 and finite");
   if (max_tree_depth < 1)
     throw make_error("GumbelOptions: max_tree_depth = ", max_tree_depth, " must be >= 1");
 }
@@ -298,7 +300,7 @@ bool GumbelSearch::start(const Inference& top, int num_actions) {
   const auto b = static_cast<std::size_t>(num_actions_);
   root_model_value_ = top.value;
   tree_->reset(top, num_actions_, options_.max_tree_depth, options_.discount,
-               1 + static_cast<std::size_t>(options_.simulations + 1) * b);
+               options_.min_max_range, 1 + static_cast<std::size_t>(options_.simulations + 1) * b);
 
   result_ = SearchResult{};
   result_.visit_counts.assign(b, 0);

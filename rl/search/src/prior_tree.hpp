@@ -34,9 +34,10 @@ class PriorTree {
  public:
   /// A new tree whose root the model evaluated as `root` (already checked).
   /// `capacity_hint` nodes are reserved so the first search does not grow
-  /// the pool node by node.
+  /// the pool node by node. `min_range` is the min-max denominator's floor
+  /// (MinMaxStats::set_min_range).
   void reset(const Inference& root, int num_actions, int max_tree_depth, double discount,
-             std::size_t capacity_hint) {
+             double min_range, std::size_t capacity_hint) {
     num_actions_ = num_actions;
     max_tree_depth_ = max_tree_depth;
     discount_ = discount;
@@ -44,6 +45,7 @@ class PriorTree {
     nodes_.clear();
     nodes_.emplace_back();
     min_max_.reset();
+    min_max_.set_min_range(min_range);
     max_depth_ = 0;
     expand(0, 0, root);
   }

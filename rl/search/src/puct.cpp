@@ -27,6 +27,8 @@ void PuctOptions::validate() const {
   if (!std::isfinite(dirichlet_fraction) || dirichlet_fraction < 0 || dirichlet_fraction > 1)
     throw make_error("PuctOptions: dirichlet_fraction = ", dirichlet_fraction,
                      " must be in [0, 1]");
+  if (!std::isfinite(min_max_range) || min_max_range < 0)
+    throw make_error("PuctOptions: min_max_range = ", min_max_range, " must be >= 0 and finite");
   if (!std::isfinite(temperature) || temperature < 0)
     throw make_error("PuctOptions: temperature = ", temperature, " must be >= 0 and finite");
   if (max_tree_depth < 1)

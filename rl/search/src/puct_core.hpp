@@ -30,6 +30,7 @@ class PuctCore {
   /// A new tree from the root's (checked) inference.
   void start_fresh(int num_actions, const Inference& root) {
     tree_.reset(root, num_actions, options_.max_tree_depth, options_.discount,
+                options_.min_max_range,
                 1 + static_cast<std::size_t>(options_.simulations + 1) *
                         static_cast<std::size_t>(num_actions));
     root_model_value_ = root.value;

@@ -66,6 +66,25 @@ BOOST_AUTO_TEST_CASE(two_simulations_by_hand) {
   }
 }
 
+BOOST_AUTO_TEST_CASE(min_max_range_reaches_the_tree_and_changes_only_small_spreads) {
+  // The toy's root children are worth q0 = 0.9γ and q1 = 0.2 + 0.5γ, a
+  // spread far above 1e-3: a floor of 1e-3 gives the same search bit for
+  // bit; a floor of 100 leaves the prior in charge, so the visits differ.
+  auto run = [](double floor) {
+    ToyTreeModel model(ToyTreeModel::Leaf::TrueValue);
+    Puct puct({.simulations = 40,
+               .discount = kToyDiscount,
+               .dirichlet_fraction = 0.0,
+               .min_max_range = floor,
+               .seed = 3});
+    const SearchResult res = puct.search_from_observation(model, Vec::Zero(1));
+    BOOST_TEST(puct.min_max().min_range() == floor);
+    return res.visit_counts;
+  };
+  BOOST_TEST(run(0.0) == run(1e-3));
+  BOOST_TEST(run(0.0) != run(100.0));
+}
+
 BOOST_AUTO_TEST_CASE(visit_ordering_and_root_value_on_the_known_mdp) {
   // pUCT keeps exploring like sqrt(N)/(1 + n), so its mean root value
   // approaches V* = 0.81 more slowly than UCT's; the ordering is clear early.
@@ -122,6 +141,7 @@ BOOST_AUTO_TEST_CASE(bad_options_name_the_field) {
   BOOST_TEST(throws_naming({.c2 = -1.0}, "c2 = -1"));
   BOOST_TEST(throws_naming({.dirichlet_alpha = 0.0}, "dirichlet_alpha = 0"));
   BOOST_TEST(throws_naming({.dirichlet_fraction = 1.5}, "dirichlet_fraction = 1.5"));
+  BOOST_TEST(throws_naming({.min_max_range = -0.5}, "min_max_range = -0.5"));
   BOOST_TEST(throws_naming({.temperature = -1.0}, "temperature = -1"));
   BOOST_TEST(throws_naming({.max_tree_depth = 0}, "max_tree_depth = 0"));
   BOOST_CHECK_THROW(Puct({.simulations = 0}), Error);

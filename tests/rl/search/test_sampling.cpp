@@ -154,4 +154,21 @@ BOOST_AUTO_TEST_CASE(min_max_normalisation_stays_in_the_unit_interval) {
   BOOST_TEST(std::fabs(stats.normalize(0.5 * (stats.min() + stats.max())) - 0.5) < 1e-12);
 }
 
+BOOST_AUTO_TEST_CASE(min_max_range_floor_keeps_small_spreads_small) {
+  // Values 0.700 and 0.704: plain min-max stretches the 0.004 to a full
+  // [0, 1] preference; with a floor of 0.1 it stays 0.004 / 0.1 = 0.04.
+  MinMaxStats stats;
+  stats.update(0.700);
+  stats.update(0.704);
+  BOOST_TEST(stats.normalize(0.704) == 1.0);
+  stats.set_min_range(0.1);
+  BOOST_TEST(std::fabs(stats.normalize(0.704) - 0.04) < 1e-12);
+  BOOST_TEST(stats.normalize(0.700) == 0.0);
+  stats.reset();  // the floor outlives reset
+  BOOST_TEST(stats.min_range() == 0.1);
+  stats.update(-3.0);
+  stats.update(5.0);  // a spread above the floor is plain min-max
+  BOOST_TEST(stats.normalize(1.0) == 0.5);
+}
+
 BOOST_AUTO_TEST_SUITE_END()

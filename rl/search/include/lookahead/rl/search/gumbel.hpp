@@ -49,6 +49,9 @@ struct GumbelOptions {
   /// or of each node's own completed Q (true, as DeepMind's mctx): per node,
   /// small local differences in long undiscounted episodes still move π'.
   bool per_node_normalization = false;
+  /// Floor of the whole tree's min-max denominator (>= 0, finite; 0 = plain
+  /// min-max): see MinMaxStats::set_min_range.
+  double min_max_range = 0.0;
   /// pUCT constants, used only with GumbelInterior::Puct (both > 0).
   double c1 = 1.25;
   double c2 = 19652.0;

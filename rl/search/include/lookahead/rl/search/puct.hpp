@@ -40,6 +40,9 @@ struct PuctOptions {
   double dirichlet_alpha = 0.3;
   double dirichlet_fraction = 0.25;
   UnvisitedValue unvisited_value = UnvisitedValue::Zero;
+  /// Floor of the min-max normalisation's denominator (>= 0, finite; 0 =
+  /// MuZero's plain min-max): see MinMaxStats::set_min_range.
+  double min_max_range = 0.0;
   /// τ of the move drawn from the root visit counts (>= 0; 0 is argmax).
   double temperature = 0.0;
   /// Nodes deeper than this are evaluated but not given children (>= 1).
