@@ -401,11 +401,14 @@ Runner add_muzero_command(CLI::App& app, const std::string& command_line) {
   auto train = std::make_shared<TrainArgs>();
   auto* t = cmd->add_subcommand(
       "train", "Self-play and training interleaved, periodic greedy evaluation, checkpoints");
-  t->add_option("--env", train->env, "World: cartpole (default), cartpole-v0, frozenlake")
+  t->add_option("--env", train->env,
+                "World: cartpole (default), cartpole-v0, frozenlake (4x4), frozenlake8x8 "
+                "(non-slippery lakes)")
       ->check(CLI::IsMember(kEnvNames));
   auto* config = t->add_option("--config", train->config,
-                               "TOML configuration (default: the built-in CartPole configuration, "
-                               "as examples/configs/muzero_cartpole.toml)");
+                               "TOML configuration (default: the built-in one of --env, as "
+                               "examples/configs/muzero_cartpole.toml; on the lakes discount "
+                               "0.97 and agent.min_max_range 0.1)");
   t->add_option("--out", train->out,
                 "Directory of the checkpoint, log.csv and run files: new, empty, or an earlier "
                 "run's (marked by its .lookahead-run)")

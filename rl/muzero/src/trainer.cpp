@@ -57,7 +57,17 @@ TrainerOptions default_trainer_options(const std::string& env_name) {
       env_name != "frozenlake8x8")
     throw make_error("default_trainer_options: unknown environment '", env_name,
                      "' (valid: cartpole, cartpole-v0, frozenlake, frozenlake8x8)");
-  return TrainerOptions{};
+  TrainerOptions o;
+  if (env_name == "frozenlake" || env_name == "frozenlake8x8") {
+    // A sparse reward in [0, 1] (docs/rl.md, "MuZero on FrozenLake"): a
+    // discount under which a detour costs more than the network's noise, and
+    // a min-max floor so that near-equal values do not become a full
+    // preference before the first success.
+    o.replay.discount = o.agent.puct.discount = o.agent.gumbel.discount = o.agent.depth.discount =
+        kFrozenLakeDiscount;
+    o.agent.puct.min_max_range = o.agent.gumbel.min_max_range = kFrozenLakeMinMaxRange;
+  }
+  return o;
 }
 
 std::string trainer_status_name(TrainerStatus status) {

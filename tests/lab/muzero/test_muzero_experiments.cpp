@@ -38,7 +38,8 @@ BOOST_AUTO_TEST_SUITE(muzero_experiments)
 
 BOOST_AUTO_TEST_CASE(all_three_are_registered) {
   BOOST_TEST(registered_muzero_experiments() ==
-                 (std::vector<std::string>{"muzero-ablation", "muzero-agents", "muzero-seeds"}),
+                 (std::vector<std::string>{"muzero-ablation", "muzero-agents", "muzero-frozenlake",
+                                           "muzero-seeds"}),
              boost::test_tools::per_element());
 }
 
@@ -156,8 +157,12 @@ BOOST_AUTO_TEST_CASE(both_split_into_one_cell_per_setting_and_seed_combined_exac
       lab::ExperimentSettings s;
       s.profile = lab::ExperimentProfile::Tiny;
       s.seeds = 2;
-      s.params["env_steps"] = {100};
-      s.params["eval_interval"] = {50};
+      if (name == "muzero-frozenlake") {  // its budget is per lake
+        s.params["env_steps_4x4"] = {100};
+      } else {
+        s.params["env_steps"] = {100};
+        s.params["eval_interval"] = {50};
+      }
       const std::vector<lab::Cell> cells = lab::experiment_cells(spec, s);
       BOOST_TEST(cells.size() % 2 == 0u);
       BOOST_TEST(cells[1].id.find("/seed-1") != std::string::npos);
@@ -201,6 +206,40 @@ BOOST_AUTO_TEST_CASE(bad_settings_are_errors_naming_the_key) {
   // No evaluation inside the run: the interval is named.
   BOOST_TEST(contains(message("muzero-agents", {{"env_steps", {50}}, {"eval_interval", {100}}}),
                       "muzero-agents.eval_interval"));
+}
+
+BOOST_AUTO_TEST_CASE(frozenlake_rows_agree_with_the_oracle_and_the_summary) {
+  // Two tiny 4x4 runs: the oracle's shortest path is 6 (the registered map);
+  // a run counted optimal ends at success 1 in exactly 6 steps; Dyna-Q and
+  // Q-learning reach their first goal no later than an optimal policy.
+  lab::ExperimentSettings s;
+  s.profile = lab::ExperimentProfile::Tiny;
+  s.threads = 2;
+  s.seeds = 2;
+  const lab::ExperimentResult r = run_registered("muzero-frozenlake", s);
+  const CsvTable& runs = r.table("").table;
+  const CsvTable& summary = r.table("summary").table;
+  BOOST_REQUIRE_EQUAL(runs.rows.size(), 2u);
+  BOOST_REQUIRE_EQUAL(summary.rows.size(), 1u);
+  double optimal = 0;
+  for (const auto& row : runs.rows) {
+    const auto at = [&](const char* c) { return row[runs.column(c)]; };
+    BOOST_TEST(at("shortest_path") == 6.0);
+    BOOST_TEST(at("optimal_success") == 1.0);
+    optimal += at("final_success") > 0 && at("final_length") == 6.0;
+    for (const char* learner : {"dyna", "q"}) {
+      const double goal = at((std::string(learner) + "_first_goal").c_str());
+      const double best = at((std::string(learner) + "_optimal").c_str());
+      BOOST_TEST(std::isfinite(best), learner);
+      BOOST_TEST(goal <= best, learner);
+    }
+  }
+  BOOST_TEST(summary.rows[0][summary.column("final_optimal")] == optimal);
+  BOOST_TEST(summary.rows[0][summary.column("seeds")] == 2.0);
+  for (const lab::Finding& f : r.findings) test::check_quoted_numbers(f);
+  s.params["env_steps_4x4"] = {50};  // below its evaluation interval
+  BOOST_TEST(contains(error_of([&] { run_registered("muzero-frozenlake", s); }),
+                      "muzero-frozenlake.env_steps_4x4 = 50"));
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -665,6 +665,33 @@ BOOST_AUTO_TEST_CASE(frozen_lake_and_cartpole_v0_run) {
   }
 }
 
+BOOST_AUTO_TEST_CASE(the_lakes_default_to_their_discount_and_min_max_floor) {
+  for (const char* name : {"frozenlake", "frozenlake8x8"}) {
+    BOOST_TEST_CONTEXT(name) {
+      const TrainerOptions o = parse_trainer_config("", "c.toml", name);
+      BOOST_TEST(o.replay.discount == kFrozenLakeDiscount);
+      BOOST_TEST(o.agent.puct.discount == kFrozenLakeDiscount);
+      BOOST_TEST(o.agent.gumbel.discount == kFrozenLakeDiscount);
+      BOOST_TEST(o.agent.depth.discount == kFrozenLakeDiscount);
+      BOOST_TEST(o.agent.puct.min_max_range == kFrozenLakeMinMaxRange);
+      BOOST_TEST(o.agent.gumbel.min_max_range == kFrozenLakeMinMaxRange);
+      // A key given is used as given.
+      const TrainerOptions p = parse_trainer_config(
+          "[agent]\nmin_max_range = 0\n[replay]\ndiscount = 0.99\n", "c.toml", name);
+      BOOST_TEST(p.agent.puct.min_max_range == 0.0);
+      BOOST_TEST(p.agent.gumbel.min_max_range == 0.0);
+      BOOST_TEST(p.agent.puct.discount == 0.99);
+    }
+  }
+  const TrainerOptions c = parse_trainer_config("", "c.toml", "cartpole");
+  BOOST_TEST(c.replay.discount == 0.997);
+  BOOST_TEST(c.agent.puct.min_max_range == 0.0);
+  const std::string e =
+      error_of([] { parse_trainer_config("[agent]\nmin_max_range = -1\n", "c.toml", "cartpole"); });
+  BOOST_TEST(e.find("min_max_range") != std::string::npos, e);
+  BOOST_TEST(e.find("-1") != std::string::npos, e);
+}
+
 BOOST_AUTO_TEST_CASE(evaluate_is_greedy_and_seeded) {
   const auto env = cartpole();
   TrainerOptions o = tiny_options();

@@ -178,10 +178,17 @@ inline constexpr std::int64_t kMaxDiagnosticsInterval = 1'000'000'000;
 /// The largest TrainerOptions::selfplay_batch.
 inline constexpr int kMaxSelfPlayBatch = 1024;
 
+/// FrozenLake's defaults where they differ from TrainerOptions{}: the
+/// discount of the targets and of every search, and the searches' min-max
+/// floor (PuctOptions::min_max_range).
+inline constexpr double kFrozenLakeDiscount = 0.97;
+inline constexpr double kFrozenLakeMinMaxRange = 0.1;
+
 /// The default configuration for an environment of the registry by its
 /// registry name ("cartpole", "cartpole-v0", "frozenlake", "frozenlake8x8"):
-/// TrainerOptions{} (tuned on CartPole-v1), with the evaluation threshold
-/// left to the environment. Error for another name.
+/// TrainerOptions{} (tuned on CartPole-v1), on the lakes with
+/// kFrozenLakeDiscount and kFrozenLakeMinMaxRange, with the evaluation
+/// threshold left to the environment. Error for another name.
 TrainerOptions default_trainer_options(const std::string& env_name);
 
 /// The registered solve threshold of an environment id (see TrainerOptions).
