@@ -211,8 +211,8 @@ int run_train(const TrainArgs& a, const std::string& command_line) {
   if (a.diagnostics) o.diagnostics_interval = *a.diagnostics;
   o.checkpoint_dir = a.out;
   const auto env = build_env(a.env);
-  check_run_memory(o, *env, registered_time_limit(a.env), a.config_set ? a.config : "(defaults)",
-                   a.max_memory_gib);
+  check_run_memory(o, *env, registered_time_limit(muzero::muzero_environment_spec(a.env).name),
+                   a.config_set ? a.config : "(defaults)", a.max_memory_gib);
   if (!world.root()) {
     serve_self_play(*env, o);
     return 0;
@@ -246,6 +246,14 @@ int run_train(const TrainArgs& a, const std::string& command_line) {
   if (a.resume) {
     if (!muzero::Trainer::has_checkpoint(a.out))
       throw make_error("--resume: no checkpoint in '", a.out, "'");
+    // A slippery lake and its plain map share Gymnasium's id, which is all
+    // the checkpoint records: run.toml names the world the run trained on.
+    if (fs::exists(fs::path(a.out) / "run.toml")) {
+      const std::string before = muzero::load_run(a.out, "--resume").env;
+      if (before != a.env)
+        throw make_error("--resume: the run in '", a.out, "' trained on --env ", before, ", not ",
+                         a.env);
+    }
     trainer.load_checkpoint(a.out);
   } else if (muzero::Trainer::has_checkpoint(a.out)) {
     throw make_error("--out '", a.out,
@@ -328,9 +336,9 @@ int run_eval(const EvalArgs& a, const std::string& command_line) {
     refuse_run_file("--json", a.json, outputs.resolved(*json), a.checkpoint, "--checkpoint");
   }
   const muzero::SavedRun saved = muzero::load_run(a.checkpoint, "--checkpoint");
-  const std::string& env_name = saved.env;
+  const std::string env_name = muzero::muzero_environment_spec(saved.env).name;
   const muzero::TrainerOptions& o = saved.options;
-  const auto env = build_env(env_name);
+  const auto env = build_env(saved.env);
   check_run_memory(o, *env, registered_time_limit(env_name), saved.source, a.max_memory_gib);
   muzero::Trainer trainer(*env, o);
   trainer.load_checkpoint(a.checkpoint);

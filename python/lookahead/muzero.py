@@ -40,7 +40,8 @@ _BARE_KEY = re.compile(r"^[A-Za-z0-9_-]+$")
 
 def environment_names() -> List[str]:
     """The worlds MuZero trains on: ``cartpole`` (CartPole-v1),
-    ``cartpole-v0``, ``frozenlake``, ``frozenlake8x8`` (``muzero train --env``)."""
+    ``cartpole-v0``, ``frozenlake``, ``frozenlake8x8`` (non-slippery),
+    ``frozenlake-slippery``, ``frozenlake8x8-slippery`` (``muzero train --env``)."""
     return list(_lookahead.muzero_environment_names())
 
 

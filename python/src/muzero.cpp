@@ -251,7 +251,7 @@ class MuZeroAgent {
     const Busy busy(busy_);
     if (!std::isfinite(temperature) || temperature < 0)
       throw make_error("MuZeroAgent.act: temperature = ", temperature, " must be >= 0");
-    const bool one_hot = saved_.env == "frozenlake" || saved_.env == "frozenlake8x8";
+    const bool one_hot = muzero::muzero_environment_spec(saved_.env).one_hot;
     history_.observations.push_back(
         observation_vector(observation, env_->observation_dim(), one_hot));
     const int frames = saved_.options.replay.stack_frames;

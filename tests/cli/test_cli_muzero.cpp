@@ -85,6 +85,30 @@ BOOST_AUTO_TEST_CASE(train_resume_and_eval_on_a_tiny_budget) {
   BOOST_TEST(j2["env_steps"].get<int>() >= 400);
   BOOST_TEST(j2["episodes"].get<int>() > j["episodes"].get<int>());
 
+  // A slippery lake's run resumes only on the slippery lake (the checkpoint
+  // records Gymnasium's id, the same for both) and evaluates on it.
+  const fs::path lake = test::cli_tmp_dir("muzero") / "slippery";
+  fs::remove_all(lake);
+  const test::CliRun sl =
+      test::run_cli("muzero train --env frozenlake8x8-slippery --config " + test::quote(config) +
+                        " --out " + test::quote(lake.string()) + " --quiet",
+                    "slippery", "muzero");
+  BOOST_TEST_REQUIRE(sl.code == 0, sl.err);
+  const test::CliRun wrong =
+      test::run_cli("muzero train --env frozenlake8x8 --config " + test::quote(bigger) + " --out " +
+                        test::quote(lake.string()) + " --resume --quiet",
+                    "slippery_resume", "muzero");
+  BOOST_TEST(wrong.code == 2);
+  BOOST_TEST(wrong.err.find("trained on --env frozenlake8x8-slippery, not frozenlake8x8") !=
+                 std::string::npos,
+             wrong.err);
+  const std::string sj = (test::cli_tmp_dir("muzero") / "slippery_eval.json").string();
+  const test::CliRun se = test::run_cli("muzero eval --checkpoint " + test::quote(lake.string()) +
+                                            " --episodes 3 --quiet --json " + test::quote(sj),
+                                        "slippery_eval", "muzero");
+  BOOST_TEST_REQUIRE(se.code == 0, se.err);
+  BOOST_TEST(read_json(sj)["env"] == "FrozenLake8x8-v1");
+
   for (const char* search : {"mcts", "gumbel", "naive", "policy"}) {
     const std::string ej = (test::cli_tmp_dir("muzero") / "eval.json").string();
     const test::CliRun e =

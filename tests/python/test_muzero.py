@@ -179,7 +179,7 @@ def test_bad_configurations_raise_naming_the_key(tmp_path):
         lookahead.muzero.train(TINY, seed=-1)
     with pytest.raises(lookahead.Error, match=r"seed = 36893488147419103232 is out of range"):
         lookahead.muzero.train(TINY, seed=2**65)
-    with pytest.raises(lookahead.Error, match=r"unknown environment 'pendulum' \(valid: cartpole, cartpole-v0, frozenlake, frozenlake8x8\)"):
+    with pytest.raises(lookahead.Error, match=r"unknown environment 'pendulum' \(valid: cartpole, cartpole-v0, frozenlake, frozenlake8x8, frozenlake-slippery, frozenlake8x8-slippery\)"):
         lookahead.muzero.train(TINY, env="pendulum")
     with pytest.raises(lookahead.Error, match=r"cannot read"):
         lookahead.muzero.train(tmp_path / "missing.toml")

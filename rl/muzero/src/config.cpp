@@ -211,21 +211,28 @@ TrainerOptions parse_trainer_config(const std::string& text, const std::string& 
 }
 
 const std::vector<std::string>& muzero_environment_names() {
-  static const std::vector<std::string> names = {"cartpole", "cartpole-v0", "frozenlake",
-                                                 "frozenlake8x8"};
+  static const std::vector<std::string> names = {
+      "cartpole",      "cartpole-v0",         "frozenlake",
+      "frozenlake8x8", "frozenlake-slippery", "frozenlake8x8-slippery"};
   return names;
 }
 
-std::unique_ptr<Environment> make_muzero_environment(const std::string& name) {
+EnvSpec muzero_environment_spec(const std::string& name) {
   const auto& names = muzero_environment_names();
   if (std::find(names.begin(), names.end(), name) == names.end())
     throw make_error("MuZero trains on a discrete world: env '", name,
                      "' is not one (valid: ", join(names), ")");
+  static const std::string kSlippery = "-slippery";
   EnvSpec spec;
-  spec.name = name;
+  spec.slippery = name.size() > kSlippery.size() && name.ends_with(kSlippery);
+  spec.name = spec.slippery ? name.substr(0, name.size() - kSlippery.size()) : name;
   // FrozenLake's observation is the state index; the networks get it one-hot.
-  spec.one_hot = name == "frozenlake" || name == "frozenlake8x8";
-  return make_environment(spec);
+  spec.one_hot = spec.name == "frozenlake" || spec.name == "frozenlake8x8";
+  return spec;
+}
+
+std::unique_ptr<Environment> make_muzero_environment(const std::string& name) {
+  return make_environment(muzero_environment_spec(name));
 }
 
 const std::vector<std::string>& run_file_names() {

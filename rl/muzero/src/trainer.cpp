@@ -53,12 +53,15 @@ double default_solve_threshold(const std::string& env_id) {
 }
 
 TrainerOptions default_trainer_options(const std::string& env_name) {
-  if (env_name != "cartpole" && env_name != "cartpole-v0" && env_name != "frozenlake" &&
-      env_name != "frozenlake8x8")
+  static const std::vector<std::string> lakes = {"frozenlake", "frozenlake8x8",
+                                                 "frozenlake-slippery", "frozenlake8x8-slippery"};
+  const bool lake = std::find(lakes.begin(), lakes.end(), env_name) != lakes.end();
+  if (env_name != "cartpole" && env_name != "cartpole-v0" && !lake)
     throw make_error("default_trainer_options: unknown environment '", env_name,
-                     "' (valid: cartpole, cartpole-v0, frozenlake, frozenlake8x8)");
+                     "' (valid: cartpole, cartpole-v0, frozenlake, frozenlake8x8, "
+                     "frozenlake-slippery, frozenlake8x8-slippery)");
   TrainerOptions o;
-  if (env_name == "frozenlake" || env_name == "frozenlake8x8") {
+  if (lake) {
     // A sparse reward in [0, 1] (docs/rl.md, "MuZero on FrozenLake"): a
     // discount under which a detour costs more than the network's noise, and
     // a min-max floor so that near-equal values do not become a full

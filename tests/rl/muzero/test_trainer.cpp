@@ -13,6 +13,7 @@
 #include <fstream>
 #include <functional>
 #include <memory>
+#include <set>
 #include <string>
 
 #include <lookahead/dynamics/csv.hpp>
@@ -683,6 +684,30 @@ BOOST_AUTO_TEST_CASE(the_lakes_default_to_their_discount_and_min_max_floor) {
       BOOST_TEST(p.agent.puct.discount == 0.99);
     }
   }
+  // The slippery lakes: the registry's lake with slippery set, the same defaults.
+  const EnvSpec spec = muzero_environment_spec("frozenlake8x8-slippery");
+  BOOST_TEST(spec.name == "frozenlake8x8");
+  BOOST_TEST(spec.slippery);
+  BOOST_TEST(spec.one_hot);
+  BOOST_TEST(!muzero_environment_spec("frozenlake").slippery);
+  BOOST_TEST(parse_trainer_config("", "c.toml", "frozenlake-slippery").replay.discount ==
+             kFrozenLakeDiscount);
+  // "right" from the start square: always square 1 on the plain lake, also
+  // square 8 (down) or 0 (up, into the wall) on the slippery one.
+  for (const char* name : {"frozenlake8x8", "frozenlake8x8-slippery"}) {
+    const auto env = make_muzero_environment(name);
+    std::set<int> next;
+    for (std::uint64_t seed = 0; seed < 40; ++seed) {
+      env->reset(seed);
+      const Vec o = env->step(Vec::Constant(1, 2.0)).observation;
+      Eigen::Index at = 0;
+      o.maxCoeff(&at);
+      next.insert(static_cast<int>(at));
+    }
+    BOOST_TEST(next.size() == (std::string(name).ends_with("slippery") ? 3u : 1u), name);
+  }
+  BOOST_TEST(error_of([] { muzero_environment_spec("frozenlake4x4"); }).find("valid:") !=
+             std::string::npos);
   const TrainerOptions c = parse_trainer_config("", "c.toml", "cartpole");
   BOOST_TEST(c.replay.discount == 0.997);
   BOOST_TEST(c.agent.puct.min_max_range == 0.0);

@@ -18,6 +18,7 @@
 
 #include <lookahead/dynamics/config_file.hpp>
 #include <lookahead/dynamics/environment.hpp>
+#include <lookahead/dynamics/registry.hpp>
 #include <lookahead/rl/muzero/trainer.hpp>
 
 namespace lookahead::muzero {
@@ -42,12 +43,16 @@ TrainerOptions load_trainer_config(const std::string& path, const std::string& e
 TrainerOptions parse_trainer_config(const std::string& text, const std::string& source,
                                     const std::string& env, int actors = 1);
 
-/// The environments MuZero trains on, by registry name: cartpole,
-/// cartpole-v0, frozenlake, frozenlake8x8.
+/// The environments MuZero trains on: cartpole, cartpole-v0, frozenlake,
+/// frozenlake8x8 (the registry's, the lakes non-slippery) and
+/// frozenlake-slippery, frozenlake8x8-slippery (the same lakes slippery).
 const std::vector<std::string>& muzero_environment_names();
-/// The environment a run on `name` trains on: the registry's, with the
-/// lakes' observations one-hot (the networks' input). Error listing the
-/// valid names for another.
+/// The registry's spec of a MuZero environment name: the registry name
+/// ("frozenlake8x8" for "frozenlake8x8-slippery"), slippery, and the lakes'
+/// observations one-hot (the networks' input). Error listing the valid
+/// names for another.
+EnvSpec muzero_environment_spec(const std::string& name);
+/// make_environment(muzero_environment_spec(name)).
 std::unique_ptr<Environment> make_muzero_environment(const std::string& name);
 
 /// The run directory's marker file and its text, and the run's own files.
