@@ -411,7 +411,7 @@ Runner add_muzero_command(CLI::App& app, const std::string& command_line) {
       "train", "Self-play and training interleaved, periodic greedy evaluation, checkpoints");
   t->add_option("--env", train->env,
                 "World: cartpole (default), cartpole-v0, frozenlake (4x4), frozenlake8x8 "
-                "(non-slippery lakes)")
+                "(non-slippery lakes), frozenlake-slippery, frozenlake8x8-slippery")
       ->check(CLI::IsMember(kEnvNames));
   auto* config = t->add_option("--config", train->config,
                                "TOML configuration (default: the built-in one of --env, as "
