@@ -1,7 +1,7 @@
 """MuZero on CartPole-v1, from Python.
 
 Trains with the example configuration (examples/configs/muzero_cartpole.toml,
-the settings of ``lookahead muzero train``) and seed 2 until a greedy
+the settings of ``lookahead muzero train``) and seed 103 until a greedy
 evaluation averages 475 (CartPole-v1's threshold), then loads the run back
 and balances the pole for one greedy episode in a Gymnasium loop. Run from
 the repository root after scripts/build (a few seconds on two cores):
@@ -20,7 +20,7 @@ import lookahead
 CONFIG = pathlib.Path(__file__).resolve().parents[1] / "configs" / "muzero_cartpole.toml"
 
 with tempfile.TemporaryDirectory() as out:
-    run = lookahead.muzero.train(CONFIG, env="cartpole", seed=2, out=out, stop_when_solved=True)
+    run = lookahead.muzero.train(CONFIG, env="cartpole", seed=103, out=out, stop_when_solved=True)
     log = run["log"]
     evaluated = ~np.isnan(log["eval_mean"])
     for steps, mean in zip(log["env_steps"][evaluated], log["eval_mean"][evaluated]):

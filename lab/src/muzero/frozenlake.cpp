@@ -12,6 +12,7 @@
 #include <cmath>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <lookahead/dynamics/error.hpp>
@@ -255,10 +256,22 @@ ExperimentSpec make_spec() {
       {"env_steps_4x4", "environment steps of each 4x4 run", 100, 1e7, true, false},
       {"env_steps_8x8", "environment steps of each 8x8 run", 500, 1e7, true, false},
   };
+  // Env steps to an optimal greedy policy, MuZero beside the tabular learners
+  // on the same map and seed (a log axis: they differ by orders of magnitude).
+  Panel cost = labelled_panel("first_shortest", "env steps to the first optimal greedy policy");
+  cost.series.front().title = "MuZero (the shortest path)";
+  for (const auto& [column, title] :
+       {std::pair<const char*, const char*>{"dyna_optimal", "Dyna-Q, n = 10"},
+        {"q_optimal", "Q-learning"}}) {
+    Series t = cost.series.front();
+    t.y = column;
+    t.title = title;
+    cost.series.push_back(t);
+  }
+  cost.logx = true;
   s.figures = {{"",
                 "MuZero on the non-slippery lakes, one run per seed",
-                {labelled_panel("first_shortest", "env steps to the first shortest path"),
-                 labelled_panel("final_length", "last greedy path length")}}};
+                {cost, labelled_panel("final_length", "last greedy path length")}}};
   s.default_threads = kDefaultThreads;
   s.expected_seconds = kExpected;
   s.cells = cells;

@@ -17,6 +17,8 @@ muzero::TrainerOptions homework_trainer_options() {
   o.replay.td_steps = 15;
   o.replay.discount = 0.99;
   o.agent.puct.discount = o.agent.gumbel.discount = o.agent.depth.discount = 0.99;
+  // The homework's search normalises by plain min-max (no floor).
+  o.agent.puct.min_max_range = o.agent.gumbel.min_max_range = 0.0;
   o.temperature = homework_temperature_schedule();
   // The short n = 15 bootstraps from stored root values that go stale:
   // reanalyse every target with the latest network (docs/rl.md).

@@ -238,7 +238,12 @@ void check_fingerprint(BinaryReader& r, const std::string& path,
     const auto it =
         std::find_if(theirs.begin(), theirs.end(), [&](const auto& kv) { return kv.first == k; });
     if (it == theirs.end())
-      throw make_error(path, ": written by another configuration ('", k, "' is missing there)");
+      throw make_error(path, ": written by another configuration ('", k, "' is missing there",
+                       k == "agent.min_max_range"
+                           ? "; a run from before the min-max floor: [agent] min_max_range = 0 "
+                             "in its configuration loads it"
+                           : "",
+                       ")");
     if (it->second != v)
       throw make_error(path, ": written by another configuration: '", k, "' is ", it->second,
                        " there and ", v, " here");

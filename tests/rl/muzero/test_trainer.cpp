@@ -477,6 +477,24 @@ BOOST_AUTO_TEST_CASE(damaged_and_mismatched_checkpoints_are_errors) {
   Trainer t3(*env, seed);
   BOOST_TEST(error_of([&] { t3.load_checkpoint(dir.string()); }).find("'seed'") !=
              std::string::npos);
+  // A run without the min-max floor (as every run before it was the default):
+  // refused with what loads it.
+  TrainerOptions plain = o;
+  plain.agent.puct.min_max_range = plain.agent.gumbel.min_max_range = 0.0;
+  Trainer t4(*env, plain);
+  BOOST_TEST(error_of([&] { t4.load_checkpoint(dir.string()); }).find("not set here") !=
+             std::string::npos);
+  {
+    const fs::path old_dir = temp_dir("plain_min_max");
+    plain.checkpoint_dir = old_dir.string();
+    Trainer before(*env, plain);
+    before.run();
+    Trainer now(*env, o);
+    const std::string why = error_of([&] { now.load_checkpoint(old_dir.string()); });
+    BOOST_TEST(why.find("'agent.min_max_range' is missing there") != std::string::npos, why);
+    BOOST_TEST(why.find("min_max_range = 0") != std::string::npos, why);
+    fs::remove_all(old_dir);
+  }
   // A failed load leaves the trainer as it was; a good file still loads after all that.
   BOOST_TEST(t1.summary().episodes == 0);
   BOOST_CHECK_NO_THROW(t1.load_checkpoint(dir.string()));
@@ -710,7 +728,7 @@ BOOST_AUTO_TEST_CASE(the_lakes_default_to_their_discount_and_min_max_floor) {
              std::string::npos);
   const TrainerOptions c = parse_trainer_config("", "c.toml", "cartpole");
   BOOST_TEST(c.replay.discount == 0.997);
-  BOOST_TEST(c.agent.puct.min_max_range == 0.0);
+  BOOST_TEST(c.agent.puct.min_max_range == 1.0);
   const std::string e =
       error_of([] { parse_trainer_config("[agent]\nmin_max_range = -1\n", "c.toml", "cartpole"); });
   BOOST_TEST(e.find("min_max_range") != std::string::npos, e);

@@ -58,10 +58,15 @@ struct AgentOptions {
   ActingMode mode = ActingMode::Mcts;
   /// pUCT's options (Mcts). Its temperature and seed are ignored: the agent
   /// draws the move itself, and seeds every search from begin_episode's seed.
-  search::PuctOptions puct{.simulations = 50, .dirichlet_alpha = 0.25};
+  /// The min-max floor of 1 (a step's reward on CartPole) keeps an untrained
+  /// network's near-equal values from becoming a full preference: it solved
+  /// CartPole-v1 on 17 of seeds 1-20 against plain min-max's 16, and the
+  /// four seeds plain min-max stalls on (docs/rl.md, "The min-max floor").
+  search::PuctOptions puct{.simulations = 50, .dirichlet_alpha = 0.25, .min_max_range = 1.0};
   /// Gumbel's options (Gumbel); gumbel_scale applies while exploring, a
   /// greedy move uses scale 0.
-  search::GumbelOptions gumbel{.simulations = 16, .interior = search::GumbelInterior::Puct};
+  search::GumbelOptions gumbel{
+      .simulations = 16, .interior = search::GumbelInterior::Puct, .min_max_range = 1.0};
   /// Naive depth search (Naive); its epsilon applies while exploring only.
   search::DepthSearchOptions depth{.depth = 3};
   /// Throws Error naming the bad field.
