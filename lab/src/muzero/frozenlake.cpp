@@ -8,7 +8,7 @@
 // the shortest path; Dyna-Q (n = 10) and Q-learning, seeded alike on the
 // same map, give the env steps a tabular learner needs to its first
 // optimal greedy policy. Full 5 seeds per lake (10,000 / 60,000 env steps),
-// quick 1 (3,000 / 10,000), tiny one 4x4 run of 300.
+// quick 1 (5,000 / 10,000), tiny one 4x4 run of 300.
 #include <cmath>
 #include <optional>
 #include <string>
@@ -58,7 +58,7 @@ Plan plan_of(const ExperimentSettings& s) {
   p.lakes = all_lakes();
   if (tiny) p.lakes.resize(1);
   p.seeds = s.seeds > 0 ? s.seeds : full ? 5 : 1;
-  const double steps4 = s.number("env_steps_4x4", tiny ? 300 : full ? 10000 : 3000);
+  const double steps4 = s.number("env_steps_4x4", tiny ? 300 : full ? 10000 : 5000);
   // Seeds that meet the goal late by a random walk (4 and 5 of the docs' sweep)
   // first do so after 21,500 and 26,300 env steps and take the shortest path
   // by 32,500 and 37,000 (docs/rl.md, "MuZero on FrozenLake").
