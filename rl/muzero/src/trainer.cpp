@@ -10,6 +10,8 @@
 #include <lookahead/dynamics/error.hpp>
 #include <lookahead/dynamics/interrupt.hpp>
 
+#include <lookahead/rl/muzero/config.hpp>
+
 #include "selfplay.hpp"
 
 namespace lookahead::muzero {
@@ -53,15 +55,12 @@ double default_solve_threshold(const std::string& env_id) {
 }
 
 TrainerOptions default_trainer_options(const std::string& env_name) {
-  static const std::vector<std::string> lakes = {"frozenlake", "frozenlake8x8",
-                                                 "frozenlake-slippery", "frozenlake8x8-slippery"};
-  const bool lake = std::find(lakes.begin(), lakes.end(), env_name) != lakes.end();
-  if (env_name != "cartpole" && env_name != "cartpole-v0" && !lake)
+  const auto& names = muzero_environment_names();
+  if (std::find(names.begin(), names.end(), env_name) == names.end())
     throw make_error("default_trainer_options: unknown environment '", env_name,
-                     "' (valid: cartpole, cartpole-v0, frozenlake, frozenlake8x8, "
-                     "frozenlake-slippery, frozenlake8x8-slippery)");
+                     "' (valid: ", join(names), ")");
   TrainerOptions o;
-  if (lake) {
+  if (muzero_environment_spec(env_name).one_hot) {  // the lakes
     // A sparse reward in [0, 1] (docs/rl.md, "MuZero on FrozenLake"): a
     // discount under which a detour costs more than the network's noise, and
     // a min-max floor so that near-equal values do not become a full
