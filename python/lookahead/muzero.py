@@ -127,7 +127,8 @@ def train(config: Union[None, Mapping[str, Any], PathLike] = None, *, env: str =
     ``env_steps``, ``episodes``, ``training_steps``, ``evaluations``,
     ``wall_seconds``, ``eval_mean_return`` (NaN before the first
     evaluation), ``best_eval_mean_return``, ``final_eval_mean_return`` (with
-    ``eval.keep_best``: the kept network on held-out episodes, else NaN),
+    ``eval.keep_best``, the default: the kept network on held-out episodes;
+    NaN with ``keep_best = false``),
     ``solve_threshold``,
     ``env_steps_to_solve`` (None when never), ``episodes_to_solve``,
     ``wall_seconds_to_solve``, ``message``, ...) and ``log``: numpy arrays with

@@ -7,6 +7,9 @@ lookahead_add_module(rl_muzero
   src/agent.cpp
   src/selfplay.cpp
   src/trainer.cpp
+  src/trainer_evaluation.cpp
+  src/trainer_reanalyse.cpp
+  src/trainer_diagnostics.cpp
   src/checkpoint.cpp
   src/config.cpp
   PUBLIC lookahead::rl_nn lookahead::rl_search

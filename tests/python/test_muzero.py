@@ -262,16 +262,16 @@ def test_resume_continues_the_run_exactly(tmp_path):
 
 def test_full_reanalyse_and_the_kept_network_reach_the_summary(tmp_path):
     # Full reanalyse searches floor(rate * env steps) stored positions; with
-    # keep_best the kept network gets a final evaluation, and a loaded run
-    # acts with it (the program's muzero eval scores the same episodes).
+    # keep_best (the default) the kept network gets a final evaluation, and a
+    # loaded run acts with it (the program's muzero eval scores the same
+    # episodes); keep_best = false deploys the last one and scores nothing.
     config = {**TINY, "replay": {**TINY["replay"], "reanalyse_search_rate": 0.5,
-                                 "reanalyse_simulations": 4},
-              "eval": {**TINY["eval"], "keep_best": True}}
+                                 "reanalyse_simulations": 4}}
     s = lookahead.muzero.train(config, seed=2, out=tmp_path / "run")
     assert s["reanalysed_searches"] == math.floor(0.5 * s["env_steps"])
     assert math.isfinite(s["final_eval_mean_return"])
     assert 0 < s["kept_at_env_steps"] <= s["env_steps"]
-    plain = lookahead.muzero.train(TINY, seed=2)
+    plain = lookahead.muzero.train({**TINY, "eval": {**TINY["eval"], "keep_best": False}}, seed=2)
     assert math.isnan(plain["final_eval_mean_return"]) and plain["kept_at_env_steps"] is None
     with pytest.raises(lookahead.Error, match="reanalyse_search_rate"):
         lookahead.muzero.train({**TINY, "replay": {"reanalyse_search_rate": 100}}, seed=2)

@@ -39,7 +39,7 @@ Budget seeds_budget(const ExperimentSettings& s) {
 muzero::TrainerOptions trainer(const ExperimentSettings& s, const Budget& b) {
   muzero::TrainerOptions o = base_options(b);
   o.reanalyse_search_rate = s.number("reanalyse_search_rate", 0.0);
-  o.keep_best = s.number("keep_best", 0.0) != 0.0;
+  o.keep_best = s.number("keep_best", 1.0) != 0.0;
   return o;
 }
 
@@ -144,8 +144,9 @@ ExperimentSpec make_spec() {
                       "full reanalyse: stored positions searched again per env step (0: off)", 0,
                       muzero::kMaxReanalyseRate, false, false});
   s.params.push_back({"keep_best",
-                      "1: keep the best-evaluated network and score it on held-out episodes", 0, 1,
-                      true, false});
+                      "1 (the default configuration's): keep the best-evaluated network and score "
+                      "it on held-out episodes; 0: deploy the last",
+                      0, 1, true, false});
   s.figures = {{"",
                 "MuZero on CartPole-v1, one run per seed",
                 {labelled_panel("steps_to_solve", "env steps to the first mean >= 475"),

@@ -17,6 +17,8 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
+#include <iterator>
+#include <string_view>
 #include <utility>
 
 #include <sys/stat.h>
@@ -224,6 +226,19 @@ std::vector<LogRow> read_log(BinaryReader& r) {
   return log;
 }
 
+// Fingerprint fields written only since a default changed, with what the
+// run that lacks them had and how its configuration loads it again.
+struct LaterField {
+  std::string_view key;
+  std::string_view what_loads_it;
+};
+constexpr LaterField kLaterFields[] = {
+    {"agent.min_max_range",
+     "the min-max floor: [agent] min_max_range = 0 in its configuration loads it"},
+    {"eval.keep_best",
+     "the kept network was the default: [eval] keep_best = false in its configuration loads it"},
+};
+
 // The stored configuration must match `mine` field by field, in any order.
 void check_fingerprint(BinaryReader& r, const std::string& path,
                        const std::vector<std::pair<std::string, std::string>>& mine) {
@@ -237,13 +252,13 @@ void check_fingerprint(BinaryReader& r, const std::string& path,
   for (const auto& [k, v] : mine) {
     const auto it =
         std::find_if(theirs.begin(), theirs.end(), [&](const auto& kv) { return kv.first == k; });
-    if (it == theirs.end())
+    if (it == theirs.end()) {
+      const auto later = std::find_if(std::begin(kLaterFields), std::end(kLaterFields),
+                                      [&](const LaterField& l) { return l.key == k; });
       throw make_error(path, ": written by another configuration ('", k, "' is missing there",
-                       k == "agent.min_max_range"
-                           ? "; a run from before the min-max floor: [agent] min_max_range = 0 "
-                             "in its configuration loads it"
-                           : "",
-                       ")");
+                       later != std::end(kLaterFields) ? "; a run from before " : "",
+                       later != std::end(kLaterFields) ? later->what_loads_it : "", ")");
+    }
     if (it->second != v)
       throw make_error(path, ": written by another configuration: '", k, "' is ", it->second,
                        " there and ", v, " here");

@@ -72,6 +72,7 @@ TrainerOptions read_trainer_config(ConfigFile& file, const std::string& env, int
   tr.read("policy_loss_weight", o.training.policy_loss_weight, 0.0, 1e6);
   tr.read("value_loss_weight", o.training.value_loss_weight, 0.0, 1e6);
   tr.read("reward_loss_weight", o.training.reward_loss_weight, 0.0, 1e6);
+  tr.read("consistency_loss_weight", o.training.consistency_loss_weight, 0.0, 1e6);
   tr.read("dynamics_gradient_scale", o.training.dynamics_gradient_scale, 0.0, 1.0);
   tr.read("shards", o.training.shards, 1, kMaxTrainingShards);
   tr.read("threads", o.training.threads, 1, kMaxTrainingShards);

@@ -345,6 +345,9 @@ Batch ReplayBuffer::make_batch(const std::vector<SamplePosition>& positions,
   batch.target_policies.assign(static_cast<std::size_t>(k_steps + 1), Mat(num_actions_, b_size));
   batch.weights = Mat::Ones(1, b_size);
   batch.positions = positions;
+  batch.next_observations.assign(static_cast<std::size_t>(k_steps),
+                                 Mat::Zero(observation_size_ * options_.stack_frames, b_size));
+  batch.next_mask = Mat::Zero(k_steps, b_size);
   const double uniform = 1.0 / static_cast<double>(num_actions_);
   for (Eigen::Index b = 0; b < b_size; ++b) {
     const SamplePosition& p = positions[static_cast<std::size_t>(b)];
@@ -366,6 +369,11 @@ Batch ReplayBuffer::make_batch(const std::vector<SamplePosition>& positions,
         pi.col(b) = tr.policies[t];
       else
         pi.col(b).setConstant(uniform);
+      if (k > 0 && t <= end) {
+        batch.next_observations[static_cast<std::size_t>(k - 1)].col(b) =
+            stack_observations(tr, t, options_.stack_frames);
+        batch.next_mask(k - 1, b) = 1.0;
+      }
       if (k < k_steps)
         batch.actions(k, b) =
             t < end ? tr.actions[t]

@@ -31,12 +31,6 @@ std::string ints(const std::vector<int>& v) {
   return s + "]";
 }
 
-double mean_of(const std::vector<double>& v) {
-  double s = 0.0;
-  for (double x : v) s += x;
-  return v.empty() ? kNaN : s / static_cast<double>(v.size());
-}
-
 }  // namespace
 
 std::uint64_t derive_seed(std::uint64_t seed, std::uint64_t stream, std::uint64_t index) {
@@ -156,79 +150,6 @@ CsvTable log_table(const std::vector<LogRow>& rows) {
                       r.loss_policy, r.loss_value, r.loss_reward, r.eval_mean_return,
                       r.eval_std_return});
   return t;
-}
-
-CsvTable diagnostics_table(const std::vector<DiagnosticsRow>& rows) {
-  CsvTable t;
-  t.header = {"training_step",       "env_steps",        "episode",         "learning_rate",
-              "loss_total",          "loss_policy",      "loss_value",      "loss_reward",
-              "gradient_norm",       "value_error_mean", "value_error_max", "root_error_mean",
-              "target_mean",         "root_value_mean",  "weight_min",      "priority_min",
-              "priority_q1",         "priority_median",  "priority_q3",     "priority_max",
-              "priority_top10_mass", "visit_entropy",    "visit_max_share"};
-  for (const DiagnosticsRow& r : rows)
-    t.rows.push_back({static_cast<double>(r.training_step),
-                      static_cast<double>(r.env_steps),
-                      static_cast<double>(r.episode),
-                      r.learning_rate,
-                      r.loss_total,
-                      r.loss_policy,
-                      r.loss_value,
-                      r.loss_reward,
-                      r.gradient_norm,
-                      r.value_error_mean,
-                      r.value_error_max,
-                      r.root_error_mean,
-                      r.target_mean,
-                      r.root_value_mean,
-                      r.weight_min,
-                      r.priority_min,
-                      r.priority_q1,
-                      r.priority_median,
-                      r.priority_q3,
-                      r.priority_max,
-                      r.priority_top10_mass,
-                      r.visit_entropy,
-                      r.visit_max_share});
-  return t;
-}
-
-EvaluationResult evaluate(MuZeroNetworks& networks, const Environment& prototype,
-                          const AgentOptions& agent_options, int episodes, int stack_frames,
-                          std::uint64_t seed) {
-  if (episodes < 1) throw make_error("evaluate: episodes = ", episodes, " must be >= 1");
-  if (stack_frames < 1)
-    throw make_error("evaluate: stack_frames = ", stack_frames, " must be >= 1");
-  detail::checked_discrete(prototype);
-  Agent agent(agent_options);
-  EvaluationResult result;
-  for (int j = 0; j < episodes; ++j) {
-    auto env = prototype.clone();
-    Trajectory tr;
-    tr.observations.push_back(env->reset(derive_seed(seed, 0, static_cast<std::uint64_t>(j))));
-    agent.begin_episode(derive_seed(seed, 1, static_cast<std::uint64_t>(j)));
-    double ret = 0.0;
-    std::int64_t length = 0;
-    for (;;) {
-      const Vec input = stack_observations(tr, tr.observations.size() - 1, stack_frames);
-      const Decision d = agent.act(networks, input, 0.0);
-      const Step s = env->step(Vec::Constant(1, static_cast<double>(d.action)));
-      ret += s.reward;
-      ++length;
-      if (s.terminated || s.truncated) break;
-      tr.observations.push_back(s.observation);
-      // Only the last `stack_frames` observations are ever read.
-      if (tr.observations.size() > static_cast<std::size_t>(stack_frames) + 1)
-        tr.observations.erase(tr.observations.begin());
-    }
-    result.returns.push_back(ret);
-    result.lengths.push_back(length);
-  }
-  result.mean_return = mean_of(result.returns);
-  double var = 0.0;
-  for (double r : result.returns) var += (r - result.mean_return) * (r - result.mean_return);
-  result.std_return = std::sqrt(var / static_cast<double>(result.returns.size()));
-  return result;
 }
 
 Trainer::Trainer(const Environment& environment, TrainerOptions options)
@@ -359,6 +280,9 @@ std::vector<std::pair<std::string, std::string>> Trainer::fingerprint() const {
   if (o.search_precision != nn::Precision::Float64)
     f.emplace_back("agent.search_precision", nn::to_string(o.search_precision));
   if (o.keep_best) f.emplace_back("eval.keep_best", "true");
+  // Only when on, so that runs from before the term existed still match.
+  if (o.training.consistency_loss_weight > 0.0)
+    f.emplace_back("train.consistency_loss_weight", num(o.training.consistency_loss_weight));
   if (a.puct.min_max_range > 0.0 || a.gumbel.min_max_range > 0.0) {
     f.emplace_back("agent.min_max_range", num(a.puct.min_max_range));
     f.emplace_back("agent.gumbel_min_max_range", num(a.gumbel.min_max_range));
@@ -426,153 +350,6 @@ void Trainer::train_until_ratio(LogRow& row) {
   }
 }
 
-void Trainer::reanalyse_searches() {
-  if (!(options_.reanalyse_search_rate > 0.0)) return;
-  const auto due_total = static_cast<std::int64_t>(
-      std::floor(options_.reanalyse_search_rate * static_cast<double>(summary_.env_steps)));
-  const std::int64_t due = due_total - summary_.reanalysed_searches;
-  if (due <= 0) return;
-  const std::vector<SamplePosition> positions =
-      replay_.next_reanalyse_positions(static_cast<std::size_t>(due));
-  // Each position's observation, and o_T after the last step of a truncation.
-  struct Item {
-    SamplePosition at;
-    bool final;
-  };
-  std::vector<Item> items;
-  items.reserve(positions.size());
-  for (const SamplePosition& p : positions) {
-    items.push_back({p, false});
-    const Trajectory& tr = replay_.trajectory(p.trajectory);
-    if (!tr.terminated && p.step + 1 == tr.steps()) items.push_back({p, true});
-  }
-  const int frames = options_.replay.stack_frames;
-  const std::uint64_t base =
-      derive_seed(options_.seed, 8, static_cast<std::uint64_t>(summary_.reanalysed_searches));
-  std::vector<Agent*> acting;
-  std::vector<Vec> inputs;
-  std::vector<double> temperatures;
-  std::vector<Decision> decisions;
-  for (std::size_t from = 0; from < items.size(); from += kReanalyseBatch) {
-    poll_interrupt();
-    const std::size_t to = std::min(items.size(), from + kReanalyseBatch);
-    acting.clear();
-    inputs.clear();
-    for (std::size_t i = from; i < to; ++i) {
-      Agent& agent = reanalysers_[i - from];
-      agent.begin_episode(derive_seed(base, 0, i));
-      acting.push_back(&agent);
-      const Item& it = items[i];
-      const Trajectory& tr = replay_.trajectory(it.at.trajectory);
-      inputs.push_back(stack_observations(tr, it.final ? tr.steps() : it.at.step, frames));
-    }
-    temperatures.assign(acting.size(), 0.0);
-    act_batch(acting, networks_, inputs, temperatures, decisions);
-    for (std::size_t i = from; i < to; ++i) {
-      const Item& it = items[i];
-      const Decision& d = decisions[i - from];
-      if (it.final)
-        replay_.set_final_value(it.at.trajectory, d.root_value);
-      else
-        replay_.set_search_statistics(it.at, d.root_value, d.policy);
-    }
-  }
-  summary_.reanalysed_searches = due_total;
-}
-
-DiagnosticsRow Trainer::diagnose(const Batch& batch, const LossParts& parts, double rate) const {
-  DiagnosticsRow d;
-  d.training_step = learner_.steps();
-  d.env_steps = summary_.env_steps;
-  d.episode = summary_.episodes;
-  d.learning_rate = rate;
-  d.loss_total = parts.total;
-  d.loss_policy = parts.policy;
-  d.loss_value = parts.value;
-  d.loss_reward = parts.reward;
-  d.gradient_norm = parts.gradient_norm;
-  const auto b = static_cast<double>(batch.batch_size());
-  d.value_error_mean = parts.value_errors.size() ? parts.value_errors.mean() : kNaN;
-  d.value_error_max = parts.value_errors.size() ? parts.value_errors.maxCoeff() : kNaN;
-  double root_error = 0.0, target = 0.0, root = 0.0;
-  for (std::size_t i = 0; i < batch.positions.size(); ++i) {
-    const SamplePosition& p = batch.positions[i];
-    const double v = replay_.trajectory(p.trajectory).root_values.at(p.step);
-    const double z = batch.target_values(0, static_cast<Eigen::Index>(i));
-    root_error += std::abs(v - z);
-    target += z;
-    root += v;
-  }
-  d.root_error_mean = root_error / b;
-  d.target_mean = target / b;
-  d.root_value_mean = root / b;
-  d.weight_min = batch.weights.size() ? batch.weights.minCoeff() : 1.0;
-  std::vector<double> pr;
-  pr.reserve(static_cast<std::size_t>(replay_.num_steps()));
-  for (std::size_t i = 0; i < replay_.num_trajectories(); ++i)
-    for (double p : replay_.priorities(i)) pr.push_back(p);
-  std::sort(pr.begin(), pr.end());
-  // Linear interpolation between order statistics.
-  const auto quantile = [&pr](double q) {
-    const double h = q * static_cast<double>(pr.size() - 1);
-    const auto lo = static_cast<std::size_t>(std::floor(h));
-    const std::size_t hi = std::min(lo + 1, pr.size() - 1);
-    return pr[lo] + (h - static_cast<double>(lo)) * (pr[hi] - pr[lo]);
-  };
-  d.priority_min = pr.front();
-  d.priority_q1 = quantile(0.25);
-  d.priority_median = quantile(0.5);
-  d.priority_q3 = quantile(0.75);
-  d.priority_max = pr.back();
-  // The sampling mass P(i) = p^alpha / sum p^alpha on the top 10% of steps.
-  const double alpha = options_.replay.priority_alpha;
-  const std::size_t top = std::max<std::size_t>(1, pr.size() / 10);
-  double all = 0.0, high = 0.0;
-  for (std::size_t i = 0; i < pr.size(); ++i) {
-    const double m = alpha > 0.0 ? std::pow(pr[i], alpha) : 1.0;
-    all += m;
-    if (i >= pr.size() - top) high += m;
-  }
-  d.priority_top10_mass = high / all;
-  const Trajectory& newest = replay_.trajectory(replay_.num_trajectories() - 1);
-  double entropy = 0.0, share = 0.0;
-  for (const Vec& pi : newest.policies) {
-    for (Eigen::Index a = 0; a < pi.size(); ++a)
-      if (pi(a) > 0.0) entropy -= pi(a) * std::log(pi(a));
-    share += pi.maxCoeff();
-  }
-  const auto moves = static_cast<double>(std::max<std::size_t>(1, newest.policies.size()));
-  d.visit_entropy = entropy / moves;
-  d.visit_max_share = share / moves;
-  return d;
-}
-
-void Trainer::maybe_evaluate(LogRow& row) {
-  row.eval_mean_return = row.eval_std_return = kNaN;
-  if (options_.eval_interval_steps == 0 || summary_.env_steps < next_eval_at_) return;
-  while (next_eval_at_ <= summary_.env_steps) next_eval_at_ += options_.eval_interval_steps;
-  const EvaluationResult e = evaluate(
-      networks_, *env_, options_.agent, options_.eval_episodes, options_.replay.stack_frames,
-      derive_seed(options_.seed, 5, static_cast<std::uint64_t>(summary_.evaluations)));
-  ++summary_.evaluations;
-  row.eval_mean_return = e.mean_return;
-  row.eval_std_return = e.std_return;
-  summary_.eval_mean_return = e.mean_return;
-  // Ties keep the later network: it has trained on more.
-  if (options_.keep_best &&
-      (kept_parameters_.size() == 0 || e.mean_return >= summary_.best_eval_mean_return)) {
-    kept_parameters_ = networks_.all_parameters();
-    summary_.kept_at_env_steps = summary_.env_steps;
-  }
-  if (!(summary_.best_eval_mean_return >= e.mean_return))
-    summary_.best_eval_mean_return = e.mean_return;
-  if (!summary_.env_steps_to_solve && e.mean_return >= summary_.solve_threshold) {
-    summary_.env_steps_to_solve = summary_.env_steps;
-    summary_.episodes_to_solve = summary_.episodes;
-    summary_.wall_seconds_to_solve = summary_.wall_seconds;
-  }
-}
-
 std::vector<SummaryEntry> summary_entries(const TrainerSummary& s) {
   using Value = decltype(SummaryEntry::value);
   const auto optional = [](const auto& v) { return v ? Value(*v) : Value(std::monostate{}); };
@@ -596,22 +373,6 @@ std::vector<SummaryEntry> summary_entries(const TrainerSummary& s) {
       {"wall_seconds_to_solve", optional(s.wall_seconds_to_solve)},
       {"message", s.message},
   };
-}
-
-Vec Trainer::deployed_parameters() const {
-  return kept_parameters_.size() > 0 ? kept_parameters_ : networks_.all_parameters();
-}
-
-void Trainer::final_evaluation() {
-  if (!options_.keep_best || kept_parameters_.size() == 0) return;
-  // A copy of the networks with the kept weights: the trainer's own go on
-  // training if run() is called again.
-  MuZeroNetworks kept = networks_;
-  kept.set_all_parameters(kept_parameters_);
-  const EvaluationResult e = evaluate(kept, *env_, options_.agent, options_.eval_episodes,
-                                      options_.replay.stack_frames, derive_seed(options_.seed, 9));
-  summary_.final_eval_mean_return = e.mean_return;
-  summary_.final_eval_std_return = e.std_return;
 }
 
 TrainerSummary Trainer::run() {
@@ -711,6 +472,8 @@ TrainerSummary Trainer::run() {
   return summary_;
 }
 
-// save_checkpoint, load_checkpoint and has_checkpoint are in checkpoint.cpp.
+// save_checkpoint, load_checkpoint and has_checkpoint are in checkpoint.cpp;
+// evaluation and the kept network in trainer_evaluation.cpp, full reanalyse
+// in trainer_reanalyse.cpp, diagnostics in trainer_diagnostics.cpp.
 
 }  // namespace lookahead::muzero

@@ -16,7 +16,7 @@ void check_weight(const char* field, double w) {
     throw make_error("TrainingOptions: ", field, " = ", w, " must be finite and >= 0");
 }
 
-void check_batch(const MuZeroNetworks& net, const Batch& batch) {
+void check_batch(const MuZeroNetworks& net, const Batch& batch, bool consistency) {
   const int k_steps = batch.unroll_steps();
   const Eigen::Index b = batch.observations.cols();
   if (b == 0) throw make_error("unrolled_loss: empty batch");
@@ -41,6 +41,17 @@ void check_batch(const MuZeroNetworks& net, const Batch& batch) {
     if (!batch.weights.allFinite() || (batch.weights.array() < 0.0).any())
       throw make_error("unrolled_loss: weights must be finite and >= 0");
   }
+  if (!consistency) return;
+  if (batch.next_observations.size() != static_cast<std::size_t>(k_steps) ||
+      batch.next_mask.rows() != k_steps || batch.next_mask.cols() != b)
+    throw make_error("unrolled_loss: consistency_loss_weight > 0 needs the batch's ", k_steps,
+                     " next observations and a ", k_steps, " x ", b, " mask (",
+                     batch.next_observations.size(), " and ", batch.next_mask.rows(), " x ",
+                     batch.next_mask.cols(), " given)");
+  for (const Mat& o : batch.next_observations)
+    if (o.rows() != net.observation_size() || o.cols() != b)
+      throw make_error("unrolled_loss: a next observation block is ", o.rows(), " x ", o.cols(),
+                       ", expected ", net.observation_size(), " x ", b);
 }
 
 using RowVec = Eigen::RowVectorXd;
@@ -83,6 +94,7 @@ void TrainingOptions::validate() const {
   check_weight("policy_loss_weight", policy_loss_weight);
   check_weight("value_loss_weight", value_loss_weight);
   check_weight("reward_loss_weight", reward_loss_weight);
+  check_weight("consistency_loss_weight", consistency_loss_weight);
   if (!(dynamics_gradient_scale >= 0.0 && dynamics_gradient_scale <= 1.0))
     throw make_error("TrainingOptions: dynamics_gradient_scale = ", dynamics_gradient_scale,
                      " must be in [0, 1]");
@@ -100,7 +112,8 @@ void TrainingOptions::validate() const {
 
 LossParts unrolled_loss(MuZeroNetworks& net, const Batch& batch, const TrainingOptions& options,
                         bool compute_gradients) {
-  check_batch(net, batch);
+  const bool consistency = options.consistency_loss_weight > 0.0;
+  check_batch(net, batch, consistency);
   const int k_steps = batch.unroll_steps();
   const auto steps = static_cast<std::size_t>(k_steps) + 1;
   const int latent = net.latent_size();
@@ -162,8 +175,32 @@ LossParts unrolled_loss(MuZeroNetworks& net, const Batch& batch, const TrainingO
       d_reward[k] = (w * options.reward_loss_weight) * grad_reward;
     }
   }
+  // Consistency: every step's target from one forward of the representation
+  // over the K blocks side by side (its cache of o_t is swapped out above).
+  std::vector<Mat> d_consistency(steps);
+  if (consistency) {
+    Mat next(batch.observations.rows(), k_steps * b);
+    for (int k = 0; k < k_steps; ++k)
+      next.middleCols(k * b, b) = batch.next_observations[static_cast<std::size_t>(k)];
+    const Mat targets = net.represent(next);
+    const double w = 1.0 / static_cast<double>(k_steps);
+    for (std::size_t k = 1; k < steps; ++k) {
+      const auto ki = static_cast<Eigen::Index>(k);
+      const Mat diff = scaled[k] - targets.middleCols((ki - 1) * b, b);
+      RowVec m = batch.next_mask.row(ki - 1);
+      if (weighted) m.array() *= weights.array();
+      const RowVec per_sample = diff.array().square().colwise().sum() / double(latent);
+      parts.consistency += w * (per_sample.array() * m.array()).sum() / static_cast<double>(b);
+      d_consistency[k] =
+          ((w * options.consistency_loss_weight * 2.0 / (double(latent) * double(b))) *
+           (diff.array().rowwise() * m.array()))
+              .matrix();
+    }
+  }
   parts.total = options.policy_loss_weight * parts.policy +
-                options.value_loss_weight * parts.value + options.reward_loss_weight * parts.reward;
+                options.value_loss_weight * parts.value +
+                options.reward_loss_weight * parts.reward +
+                options.consistency_loss_weight * parts.consistency;
   if (!compute_gradients) return parts;
 
   net.representation().zero_grad();
@@ -175,6 +212,7 @@ LossParts unrolled_loss(MuZeroNetworks& net, const Batch& batch, const TrainingO
   for (std::size_t k = steps; k-- > 0;) {
     net.prediction().swap_cache(prediction_cache[k]);
     ds += net.prediction().backward(d_pred[k]);
+    if (k > 0 && consistency) ds += d_consistency[k];
     const Mat d_raw = min_max_scale_backward(raw[k], ds);
     if (k > 0) {
       net.dynamics_net().swap_cache(dynamics_cache[k]);
@@ -296,12 +334,19 @@ void batch_columns(const Batch& b, Eigen::Index start, Eigen::Index count, Batch
   else
     out.weights.resize(0, 0);
   out.positions.clear();
+  out.next_observations.resize(b.next_observations.size());
+  for (std::size_t k = 0; k < b.next_observations.size(); ++k)
+    out.next_observations[k] = b.next_observations[k].middleCols(start, count);
+  if (b.next_mask.size() != 0)
+    out.next_mask = b.next_mask.middleCols(start, count);
+  else
+    out.next_mask.resize(0, 0);
 }
 
 }  // namespace
 
 LossParts Learner::sharded_loss(const Batch& batch, int shards) {
-  check_batch(networks_, batch);
+  check_batch(networks_, batch, options_.consistency_loss_weight > 0.0);
   const auto n = static_cast<std::size_t>(shards);
   while (shard_networks_.size() + 1 < n) shard_networks_.push_back(networks_);
   shard_batches_.resize(n);
@@ -334,6 +379,7 @@ LossParts Learner::sharded_loss(const Batch& batch, int shards) {
     out.policy += f * part[s].policy;
     out.value += f * part[s].value;
     out.reward += f * part[s].reward;
+    out.consistency += f * part[s].consistency;
     out.value_errors.segment(start[s], start[s + 1] - start[s]) = part[s].value_errors;
     for (Piece p : pieces) {
       if (s == 0)

@@ -6,6 +6,7 @@ lookahead_add_test(test_rl_muzero
     test_training.cpp
     test_agent.cpp
     test_trainer.cpp
+    test_checkpoint.cpp
     test_selfplay.cpp
   LIBS lookahead::rl_muzero)
 

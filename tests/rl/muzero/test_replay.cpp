@@ -101,6 +101,20 @@ BOOST_AUTO_TEST_CASE(batch_pads_past_the_end) {
   BOOST_TEST(b.target_values(0, 1) == 9.5);
   BOOST_TEST(b.target_values(3, 1) == 4.0 + 0.5 * 100.0);
   BOOST_TEST(std::fabs(b.target_policies[2](0, 1) - 0.3) < 1e-15);
+  // The consistency targets: o_{t+k} while t+k <= T (o_4 = 4 is the last), masked after.
+  BOOST_REQUIRE_EQUAL(b.next_observations.size(), 3u);
+  BOOST_REQUIRE_EQUAL(b.next_mask.rows(), 3);
+  BOOST_REQUIRE_EQUAL(b.next_mask.cols(), 2);
+  BOOST_TEST(b.next_observations[0](0, 0) == 4.0);
+  BOOST_TEST(b.next_mask(0, 0) == 1.0);
+  for (int k = 1; k < 3; ++k) {
+    BOOST_TEST(b.next_observations[std::size_t(k)](0, 0) == 0.0);
+    BOOST_TEST(b.next_mask(k, 0) == 0.0);
+  }
+  for (int k = 0; k < 3; ++k) {
+    BOOST_TEST(b.next_observations[std::size_t(k)](0, 1) == k + 1.0);
+    BOOST_TEST(b.next_mask(k, 1) == 1.0);
+  }
   BOOST_CHECK_THROW(buffer.make_batch({{0, 4}}, rng), Error);
   BOOST_CHECK_THROW(buffer.make_batch({{1, 0}}, rng), Error);
 }
@@ -120,6 +134,10 @@ BOOST_AUTO_TEST_CASE(frames_are_stacked_oldest_first) {
   BOOST_TEST(b.observations.rows() == 2);
   BOOST_TEST(b.observations(0, 0) == 0.0);
   BOOST_TEST(b.observations(1, 0) == 1.0);
+  // The next observation is stacked the same way: o_1, o_2.
+  BOOST_TEST(b.next_observations[0].rows() == 2);
+  BOOST_TEST(b.next_observations[0](0, 0) == 1.0);
+  BOOST_TEST(b.next_observations[0](1, 0) == 2.0);
 }
 
 BOOST_AUTO_TEST_CASE(capacity_is_in_steps) {

@@ -1,12 +1,12 @@
 // Unrolled training: the full loss gradient (through prediction, dynamics,
 // min-max scaling and representation, K steps, both head kinds, with and
-// without the 1/2 dynamics gradient scale) against central differences of an
-// independently written forward loss; a few hundred Adam steps on a fixed
-// synthetic replay reduce the loss; non-finite losses skip the update;
-// importance weights scale each sample's loss and gradient (all-ones weights
-// change nothing, bit for bit); per-sample value errors; reanalyse replaces
-// exactly the bootstrap values by the network's, checked by hand; a sharded
-// step equals the undivided one up to rounding, whatever the thread count.
+// without the 1/2 dynamics gradient scale, with and without the consistency
+// term) against central differences of an independently written forward loss; a few hundred Adam
+// steps on a fixed synthetic replay reduce the loss; non-finite losses skip the update; importance
+// weights scale each sample's loss and gradient (all-ones weights change nothing, bit for bit);
+// per-sample value errors; reanalyse replaces exactly the bootstrap values by the network's,
+// checked by hand; a sharded step equals the undivided one up to rounding, whatever the thread
+// count.
 #include <boost/test/unit_test.hpp>
 
 #include <cmath>
@@ -64,6 +64,14 @@ MuZeroNetworksOptions tiny_options(int support) {
     for (int j = 0; j < batch; ++j) pi.col(j) = random_policy(actions, rng);
     b.target_policies.push_back(pi);
   }
+  // Drawn last, so the draws above are those of a batch without them.
+  for (int k = 0; k < k_steps; ++k) {
+    Mat o(obs, batch);
+    for (Eigen::Index i = 0; i < o.size(); ++i) o.data()[i] = rng.normal();
+    b.next_observations.push_back(o);
+  }
+  b.next_mask = Mat::Ones(k_steps, batch);
+  b.next_mask(k_steps - 1, batch - 1) = 0.0;  // past the end of one episode
   return b;
 }
 
@@ -80,8 +88,11 @@ double reference_head_loss(const MuZeroNetworks& net, const Mat& out, const Vec&
 // equal in value to s_k at the parameters the latents were frozen at, but
 // with a true gradient through it of sigma times the gradient through s_k, so
 // the scaled "gradient" train_step uses is an honest derivative to check.
+// `targets`: sg(h(o_{t+k})) for k = 1..K, computed once (the consistency
+// term's targets carry no gradient); unused when its weight is 0.
 double reference_loss(MuZeroNetworks& net, const Batch& batch, const TrainingOptions& o,
-                      const std::vector<Mat>* frozen, double sigma, std::vector<Mat>* latents) {
+                      const std::vector<Mat>* frozen, double sigma, std::vector<Mat>* latents,
+                      const std::vector<Mat>& targets) {
   const int k_steps = batch.unroll_steps();
   Mat s = net.represent(batch.observations);
   double total = 0.0;
@@ -101,6 +112,13 @@ double reference_loss(MuZeroNetworks& net, const Batch& batch, const TrainingOpt
     total += (1.0 / k_steps) * o.reward_loss_weight *
              reference_head_loss(net, d.reward, batch.target_rewards.row(k + 1).transpose(), false);
     s = d.latent;
+    if (o.consistency_loss_weight > 0.0) {
+      const Mat& c = targets[std::size_t(k)];
+      double sum = 0.0;
+      for (Eigen::Index j = 0; j < s.cols(); ++j)
+        sum += batch.next_mask(k, j) * (s.col(j) - c.col(j)).squaredNorm() / double(s.rows());
+      total += (1.0 / k_steps) * o.consistency_loss_weight * sum / double(s.cols());
+    }
   }
   return total;
 }
@@ -111,7 +129,7 @@ struct CheckResult {
   Vec analytic;
 };
 
-CheckResult check_gradient(int support, int k_steps, double sigma) {
+CheckResult check_gradient(int support, int k_steps, double sigma, double consistency = 0.0) {
   MuZeroNetworks net(tiny_options(support));
   // Nudge the initial weights so no parameter sits at an exact zero (biases).
   Rng rng(23);
@@ -122,15 +140,18 @@ CheckResult check_gradient(int support, int k_steps, double sigma) {
   o.value_loss_weight = 0.7;
   o.reward_loss_weight = 1.3;
   o.dynamics_gradient_scale = sigma;
+  o.consistency_loss_weight = consistency;
+  std::vector<Mat> targets;
+  for (const Mat& next : batch.next_observations) targets.push_back(net.represent(next));
 
   std::vector<Mat> frozen;
-  const double ref0 = reference_loss(net, batch, o, nullptr, 1.0, &frozen);
+  const double ref0 = reference_loss(net, batch, o, nullptr, 1.0, &frozen, targets);
   const LossParts parts = unrolled_loss(net, batch, o, true);
   Vec analytic(net.num_parameters());
   analytic << net.representation().gradients(), net.dynamics_net().gradients(),
       net.prediction().gradients();
 
-  const auto f = [&] { return reference_loss(net, batch, o, &frozen, sigma, nullptr); };
+  const auto f = [&] { return reference_loss(net, batch, o, &frozen, sigma, nullptr, targets); };
   Vec numeric(net.num_parameters());
   Eigen::Index at = 0;
   for (nn::Mlp* mlp : {&net.representation(), &net.dynamics_net(), &net.prediction()}) {
@@ -143,9 +164,9 @@ CheckResult check_gradient(int support, int k_steps, double sigma) {
   r.gradient_error = relative_error(analytic, numeric);
   r.analytic = analytic;
   BOOST_TEST_MESSAGE("unrolled loss gradient, support "
-                     << support << ", K " << k_steps << ", scale " << sigma << ": loss "
-                     << parts.total << ", rel. error " << r.gradient_error << " over "
-                     << net.num_parameters() << " parameters");
+                     << support << ", K " << k_steps << ", scale " << sigma << ", c_c "
+                     << consistency << ": loss " << parts.total << ", rel. error "
+                     << r.gradient_error << " over " << net.num_parameters() << " parameters");
   return r;
 }
 
@@ -157,6 +178,8 @@ Batch column(const Batch& b, Eigen::Index j) {
   c.target_values = b.target_values.col(j);
   c.target_rewards = b.target_rewards.col(j);
   for (const Mat& pi : b.target_policies) c.target_policies.push_back(pi.col(j));
+  for (const Mat& o : b.next_observations) c.next_observations.push_back(o.col(j));
+  c.next_mask = b.next_mask.col(j);
   return c;
 }
 
@@ -188,7 +211,8 @@ BOOST_AUTO_TEST_CASE(importance_weights_scale_each_sample) {
   for (const int support : {0, 3}) {
     BOOST_TEST_CONTEXT("support " << support) {
       MuZeroNetworks net(tiny_options(support));
-      const TrainingOptions o;
+      TrainingOptions o;
+      o.consistency_loss_weight = 0.7;  // its per-sample terms are weighted too
       Batch batch = random_batch(3, 4, 3, 2, 41);
       const LossParts plain = unrolled_loss(net, batch, o, true);
       const Vec plain_grad = all_gradients(net);
@@ -201,7 +225,7 @@ BOOST_AUTO_TEST_CASE(importance_weights_scale_each_sample) {
       batch.weights = Mat{{0.5, 1.0, 0.25, 2.0}};
       const LossParts weighted = unrolled_loss(net, batch, o, true);
       const Vec weighted_grad = all_gradients(net);
-      double total = 0.0, policy = 0.0, value = 0.0, reward = 0.0;
+      double total = 0.0, policy = 0.0, value = 0.0, reward = 0.0, consistency = 0.0;
       Vec grad = Vec::Zero(net.num_parameters());
       for (Eigen::Index j = 0; j < 4; ++j) {
         const double w = batch.weights(0, j);
@@ -210,12 +234,15 @@ BOOST_AUTO_TEST_CASE(importance_weights_scale_each_sample) {
         policy += w * one.policy / 4.0;
         value += w * one.value / 4.0;
         reward += w * one.reward / 4.0;
+        consistency += w * one.consistency / 4.0;
         grad += w * all_gradients(net) / 4.0;
       }
       BOOST_TEST(std::fabs(weighted.total - total) < 1e-12);
       BOOST_TEST(std::fabs(weighted.policy - policy) < 1e-12);
       BOOST_TEST(std::fabs(weighted.value - value) < 1e-12);
       BOOST_TEST(std::fabs(weighted.reward - reward) < 1e-12);
+      BOOST_TEST(std::fabs(weighted.consistency - consistency) < 1e-12);
+      BOOST_TEST(weighted.consistency > 0.0);
       BOOST_TEST(relative_error(weighted_grad, grad) < 1e-12);
       BOOST_TEST(std::fabs(weighted.total - plain.total) > 1e-6);
       // Per-sample value errors at k = 0.
@@ -298,6 +325,15 @@ BOOST_AUTO_TEST_CASE(unrolled_gradient_matches_central_differences) {
       const double change = relative_error(exact.analytic, halved.analytic);
       BOOST_TEST_MESSAGE("  gradient change from scale 1 to 1/2: " << change);
       BOOST_TEST(change > 1e-3);
+      // With the consistency term (one sample masked at the last step), at
+      // both scales; it must change the gradient too.
+      for (const double sigma : {1.0, 0.5}) {
+        const CheckResult c = check_gradient(support, k_steps, sigma, 0.8);
+        BOOST_TEST(c.forward_difference < 1e-12);
+        BOOST_TEST(c.gradient_error < kTolerance);
+        BOOST_TEST(relative_error(c.analytic, sigma == 1.0 ? exact.analytic : halved.analytic) >
+                   1e-3);
+      }
     }
 }
 
@@ -309,6 +345,24 @@ BOOST_AUTO_TEST_CASE(loss_parts_add_up) {
   BOOST_TEST(std::fabs(p.total - (o.policy_loss_weight * p.policy + o.value_loss_weight * p.value +
                                   o.reward_loss_weight * p.reward)) < 1e-12);
   BOOST_TEST(p.gradient_norm == 0.0);
+  BOOST_TEST(p.consistency == 0.0);  // off: not computed
+  o.consistency_loss_weight = 0.6;
+  const LossParts c = unrolled_loss(net, batch, o, false);
+  BOOST_TEST(c.consistency > 0.0);
+  BOOST_TEST(c.policy == p.policy);
+  BOOST_TEST(std::fabs(c.total - (p.total + 0.6 * c.consistency)) < 1e-12);
+  // The term needs the batch's next observations.
+  Batch bare = batch;
+  bare.next_observations.clear();
+  BOOST_CHECK_EXCEPTION(unrolled_loss(net, bare, o, false), Error,
+                        MessageHas{"consistency_loss_weight > 0 needs"});
+  bare = batch;
+  bare.next_observations[1].conservativeResize(2, Eigen::NoChange);
+  BOOST_CHECK_EXCEPTION(unrolled_loss(net, bare, o, false), Error,
+                        MessageHas{"next observation block is 2 x 4"});
+  o.consistency_loss_weight = -1.0;
+  BOOST_CHECK_EXCEPTION(Learner(net, o), Error, MessageHas{"consistency_loss_weight = -1"});
+  o.consistency_loss_weight = 0.0;
   Batch wrong = batch;
   wrong.observations.conservativeResize(2, Eigen::NoChange);
   BOOST_CHECK_THROW(unrolled_loss(net, wrong, o, false), Error);
@@ -378,6 +432,7 @@ BOOST_AUTO_TEST_CASE(sharded_step_equals_the_undivided_one) {
   // to rounding; the thread count changes nothing, bit for bit.
   for (const int support : {0, 3}) {
     BOOST_TEST_CONTEXT("support " << support) {
+      const double consistency = support == 0 ? 0.0 : 0.6;  // the term sharded too
       Batch batch = random_batch(3, 7, 3, 2, 43);
       batch.weights = Mat{{0.5, 1.0, 0.25, 1.0, 0.75, 0.125, 1.0}};
       const auto step = [&](int shards, int threads, LossParts& parts) {
@@ -385,6 +440,7 @@ BOOST_AUTO_TEST_CASE(sharded_step_equals_the_undivided_one) {
         TrainingOptions o;
         o.shards = shards;
         o.threads = threads;
+        o.consistency_loss_weight = consistency;
         Learner learner(net, o);
         parts = learner.train_step(batch);
         BOOST_TEST_REQUIRE(parts.applied);
@@ -405,6 +461,7 @@ BOOST_AUTO_TEST_CASE(sharded_step_equals_the_undivided_one) {
           BOOST_TEST(std::fabs(one.policy - whole.policy) < 1e-12);
           BOOST_TEST(std::fabs(one.value - whole.value) < 1e-12);
           BOOST_TEST(std::fabs(one.reward - whole.reward) < 1e-12);
+          BOOST_TEST(std::fabs(one.consistency - whole.consistency) < 1e-12);
           BOOST_TEST(std::fabs(one.gradient_norm - whole.gradient_norm) <
                      1e-12 * whole.gradient_norm);
           BOOST_TEST(relative_error(one.value_errors, whole.value_errors) < 1e-12);

@@ -1,6 +1,7 @@
 #pragma once
-// The MuZero trainer tests' shared pieces (test_trainer.cpp, test_selfplay.cpp):
-// a tiny CartPole configuration, temporary directories, error text, and the
+// The MuZero trainer tests' shared pieces (test_trainer.cpp,
+// test_checkpoint.cpp, test_selfplay.cpp): a tiny CartPole configuration,
+// temporary directories, error text, and the
 // checks that two runs are one and that a resumed run is the uninterrupted one.
 #include <boost/test/unit_test.hpp>
 

@@ -113,6 +113,13 @@ struct Batch {
   Mat weights;
   /// Where each sample starts (B entries), for priority updates and reanalyse.
   std::vector<SamplePosition> positions;
+  /// The representation's input at t+k for k = 1..K (entry k - 1, the same
+  /// shape as `observations`), the targets of the consistency loss; zero
+  /// past the end. `next_mask` (K x B) is 1 where t+k is an observed step
+  /// (t+k <= T, o_T included) and 0 past it. Both may be empty (a batch built
+  /// by hand) unless TrainingOptions::consistency_loss_weight > 0.
+  std::vector<Mat> next_observations;
+  Mat next_mask;
 
   int batch_size() const { return static_cast<int>(observations.cols()); }
   int unroll_steps() const { return static_cast<int>(actions.rows()); }

@@ -119,8 +119,11 @@ struct TrainerOptions {
   /// more on eval_episodes episodes of seeds no periodic evaluation uses
   /// (TrainerSummary::final_eval_mean_return): the score of what a user
   /// deploys, measured on episodes it was not selected on. Off: the last
-  /// network is deployed and no final evaluation runs.
-  bool keep_best = false;
+  /// network is deployed and no final evaluation runs. On by default since
+  /// issue 20's session 13 (on CartPole-v1 the kept network holds >= 475 on
+  /// 19 of seeds 1-20, the last one on 15): a checkpoint of a run from before
+  /// is refused with the hint that `[eval] keep_best = false` loads it.
+  bool keep_best = true;
 
   /// A directory for checkpoints ("" for none): `checkpoint.bin` is rewritten
   /// atomically every checkpoint_interval episodes (>= 1) and at the end.

@@ -13,7 +13,9 @@
 /// skipped, so the numbers are exactly the unweighted ones). The gradient entering the dynamics
 /// network through its latent input is scaled by `dynamics_gradient_scale` (1/2 in MuZero) so the
 /// total gradient reaching the dynamics stays constant as K grows; with scale 1 the gradients are
-/// exactly dL/dparameters.
+/// exactly dL/dparameters. With consistency_loss_weight c_c > 0 the sum gains
+/// c_c l_c(s_k, sg(h(o_{t+k}))) at every k >= 1 (EfficientZero's
+/// self-supervised consistency, see TrainingOptions).
 
 #include <cstdint>
 #include <optional>
@@ -32,6 +34,15 @@ struct TrainingOptions {
   double reward_loss_weight = 1.0;
   /// Factor on the gradient flowing back into each latent through the dynamics, in [0, 1].
   double dynamics_gradient_scale = 0.5;
+  /// c_c (>= 0; 0, the default, leaves the objective as above): the
+  /// self-supervised consistency term of EfficientZero (Ye et al. 2021), here
+  /// as a squared error: at each unrolled step k >= 1 the dynamics' latent
+  /// s_k is pulled towards the representation of the observation actually
+  /// seen there, sg(h(o_{t+k})) (the current network, no gradient through
+  /// the target; min-max scaled like every latent), w_k mean_i (s_k,i -
+  /// sg(h)_i)^2 per sample, masked past the end of the episode. It gives the
+  /// dynamics a dense signal before rewards and values carry any.
+  double consistency_loss_weight = 0.0;
   /// Global gradient-norm clip over the three networks (> 0; infinity turns it off).
   double max_gradient_norm = 10.0;
   /// Adam for every parameter; its decoupled weight_decay is the L2 term.
@@ -56,10 +67,12 @@ inline constexpr int kMaxTrainingShards = 64;
 
 /// The parts of the loss of one batch (each already weighted by w_k, not by c).
 struct LossParts {
-  double total = 0.0;   ///< c_p policy + c_v value + c_r reward
+  double total = 0.0;   ///< c_p policy + c_v value + c_r reward + c_c consistency
   double policy = 0.0;  ///< sum_k w_k CE(p_k, pi_k)
   double value = 0.0;   ///< sum_k w_k l_v
   double reward = 0.0;  ///< sum_{k>=1} w_k l_r
+  /// sum_{k>=1} w_k l_c (0 when consistency_loss_weight is 0: not computed).
+  double consistency = 0.0;
   /// Global gradient norm before clipping (0 if gradients were not computed).
   double gradient_norm = 0.0;
   /// Whether train_step updated the parameters (false on a non-finite loss or gradient).
