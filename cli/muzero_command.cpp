@@ -301,8 +301,13 @@ int run_train(const TrainArgs& a, const std::string& command_line) {
        << lab::format_quoted(s.wall_seconds) << " s\n  last eval "
        << lab::format_quoted(s.eval_mean_return) << ", solved (>= " << s.solve_threshold << ") "
        << (s.env_steps_to_solve ? "at " + std::to_string(*s.env_steps_to_solve) + " env steps"
-                                : std::string("never"))
-       << "\n  checkpoint " << a.out << "/checkpoint.bin, log " << a.out << "/log.csv\n";
+                                : std::string("never"));
+    if (s.kept_at_env_steps)
+      os << "\n  deployed: the best evaluation's network (kept at " << *s.kept_at_env_steps
+         << " env steps), held-out eval " << lab::format_quoted(s.final_eval_mean_return);
+    else
+      os << "\n  deployed: the last network";
+    os << "\n  checkpoint " << a.out << "/checkpoint.bin, log " << a.out << "/log.csv\n";
     if (!s.message.empty()) os << "  " << s.message << "\n";
     std::cout << os.str();
   }
