@@ -322,25 +322,26 @@ namespace {
 
 // Columns [start, start + count) of a batch (what the loss reads).
 void batch_columns(const Batch& b, Eigen::Index start, Eigen::Index count, Batch& out) {
+  // An optional matrix (weights, mask) stays empty when it is.
+  const auto columns = [&](const Mat& from, Mat& to) {
+    if (from.size() != 0)
+      to = from.middleCols(start, count);
+    else
+      to.resize(0, 0);
+  };
+  const auto each = [&](const std::vector<Mat>& from, std::vector<Mat>& to) {
+    to.resize(from.size());
+    for (std::size_t k = 0; k < from.size(); ++k) columns(from[k], to[k]);
+  };
   out.observations = b.observations.middleCols(start, count);
   out.actions = b.actions.middleCols(start, count);
   out.target_values = b.target_values.middleCols(start, count);
   out.target_rewards = b.target_rewards.middleCols(start, count);
-  out.target_policies.resize(b.target_policies.size());
-  for (std::size_t k = 0; k < b.target_policies.size(); ++k)
-    out.target_policies[k] = b.target_policies[k].middleCols(start, count);
-  if (b.weights.size() != 0)
-    out.weights = b.weights.middleCols(start, count);
-  else
-    out.weights.resize(0, 0);
+  each(b.target_policies, out.target_policies);
+  columns(b.weights, out.weights);
   out.positions.clear();
-  out.next_observations.resize(b.next_observations.size());
-  for (std::size_t k = 0; k < b.next_observations.size(); ++k)
-    out.next_observations[k] = b.next_observations[k].middleCols(start, count);
-  if (b.next_mask.size() != 0)
-    out.next_mask = b.next_mask.middleCols(start, count);
-  else
-    out.next_mask.resize(0, 0);
+  each(b.next_observations, out.next_observations);
+  columns(b.next_mask, out.next_mask);
 }
 
 }  // namespace

@@ -60,6 +60,28 @@ class PoisonedCartPole final : public Environment {
   bool poisoned_ = false;
 };
 
+// A run from before a default changed (`before`: it recorded no `key`) is
+// refused by a trainer with the new default, the message naming the key and
+// `hint`, the configuration that loads it; with `before` it loads.
+void refused_until_the_old_default(const Environment& env, const TrainerOptions& now_options,
+                                   TrainerOptions before, const std::string& name,
+                                   const std::string& key, const std::string& hint) {
+  const fs::path old_dir = temp_dir(name);
+  before.checkpoint_dir = old_dir.string();
+  {
+    Trainer t(env, before);
+    t.run();
+  }
+  Trainer now(env, now_options);
+  const std::string why = error_of([&] { now.load_checkpoint(old_dir.string()); });
+  BOOST_TEST(why.find("'" + key + "' is missing there") != std::string::npos, why);
+  BOOST_TEST(why.find(hint) != std::string::npos, why);
+  before.checkpoint_dir.clear();
+  Trainer again(env, before);
+  BOOST_CHECK_NO_THROW(again.load_checkpoint(old_dir.string()));
+  fs::remove_all(old_dir);
+}
+
 }  // namespace
 
 BOOST_AUTO_TEST_CASE(damaged_and_mismatched_checkpoints_are_errors) {
@@ -119,35 +141,13 @@ BOOST_AUTO_TEST_CASE(damaged_and_mismatched_checkpoints_are_errors) {
   Trainer t4(*env, plain);
   BOOST_TEST(error_of([&] { t4.load_checkpoint(dir.string()); }).find("not set here") !=
              std::string::npos);
-  {
-    const fs::path old_dir = temp_dir("plain_min_max");
-    plain.checkpoint_dir = old_dir.string();
-    Trainer before(*env, plain);
-    before.run();
-    Trainer now(*env, o);
-    const std::string why = error_of([&] { now.load_checkpoint(old_dir.string()); });
-    BOOST_TEST(why.find("'agent.min_max_range' is missing there") != std::string::npos, why);
-    BOOST_TEST(why.find("min_max_range = 0") != std::string::npos, why);
-    fs::remove_all(old_dir);
-  }
-  {
-    // Likewise a run from before the kept network was the default (it
-    // recorded no eval.keep_best); with keep_best = false it loads.
-    const fs::path old_dir = temp_dir("last_network");
-    TrainerOptions last = o;
-    last.keep_best = false;
-    last.checkpoint_dir = old_dir.string();
-    Trainer before(*env, last);
-    before.run();
-    Trainer now(*env, o);
-    const std::string why = error_of([&] { now.load_checkpoint(old_dir.string()); });
-    BOOST_TEST(why.find("'eval.keep_best' is missing there") != std::string::npos, why);
-    BOOST_TEST(why.find("keep_best = false") != std::string::npos, why);
-    last.checkpoint_dir.clear();
-    Trainer again(*env, last);
-    BOOST_CHECK_NO_THROW(again.load_checkpoint(old_dir.string()));
-    fs::remove_all(old_dir);
-  }
+  refused_until_the_old_default(*env, o, plain, "plain_min_max", "agent.min_max_range",
+                                "[agent] min_max_range = 0 in its configuration loads it");
+  // Likewise a run from before the kept network was the default.
+  TrainerOptions last = o;
+  last.keep_best = false;
+  refused_until_the_old_default(*env, o, last, "last_network", "eval.keep_best",
+                                "[eval] keep_best = false in its configuration loads it");
   // A failed load leaves the trainer as it was; a good file still loads after all that.
   BOOST_TEST(t1.summary().episodes == 0);
   BOOST_CHECK_NO_THROW(t1.load_checkpoint(dir.string()));
