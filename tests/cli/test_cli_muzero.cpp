@@ -85,9 +85,9 @@ BOOST_AUTO_TEST_CASE(train_resume_and_eval_on_a_tiny_budget) {
   BOOST_TEST(j2["env_steps"].get<int>() >= 400);
   BOOST_TEST(j2["episodes"].get<int>() > j["episodes"].get<int>());
   // The kept network is the default: the summary says what is deployed.
-  BOOST_TEST(resumed.out.find("deployed: the best evaluation's network (kept at ") !=
-                 std::string::npos,
-             resumed.out);
+  BOOST_TEST(
+      resumed.out.find("deployed: the best evaluation's network (kept at ") != std::string::npos,
+      resumed.out);
   BOOST_TEST(j2["final_eval_mean_return"].is_number());
 
   // A slippery lake's run resumes only on the slippery lake (the checkpoint
