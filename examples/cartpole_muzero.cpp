@@ -7,8 +7,8 @@
 // greedy evaluation episodes at the end, then "learned to balance" only when
 // their mean is at least 200 steps; exits 1 when it is below. Random actions
 // keep the pole up for about 20 steps and CartPole-v1 counts 475 as solved;
-// 200 is in between, within reach of a short run (seed 103 solves, 500, after
-// 1,108 env steps).
+// 200 is in between, within reach of a short run (seed 101 scores 500 after
+// 1,593 env steps).
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
