@@ -191,10 +191,11 @@ LossParts unrolled_loss(MuZeroNetworks& net, const Batch& batch, const TrainingO
       if (weighted) m.array() *= weights.array();
       const RowVec per_sample = diff.array().square().colwise().sum() / double(latent);
       parts.consistency += w * (per_sample.array() * m.array()).sum() / static_cast<double>(b);
-      d_consistency[k] =
-          ((w * options.consistency_loss_weight * 2.0 / (double(latent) * double(b))) *
-           (diff.array().rowwise() * m.array()))
-              .matrix();
+      if (compute_gradients)
+        d_consistency[k] =
+            ((w * options.consistency_loss_weight * 2.0 / (double(latent) * double(b))) *
+             (diff.array().rowwise() * m.array()))
+                .matrix();
     }
   }
   parts.total = options.policy_loss_weight * parts.policy +
