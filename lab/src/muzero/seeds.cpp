@@ -122,12 +122,26 @@ ExperimentResult combine(const ExperimentSettings& s, const std::vector<Experime
   if (o.keep_best)
     f << "; the best-evaluated network, scored on held-out episodes, is at least 475 in "
       << f.num("kept_at_least", count_at_least(kept, kThreshold)) << " runs";
-  f << ". A run that solves early can fall back later: the last evaluation, not the first "
-       "solve, is what a user who deploys the final network gets.";
+  f << (o.keep_best ? ". A run that solves early can fall back later; the kept network, not "
+                      "the last, is what the run deploys."
+                    : ". A run that solves early can fall back later: the last evaluation, not "
+                      "the first solve, is what a user who deploys the final network gets.");
   ExperimentResult r;
   r.tables = {per_seed, summary};
   r.findings = {f.done()};
   return r;
+}
+
+// The last network's evaluation beside the deployed (kept) network's
+// held-out one: with keep_best (the default) the second is what a user gets.
+Panel evaluations_panel() {
+  Panel p = labelled_panel("last_eval", "greedy mean return at the end");
+  p.series.front().title = "last network";
+  Series kept = p.series.front();
+  kept.y = "kept_final_eval";
+  kept.title = "kept network, held-out episodes";
+  p.series.push_back(kept);
+  return p;
 }
 
 ExperimentSpec make_spec() {
@@ -150,7 +164,7 @@ ExperimentSpec make_spec() {
   s.figures = {{"",
                 "MuZero on CartPole-v1, one run per seed",
                 {labelled_panel("steps_to_solve", "env steps to the first mean >= 475"),
-                 labelled_panel("last_eval", "last greedy evaluation")}}};
+                 evaluations_panel()}}};
   s.default_threads = kDefaultThreads;
   s.expected_seconds = kExpected;
   s.cells = cells;

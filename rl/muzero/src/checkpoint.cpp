@@ -6,7 +6,8 @@
 //   3 x str: the representation, dynamics and prediction networks (serialize_mlp) |
 //   i64 learner steps | 3 x Adam state (vec m, vec v, i64 t, f64 beta1^t, f64 beta2^t) |
 //   4 x u64 replay generator state | u64 T | T x trajectory | f64 replay max priority |
-//   u64 reanalyse cursor | the summary | i64 next evaluation | u64 R | R x log row | u64 FNV-1a-64
+//   u64 reanalyse cursor | the summary | i64 next evaluation | u64 R | R x log row |
+//   u32 has kept | vec kept weights | vec target-network weights | u64 FNV-1a-64
 //   of all before.
 // A trajectory: u64 steps n | (n + 1) x vec observation |
 //   n x (i64 action, f64 reward, f64 root value, vec policy) |
@@ -45,7 +46,10 @@ constexpr char kMagic[8] = {'L', 'K', 'H', 'D', 'M', 'Z', 'C', 'K'};
 // where it kept (after the solve fields) and the kept weights (after the
 // log). Version 2 files load exactly: they were written before either
 // existed, so the counters are 0 and nothing was kept.
-constexpr std::uint32_t kCheckpointVersion = 3;
+// 4: the target network's weights (after the kept weights; empty when
+// replay.target_network_interval is 0). Versions 2 and 3 were written
+// before it existed: their runs had no target network.
+constexpr std::uint32_t kCheckpointVersion = 4;
 constexpr std::uint32_t kOldestReadableVersion = 2;
 constexpr const char* kCheckpointFile = "checkpoint.bin";
 // Where the total length sits: after the magic and the version.
@@ -331,6 +335,7 @@ void Trainer::save_checkpoint(const std::string& dir) const {
   write_log(w, log_);
   w.u32(kept_parameters_.size() > 0 ? 1 : 0);
   w.vec(kept_parameters_);
+  w.vec(target_parameters_);
   w.set_u64_at(kLengthOffset, w.size() + kChecksumBytes);
   w.append_checksum();
   // The checkpoint and its log replace their predecessors together, or
@@ -398,6 +403,18 @@ void Trainer::load_checkpoint(const std::string& dir) {
     if (has_kept != s.kept_at_env_steps.has_value())
       throw make_error(path, ": kept weights and their env steps disagree (damaged checkpoint)");
   }
+  Vec target;
+  if (version >= 4) {
+    target = r.vec();
+    const bool expected = options_.target_network_interval > 0 && s.training_steps > 0;
+    if (expected != (target.size() > 0) ||
+        (expected && target.size() != networks_.all_parameters().size()))
+      throw make_error(path, ": target network of ", target.size(), " numbers for ",
+                       expected
+                           ? "a network of " + std::to_string(networks_.all_parameters().size())
+                           : std::string("a run without one yet"),
+                       " (damaged checkpoint)");
+  }
   if (!r.at_end()) throw make_error(path, ": trailing bytes (damaged checkpoint)");
   if (ls.steps != s.training_steps)
     throw make_error(path, ": optimiser steps ", ls.steps, " != training steps ", s.training_steps,
@@ -412,6 +429,9 @@ void Trainer::load_checkpoint(const std::string& dir) {
   next_eval_at_ = next_eval;
   log_ = std::move(log);
   kept_parameters_ = std::move(kept);
+  target_parameters_ = std::move(target);
+  if (target_networks_ && target_parameters_.size() > 0)
+    target_networks_->set_all_parameters(target_parameters_);
 }
 
 }  // namespace lookahead::muzero

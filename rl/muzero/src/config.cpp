@@ -57,6 +57,9 @@ TrainerOptions read_trainer_config(ConfigFile& file, const std::string& env, int
   rep.read("priority_beta", o.replay.priority_beta, 0.0, 1.0);
   rep.read("priority_epsilon", o.replay.priority_epsilon, 1e-300, 1e6);
   rep.read("reanalyse_fraction", o.reanalyse_fraction, 0.0, 1.0);
+  long long target_interval = o.target_network_interval;
+  rep.read("target_network_interval", target_interval, 0, kMaxTargetNetworkInterval);
+  o.target_network_interval = target_interval;
   rep.read("reanalyse_search_rate", o.reanalyse_search_rate, 0.0, kMaxReanalyseRate);
   rep.read("reanalyse_simulations", o.reanalyse_simulations, 0, kMaxReanalyseSimulations);
 

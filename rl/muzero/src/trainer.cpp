@@ -99,6 +99,13 @@ void TrainerOptions::validate() const {
   if (!(reanalyse_fraction >= 0.0 && reanalyse_fraction <= 1.0))
     throw make_error("TrainerOptions: reanalyse_fraction = ", reanalyse_fraction,
                      " must be in [0, 1]");
+  if (target_network_interval < 0 || target_network_interval > kMaxTargetNetworkInterval)
+    throw make_error("TrainerOptions: target_network_interval = ", target_network_interval,
+                     " must be in [0, ", kMaxTargetNetworkInterval, "] (0: the current network)");
+  if (target_network_interval > 0 && !(reanalyse_fraction > 0.0))
+    throw make_error("TrainerOptions: target_network_interval = ", target_network_interval,
+                     " needs reanalyse_fraction > 0 (the target network computes the reanalysed "
+                     "value targets; with reanalyse_fraction = 0 it would change nothing)");
   if (!(reanalyse_search_rate >= 0.0 && reanalyse_search_rate <= kMaxReanalyseRate))
     throw make_error("TrainerOptions: reanalyse_search_rate = ", reanalyse_search_rate,
                      " must be in [0, ", kMaxReanalyseRate, "]");
@@ -180,6 +187,8 @@ Trainer::Trainer(const Environment& environment, TrainerOptions options)
   }
   next_eval_at_ = options_.eval_interval_steps;
   networks_.set_search_precision(options_.search_precision);
+  if (options_.target_network_interval > 0)
+    target_networks_ = std::make_unique<MuZeroNetworks>(networks_);
 }
 
 Trainer::~Trainer() = default;
@@ -287,6 +296,8 @@ std::vector<std::pair<std::string, std::string>> Trainer::fingerprint() const {
     f.emplace_back("agent.min_max_range", num(a.puct.min_max_range));
     f.emplace_back("agent.gumbel_min_max_range", num(a.gumbel.min_max_range));
   }
+  if (o.target_network_interval > 0)
+    f.emplace_back("replay.target_network_interval", std::to_string(o.target_network_interval));
   if (o.reanalyse_search_rate > 0.0) {
     f.emplace_back("replay.reanalyse_search_rate", num(o.reanalyse_search_rate));
     f.emplace_back("replay.reanalyse_simulations", std::to_string(o.reanalyse_simulations));
@@ -312,8 +323,18 @@ void Trainer::train_until_ratio(LogRow& row) {
   while (learner_.steps() < target) {
     poll_interrupt();
     Batch batch = replay_.sample(options_.batch_size);
-    if (reanalysed > 0)
-      summary_.reanalysed_targets += reanalyse_value_targets(batch, replay_, networks_, reanalysed);
+    if (reanalysed > 0) {
+      MuZeroNetworks* bootstrap = &networks_;
+      if (target_networks_) {
+        if (learner_.steps() % options_.target_network_interval == 0) {
+          target_parameters_ = networks_.all_parameters();
+          target_networks_->set_all_parameters(target_parameters_);
+        }
+        bootstrap = target_networks_.get();
+      }
+      summary_.reanalysed_targets +=
+          reanalyse_value_targets(batch, replay_, *bootstrap, reanalysed);
+    }
     const double rate_used = options_.training.schedule
                                  ? options_.training.schedule->rate(learner_.steps())
                                  : options_.training.adam.learning_rate;

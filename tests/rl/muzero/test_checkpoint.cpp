@@ -175,12 +175,27 @@ BOOST_AUTO_TEST_CASE(damaged_and_mismatched_checkpoints_are_errors) {
   fs::remove_all(dir);
 }
 
-BOOST_AUTO_TEST_CASE(a_version_2_checkpoint_loads_exactly) {
-  // A version-2 file is a version-3 file without full reanalyse's cursor and
-  // counter, keep_best's final evaluation and kept weights (checkpoint.cpp's
-  // layout). Cut those out of a run's file (neither mechanism on, so they
-  // hold 0, NaN and nothing), mark it version 2, and the loaded state must
-  // save to the original version-3 bytes again.
+namespace {
+
+// A body (everything before the checksum) framed as a checkpoint of `version`.
+std::string framed(std::string body, std::uint32_t version) {
+  std::memcpy(body.data() + 8, &version, sizeof version);
+  const std::uint64_t total = body.size() + 8;
+  std::memcpy(body.data() + 12, &total, sizeof total);
+  const std::uint64_t sum = fnv1a64(body);
+  body.append(reinterpret_cast<const char*>(&sum), sizeof sum);
+  return body;
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(version_2_and_3_checkpoints_load_exactly) {
+  // A version-3 file is a version-4 file without the target network's
+  // weights; a version-2 file is a version-3 file without full reanalyse's
+  // cursor and counter, keep_best's final evaluation and kept weights
+  // (checkpoint.cpp's layout). Cut those out of a run's file (no mechanism
+  // on, so they hold 0, NaN and nothing), mark it, and the loaded state must
+  // save to the original version-4 bytes again.
   const auto env = cartpole();
   TrainerOptions o = tiny_options();
   o.max_env_steps = 150;
@@ -190,12 +205,14 @@ BOOST_AUTO_TEST_CASE(a_version_2_checkpoint_loads_exactly) {
   Trainer t(*env, o);
   t.run();
   const fs::path file = dir / "checkpoint.bin";
-  const std::string v3 = read_text_file(file.string());
-  // From the end: checksum 8, kept weights (u32 flag, u64 count 0) 12, the
-  // log (u64 count, 13 fields of 8 per row), the next evaluation 8, then the
-  // summary's tail: final mean and std 16 and the kept-at optional 12.
+  const std::string v4 = read_text_file(file.string());
+  // From the end: checksum 8, the target weights (u64 count 0) 8.
+  const std::string v3_body = v4.substr(0, v4.size() - 16);
+  // Then kept weights (u32 flag, u64 count 0) 12, the log (u64 count, 13
+  // fields of 8 per row), the next evaluation 8, then the summary's tail:
+  // final mean and std 16 and the kept-at optional 12.
   const std::size_t rows = t.log().size();
-  const std::size_t end = v3.size() - 8;
+  const std::size_t end = v3_body.size();
   const std::size_t log_start = end - 12 - (8 + rows * 13 * 8);
   const std::size_t summary_end = log_start - 8;
   const std::size_t tail_start = summary_end - 28;
@@ -204,25 +221,25 @@ BOOST_AUTO_TEST_CASE(a_version_2_checkpoint_loads_exactly) {
   const std::size_t searches_at = tail_start - 36 - 24 - 8;
   const std::size_t summary_start = searches_at - 48;
   const std::size_t cursor_at = summary_start - 8;
-  std::string v2 = v3.substr(0, cursor_at) + v3.substr(summary_start, searches_at - summary_start) +
-                   v3.substr(searches_at + 8, tail_start - (searches_at + 8)) +
-                   v3.substr(summary_end, end - 12 - summary_end);
-  const std::uint32_t two = 2;
-  std::memcpy(v2.data() + 8, &two, sizeof two);
-  const std::uint64_t total = v2.size() + 8;
-  std::memcpy(v2.data() + 12, &total, sizeof total);
-  const std::uint64_t sum = fnv1a64(v2);
-  v2.append(reinterpret_cast<const char*>(&sum), sizeof sum);
-  write_file_atomic(file.string(), v2);
-  Trainer old(*env, o);
-  old.load_checkpoint(dir.string());
-  BOOST_TEST(old.summary().episodes == t.summary().episodes);
-  BOOST_TEST(old.summary().reanalysed_searches == 0);
-  BOOST_TEST(std::isnan(old.summary().final_eval_mean_return));
-  BOOST_TEST(!old.summary().kept_at_env_steps.has_value());
-  BOOST_TEST(old.replay().reanalyse_cursor() == 0u);
-  old.save_checkpoint(dir.string());
-  BOOST_TEST((read_text_file(file.string()) == v3));
+  const std::string v2_body = v3_body.substr(0, cursor_at) +
+                              v3_body.substr(summary_start, searches_at - summary_start) +
+                              v3_body.substr(searches_at + 8, tail_start - (searches_at + 8)) +
+                              v3_body.substr(summary_end, end - 12 - summary_end);
+  for (const auto& [version, body] :
+       {std::pair<std::uint32_t, std::string>{3, v3_body}, {2, v2_body}}) {
+    BOOST_TEST_CONTEXT("version " << version) {
+      write_file_atomic(file.string(), framed(body, version));
+      Trainer old(*env, o);
+      old.load_checkpoint(dir.string());
+      BOOST_TEST(old.summary().episodes == t.summary().episodes);
+      BOOST_TEST(old.summary().reanalysed_searches == 0);
+      BOOST_TEST(std::isnan(old.summary().final_eval_mean_return));
+      BOOST_TEST(!old.summary().kept_at_env_steps.has_value());
+      BOOST_TEST(old.replay().reanalyse_cursor() == 0u);
+      old.save_checkpoint(dir.string());
+      BOOST_TEST((read_text_file(file.string()) == v4));
+    }
+  }
   fs::remove_all(dir);
 }
 
@@ -232,7 +249,8 @@ BOOST_AUTO_TEST_CASE(a_loaded_checkpoint_saves_the_same_bytes) {
   TrainerOptions o = tiny_options();
   o.max_env_steps = 150;
   o.reanalyse_fraction = 0.5;
-  o.solve_threshold = 10.0;  // likely solved, so the optional fields are set too
+  o.target_network_interval = 5;  // its weights are written too
+  o.solve_threshold = 10.0;       // likely solved, so the optional fields are set too
   const fs::path first = temp_dir("resave_first");
   const fs::path second = temp_dir("resave_second");
   {

@@ -303,6 +303,55 @@ BOOST_AUTO_TEST_CASE(prioritised_replay_changes_the_run) {
   BOOST_TEST(plain.summary().reanalysed_targets == 0);
 }
 
+BOOST_AUTO_TEST_CASE(a_target_network_bootstraps_the_reanalysed_targets) {
+  // [replay] target_network_interval: the reanalysed value targets bootstrap
+  // from a copy refreshed every N training steps. N = 1 is the current
+  // network exactly; N = 7 gives a run of its own that resumes exactly (its
+  // copy is in the checkpoint), and a trainer without it
+  // refuses its checkpoint, naming the key.
+  const auto env = cartpole();
+  TrainerOptions o = tiny_options();
+  o.max_env_steps = 150;
+  o.reanalyse_fraction = 1.0;
+  Trainer current(*env, o);
+  current.run();
+  TrainerOptions every = o;
+  every.target_network_interval = 1;
+  Trainer copied(*env, every);
+  copied.run();
+  BOOST_TEST((copied.networks().all_parameters() - current.networks().all_parameters()).norm() ==
+             0.0);
+  BOOST_TEST(copied.summary().reanalysed_targets == current.summary().reanalysed_targets);
+  TrainerOptions lagged = o;
+  lagged.target_network_interval = 7;
+  Trainer target(*env, lagged);
+  target.run();
+  BOOST_TEST((target.networks().all_parameters() - current.networks().all_parameters()).norm() >
+             0.0);
+  const fs::path dir = temp_dir("target_network");
+  check_exact_resume(*env, lagged, dir, [](const Trainer&, const Trainer&) {});
+  const std::string mismatch = load_error(*env, o, dir);
+  BOOST_TEST(mismatch.find("replay.target_network_interval") != std::string::npos, mismatch);
+  fs::remove_all(dir);
+
+  // Configuration: read as given, refused out of range or without reanalyse.
+  BOOST_TEST(parse_trainer_config("[replay]\nreanalyse_fraction = 0.5\ntarget_network_interval = "
+                                  "200\n",
+                                  "c.toml", "cartpole")
+                 .target_network_interval == 200);
+  const std::string range = error_of([] {
+    parse_trainer_config("[replay]\nreanalyse_fraction = 1\ntarget_network_interval = -3\n",
+                         "c.toml", "cartpole");
+  });
+  BOOST_TEST(range.find("replay.target_network_interval") != std::string::npos, range);
+  TrainerOptions alone = tiny_options();
+  alone.target_network_interval = 50;
+  const std::string needs = error_of([&] { Trainer t(*env, alone); });
+  BOOST_TEST(
+      needs.find("target_network_interval = 50 needs reanalyse_fraction > 0") != std::string::npos,
+      needs);
+}
+
 BOOST_AUTO_TEST_CASE(the_consistency_term_trains_and_is_part_of_the_configuration) {
   // [train] consistency_loss_weight reaches the learner: the run differs from
   // the default one, it resumes exactly, and

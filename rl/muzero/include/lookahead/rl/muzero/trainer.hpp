@@ -76,6 +76,14 @@ struct TrainerOptions {
   /// rebootstrapped from the current network's prediction instead of the
   /// stored search values (reanalyse_value_targets in training.hpp).
   double reanalyse_fraction = 0.0;
+  /// Target network for those bootstraps, 0..kMaxTargetNetworkInterval
+  /// training steps (0: the current network): the reanalysed value targets
+  /// bootstrap from a copy of the weights taken before every training step
+  /// whose index (learner steps so far) is a multiple of this interval, as
+  /// DQN's and EfficientZero's target networks do. 1 is the current network
+  /// exactly. Needs reanalyse_fraction > 0 (an Error otherwise: it would
+  /// change nothing). The copy is part of a checkpoint.
+  std::int64_t target_network_interval = 0;
   /// Full reanalyse (MuZero Reanalyse), in [0, kMaxReanalyseRate] (0: off):
   /// stored positions searched again with the current network, per
   /// environment step. Before each round's training, the positions due
@@ -172,6 +180,8 @@ struct TrainerOptions {
 /// The largest TrainerOptions::reanalyse_search_rate and reanalyse_simulations.
 inline constexpr double kMaxReanalyseRate = 64.0;
 inline constexpr int kMaxReanalyseSimulations = 100000;
+/// The largest TrainerOptions::target_network_interval.
+inline constexpr std::int64_t kMaxTargetNetworkInterval = 1000000;
 /// Positions a full reanalyse searches together (one batched search).
 inline constexpr int kReanalyseBatch = 64;
 
@@ -418,6 +428,10 @@ class Trainer {
   std::vector<DiagnosticsRow> diagnostics_;
   std::int64_t next_eval_at_ = 0;
   Vec kept_parameters_;  // keep_best: the best evaluation's weights (empty before one)
+  // target_network_interval > 0: the weights of the last copy (empty before
+  // the first training step) and a network holding them.
+  Vec target_parameters_;
+  std::unique_ptr<MuZeroNetworks> target_networks_;
   ProgressCallback progress_;
   RoundPlayer round_player_;
 };
