@@ -335,7 +335,9 @@ void Trainer::save_checkpoint(const std::string& dir) const {
   write_log(w, log_);
   w.u32(kept_parameters_.size() > 0 ? 1 : 0);
   w.vec(kept_parameters_);
-  w.vec(target_parameters_);
+  // The copy exactly when one was taken (a training step ran); empty otherwise.
+  w.vec(target_networks_ && summary_.training_steps > 0 ? target_networks_->all_parameters()
+                                                        : Vec());
   w.set_u64_at(kLengthOffset, w.size() + kChecksumBytes);
   w.append_checksum();
   // The checkpoint and its log replace their predecessors together, or
@@ -429,9 +431,7 @@ void Trainer::load_checkpoint(const std::string& dir) {
   next_eval_at_ = next_eval;
   log_ = std::move(log);
   kept_parameters_ = std::move(kept);
-  target_parameters_ = std::move(target);
-  if (target_networks_ && target_parameters_.size() > 0)
-    target_networks_->set_all_parameters(target_parameters_);
+  if (target.size() > 0) target_networks_->set_all_parameters(target);
 }
 
 }  // namespace lookahead::muzero

@@ -326,10 +326,8 @@ void Trainer::train_until_ratio(LogRow& row) {
     if (reanalysed > 0) {
       MuZeroNetworks* bootstrap = &networks_;
       if (target_networks_) {
-        if (learner_.steps() % options_.target_network_interval == 0) {
-          target_parameters_ = networks_.all_parameters();
-          target_networks_->set_all_parameters(target_parameters_);
-        }
+        if (learner_.steps() % options_.target_network_interval == 0)
+          target_networks_->set_all_parameters(networks_.all_parameters());
         bootstrap = target_networks_.get();
       }
       summary_.reanalysed_targets +=

@@ -428,9 +428,8 @@ class Trainer {
   std::vector<DiagnosticsRow> diagnostics_;
   std::int64_t next_eval_at_ = 0;
   Vec kept_parameters_;  // keep_best: the best evaluation's weights (empty before one)
-  // target_network_interval > 0: the weights of the last copy (empty before
-  // the first training step) and a network holding them.
-  Vec target_parameters_;
+  // target_network_interval > 0: the network holding the last copy (taken at
+  // the first training step, so the initial weights until then).
   std::unique_ptr<MuZeroNetworks> target_networks_;
   ProgressCallback progress_;
   RoundPlayer round_player_;
