@@ -7,6 +7,7 @@ lookahead_add_test(test_rl_muzero
     test_agent.cpp
     test_trainer.cpp
     test_checkpoint.cpp
+    test_reanalyse.cpp
     test_selfplay.cpp
   LIBS lookahead::rl_muzero)
 
