@@ -52,6 +52,7 @@ double DepthSearch::best_below(SearchModel& model, StateHandle state, double val
 }
 
 SearchResult DepthSearch::run_fresh(SearchModel& model) {
+  require_deterministic(model, "the naive depth search");
   // scratch_[level] holds a child at that level; the root is the base's.
   scratch_.resize(static_cast<std::size_t>(options_.depth) + 1);
   const Inference& root = root_inference();

@@ -282,6 +282,7 @@ void GumbelSearch::back_up(double value, int simulation) {
 }
 
 SearchResult GumbelSearch::run_fresh(SearchModel& model) {
+  require_deterministic(model, "the Gumbel search");
   if (!start(root_inference(), model.num_actions())) return finish();
   for (int s = 0; s < options_.simulations; ++s) {
     if (select(s)) {
@@ -442,6 +443,7 @@ struct BatchedGumbel::Steps {
 };
 
 std::vector<SearchResult> BatchedGumbel::run(SearchModel& model) {
+  require_deterministic(model, "the Gumbel search");
   const int b = model.num_actions();
   if (b < 1) throw make_error(model.name(), ": num_actions() = ", b);
   live_.assign(searches_.size(), 0);

@@ -10,7 +10,9 @@ bool PriorTree::advance(int action) {
     return false;
   }
   const int kept = nodes_[0].first_child + action;
-  if (nodes_[static_cast<std::size_t>(kept)].state < 0) {
+  // An afterstate is no root: which outcome happened is the environment's.
+  if (nodes_[static_cast<std::size_t>(kept)].state < 0 ||
+      nodes_[static_cast<std::size_t>(kept)].chance) {
     nodes_.clear();
     return false;
   }
@@ -25,7 +27,8 @@ bool PriorTree::advance(int action) {
     const int old_first = nodes_[static_cast<std::size_t>(queue_[i])].first_child;
     if (old_first < 0) continue;
     scratch_[i].first_child = static_cast<int>(scratch_.size());
-    for (int a = 0; a < num_actions_; ++a) {
+    const int count = children(scratch_[i]);
+    for (int a = 0; a < count; ++a) {
       queue_.push_back(old_first + a);
       scratch_.push_back(nodes_[static_cast<std::size_t>(old_first + a)]);
     }

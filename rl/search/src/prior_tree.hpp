@@ -8,6 +8,14 @@
 // backup() — so a batched search can evaluate the leaves of many trees in one
 // call. advance() keeps the subtree of one root child as the next root.
 // After the pool has grown to a search's size, nothing here allocates.
+//
+// A stochastic model's afterstates are chance nodes (Stochastic MuZero):
+// their children are the model's outcomes, chosen by the tree itself (the
+// outcome with the largest σ(c) / (N(c) + 1), quasi-random sampling that
+// keeps the visit shares close to σ) whatever rule the search applies at
+// decision nodes; the edge into an afterstate carries no reward and no
+// discount (Q(s, a) is the afterstate's value), the edge out of it the
+// outcome's reward and γ. advance() does not keep an afterstate as a root.
 
 #include <algorithm>
 #include <cstddef>
@@ -27,6 +35,7 @@ struct PriorNode {
   double prior = 0.0;
   double raw_value = 0.0;  // the model's value of this state (v̂ of Gumbel's mixed value)
   bool terminal = false;
+  bool chance = false;  // an afterstate: its children are outcomes
   double value() const { return visits > 0 ? value_sum / static_cast<double>(visits) : 0.0; }
 };
 
@@ -37,8 +46,9 @@ class PriorTree {
   /// the pool node by node. `min_range` is the min-max denominator's floor
   /// (MinMaxStats::set_min_range).
   void reset(const Inference& root, int num_actions, int max_tree_depth, double discount,
-             double min_range, std::size_t capacity_hint) {
+             double min_range, std::size_t capacity_hint, int num_outcomes = 0) {
     num_actions_ = num_actions;
+    num_outcomes_ = num_outcomes;
     max_tree_depth_ = max_tree_depth;
     discount_ = discount;
     if (nodes_.capacity() < capacity_hint) nodes_.reserve(capacity_hint);
@@ -73,8 +83,13 @@ class PriorTree {
   const MinMaxStats& min_max() const { return min_max_; }
   int max_depth() const { return max_depth_; }
   double discount() const { return discount_; }
-  /// Q of a visited child as its parent sees it: r + γ·V.
-  double q(const PriorNode& n) const { return n.reward + discount_ * n.value(); }
+  /// Q of a visited child as its parent sees it: r + γ·V (V for an afterstate).
+  double q(const PriorNode& n) const {
+    return n.chance ? n.value() : n.reward + discount_ * n.value();
+  }
+  /// The children of `n`: outcomes for a chance node, else actions.
+  int children(const PriorNode& n) const { return n.chance ? num_outcomes_ : num_actions_; }
+  int num_outcomes() const { return num_outcomes_; }
 
   /// Selection: from the root through nodes that have children, choosing
   /// select(node) at each; stops at the first node without children.
@@ -85,7 +100,7 @@ class PriorTree {
     path_.push_back(0);
     int n = 0;
     while (nodes_[static_cast<std::size_t>(n)].first_child >= 0) {
-      const int a = select(n);
+      const int a = nodes_[static_cast<std::size_t>(n)].chance ? select_outcome(n) : select(n);
       n = nodes_[static_cast<std::size_t>(n)].first_child + a;
       path_.push_back(n);
       actions_.push_back(a);
@@ -117,12 +132,19 @@ class PriorTree {
 
   /// Backup: each node on the path gets the return from its own state; its
   /// Q as its parent sees it, r + γ·V, widens the tree's min-max range.
+  /// The range grows with the Q that decision nodes compare, so a decision
+  /// node below a chance node does not add to it.
   void backup(double value) {
     for (std::size_t i = path_.size(); i-- > 0;) {
       PriorNode& n = nodes_[static_cast<std::size_t>(path_[i])];
       n.value_sum += value;
       ++n.visits;
-      min_max_.update(n.reward + discount_ * n.value());
+      if (n.chance) {  // Q(s, a) = V(afterstate): the value goes up unchanged
+        min_max_.update(n.value());
+        continue;
+      }
+      if (i == 0 || !nodes_[static_cast<std::size_t>(path_[i - 1])].chance)
+        min_max_.update(n.reward + discount_ * n.value());
       value = n.reward + discount_ * value;
     }
   }
@@ -134,17 +156,37 @@ class PriorTree {
     n.state = inference.state;
     n.reward = inference.reward;
     n.terminal = inference.terminal;
+    n.chance = inference.chance;
     n.raw_value = n.terminal ? 0.0 : inference.value;
     if (n.terminal || depth >= max_tree_depth_) return;
+    const int count = n.chance ? num_outcomes_ : num_actions_;
     const int first = static_cast<int>(nodes_.size());
     nodes_[static_cast<std::size_t>(node)].first_child = first;
-    nodes_.resize(nodes_.size() + static_cast<std::size_t>(num_actions_));
-    for (int a = 0; a < num_actions_; ++a)
+    nodes_.resize(nodes_.size() + static_cast<std::size_t>(count));
+    for (int a = 0; a < count; ++a)
       nodes_[static_cast<std::size_t>(first + a)].prior =
           inference.prior[static_cast<std::size_t>(a)];
   }
 
+  // Quasi-random sampling at a chance node: argmax σ(c) / (N(c) + 1), the
+  // first on ties (no random draw, so a search's draws do not depend on it).
+  int select_outcome(int node) const {
+    const int first = nodes_[static_cast<std::size_t>(node)].first_child;
+    int best = 0;
+    double best_score = -1.0;
+    for (int c = 0; c < num_outcomes_; ++c) {
+      const PriorNode& o = nodes_[static_cast<std::size_t>(first + c)];
+      const double score = o.prior / (1.0 + static_cast<double>(o.visits));
+      if (score > best_score) {
+        best_score = score;
+        best = c;
+      }
+    }
+    return best;
+  }
+
   int num_actions_ = 0;
+  int num_outcomes_ = 0;
   int max_tree_depth_ = 1;
   double discount_ = 1.0;
   std::vector<PriorNode> nodes_;

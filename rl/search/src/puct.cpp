@@ -88,7 +88,7 @@ SearchResult Puct::run(SearchModel& model, bool reused) {
   if (reused) {
     core_->start_reused();
   } else {
-    core_->start_fresh(model.num_actions(), root_inference());
+    core_->start_fresh(model.num_actions(), root_inference(), model.num_chance_outcomes());
   }
   kept_for_ = &model;
   if (!core_->searchable()) return core_->result();
@@ -116,8 +116,10 @@ SearchResult Puct::run(SearchModel& model, bool reused) {
 }
 
 TreeShape Puct::tree_shape() const {
-  return detail::shape_of_pool(core_->tree().nodes(), core_->tree().num_actions(),
-                               [](const detail::PriorNode& n) { return n.state >= 0; });
+  const detail::PriorTree& tree = core_->tree();
+  return detail::shape_of_pool(
+      tree.nodes(), tree.num_actions(), [](const detail::PriorNode& n) { return n.state >= 0; },
+      [&tree](const detail::PriorNode& n) { return tree.children(n); });
 }
 
 BatchedPuct::BatchedPuct(std::vector<PuctOptions> options)
@@ -175,7 +177,7 @@ std::vector<SearchResult> BatchedPuct::run(SearchModel& model) {
   int most = 0;
   for (std::size_t i = 0; i < cores_.size(); ++i) {
     check_inference(model, buffers_->inferences[i]);
-    cores_[i]->start_fresh(b, buffers_->inferences[i]);
+    cores_[i]->start_fresh(b, buffers_->inferences[i], model.num_chance_outcomes());
     most = std::max(most, cores_[i]->options().simulations);
   }
   PuctSteps steps{cores_};

@@ -6,11 +6,13 @@
 // B cores and evaluates their leaves in one batched call. Both therefore make
 // the same random draws in the same order, so their results are identical.
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
 #include <vector>
 
+#include <lookahead/dynamics/error.hpp>
 #include <lookahead/dynamics/random.hpp>
 #include <lookahead/rl/search/puct.hpp>
 #include <lookahead/rl/search/sampling.hpp>
@@ -27,12 +29,15 @@ class PuctCore {
   PriorTree& tree() { return tree_; }
   const PriorTree& tree() const { return tree_; }
 
-  /// A new tree from the root's (checked) inference.
-  void start_fresh(int num_actions, const Inference& root) {
+  /// A new tree from the root's (checked) inference; `num_outcomes` is the
+  /// model's num_chance_outcomes() (0: a deterministic model).
+  void start_fresh(int num_actions, const Inference& root, int num_outcomes = 0) {
+    if (root.chance) throw make_error("pUCT: the root inference is a chance node");
     tree_.reset(root, num_actions, options_.max_tree_depth, options_.discount,
                 options_.min_max_range,
                 1 + static_cast<std::size_t>(options_.simulations + 1) *
-                        static_cast<std::size_t>(num_actions));
+                        static_cast<std::size_t>(std::max(num_actions, num_outcomes)),
+                num_outcomes);
     root_model_value_ = root.value;
     root_prior_ = root.prior;
     start_root();

@@ -53,10 +53,19 @@ void check_inference(const SearchModel& model, Inference& inference) {
     throw make_error(model.name(), ": reward = ", inference.reward, " is not finite");
   if (!std::isfinite(inference.value))
     throw make_error(model.name(), ": value = ", inference.value, " is not finite");
-  const auto n = static_cast<std::size_t>(model.num_actions());
+  if (inference.chance) {
+    if (model.num_chance_outcomes() < 1)
+      throw make_error(model.name(), ": a chance node from a model without chance outcomes");
+    if (inference.reward != 0.0 || inference.terminal)
+      throw make_error(model.name(), ": a chance node has reward ", inference.reward,
+                       inference.terminal ? " and is terminal" : "",
+                       " (an afterstate has neither: the outcome's transition carries them)");
+  }
+  const auto n = static_cast<std::size_t>(inference.chance ? model.num_chance_outcomes()
+                                                           : model.num_actions());
   if (inference.prior.size() != n)
-    throw make_error(model.name(), ": prior has ", inference.prior.size(), " entries, expected ",
-                     n);
+    throw make_error(model.name(), ": ", inference.chance ? "chance distribution" : "prior",
+                     " has ", inference.prior.size(), " entries, expected ", n);
   double sum = 0.0;
   for (std::size_t a = 0; a < n; ++a) {
     const double p = inference.prior[a];
@@ -69,6 +78,13 @@ void check_inference(const SearchModel& model, Inference& inference) {
   // formula assumes a distribution, so renormalise rather than reject.
   if (sum != 1.0)
     for (double& p : inference.prior) p /= sum;
+}
+
+void require_deterministic(const SearchModel& model, const char* search) {
+  if (model.num_chance_outcomes() > 0)
+    throw make_error(search, " plans over deterministic models only; ", model.name(), " has ",
+                     model.num_chance_outcomes(),
+                     " chance outcomes per afterstate (pUCT searches chance nodes)");
 }
 
 }  // namespace lookahead::search

@@ -24,8 +24,12 @@ inline long long full_width_nodes(int b, int depth) {
   return total;
 }
 
-template <class Node, class Evaluated>
-TreeShape shape_of_pool(const std::vector<Node>& nodes, int num_actions, Evaluated evaluated) {
+// children(n): how many children node n has at first_child (a chance node's
+// outcomes may differ in number from the actions); full-width counts use
+// num_actions.
+template <class Node, class Evaluated, class Children>
+TreeShape shape_of_pool(const std::vector<Node>& nodes, int num_actions, Evaluated evaluated,
+                        Children children) {
   TreeShape shape;
   if (nodes.empty() || num_actions < 1) return shape;
   std::vector<int> depth(nodes.size(), 0);
@@ -41,7 +45,7 @@ TreeShape shape_of_pool(const std::vector<Node>& nodes, int num_actions, Evaluat
     shape.visits_per_depth[d] += n.visits;
     ++shape.nodes;
     if (n.first_child >= 0)
-      for (int a = 0; a < num_actions; ++a)
+      for (int a = 0, count = children(n); a < count; ++a)
         depth[static_cast<std::size_t>(n.first_child + a)] = depth[i] + 1;
   }
   shape.max_depth = std::max(0, static_cast<int>(shape.nodes_per_depth.size()) - 1);
@@ -63,6 +67,12 @@ TreeShape shape_of_pool(const std::vector<Node>& nodes, int num_actions, Evaluat
     if (total > 0) shape.best_action_visit_share = static_cast<double>(best_visits) / total;
   }
   return shape;
+}
+
+template <class Node, class Evaluated>
+TreeShape shape_of_pool(const std::vector<Node>& nodes, int num_actions, Evaluated evaluated) {
+  return shape_of_pool(nodes, num_actions, evaluated,
+                       [num_actions](const Node&) { return num_actions; });
 }
 
 }  // namespace lookahead::search::detail

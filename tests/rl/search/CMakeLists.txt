@@ -8,6 +8,7 @@ lookahead_add_test(test_rl_search
     test_depth_search.cpp
     test_search_statistics.cpp
     test_prior_tree.cpp
+    test_chance_nodes.cpp
     test_pendulum_inputs.cpp
   LIBS lookahead::rl_search)
 # UCT holding CartPole for 500 steps on five seeds takes about 20 s in a

@@ -6,6 +6,13 @@
 /// the reward, the next state, whether the episode ended there, its value and
 /// its prior. A true simulator with rollouts (SimulatorModel) and a learned
 /// MuZero model both implement it.
+///
+/// A stochastic model (Stochastic MuZero, Antonoglou et al. 2022) answers
+/// recurrent_inference(state, action) with an *afterstate*, a chance node:
+/// Inference::chance is set, `prior` is the distribution σ over the model's
+/// num_chance_outcomes() outcomes and `value` is Q(state, action); the
+/// afterstate's recurrent_inference(afterstate, outcome) is then the decision
+/// state the outcome leads to, with the transition's reward.
 
 #include <cstdint>
 #include <span>
@@ -32,8 +39,12 @@ struct Inference {
   bool terminal = false;
   /// Estimate of the discounted return from `state` onwards.
   double value = 0.0;
-  /// Policy prior over the num_actions() actions (non-negative, sums to 1).
+  /// Policy prior over the num_actions() actions (non-negative, sums to 1);
+  /// for a chance node the outcome distribution over num_chance_outcomes().
   std::vector<double> prior;
+  /// `state` is an afterstate (only from a model with num_chance_outcomes()
+  /// > 0): its reward is 0, it is not terminal, and its children are outcomes.
+  bool chance = false;
 };
 
 /// The model a search plans with. Not thread-safe: one model per search thread.
@@ -43,8 +54,11 @@ class SearchModel {
 
   /// For messages, e.g. "SimulatorModel(CartPole-v1)".
   virtual std::string name() const = 0;
-  /// Size of the discrete action set; every prior has this length.
+  /// Size of the discrete action set; every decision prior has this length.
   virtual int num_actions() const = 0;
+  /// Outcomes of a chance node (0, the default: a deterministic model, whose
+  /// inferences are never chance nodes).
+  virtual int num_chance_outcomes() const { return 0; }
   /// Forgets every state of the previous search; a search calls it first.
   virtual void begin_search() = 0;
   /// Root inference from the acting environment. The default reads only the
@@ -83,8 +97,15 @@ class SearchModel {
 };
 
 /// Throws Error naming `model` when an inference is malformed: a non-finite
-/// reward or value, or a prior of the wrong size, with a negative or
-/// non-finite entry, or summing to 0. Renormalises the prior to sum 1.
+/// reward or value, or a prior of the wrong size (num_actions(), or
+/// num_chance_outcomes() for a chance node), with a negative or non-finite
+/// entry, or summing to 0; a chance node from a deterministic model, or one
+/// with a reward or marked terminal. Renormalises the prior to sum 1.
 void check_inference(const SearchModel& model, Inference& inference);
+
+/// Throws Error when `model` has chance outcomes: `search` (e.g. "Gumbel")
+/// plans over deterministic models only, and pUCT is the search that
+/// handles chance nodes.
+void require_deterministic(const SearchModel& model, const char* search);
 
 }  // namespace lookahead::search
