@@ -79,6 +79,9 @@ void MuZeroNetworksOptions::validate() const {
     throw make_error("MuZeroNetworksOptions: reward_support = ", reward_support, " must be >= 0");
   if (!(support_epsilon > 0.0))
     throw make_error("MuZeroNetworksOptions: support_epsilon = ", support_epsilon, " must be > 0");
+  if (chance_outcomes < 0 || chance_outcomes > kMaxChanceOutcomes)
+    throw make_error("MuZeroNetworksOptions: chance_outcomes = ", chance_outcomes,
+                     " must be in [0, ", kMaxChanceOutcomes, "] (0: deterministic dynamics)");
 }
 
 Mat min_max_scale(const Eigen::Ref<const Mat>& x) {
@@ -121,12 +124,22 @@ MuZeroNetworks::MuZeroNetworks(MuZeroNetworksOptions options)
     : options_(std::move(options)),
       representation_(build(options_, options_.observation_size, options_.representation_hidden,
                             options_.latent_size, 0)),
-      dynamics_(build(options_, options_.latent_size + options_.num_actions,
-                      options_.dynamics_hidden,
-                      options_.latent_size + head_rows(options_.reward_support), 1)),
+      dynamics_(build(
+          options_,
+          options_.latent_size +
+              (options_.chance_outcomes > 0 ? options_.chance_outcomes : options_.num_actions),
+          options_.dynamics_hidden, options_.latent_size + head_rows(options_.reward_support), 1)),
       prediction_(build(options_, options_.latent_size, options_.prediction_hidden,
                         options_.num_actions + head_rows(options_.value_support), 2)),
-      engine_(make_engine(nn::Precision::Float64).release()) {}
+      engine_(make_engine(nn::Precision::Float64).release()) {
+  if (options_.chance_outcomes == 0) return;
+  const int c = options_.chance_outcomes;
+  afterstate_dynamics_ = build(options_, options_.latent_size + options_.num_actions,
+                               options_.dynamics_hidden, options_.latent_size, 3);
+  afterstate_prediction_ = build(options_, options_.latent_size, options_.prediction_hidden,
+                                 c + head_rows(options_.value_support), 4);
+  encoder_ = build(options_, 2 * options_.observation_size, options_.representation_hidden, c, 5);
+}
 
 int MuZeroNetworks::value_outputs() const {
   return head_rows(options_.value_support);
@@ -167,8 +180,119 @@ Mat MuZeroNetworks::dynamics_input(const Eigen::Ref<const Mat>& latents,
 
 MuZeroNetworks::DynamicsOutput MuZeroNetworks::dynamics(const Eigen::Ref<const Mat>& latents,
                                                         const Eigen::VectorXi& actions) {
+  if (stochastic())
+    throw make_error("MuZeroNetworks: dynamics() of a stochastic model (chance_outcomes = ",
+                     options_.chance_outcomes,
+                     "): its step is afterstate() then chance_dynamics()");
   const Mat& out = dynamics_.forward(dynamics_input(latents, actions));
   return {out.bottomRows(reward_outputs()), min_max_scale(out.topRows(options_.latent_size))};
+}
+
+Mat MuZeroNetworks::afterstate(const Eigen::Ref<const Mat>& latents,
+                               const Eigen::VectorXi& actions) {
+  return min_max_scale(afterstate_dynamics().forward(dynamics_input(latents, actions)));
+}
+
+MuZeroNetworks::AfterstateOutput MuZeroNetworks::predict_afterstate(
+    const Eigen::Ref<const Mat>& afterstates) {
+  const Mat& out = afterstate_prediction().forward(afterstates);
+  return {out.topRows(options_.chance_outcomes), out.bottomRows(value_outputs())};
+}
+
+Mat MuZeroNetworks::chance_input(const Eigen::Ref<const Mat>& afterstates,
+                                 const Eigen::Ref<const Mat>& outcomes) const {
+  if (!stochastic()) throw make_error("MuZeroNetworks: chance_input() of a deterministic model");
+  if (afterstates.rows() != options_.latent_size || outcomes.rows() != options_.chance_outcomes ||
+      outcomes.cols() != afterstates.cols())
+    throw make_error("MuZeroNetworks: chance_input of ", afterstates.rows(), " x ",
+                     afterstates.cols(), " afterstates and ", outcomes.rows(), " x ",
+                     outcomes.cols(), " outcomes (expected ", options_.latent_size, " and ",
+                     options_.chance_outcomes, " rows, equal columns)");
+  Mat in(options_.latent_size + options_.chance_outcomes, afterstates.cols());
+  in.topRows(options_.latent_size) = afterstates;
+  in.bottomRows(options_.chance_outcomes) = outcomes;
+  return in;
+}
+
+MuZeroNetworks::DynamicsOutput MuZeroNetworks::chance_dynamics(
+    const Eigen::Ref<const Mat>& afterstates, const Eigen::VectorXi& outcomes) {
+  if (outcomes.size() != afterstates.cols())
+    throw make_error("MuZeroNetworks: ", outcomes.size(), " outcomes for ", afterstates.cols(),
+                     " afterstates");
+  Mat codes = Mat::Zero(options_.chance_outcomes, afterstates.cols());
+  for (Eigen::Index b = 0; b < outcomes.size(); ++b) {
+    if (outcomes(b) < 0 || outcomes(b) >= options_.chance_outcomes)
+      throw make_error("MuZeroNetworks: outcome ", outcomes(b), " outside [0, ",
+                       options_.chance_outcomes, ")");
+    codes(outcomes(b), b) = 1.0;
+  }
+  const Mat& out = dynamics_.forward(chance_input(afterstates, codes));
+  return {out.bottomRows(reward_outputs()), min_max_scale(out.topRows(options_.latent_size))};
+}
+
+Mat MuZeroNetworks::encoder_logits(const Eigen::Ref<const Mat>& transitions) {
+  return encoder().forward(transitions);
+}
+
+Eigen::VectorXi MuZeroNetworks::encode(const Eigen::Ref<const Mat>& transitions) {
+  const Mat logits = encoder_logits(transitions);
+  Eigen::VectorXi codes(logits.cols());
+  for (Eigen::Index b = 0; b < logits.cols(); ++b) {
+    Eigen::Index best = 0;
+    logits.col(b).maxCoeff(&best);
+    codes(b) = static_cast<int>(best);
+  }
+  return codes;
+}
+
+namespace {
+
+template <class Net>
+auto& present(Net& net, const char* which) {
+  if (!net) throw make_error("MuZeroNetworks: no ", which, " network (chance_outcomes = 0)");
+  return *net;
+}
+
+}  // namespace
+
+nn::Mlp& MuZeroNetworks::afterstate_dynamics() {
+  return present(afterstate_dynamics_, "afterstate dynamics");
+}
+nn::Mlp& MuZeroNetworks::afterstate_prediction() {
+  return present(afterstate_prediction_, "afterstate prediction");
+}
+nn::Mlp& MuZeroNetworks::encoder() {
+  return present(encoder_, "encoder");
+}
+const nn::Mlp& MuZeroNetworks::afterstate_dynamics() const {
+  return present(afterstate_dynamics_, "afterstate dynamics");
+}
+const nn::Mlp& MuZeroNetworks::afterstate_prediction() const {
+  return present(afterstate_prediction_, "afterstate prediction");
+}
+const nn::Mlp& MuZeroNetworks::encoder() const {
+  return present(encoder_, "encoder");
+}
+
+std::vector<nn::Mlp*> MuZeroNetworks::parts() {
+  std::vector<nn::Mlp*> p{&representation_, &dynamics_, &prediction_};
+  if (stochastic())
+    p.insert(p.end(), {&*afterstate_dynamics_, &*afterstate_prediction_, &*encoder_});
+  return p;
+}
+
+std::vector<const nn::Mlp*> MuZeroNetworks::parts() const {
+  std::vector<const nn::Mlp*> p{&representation_, &dynamics_, &prediction_};
+  if (stochastic())
+    p.insert(p.end(), {&*afterstate_dynamics_, &*afterstate_prediction_, &*encoder_});
+  return p;
+}
+
+const char* MuZeroNetworks::part_name(std::size_t index) {
+  static const char* const names[] = {
+      "representation",        "dynamics", "prediction", "afterstate dynamics",
+      "afterstate prediction", "encoder"};
+  return index < std::size(names) ? names[index] : "unknown";
 }
 
 MuZeroNetworks::PredictionOutput MuZeroNetworks::predict(const Eigen::Ref<const Mat>& latents) {
@@ -187,25 +311,30 @@ Vec MuZeroNetworks::decode_reward(const Eigen::Ref<const Mat>& reward_output) co
 }
 
 Eigen::Index MuZeroNetworks::num_parameters() const {
-  return representation_.num_parameters() + dynamics_.num_parameters() +
-         prediction_.num_parameters();
+  Eigen::Index n = 0;
+  for (const nn::Mlp* p : parts()) n += p->num_parameters();
+  return n;
 }
 
 Vec MuZeroNetworks::all_parameters() const {
-  Vec p(num_parameters());
-  p << representation_.parameters(), dynamics_.parameters(), prediction_.parameters();
-  return p;
+  Vec v(num_parameters());
+  Eigen::Index at = 0;
+  for (const nn::Mlp* p : parts()) {
+    v.segment(at, p->num_parameters()) = p->parameters();
+    at += p->num_parameters();
+  }
+  return v;
 }
 
 void MuZeroNetworks::set_all_parameters(const Eigen::Ref<const Vec>& values) {
   if (values.size() != num_parameters())
     throw make_error("MuZeroNetworks: ", values.size(), " parameters given, expected ",
                      num_parameters());
-  const Eigen::Index nh = representation_.num_parameters();
-  const Eigen::Index ng = dynamics_.num_parameters();
-  representation_.set_parameters(values.head(nh));
-  dynamics_.set_parameters(values.segment(nh, ng));
-  prediction_.set_parameters(values.tail(prediction_.num_parameters()));
+  Eigen::Index at = 0;
+  for (nn::Mlp* p : parts()) {
+    p->set_parameters(values.segment(at, p->num_parameters()));
+    at += p->num_parameters();
+  }
 }
 
 std::string MuZeroNetworks::name() const {
@@ -274,6 +403,10 @@ class Engine final : public detail::SearchEngine {
 
   void recurrent(const MuZeroNetworks& net, std::span<const search::StateHandle> states,
                  std::span<const int> actions, std::span<search::Inference> out) override {
+    if (net.stochastic()) {
+      stochastic_recurrent(net, states, actions, out);
+      return;
+    }
     const auto batch = static_cast<Eigen::Index>(states.size());
     const Eigen::Index latent = net.latent_size();
     input_.resize(latent + net.num_actions(), batch);
@@ -297,6 +430,84 @@ class Engine final : public detail::SearchEngine {
   }
 
  private:
+  // A stochastic model's leaves: decision states go through φ and ψ to
+  // afterstates (chance nodes), afterstates through g and f to decision
+  // states; each group in one batch, afterstates first.
+  void stochastic_recurrent(const MuZeroNetworks& net, std::span<const search::StateHandle> states,
+                            std::span<const int> actions, std::span<search::Inference> out) {
+    const Eigen::Index latent = net.latent_size();
+    const int num_actions = net.num_actions();
+    const int outcomes = net.num_chance_outcomes();
+    decisions_.clear();
+    afterstates_.clear();
+    for (std::size_t i = 0; i < states.size(); ++i) {
+      const search::StateHandle s = states[i];
+      if (s < 0 || s >= used_)
+        throw make_error(net.name(), ": state ", s, " is not in this search (", used_, " states)");
+      const bool after = afterstate_[static_cast<std::size_t>(s)] != 0;
+      const int limit = after ? outcomes : num_actions;
+      if (actions[i] < 0 || actions[i] >= limit)
+        throw make_error("MuZeroNetworks: ", after ? "outcome " : "action ", actions[i],
+                         " outside [0, ", limit, ")");
+      (after ? afterstates_ : decisions_).push_back(i);
+    }
+    const auto gather = [&](const std::vector<std::size_t>& group, int width) {
+      input_.resize(latent + width, static_cast<Eigen::Index>(group.size()));
+      input_.bottomRows(width).setZero();
+      for (std::size_t j = 0; j < group.size(); ++j) {
+        const auto b = static_cast<Eigen::Index>(j);
+        input_.col(b).head(latent) = arena_.col(states[group[j]]);
+        input_(latent + actions[group[j]], b) = S(1);
+      }
+    };
+    if (!decisions_.empty()) {
+      gather(decisions_, num_actions);
+      scale(phi_.evaluate(net.afterstate_dynamics(), input_), latents_);
+      const Matrix& p = psi_.evaluate(net.afterstate_prediction(), latents_);
+      reserve(latents_.cols());
+      for (std::size_t j = 0; j < decisions_.size(); ++j) {
+        const auto b = static_cast<Eigen::Index>(j);
+        search::Inference& o = out[decisions_[j]];
+        o.state = store(latents_.col(b), true);
+        o.reward = 0.0;
+        o.terminal = false;
+        o.chance = true;
+        o.value = decode(p.col(b).tail(net.value_outputs()), net.value_support());
+        fill_prior(p.col(b).head(outcomes), o);
+      }
+    }
+    if (!afterstates_.empty()) {
+      gather(afterstates_, outcomes);
+      const Matrix& raw = g_.evaluate(net.dynamics_net(), input_);
+      scale(raw.topRows(latent), latents_);
+      for (std::size_t j = 0; j < afterstates_.size(); ++j)
+        out[afterstates_[j]].reward = decode(
+            raw.col(static_cast<Eigen::Index>(j)).tail(net.reward_outputs()), net.reward_support());
+      predict_and_store(net, out, &afterstates_);
+    }
+  }
+
+  void reserve(Eigen::Index batch) {
+    if (used_ + batch > arena_.cols()) {
+      arena_.conservativeResize(latents_.rows(),
+                                std::max<Eigen::Index>(2 * arena_.cols(), used_ + batch + 64));
+      afterstate_.resize(static_cast<std::size_t>(arena_.cols()), 0);
+    }
+  }
+
+  search::StateHandle store(const Eigen::Ref<const Matrix>& latent, bool afterstate) {
+    arena_.col(used_) = latent;
+    afterstate_[static_cast<std::size_t>(used_)] = afterstate ? 1 : 0;
+    return static_cast<search::StateHandle>(used_++);
+  }
+
+  void fill_prior(const Eigen::Ref<const Matrix>& logits, search::Inference& o) {
+    nn::kernels::softmax<S>(logits, prior_, max_, sum_);
+    o.prior.resize(static_cast<std::size_t>(logits.rows()));
+    for (Eigen::Index a = 0; a < logits.rows(); ++a)
+      o.prior[static_cast<std::size_t>(a)] = static_cast<double>(prior_(a, 0));
+  }
+
   // min_max_scale, column by column, into `s`.
   static void scale(const Eigen::Ref<const Matrix>& x, Matrix& s) {
     s.resize(x.rows(), x.cols());
@@ -323,29 +534,29 @@ class Engine final : public detail::SearchEngine {
     return nn::inverse_support_transform(expectation, support.epsilon);
   }
 
-  // Prediction for latents_, which become the new states of `out`.
-  void predict_and_store(const MuZeroNetworks& net, std::span<search::Inference> out) {
+  // Prediction for latents_, which become the new (decision) states of
+  // `out` — column b answers out[b], or out[(*which)[b]].
+  void predict_and_store(const MuZeroNetworks& net, std::span<search::Inference> out,
+                         const std::vector<std::size_t>* which = nullptr) {
     const Matrix& p = f_.evaluate(net.prediction(), latents_);
     const Eigen::Index batch = latents_.cols();
-    if (used_ + batch > arena_.cols())
-      arena_.conservativeResize(latents_.rows(),
-                                std::max<Eigen::Index>(2 * arena_.cols(), used_ + batch + 64));
+    reserve(batch);
     const int actions = net.num_actions();
     for (Eigen::Index b = 0; b < batch; ++b) {
-      search::Inference& o = out[static_cast<std::size_t>(b)];
-      arena_.col(used_) = latents_.col(b);
-      o.state = static_cast<search::StateHandle>(used_++);
+      search::Inference& o =
+          out[which ? (*which)[static_cast<std::size_t>(b)] : static_cast<std::size_t>(b)];
+      o.state = store(latents_.col(b), false);
       o.terminal = false;
+      o.chance = false;
       o.value = decode(p.col(b).tail(net.value_outputs()), net.value_support());
-      nn::kernels::softmax<S>(p.col(b).head(actions), prior_, max_, sum_);
-      o.prior.resize(static_cast<std::size_t>(actions));
-      for (int a = 0; a < actions; ++a)
-        o.prior[static_cast<std::size_t>(a)] = static_cast<double>(prior_(a, 0));
+      fill_prior(p.col(b).head(actions), o);
     }
   }
 
-  nn::MlpEvaluator<S> h_, g_, f_;
+  nn::MlpEvaluator<S> h_, g_, f_, phi_, psi_;
   Matrix arena_;  // latents of the current search, one column per state handle
+  std::vector<unsigned char> afterstate_;             // per state handle: 1 for an afterstate
+  std::vector<std::size_t> decisions_, afterstates_;  // a batch's leaves by their parent's kind
   Eigen::Index used_ = 0;
   Matrix observations_;  // the batch's representation input
   Matrix input_;         // the batch's dynamics input [latent; one-hot action]
@@ -371,6 +582,9 @@ MuZeroNetworks::MuZeroNetworks(const MuZeroNetworks& other)
       representation_(other.representation_),
       dynamics_(other.dynamics_),
       prediction_(other.prediction_),
+      afterstate_dynamics_(other.afterstate_dynamics_),
+      afterstate_prediction_(other.afterstate_prediction_),
+      encoder_(other.encoder_),
       engine_(other.engine_->clone().release()) {}
 
 MuZeroNetworks& MuZeroNetworks::operator=(const MuZeroNetworks& other) {

@@ -17,6 +17,10 @@ void check_weight(const char* field, double w) {
 }
 
 void check_batch(const MuZeroNetworks& net, const Batch& batch, bool consistency) {
+  // The encoder reads the observations around each transition.
+  const char* needs =
+      consistency ? "consistency_loss_weight > 0 needs" : "stochastic networks need";
+  consistency = consistency || net.stochastic();
   const int k_steps = batch.unroll_steps();
   const Eigen::Index b = batch.observations.cols();
   if (b == 0) throw make_error("unrolled_loss: empty batch");
@@ -44,7 +48,7 @@ void check_batch(const MuZeroNetworks& net, const Batch& batch, bool consistency
   if (!consistency) return;
   if (batch.next_observations.size() != static_cast<std::size_t>(k_steps) ||
       batch.next_mask.rows() != k_steps || batch.next_mask.cols() != b)
-    throw make_error("unrolled_loss: consistency_loss_weight > 0 needs the batch's ", k_steps,
+    throw make_error("unrolled_loss: ", needs, " the batch's ", k_steps,
                      " next observations and a ", k_steps, " x ", b, " mask (",
                      batch.next_observations.size(), " and ", batch.next_mask.rows(), " x ",
                      batch.next_mask.cols(), " given)");
@@ -95,6 +99,8 @@ void TrainingOptions::validate() const {
   check_weight("value_loss_weight", value_loss_weight);
   check_weight("reward_loss_weight", reward_loss_weight);
   check_weight("consistency_loss_weight", consistency_loss_weight);
+  check_weight("chance_loss_weight", chance_loss_weight);
+  check_weight("commitment_loss_weight", commitment_loss_weight);
   if (!(dynamics_gradient_scale >= 0.0 && dynamics_gradient_scale <= 1.0))
     throw make_error("TrainingOptions: dynamics_gradient_scale = ", dynamics_gradient_scale,
                      " must be in [0, 1]");
@@ -132,7 +138,45 @@ LossParts unrolled_loss(MuZeroNetworks& net, const Batch& batch, const TrainingO
   raw[0] = net.representation().forward(batch.observations);
   net.representation().swap_cache(representation_cache);
   scaled[0] = min_max_scale(raw[0]);
-  for (std::size_t k = 1; k < steps; ++k) {
+  const bool stochastic = net.stochastic();
+  const int outcomes = net.num_chance_outcomes();
+  // Stochastic networks: the encoder over [o_{t+k-1}; o_{t+k}] for every
+  // step at once (block k - 1), its softmax and the one-hot of its argmax.
+  std::vector<Mat> as_raw(steps), as_scaled(steps), as_out(steps);
+  std::vector<nn::Mlp::ForwardCache> as_dynamics_cache(steps), as_prediction_cache(steps);
+  Mat code_probabilities, codes;
+  if (stochastic) {
+    const Eigen::Index obs = batch.observations.rows();
+    Mat around(2 * obs, k_steps * b);
+    for (int k = 0; k < k_steps; ++k) {
+      around.block(0, k * b, obs, b) =
+          k == 0 ? batch.observations : batch.next_observations[static_cast<std::size_t>(k - 1)];
+      around.block(obs, k * b, obs, b) = batch.next_observations[static_cast<std::size_t>(k)];
+    }
+    code_probabilities = nn::softmax(net.encoder().forward(around));
+    codes = Mat::Zero(outcomes, k_steps * b);
+    for (Eigen::Index j = 0; j < codes.cols(); ++j) {
+      Eigen::Index best = 0;
+      code_probabilities.col(j).maxCoeff(&best);
+      codes(best, j) = 1.0;
+    }
+  }
+  for (std::size_t k = 1; k < steps && stochastic; ++k) {
+    const auto ki = static_cast<Eigen::Index>(k);
+    as_raw[k] = net.afterstate_dynamics().forward(
+        net.dynamics_input(scaled[k - 1], batch.actions.row(ki - 1).transpose()));
+    net.afterstate_dynamics().swap_cache(as_dynamics_cache[k]);
+    as_scaled[k] = min_max_scale(as_raw[k]);
+    as_out[k] = net.afterstate_prediction().forward(as_scaled[k]);
+    net.afterstate_prediction().swap_cache(as_prediction_cache[k]);
+    const Mat& out = net.dynamics_net().forward(
+        net.chance_input(as_scaled[k], codes.middleCols((ki - 1) * b, b)));
+    raw[k] = out.topRows(latent);
+    reward_out[k] = out.bottomRows(reward_rows);
+    net.dynamics_net().swap_cache(dynamics_cache[k]);
+    scaled[k] = min_max_scale(raw[k]);
+  }
+  for (std::size_t k = 1; k < steps && !stochastic; ++k) {
     const Mat& out = net.dynamics_net().forward(
         net.dynamics_input(scaled[k - 1], batch.actions.row(Eigen::Index(k) - 1).transpose()));
     raw[k] = out.topRows(latent);
@@ -175,6 +219,39 @@ LossParts unrolled_loss(MuZeroNetworks& net, const Batch& batch, const TrainingO
       d_reward[k] = (w * options.reward_loss_weight) * grad_reward;
     }
   }
+  // Stochastic networks: the afterstate's Q against z_{t+k-1}, σ against the
+  // code and the commitment term, the outcome terms masked past the end.
+  std::vector<Mat> d_afterstate(steps);
+  Mat d_codes;
+  if (stochastic) {
+    d_codes = Mat::Zero(outcomes, k_steps * b);
+    const double w = 1.0 / static_cast<double>(k_steps);
+    Mat grad_sigma;
+    for (std::size_t k = 1; k < steps; ++k) {
+      const auto ki = static_cast<Eigen::Index>(k);
+      RowVec m = batch.next_mask.row(ki - 1);
+      const Mat target = codes.middleCols((ki - 1) * b, b).array().rowwise() * m.array();
+      const double lq =
+          head_loss(as_out[k].bottomRows(value_rows), batch.target_values.row(ki - 1).transpose(),
+                    no.value_support, no.support_epsilon, grad_value, w_ptr);
+      const double ls = cross_entropy_loss(as_out[k].topRows(outcomes), target, grad_sigma, w_ptr);
+      parts.afterstate_value += w * lq;
+      parts.chance += w * ls;
+      d_afterstate[k].resize(outcomes + value_rows, b);
+      d_afterstate[k].topRows(outcomes) = (w * options.chance_loss_weight) * grad_sigma;
+      d_afterstate[k].bottomRows(value_rows) = (w * options.value_loss_weight) * grad_value;
+      if (weighted) m.array() *= weights.array();
+      const Mat diff =
+          code_probabilities.middleCols((ki - 1) * b, b) - codes.middleCols((ki - 1) * b, b);
+      const RowVec per_sample = diff.array().square().colwise().sum();
+      parts.commitment += w * (per_sample.array() * m.array()).sum() / static_cast<double>(b);
+      if (compute_gradients)
+        d_codes.middleCols((ki - 1) * b, b) =
+            ((w * options.commitment_loss_weight * 2.0 / static_cast<double>(b)) *
+             (diff.array().rowwise() * m.array()))
+                .matrix();
+    }
+  }
   // Consistency: every step's target from one forward of the representation
   // over the K blocks side by side (its cache of o_t is swapped out above).
   std::vector<Mat> d_consistency(steps);
@@ -198,15 +275,15 @@ LossParts unrolled_loss(MuZeroNetworks& net, const Batch& batch, const TrainingO
                 .matrix();
     }
   }
-  parts.total = options.policy_loss_weight * parts.policy +
-                options.value_loss_weight * parts.value +
-                options.reward_loss_weight * parts.reward +
-                options.consistency_loss_weight * parts.consistency;
+  parts.total =
+      options.policy_loss_weight * parts.policy + options.value_loss_weight * parts.value +
+      options.reward_loss_weight * parts.reward +
+      options.consistency_loss_weight * parts.consistency +
+      options.value_loss_weight * parts.afterstate_value +
+      options.chance_loss_weight * parts.chance + options.commitment_loss_weight * parts.commitment;
   if (!compute_gradients) return parts;
 
-  net.representation().zero_grad();
-  net.dynamics_net().zero_grad();
-  net.prediction().zero_grad();
+  for (nn::Mlp* p : net.parts()) p->zero_grad();
   // Backward through time: ds is dL/d(scaled latent k) from the steps after k.
   Mat ds = Mat::Zero(latent, b);
   Mat d_out(latent + reward_rows, b);
@@ -215,7 +292,22 @@ LossParts unrolled_loss(MuZeroNetworks& net, const Batch& batch, const TrainingO
     ds += net.prediction().backward(d_pred[k]);
     if (k > 0 && consistency) ds += d_consistency[k];
     const Mat d_raw = min_max_scale_backward(raw[k], ds);
-    if (k > 0) {
+    if (k > 0 && stochastic) {
+      const auto ki = static_cast<Eigen::Index>(k);
+      net.dynamics_net().swap_cache(dynamics_cache[k]);
+      d_out.topRows(latent) = d_raw;
+      d_out.bottomRows(reward_rows) = d_reward[k];
+      const Mat& d_in = net.dynamics_net().backward(d_out);
+      // Straight through: the code's gradient is the softmax's.
+      d_codes.middleCols((ki - 1) * b, b) += d_in.bottomRows(outcomes);
+      Mat d_as = d_in.topRows(latent);
+      net.afterstate_prediction().swap_cache(as_prediction_cache[k]);
+      d_as += net.afterstate_prediction().backward(d_afterstate[k]);
+      net.afterstate_dynamics().swap_cache(as_dynamics_cache[k]);
+      ds = options.dynamics_gradient_scale * net.afterstate_dynamics()
+                                                 .backward(min_max_scale_backward(as_raw[k], d_as))
+                                                 .topRows(latent);
+    } else if (k > 0) {
       net.dynamics_net().swap_cache(dynamics_cache[k]);
       d_out.topRows(latent) = d_raw;
       d_out.bottomRows(reward_rows) = d_reward[k];
@@ -225,9 +317,16 @@ LossParts unrolled_loss(MuZeroNetworks& net, const Batch& batch, const TrainingO
       net.representation().backward(d_raw);
     }
   }
-  parts.gradient_norm = std::sqrt(net.representation().gradients().squaredNorm() +
-                                  net.dynamics_net().gradients().squaredNorm() +
-                                  net.prediction().gradients().squaredNorm());
+  if (stochastic) {
+    // Through the softmax: dL/dlogits = p ⊙ (dL/dp - <dL/dp, p>).
+    const RowVec dot = (d_codes.array() * code_probabilities.array()).colwise().sum();
+    const Mat d_logits =
+        (code_probabilities.array() * (d_codes.array().rowwise() - dot.array())).matrix();
+    net.encoder().backward(d_logits);
+  }
+  double squared = 0.0;
+  for (const nn::Mlp* p : net.parts()) squared += p->gradients().squaredNorm();
+  parts.gradient_norm = std::sqrt(squared);
   return parts;
 }
 
@@ -288,13 +387,24 @@ Learner::Learner(MuZeroNetworks& networks, TrainingOptions options)
       options_((options.validate(), std::move(options))),
       representation_adam_(networks.representation().num_parameters(), options_.adam),
       dynamics_adam_(networks.dynamics_net().num_parameters(), options_.adam),
-      prediction_adam_(networks.prediction().num_parameters(), options_.adam) {}
+      prediction_adam_(networks.prediction().num_parameters(), options_.adam) {
+  const std::vector<nn::Mlp*> parts = networks.parts();
+  for (std::size_t i = 3; i < parts.size(); ++i)
+    chance_adam_.emplace_back(parts[i]->num_parameters(), options_.adam);
+}
 
 LearnerState Learner::state() const {
   return {.steps = steps_,
           .representation = representation_adam_.state(),
           .dynamics = dynamics_adam_.state(),
-          .prediction = prediction_adam_.state()};
+          .prediction = prediction_adam_.state(),
+          .chance = chance_states()};
+}
+
+std::vector<nn::AdamState> Learner::chance_states() const {
+  std::vector<nn::AdamState> s;
+  for (const nn::Adam& a : chance_adam_) s.push_back(a.state());
+  return s;
 }
 
 void Learner::set_state(const LearnerState& state) {
@@ -313,6 +423,14 @@ void Learner::set_state(const LearnerState& state) {
   restore("representation", h, state.representation);
   restore("dynamics", g, state.dynamics);
   restore("prediction", f, state.prediction);
+  if (state.chance.size() != chance_adam_.size())
+    throw make_error("Learner::set_state: ", state.chance.size(),
+                     " optimiser states of the afterstate and encoder networks, expected ",
+                     chance_adam_.size());
+  std::vector<nn::Adam> chance = chance_adam_;
+  for (std::size_t i = 0; i < chance.size(); ++i)
+    restore(MuZeroNetworks::part_name(3 + i), chance[i], state.chance[i]);
+  chance_adam_ = std::move(chance);
   representation_adam_ = std::move(h);
   dynamics_adam_ = std::move(g);
   prediction_adam_ = std::move(f);
@@ -361,11 +479,11 @@ LossParts Learner::sharded_loss(const Batch& batch, int shards) {
   const auto net = [&](std::size_t s) -> MuZeroNetworks& {
     return s == 0 ? networks_ : shard_networks_[s - 1];
   };
-  using Piece = nn::Mlp& (MuZeroNetworks::*)();
-  const Piece pieces[] = {&MuZeroNetworks::representation, &MuZeroNetworks::dynamics_net,
-                          &MuZeroNetworks::prediction};
-  for (std::size_t s = 1; s < n; ++s)
-    for (Piece p : pieces) (net(s).*p)().parameters() = (networks_.*p)().parameters();
+  const std::vector<nn::Mlp*> main = networks_.parts();
+  for (std::size_t s = 1; s < n; ++s) {
+    const std::vector<nn::Mlp*> copy = net(s).parts();
+    for (std::size_t p = 0; p < main.size(); ++p) copy[p]->parameters() = main[p]->parameters();
+  }
   std::vector<LossParts> part(n);
   parallel_for(shards, std::min(options_.threads, shards), [&](int i) {
     const auto s = static_cast<std::size_t>(i);
@@ -382,17 +500,21 @@ LossParts Learner::sharded_loss(const Batch& batch, int shards) {
     out.value += f * part[s].value;
     out.reward += f * part[s].reward;
     out.consistency += f * part[s].consistency;
+    out.afterstate_value += f * part[s].afterstate_value;
+    out.chance += f * part[s].chance;
+    out.commitment += f * part[s].commitment;
     out.value_errors.segment(start[s], start[s + 1] - start[s]) = part[s].value_errors;
-    for (Piece p : pieces) {
+    const std::vector<nn::Mlp*> shard = net(s).parts();
+    for (std::size_t p = 0; p < main.size(); ++p) {
       if (s == 0)
-        (networks_.*p)().gradients() *= f;
+        main[p]->gradients() *= f;
       else
-        (networks_.*p)().gradients() += f * (net(s).*p)().gradients();
+        main[p]->gradients() += f * shard[p]->gradients();
     }
   }
-  out.gradient_norm = std::sqrt(networks_.representation().gradients().squaredNorm() +
-                                networks_.dynamics_net().gradients().squaredNorm() +
-                                networks_.prediction().gradients().squaredNorm());
+  double squared = 0.0;
+  for (const nn::Mlp* p : main) squared += p->gradients().squaredNorm();
+  out.gradient_norm = std::sqrt(squared);
   return out;
 }
 
@@ -415,6 +537,8 @@ LossParts Learner::train_step(const Batch& batch) {
   update(networks_.representation(), representation_adam_);
   update(networks_.dynamics_net(), dynamics_adam_);
   update(networks_.prediction(), prediction_adam_);
+  const std::vector<nn::Mlp*> nets = networks_.parts();
+  for (std::size_t i = 0; i < chance_adam_.size(); ++i) update(*nets[3 + i], chance_adam_[i]);
   ++steps_;
   parts.applied = true;
   return parts;

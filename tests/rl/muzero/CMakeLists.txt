@@ -8,6 +8,7 @@ lookahead_add_test(test_rl_muzero
     test_trainer.cpp
     test_checkpoint.cpp
     test_reanalyse.cpp
+    test_stochastic.cpp
     test_selfplay.cpp
   LIBS lookahead::rl_muzero)
 

@@ -40,49 +40,6 @@ MuZeroNetworksOptions tiny_options(int support) {
           .seed = 17};
 }
 
-// No interprocedural optimisation: specialised for constant sizes, GCC 12
-// sees Eigen's vectorised copies of tiny columns as overreads
-// (-Wstringop-overread, a false positive).
-[[gnu::noipa]] Batch random_batch(int k_steps, int batch, int obs, int actions,
-                                  std::uint64_t seed) {
-  Rng rng(seed);
-  Batch b;
-  b.observations.resize(obs, batch);
-  for (Eigen::Index i = 0; i < b.observations.size(); ++i) b.observations.data()[i] = rng.normal();
-  b.actions.resize(k_steps, batch);
-  for (Eigen::Index i = 0; i < b.actions.size(); ++i)
-    b.actions.data()[i] = static_cast<int>(rng.below(static_cast<std::uint64_t>(actions)));
-  b.target_values.resize(k_steps + 1, batch);
-  b.target_rewards.resize(k_steps + 1, batch);
-  for (Eigen::Index i = 0; i < b.target_values.size(); ++i) {
-    b.target_values.data()[i] = 2.0 * rng.normal();
-    b.target_rewards.data()[i] = rng.normal();
-  }
-  b.target_rewards.row(0).setZero();
-  for (int k = 0; k <= k_steps; ++k) {
-    Mat pi(actions, batch);
-    for (int j = 0; j < batch; ++j) pi.col(j) = random_policy(actions, rng);
-    b.target_policies.push_back(pi);
-  }
-  // Drawn last, so the draws above are those of a batch without them.
-  for (int k = 0; k < k_steps; ++k) {
-    Mat o(obs, batch);
-    for (Eigen::Index i = 0; i < o.size(); ++i) o.data()[i] = rng.normal();
-    b.next_observations.push_back(o);
-  }
-  b.next_mask = Mat::Ones(k_steps, batch);
-  b.next_mask(k_steps - 1, batch - 1) = 0.0;  // past the end of one episode
-  return b;
-}
-
-double reference_head_loss(const MuZeroNetworks& net, const Mat& out, const Vec& targets,
-                           bool is_value) {
-  const int support = is_value ? net.options().value_support : net.options().reward_support;
-  if (support == 0) return (out.row(0).transpose() - targets).squaredNorm() / targets.size();
-  const nn::CategoricalSupport s = is_value ? net.value_support() : net.reward_support();
-  return nn::softmax_cross_entropy(out, s.encode(targets));
-}
-
 // The MuZero objective written directly from the networks' public forward
 // passes. With `frozen`, the dynamics sees sigma s_k + (1 - sigma) frozen_k:
 // equal in value to s_k at the parameters the latents were frozen at, but

@@ -8,10 +8,21 @@
 /// are scalars or categorical (logits over the two-hot support of h(x)).
 /// The networks are also a search::SearchModel, so Puct can plan with them.
 ///
+/// With chance_outcomes = C > 0 they are Stochastic MuZero's (Antonoglou et
+/// al. 2022): a transition is split at an afterstate,
+///   afterstate dynamics   φ: (latent, one-hot action) -> afterstate,
+///   afterstate prediction ψ: afterstate -> (σ logits over C outcomes, Q),
+///   dynamics              g: (afterstate, one-hot outcome) -> (reward, next latent),
+/// and an encoder e: [observation before; observation after] (stacks) -> C
+/// logits names the outcome that happened (the one-hot of its argmax) for
+/// training (the paper's e(o_{<=t+1}), cut to the transition's two ends);
+/// the search asks σ.
+///
 /// Batch convention (as in rl/nn): one column per sample.
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -41,6 +52,9 @@ std::string to_string(Activation activation);
 /// relu, elu, tanh)".
 Activation parse_activation(const std::string& text, const std::string& field);
 
+/// The largest MuZeroNetworksOptions::chance_outcomes.
+inline constexpr int kMaxChanceOutcomes = 64;
+
 /// Sizes and heads of the three networks.
 struct MuZeroNetworksOptions {
   /// Length of the representation's input (a stack of frames counts all of them; > 0).
@@ -62,6 +76,11 @@ struct MuZeroNetworksOptions {
   int reward_support = 0;
   /// eps of h(x) = sign(x)(sqrt(|x| + 1) - 1) + eps x for the categorical heads (> 0).
   double support_epsilon = 0.001;
+  /// 0: deterministic dynamics (MuZero). 1..kMaxChanceOutcomes: Stochastic
+  /// MuZero with that many chance outcomes per afterstate; φ takes
+  /// dynamics_hidden, ψ prediction_hidden and the encoder
+  /// representation_hidden.
+  int chance_outcomes = 0;
   /// Seeds the parameter initialisation (each network from its own derived seed).
   std::uint64_t seed = 0;
   /// Throws Error naming the bad field and its value.
@@ -106,6 +125,9 @@ class MuZeroNetworks final : public search::SearchModel {
   int observation_size() const { return options_.observation_size; }
   int latent_size() const { return options_.latent_size; }
   int num_actions() const override { return options_.num_actions; }
+  /// chance_outcomes (0: deterministic dynamics).
+  int num_chance_outcomes() const override { return options_.chance_outcomes; }
+  bool stochastic() const { return options_.chance_outcomes > 0; }
   /// Rows of the value head: 1 (scalar) or 2S + 1 (categorical).
   int value_outputs() const;
   /// Rows of the reward head: 1 (scalar) or 2S + 1 (categorical).
@@ -120,8 +142,30 @@ class MuZeroNetworks final : public search::SearchModel {
     Mat reward;  ///< reward head output (reward_outputs() x batch)
     Mat latent;  ///< the scaled next latent (latent_size x batch)
   };
-  /// One step of the learned model for a batch of latents and actions.
+  /// One step of the learned model for a batch of latents and actions
+  /// (Error for stochastic networks: afterstate() then chance_dynamics()).
   DynamicsOutput dynamics(const Eigen::Ref<const Mat>& latents, const Eigen::VectorXi& actions);
+
+  // Stochastic networks only (Error otherwise).
+  /// Afterstates scale(φ([latent; one-hot action])) (latent_size x batch).
+  Mat afterstate(const Eigen::Ref<const Mat>& latents, const Eigen::VectorXi& actions);
+  struct AfterstateOutput {
+    Mat chance_logits;  ///< σ's logits, chance_outcomes x batch
+    Mat value;          ///< Q head output (value_outputs() x batch)
+  };
+  AfterstateOutput predict_afterstate(const Eigen::Ref<const Mat>& afterstates);
+  /// [afterstate; outcome rows] per column: g's input; `outcomes` is a
+  /// chance_outcomes x batch matrix (one-hot codes, or any weights).
+  Mat chance_input(const Eigen::Ref<const Mat>& afterstates,
+                   const Eigen::Ref<const Mat>& outcomes) const;
+  /// g on afterstates and one-hot outcome codes.
+  DynamicsOutput chance_dynamics(const Eigen::Ref<const Mat>& afterstates,
+                                 const Eigen::VectorXi& outcomes);
+  /// The encoder's logits (chance_outcomes x batch) for transitions, each
+  /// column [observation before; observation after] (2 observation_size rows).
+  Mat encoder_logits(const Eigen::Ref<const Mat>& transitions);
+  /// The outcome each transition is encoded as: argmax of its logits (the first on ties).
+  Eigen::VectorXi encode(const Eigen::Ref<const Mat>& transitions);
   struct PredictionOutput {
     Mat policy_logits;  ///< num_actions x batch
     Mat value;          ///< value head output (value_outputs() x batch)
@@ -137,14 +181,29 @@ class MuZeroNetworks final : public search::SearchModel {
   nn::CategoricalSupport reward_support() const;
 
   /// The raw networks: their parameters and gradients are what training updates.
-  /// The dynamics network's output is [raw next latent; reward head].
+  /// The dynamics network's output is [raw next latent; reward head]; its
+  /// input [latent; one-hot action], or [afterstate; outcome] when stochastic.
   nn::Mlp& representation() { return representation_; }
   nn::Mlp& dynamics_net() { return dynamics_; }
   nn::Mlp& prediction() { return prediction_; }
   const nn::Mlp& representation() const { return representation_; }
   const nn::Mlp& dynamics_net() const { return dynamics_; }
   const nn::Mlp& prediction() const { return prediction_; }
-  /// Every parameter of the three networks in one vector (h, g, f), and back.
+  /// φ (output: the raw afterstate), ψ (output: [σ logits; Q head]) and the
+  /// encoder (output: logits); Error for deterministic networks.
+  nn::Mlp& afterstate_dynamics();
+  nn::Mlp& afterstate_prediction();
+  nn::Mlp& encoder();
+  const nn::Mlp& afterstate_dynamics() const;
+  const nn::Mlp& afterstate_prediction() const;
+  const nn::Mlp& encoder() const;
+  /// Every network training updates: h, g, f, then φ, ψ, e when stochastic.
+  std::vector<nn::Mlp*> parts();
+  std::vector<const nn::Mlp*> parts() const;
+  /// Their names in the same order ("representation", "dynamics",
+  /// "prediction", "afterstate dynamics", "afterstate prediction", "encoder").
+  static const char* part_name(std::size_t index);
+  /// Every parameter of the networks in one vector (h, g, f[, φ, ψ, e]), and back.
   Vec all_parameters() const;
   void set_all_parameters(const Eigen::Ref<const Vec>& values);
   Eigen::Index num_parameters() const;
@@ -167,6 +226,7 @@ class MuZeroNetworks final : public search::SearchModel {
   nn::Mlp representation_;
   nn::Mlp dynamics_;
   nn::Mlp prediction_;
+  std::optional<nn::Mlp> afterstate_dynamics_, afterstate_prediction_, encoder_;
   std::unique_ptr<detail::SearchEngine, detail::SearchEngineDeleter> engine_;
 };
 

@@ -16,6 +16,16 @@
 /// exactly dL/dparameters. With consistency_loss_weight c_c > 0 the sum gains
 /// c_c l_c(s_k, sg(h(o_{t+k}))) at every k >= 1 (EfficientZero's
 /// self-supervised consistency, see TrainingOptions).
+///
+/// Stochastic networks (MuZeroNetworks::stochastic()) unroll each step as
+/// afterstate as_k = φ(s_{k-1}, a), outcome code c_k = one-hot(argmax
+/// e([o_{t+k-1}; o_{t+k}])) from the encoder, s_k = g(as_k, c_k), and add
+/// per unrolled step (Antonoglou et al. 2022)
+///   w_k (c_v l_v(Q_k, z_{t+k-1}) + c_σ CE(σ_k, c_k) + β |c_k - softmax(e)|²),
+/// the outcome terms masked past the end of the episode. The gradient
+/// reaches the encoder straight through the one-hot code (as if it were
+/// softmax(e)) and through the commitment term; dynamics_gradient_scale
+/// acts once per step, where φ's gradient enters s_{k-1}.
 
 #include <cstdint>
 #include <optional>
@@ -43,6 +53,13 @@ struct TrainingOptions {
   /// sg(h)_i)^2 per sample, masked past the end of the episode. It gives the
   /// dynamics a dense signal before rewards and values carry any.
   double consistency_loss_weight = 0.0;
+  /// c_σ (>= 0): stochastic networks' cross-entropy of the afterstate's
+  /// outcome distribution σ against the encoder's code.
+  double chance_loss_weight = 1.0;
+  /// β (>= 0): stochastic networks' commitment term |c - softmax(e)|², which
+  /// pulls the encoder towards confident codes (VQ-VAE's β = 0.25, van den
+  /// Oord et al. 2017).
+  double commitment_loss_weight = 0.25;
   /// Global gradient-norm clip over the three networks (> 0; infinity turns it off).
   double max_gradient_norm = 10.0;
   /// Adam for every parameter; its decoupled weight_decay is the L2 term.
@@ -73,6 +90,12 @@ struct LossParts {
   double reward = 0.0;  ///< sum_{k>=1} w_k l_r
   /// sum_{k>=1} w_k l_c (0 when consistency_loss_weight is 0: not computed).
   double consistency = 0.0;
+  /// Stochastic networks (0 otherwise): sum_{k>=1} w_k of the afterstate
+  /// value loss l_v(Q_k, z_{k-1}) (weighted by c_v in total), of the outcome
+  /// cross-entropy (c_σ) and of the commitment term (β).
+  double afterstate_value = 0.0;
+  double chance = 0.0;
+  double commitment = 0.0;
   /// Global gradient norm before clipping (0 if gradients were not computed).
   double gradient_norm = 0.0;
   /// Whether train_step updated the parameters (false on a non-finite loss or gradient).
@@ -109,6 +132,8 @@ struct LearnerState {
   nn::AdamState representation;
   nn::AdamState dynamics;
   nn::AdamState prediction;
+  /// Stochastic networks: φ, ψ and the encoder's (empty otherwise).
+  std::vector<nn::AdamState> chance;
 };
 
 /// nn::Adam over each of the three networks with one global gradient clip.
@@ -131,6 +156,7 @@ class Learner {
 
  private:
   LossParts sharded_loss(const Batch& batch, int shards);
+  std::vector<nn::AdamState> chance_states() const;
 
   MuZeroNetworks& networks_;
   TrainingOptions options_;
@@ -140,6 +166,7 @@ class Learner {
   nn::Adam representation_adam_;
   nn::Adam dynamics_adam_;
   nn::Adam prediction_adam_;
+  std::vector<nn::Adam> chance_adam_;  // φ, ψ, e of stochastic networks
 };
 
 }  // namespace lookahead::muzero
