@@ -49,7 +49,7 @@ constexpr char kMagic[8] = {'L', 'K', 'H', 'D', 'M', 'Z', 'C', 'K'};
 // 4: the target network's weights (after the kept weights; empty when
 // replay.target_network_interval is 0). Versions 2 and 3 were written
 // before it existed: their runs had no target network.
-constexpr std::uint32_t kCheckpointVersion = 4;
+constexpr std::uint32_t kCheckpointVersion = 5;
 constexpr std::uint32_t kOldestReadableVersion = 2;
 constexpr const char* kCheckpointFile = "checkpoint.bin";
 // Where the total length sits: after the magic and the version.
@@ -338,6 +338,14 @@ void Trainer::save_checkpoint(const std::string& dir) const {
   // The copy exactly when one was taken (a training step ran); empty otherwise.
   w.vec(target_networks_ && summary_.training_steps > 0 ? target_networks_->all_parameters()
                                                         : Vec());
+  // Version 5: a stochastic model's afterstate and encoder networks, each
+  // with its optimiser state (none for a deterministic one).
+  const std::vector<const nn::Mlp*> parts = std::as_const(networks_).parts();
+  w.u32(static_cast<std::uint32_t>(parts.size() - 3));
+  for (std::size_t i = 3; i < parts.size(); ++i) {
+    w.str(nn::serialize_mlp(*parts[i]));
+    write_adam(w, ls.chance[i - 3]);
+  }
   w.set_u64_at(kLengthOffset, w.size() + kChecksumBytes);
   w.append_checksum();
   // The checkpoint and its log replace their predecessors together, or
@@ -417,6 +425,27 @@ void Trainer::load_checkpoint(const std::string& dir) {
                            : std::string("a run without one yet"),
                        " (damaged checkpoint)");
   }
+  std::vector<nn::Mlp> chance;
+  const std::size_t expected_chance = networks_.parts().size() - 3;
+  if (version >= 5) {
+    const std::uint32_t n = r.u32();
+    if (n != expected_chance)
+      throw make_error(path, ": ", n, " afterstate and encoder networks for a configuration with ",
+                       expected_chance, " (damaged checkpoint)");
+    const std::vector<nn::Mlp*> mine = networks_.parts();
+    for (std::uint32_t i = 0; i < n; ++i) {
+      chance.push_back(
+          nn::deserialize_mlp(r.str(), path + " (" + MuZeroNetworks::part_name(3 + i) + ")"));
+      if (!(chance.back().spec() == mine[3 + i]->spec()))
+        throw make_error(path, ": network architecture differs from the configuration");
+      ls.chance.push_back(read_adam(r));
+    }
+  } else if (expected_chance > 0) {
+    // A stochastic configuration's fingerprint has fields no older file has,
+    // so this is a damaged file rather than an old one.
+    throw make_error(path, ": checkpoint version ", version,
+                     " has no afterstate or encoder networks (damaged checkpoint)");
+  }
   if (!r.at_end()) throw make_error(path, ": trailing bytes (damaged checkpoint)");
   if (ls.steps != s.training_steps)
     throw make_error(path, ": optimiser steps ", ls.steps, " != training steps ", s.training_steps,
@@ -426,6 +455,9 @@ void Trainer::load_checkpoint(const std::string& dir) {
   networks_.representation().set_parameters(h.parameters());
   networks_.dynamics_net().set_parameters(g.parameters());
   networks_.prediction().set_parameters(f.parameters());
+  const std::vector<nn::Mlp*> parts = networks_.parts();
+  for (std::size_t i = 0; i < chance.size(); ++i)
+    parts[3 + i]->set_parameters(chance[i].parameters());
   replay_ = std::move(replay);
   summary_ = s;
   next_eval_at_ = next_eval;

@@ -41,6 +41,7 @@ TrainerOptions read_trainer_config(ConfigFile& file, const std::string& env, int
   net.read("layer_norm", o.networks.layer_norm);
   net.read("value_support", o.networks.value_support, 0, 1000);
   net.read("reward_support", o.networks.reward_support, 0, 1000);
+  net.read("chance_outcomes", o.networks.chance_outcomes, 0, kMaxChanceOutcomes);
 
   ConfigSection rep = root.section("replay");
   rep.read("unroll_steps", o.replay.unroll_steps, 1, 100);
@@ -76,6 +77,8 @@ TrainerOptions read_trainer_config(ConfigFile& file, const std::string& env, int
   tr.read("value_loss_weight", o.training.value_loss_weight, 0.0, 1e6);
   tr.read("reward_loss_weight", o.training.reward_loss_weight, 0.0, 1e6);
   tr.read("consistency_loss_weight", o.training.consistency_loss_weight, 0.0, 1e6);
+  tr.read("chance_loss_weight", o.training.chance_loss_weight, 0.0, 1e6);
+  tr.read("commitment_loss_weight", o.training.commitment_loss_weight, 0.0, 1e6);
   tr.read("dynamics_gradient_scale", o.training.dynamics_gradient_scale, 0.0, 1.0);
   tr.read("shards", o.training.shards, 1, kMaxTrainingShards);
   tr.read("threads", o.training.threads, 1, kMaxTrainingShards);

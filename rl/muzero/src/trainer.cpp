@@ -89,6 +89,13 @@ void TrainerOptions::validate() const {
   training.validate();
   agent.validate();
   temperature.validate();
+  // Only pUCT searches chance nodes (the policy head alone needs none).
+  if (networks.chance_outcomes > 0 &&
+      (agent.mode == ActingMode::Gumbel || agent.mode == ActingMode::Naive))
+    throw make_error("TrainerOptions: network.chance_outcomes = ", networks.chance_outcomes,
+                     " (a stochastic model) plans with pUCT's chance nodes; agent.search = '",
+                     acting_mode_name(agent.mode),
+                     "' plans over deterministic models only (use 'mcts' or 'policy')");
   if (batch_size < 1)
     throw make_error("TrainerOptions: batch_size = ", batch_size, " must be >= 1");
   if (!(training_ratio > 0.0) || !std::isfinite(training_ratio))
@@ -298,6 +305,11 @@ std::vector<std::pair<std::string, std::string>> Trainer::fingerprint() const {
   }
   if (o.target_network_interval > 0)
     f.emplace_back("replay.target_network_interval", std::to_string(o.target_network_interval));
+  if (n.chance_outcomes > 0) {
+    f.emplace_back("network.chance_outcomes", std::to_string(n.chance_outcomes));
+    f.emplace_back("train.chance_loss_weight", num(t.chance_loss_weight));
+    f.emplace_back("train.commitment_loss_weight", num(t.commitment_loss_weight));
+  }
   if (o.reanalyse_search_rate > 0.0) {
     f.emplace_back("replay.reanalyse_search_rate", num(o.reanalyse_search_rate));
     f.emplace_back("replay.reanalyse_simulations", std::to_string(o.reanalyse_simulations));

@@ -189,13 +189,13 @@ std::string framed(std::string body, std::uint32_t version) {
 
 }  // namespace
 
-BOOST_AUTO_TEST_CASE(version_2_and_3_checkpoints_load_exactly) {
-  // A version-3 file is a version-4 file without the target network's
-  // weights; a version-2 file is a version-3 file without full reanalyse's
-  // cursor and counter, keep_best's final evaluation and kept weights
-  // (checkpoint.cpp's layout). Cut those out of a run's file (no mechanism
-  // on, so they hold 0, NaN and nothing), mark it, and the loaded state must
-  // save to the original version-4 bytes again.
+BOOST_AUTO_TEST_CASE(version_2_to_4_checkpoints_load_exactly) {
+  // A version-4 file is a version-5 file without the (here empty) list of
+  // afterstate and encoder networks; a version-3 file is a version-4 file
+  // without the target network's weights; a version-2 file is a version-3 file without full
+  // reanalyse's cursor and counter, keep_best's final evaluation and kept weights (checkpoint.cpp's
+  // layout). Cut those out of a run's file (no mechanism on, so they hold 0, NaN and nothing), mark
+  // it, and the loaded state must save to the original version-5 bytes again.
   const auto env = cartpole();
   TrainerOptions o = tiny_options();
   o.max_env_steps = 150;
@@ -205,9 +205,11 @@ BOOST_AUTO_TEST_CASE(version_2_and_3_checkpoints_load_exactly) {
   Trainer t(*env, o);
   t.run();
   const fs::path file = dir / "checkpoint.bin";
-  const std::string v4 = read_text_file(file.string());
-  // From the end: checksum 8, the target weights (u64 count 0) 8.
-  const std::string v3_body = v4.substr(0, v4.size() - 16);
+  const std::string v5 = read_text_file(file.string());
+  // From the end: checksum 8, the chance networks (u32 count 0) 4, then the
+  // target weights (u64 count 0) 8.
+  const std::string v4_body = v5.substr(0, v5.size() - 12);
+  const std::string v3_body = v4_body.substr(0, v4_body.size() - 8);
   // Then kept weights (u32 flag, u64 count 0) 12, the log (u64 count, 13
   // fields of 8 per row), the next evaluation 8, then the summary's tail:
   // final mean and std 16 and the kept-at optional 12.
@@ -226,7 +228,7 @@ BOOST_AUTO_TEST_CASE(version_2_and_3_checkpoints_load_exactly) {
                               v3_body.substr(searches_at + 8, tail_start - (searches_at + 8)) +
                               v3_body.substr(summary_end, end - 12 - summary_end);
   for (const auto& [version, body] :
-       {std::pair<std::uint32_t, std::string>{3, v3_body}, {2, v2_body}}) {
+       {std::pair<std::uint32_t, std::string>{4, v4_body}, {3, v3_body}, {2, v2_body}}) {
     BOOST_TEST_CONTEXT("version " << version) {
       write_file_atomic(file.string(), framed(body, version));
       Trainer old(*env, o);
@@ -237,7 +239,7 @@ BOOST_AUTO_TEST_CASE(version_2_and_3_checkpoints_load_exactly) {
       BOOST_TEST(!old.summary().kept_at_env_steps.has_value());
       BOOST_TEST(old.replay().reanalyse_cursor() == 0u);
       old.save_checkpoint(dir.string());
-      BOOST_TEST((read_text_file(file.string()) == v4));
+      BOOST_TEST((read_text_file(file.string()) == v5));
     }
   }
   fs::remove_all(dir);

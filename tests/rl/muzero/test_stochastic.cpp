@@ -5,18 +5,23 @@
 // derivatives of frozen-point surrogates), the search's afterstate and
 // outcome inferences equal to the training passes, one batched call over
 // both kinds of leaf equal to single calls, a sharded step equal to the
-// undivided one, training that reduces the loss, and clear errors.
+// undivided one, training that reduces the loss, a trainer that resumes
+// bit for bit from its checkpoint (version 5) and refuses another
+// configuration's, and clear errors.
 #include <boost/test/unit_test.hpp>
 
 #include <cmath>
 #include <vector>
 
+#include <lookahead/dynamics/csv.hpp>
 #include <lookahead/dynamics/error.hpp>
+#include <lookahead/rl/muzero/config.hpp>
 #include <lookahead/rl/muzero/training.hpp>
 #include <lookahead/rl/nn/losses.hpp>
 #include <lookahead/rl/search/puct.hpp>
 
 #include "muzero_test_support.hpp"
+#include "trainer_test_support.hpp"
 
 using namespace lookahead;
 using namespace lookahead::muzero;
@@ -334,6 +339,65 @@ BOOST_AUTO_TEST_CASE(bad_options_and_misuse_are_errors) {
   t.commitment_loss_weight = 0.25;
   t.chance_loss_weight = std::nan("");
   BOOST_CHECK_EXCEPTION(Learner(stochastic, t), Error, MessageHas{"chance_loss_weight = nan"});
+}
+
+BOOST_AUTO_TEST_CASE(a_stochastic_trainer_resumes_exactly_and_is_its_own_configuration) {
+  const auto env = cartpole();
+  TrainerOptions o = tiny_options();
+  o.networks.chance_outcomes = 4;
+  o.reanalyse_fraction = 0.5;
+  o.target_network_interval = 7;  // the copy holds the afterstate networks too
+  const fs::path dir = temp_dir("stochastic");
+  check_exact_resume(*env, o, dir, [](const Trainer& whole, const Trainer&) {
+    BOOST_TEST(whole.networks().stochastic());
+    BOOST_TEST(whole.summary().training_steps > 0);
+  });
+  // Every field written is read back.
+  const std::string bytes = read_text_file((dir / "checkpoint.bin").string());
+  TrainerOptions same = o;
+  same.checkpoint_dir = dir.string();
+  {
+    Trainer t(*env, same);
+    t.load_checkpoint(dir.string());
+    t.save_checkpoint(dir.string());
+  }
+  BOOST_TEST((read_text_file((dir / "checkpoint.bin").string()) == bytes));
+  // A deterministic configuration, or another outcome count, is refused by name.
+  TrainerOptions plain = o;
+  plain.networks.chance_outcomes = 0;
+  const std::string missing = load_error(*env, plain, dir);
+  BOOST_TEST(missing.find("network.chance_outcomes") != std::string::npos, missing);
+  TrainerOptions other = o;
+  other.networks.chance_outcomes = 5;
+  const std::string differs = load_error(*env, other, dir);
+  BOOST_TEST(differs.find("'network.chance_outcomes' is 4 there and 5 here") != std::string::npos,
+             differs);
+  fs::remove_all(dir);
+
+  // Only pUCT (and the policy head) act with a stochastic model.
+  TrainerOptions gumbel = o;
+  gumbel.agent.mode = ActingMode::Gumbel;
+  const std::string refused = error_of([&] { Trainer t(*env, gumbel); });
+  BOOST_TEST(refused.find("network.chance_outcomes = 4") != std::string::npos, refused);
+  BOOST_TEST(refused.find("agent.search = 'gumbel'") != std::string::npos, refused);
+  TrainerOptions policy = o;
+  policy.agent.mode = ActingMode::Policy;
+  BOOST_CHECK_NO_THROW(Trainer(*env, policy));
+
+  // Configuration keys: read as given, refused out of range by name.
+  const TrainerOptions read = parse_trainer_config(
+      "[network]\nchance_outcomes = 3\n[train]\nchance_loss_weight = 0.5\n"
+      "commitment_loss_weight = 2\n",
+      "c.toml", "cartpole");
+  BOOST_TEST(read.networks.chance_outcomes == 3);
+  BOOST_TEST(read.training.chance_loss_weight == 0.5);
+  BOOST_TEST(read.training.commitment_loss_weight == 2.0);
+  const std::string range = error_of(
+      [] { parse_trainer_config("[network]\nchance_outcomes = 65\n", "c.toml", "cartpole"); });
+  BOOST_TEST(range.find("network.chance_outcomes") != std::string::npos, range);
+  const std::string weight = error_of(
+      [] { parse_trainer_config("[train]\ncommitment_loss_weight = -1\n", "c.toml", "cartpole"); });
+  BOOST_TEST(weight.find("train.commitment_loss_weight") != std::string::npos, weight);
 }
 
 BOOST_AUTO_TEST_SUITE_END()
