@@ -78,6 +78,21 @@ inline Trajectory chain_trajectory(int states, int max_steps, double discount, R
 // No interprocedural optimisation: specialised for constant sizes, GCC 12
 // sees Eigen's vectorised copies of tiny columns as overreads
 // (-Wstringop-overread, a false positive).
+/// Tiny networks over 3 observations and 2 actions (tanh keeps the losses
+/// smooth, so central differences see no kinks).
+inline MuZeroNetworksOptions tiny_network_options(int support, std::uint64_t seed = 17) {
+  return {.observation_size = 3,
+          .num_actions = 2,
+          .latent_size = 4,
+          .representation_hidden = {5},
+          .dynamics_hidden = {5},
+          .prediction_hidden = {5},
+          .activation = Activation::Tanh,
+          .value_support = support,
+          .reward_support = support,
+          .seed = seed};
+}
+
 /// A batch of seeded random inputs and targets (K steps, `batch` samples),
 /// with next observations and a mask that ends one episode at the last step.
 [[gnu::noipa]] inline Batch random_batch(int k_steps, int batch, int obs, int actions,

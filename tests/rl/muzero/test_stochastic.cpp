@@ -32,17 +32,9 @@ namespace {
 constexpr int kOutcomes = 3;
 
 MuZeroNetworksOptions stochastic_options(int support) {
-  return {.observation_size = 3,
-          .num_actions = 2,
-          .latent_size = 4,
-          .representation_hidden = {5},
-          .dynamics_hidden = {5},
-          .prediction_hidden = {5},
-          .activation = Activation::Tanh,  // smooth, for central differences
-          .value_support = support,
-          .reward_support = support,
-          .chance_outcomes = kOutcomes,
-          .seed = 29};
+  MuZeroNetworksOptions o = tiny_network_options(support, 29);
+  o.chance_outcomes = kOutcomes;
+  return o;
 }
 
 // [o_{t+k-1}; o_{t+k}] for k = 1..K side by side, as the encoder reads them.

@@ -26,20 +26,6 @@ namespace {
 
 constexpr double kTolerance = 1e-6;
 
-MuZeroNetworksOptions tiny_options(int support) {
-  // tanh keeps the loss smooth, so central differences see no kinks.
-  return {.observation_size = 3,
-          .num_actions = 2,
-          .latent_size = 4,
-          .representation_hidden = {5},
-          .dynamics_hidden = {5},
-          .prediction_hidden = {5},
-          .activation = Activation::Tanh,
-          .value_support = support,
-          .reward_support = support,
-          .seed = 17};
-}
-
 // The MuZero objective written directly from the networks' public forward
 // passes. With `frozen`, the dynamics sees sigma s_k + (1 - sigma) frozen_k:
 // equal in value to s_k at the parameters the latents were frozen at, but
@@ -87,7 +73,7 @@ struct CheckResult {
 };
 
 CheckResult check_gradient(int support, int k_steps, double sigma, double consistency = 0.0) {
-  MuZeroNetworks net(tiny_options(support));
+  MuZeroNetworks net(tiny_network_options(support));
   // Nudge the initial weights so no parameter sits at an exact zero (biases).
   Rng rng(23);
   net.set_all_parameters(net.all_parameters() + 0.3 * random_vector(net.num_parameters(), rng));
@@ -167,7 +153,7 @@ BOOST_AUTO_TEST_SUITE(rl_muzero_training)
 BOOST_AUTO_TEST_CASE(importance_weights_scale_each_sample) {
   for (const int support : {0, 3}) {
     BOOST_TEST_CONTEXT("support " << support) {
-      MuZeroNetworks net(tiny_options(support));
+      MuZeroNetworks net(tiny_network_options(support));
       TrainingOptions o;
       o.consistency_loss_weight = 0.7;  // its per-sample terms are weighted too
       Batch batch = random_batch(3, 4, 3, 2, 41);
@@ -295,7 +281,7 @@ BOOST_AUTO_TEST_CASE(unrolled_gradient_matches_central_differences) {
 }
 
 BOOST_AUTO_TEST_CASE(loss_parts_add_up) {
-  MuZeroNetworks net(tiny_options(0));
+  MuZeroNetworks net(tiny_network_options(0));
   const Batch batch = random_batch(3, 4, 3, 2, 5);
   TrainingOptions o;
   const LossParts p = unrolled_loss(net, batch, o, false);
@@ -393,7 +379,7 @@ BOOST_AUTO_TEST_CASE(sharded_step_equals_the_undivided_one) {
       Batch batch = random_batch(3, 7, 3, 2, 43);
       batch.weights = Mat{{0.5, 1.0, 0.25, 1.0, 0.75, 0.125, 1.0}};
       const auto step = [&](int shards, int threads, LossParts& parts) {
-        MuZeroNetworks net(tiny_options(support));
+        MuZeroNetworks net(tiny_network_options(support));
         TrainingOptions o;
         o.shards = shards;
         o.threads = threads;
@@ -426,7 +412,7 @@ BOOST_AUTO_TEST_CASE(sharded_step_equals_the_undivided_one) {
       }
     }
   }
-  MuZeroNetworks net(tiny_options(0));
+  MuZeroNetworks net(tiny_network_options(0));
   TrainingOptions o;
   o.shards = 0;
   BOOST_CHECK_EXCEPTION(Learner(net, o), Error, MessageHas{"shards = 0"});
@@ -438,7 +424,7 @@ BOOST_AUTO_TEST_CASE(sharded_step_equals_the_undivided_one) {
 }
 
 BOOST_AUTO_TEST_CASE(non_finite_loss_skips_the_step) {
-  MuZeroNetworks net(tiny_options(0));
+  MuZeroNetworks net(tiny_network_options(0));
   Learner learner(net, {});
   Batch batch = random_batch(2, 2, 3, 2, 8);
   batch.target_values(1, 0) = std::nan("");
