@@ -146,6 +146,21 @@ def test_lake_agent_takes_state_indices(tmp_path):
         agent.act(16)
 
 
+def test_a_stochastic_model_trains_and_its_agent_searches_chance_nodes(tmp_path):
+    # [network] chance_outcomes: Stochastic MuZero on the slippery lake; the
+    # agent's search plans through afterstates, and gumbel is refused by name.
+    config = dict(TINY, budget={"max_env_steps": 150}, eval={"interval_steps": 0})
+    config["network"] = dict(TINY["network"], chance_outcomes=3)
+    lookahead.muzero.train(config, env="frozenlake-slippery", seed=1, out=tmp_path / "sto")
+    agent = lookahead.muzero.load(tmp_path / "sto", simulations=12)
+    decision = agent.decide(0)
+    assert decision["action"] in range(4)
+    assert math.isfinite(decision["root_value"])
+    assert abs(sum(decision["policy"]) - 1.0) < 1e-9
+    with pytest.raises(lookahead.Error, match=r"network.chance_outcomes = 3.*agent.search = 'gumbel'"):
+        lookahead.muzero.train(dict(config, agent={"search": "gumbel"}), env="frozenlake-slippery")
+
+
 def test_two_threads_train_in_parallel_to_the_numbers_of_one():
     # Long enough (about 0.3 s each) for the two runs to overlap.
     config = dict(TINY, budget={"max_env_steps": 3000}, eval={"interval_steps": 1000, "episodes": 2})
