@@ -23,7 +23,8 @@ CsvTable diagnostics_table(const std::vector<DiagnosticsRow>& rows) {
               "gradient_norm",       "value_error_mean", "value_error_max", "root_error_mean",
               "target_mean",         "root_value_mean",  "weight_min",      "priority_min",
               "priority_q1",         "priority_median",  "priority_q3",     "priority_max",
-              "priority_top10_mass", "visit_entropy",    "visit_max_share"};
+              "priority_top10_mass", "visit_entropy",    "visit_max_share", "loss_afterstate_value",
+              "loss_chance",         "loss_commitment",  "code_perplexity"};
   for (const DiagnosticsRow& r : rows)
     t.rows.push_back({static_cast<double>(r.training_step),
                       static_cast<double>(r.env_steps),
@@ -47,7 +48,11 @@ CsvTable diagnostics_table(const std::vector<DiagnosticsRow>& rows) {
                       r.priority_max,
                       r.priority_top10_mass,
                       r.visit_entropy,
-                      r.visit_max_share});
+                      r.visit_max_share,
+                      r.loss_afterstate_value,
+                      r.loss_chance,
+                      r.loss_commitment,
+                      r.code_perplexity});
   return t;
 }
 
@@ -62,6 +67,17 @@ DiagnosticsRow Trainer::diagnose(const Batch& batch, const LossParts& parts, dou
   d.loss_value = parts.value;
   d.loss_reward = parts.reward;
   d.gradient_norm = parts.gradient_norm;
+  d.loss_afterstate_value = parts.afterstate_value;
+  d.loss_chance = parts.chance;
+  d.loss_commitment = parts.commitment;
+  d.code_perplexity = kNaN;
+  if (parts.code_counts.size() > 0 && parts.code_counts.sum() > 0.0) {
+    const Vec p = parts.code_counts / parts.code_counts.sum();
+    double entropy = 0.0;
+    for (Eigen::Index c = 0; c < p.size(); ++c)
+      if (p(c) > 0.0) entropy -= p(c) * std::log(p(c));
+    d.code_perplexity = std::exp(entropy);
+  }
   const auto b = static_cast<double>(batch.batch_size());
   d.value_error_mean = parts.value_errors.size() ? parts.value_errors.mean() : kNaN;
   d.value_error_max = parts.value_errors.size() ? parts.value_errors.maxCoeff() : kNaN;

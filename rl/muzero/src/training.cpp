@@ -225,6 +225,10 @@ LossParts unrolled_loss(MuZeroNetworks& net, const Batch& batch, const TrainingO
   Mat d_codes;
   if (stochastic) {
     d_codes = Mat::Zero(outcomes, k_steps * b);
+    parts.code_counts = Vec::Zero(outcomes);
+    for (int k = 0; k < k_steps; ++k)
+      for (Eigen::Index j = 0; j < b; ++j)
+        if (batch.next_mask(k, j) != 0.0) parts.code_counts += codes.col(k * b + j);
     const double w = 1.0 / static_cast<double>(k_steps);
     Mat grad_sigma;
     for (std::size_t k = 1; k < steps; ++k) {
@@ -503,6 +507,10 @@ LossParts Learner::sharded_loss(const Batch& batch, int shards) {
     out.afterstate_value += f * part[s].afterstate_value;
     out.chance += f * part[s].chance;
     out.commitment += f * part[s].commitment;
+    if (s == 0)
+      out.code_counts = part[s].code_counts;
+    else if (part[s].code_counts.size() == out.code_counts.size())
+      out.code_counts += part[s].code_counts;
     out.value_errors.segment(start[s], start[s + 1] - start[s]) = part[s].value_errors;
     const std::vector<nn::Mlp*> shard = net(s).parts();
     for (std::size_t p = 0; p < main.size(); ++p) {

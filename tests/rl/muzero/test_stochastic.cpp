@@ -277,6 +277,9 @@ BOOST_AUTO_TEST_CASE(sharded_step_equals_the_undivided_one) {
   BOOST_TEST(std::fabs(split.chance - whole.chance) < 1e-12);
   BOOST_TEST(std::fabs(split.commitment - whole.commitment) < 1e-12);
   BOOST_TEST(std::fabs(split.afterstate_value - whole.afterstate_value) < 1e-12);
+  // Every observed transition's code counted once, whatever the shards.
+  BOOST_TEST(whole.code_counts.sum() == batch.next_mask.sum());
+  BOOST_TEST((split.code_counts - whole.code_counts).cwiseAbs().maxCoeff() == 0.0);
 }
 
 BOOST_AUTO_TEST_CASE(training_reduces_the_loss_and_the_state_round_trips) {
@@ -365,6 +368,20 @@ BOOST_AUTO_TEST_CASE(a_stochastic_trainer_resumes_exactly_and_is_its_own_configu
   BOOST_TEST(differs.find("'network.chance_outcomes' is 4 there and 5 here") != std::string::npos,
              differs);
   fs::remove_all(dir);
+
+  // Diagnostics carry the outcome terms and how many codes the encoder uses.
+  TrainerOptions diagnosed = o;
+  diagnosed.max_env_steps = 150;
+  diagnosed.diagnostics_interval = 5;
+  Trainer d(*env, diagnosed);
+  d.run();
+  BOOST_REQUIRE(!d.diagnostics().empty());
+  for (const DiagnosticsRow& r : d.diagnostics()) {
+    BOOST_TEST(r.loss_chance > 0.0);
+    BOOST_TEST(r.loss_afterstate_value > 0.0);
+    BOOST_TEST(r.code_perplexity >= 1.0);
+    BOOST_TEST(r.code_perplexity <= 4.0 + 1e-12);
+  }
 
   // Only pUCT (and the policy head) act with a stochastic model.
   TrainerOptions gumbel = o;

@@ -250,6 +250,8 @@ BOOST_AUTO_TEST_CASE(diagnostics_change_no_number_and_have_their_columns) {
     BOOST_TEST(r.visit_entropy <= std::log(2.0) + 1e-12);
     BOOST_TEST(r.visit_max_share >= 0.5);
     BOOST_TEST(r.visit_max_share <= 1.0);
+    BOOST_TEST(r.loss_chance == 0.0);  // a deterministic model
+    BOOST_TEST(std::isnan(r.code_perplexity));
   }
   const CsvTable t = read_csv((dir / "diagnostics.csv").string());
   const std::vector<std::string> header = {
@@ -258,7 +260,8 @@ BOOST_AUTO_TEST_CASE(diagnostics_change_no_number_and_have_their_columns) {
       "gradient_norm",       "value_error_mean", "value_error_max", "root_error_mean",
       "target_mean",         "root_value_mean",  "weight_min",      "priority_min",
       "priority_q1",         "priority_median",  "priority_q3",     "priority_max",
-      "priority_top10_mass", "visit_entropy",    "visit_max_share"};
+      "priority_top10_mass", "visit_entropy",    "visit_max_share", "loss_afterstate_value",
+      "loss_chance",         "loss_commitment",  "code_perplexity"};
   BOOST_TEST(t.header == header, boost::test_tools::per_element());
   BOOST_TEST(t.rows.size() == rows.size());
   // Off (the default) writes no file.

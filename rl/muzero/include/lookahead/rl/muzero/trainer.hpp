@@ -251,6 +251,15 @@ struct DiagnosticsRow {
   double loss_policy = 0.0;
   double loss_value = 0.0;
   double loss_reward = 0.0;
+  /// Stochastic networks (0 otherwise): the afterstate value, outcome
+  /// cross-entropy and commitment terms (LossParts).
+  double loss_afterstate_value = 0.0;
+  double loss_chance = 0.0;
+  double loss_commitment = 0.0;
+  /// Stochastic networks: exp of the entropy of the batch's code histogram,
+  /// the number of outcomes the encoder effectively uses (1: it has
+  /// collapsed to one code); NaN otherwise.
+  double code_perplexity = 0.0;
   double gradient_norm = 0.0;  ///< before clipping
   /// |decoded v_0 - z_0| over the batch (the prediction against its n-step
   /// target; what priorities are set from): mean and largest.

@@ -96,6 +96,10 @@ struct LossParts {
   double afterstate_value = 0.0;
   double chance = 0.0;
   double commitment = 0.0;
+  /// Stochastic networks: how many observed transitions of the batch (t+k
+  /// within the episode, k = 1..K) the encoder gave each code
+  /// (chance_outcomes entries; empty otherwise).
+  Vec code_counts;
   /// Global gradient norm before clipping (0 if gradients were not computed).
   double gradient_norm = 0.0;
   /// Whether train_step updated the parameters (false on a non-finite loss or gradient).
