@@ -1,5 +1,6 @@
 #include <lookahead/rl/muzero/agent.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 #include <lookahead/dynamics/error.hpp>
@@ -188,6 +189,11 @@ Decision Agent::act(MuZeroNetworks& networks, const Vec& observation, double tem
 Decision Agent::decide(const search::SearchResult& r, double temperature) {
   Decision d;
   d.root_value = r.root_value;
+  if (options_.root_value_best && options_.mode == ActingMode::Mcts && !r.visit_counts.empty()) {
+    const auto best = std::max_element(r.visit_counts.begin(), r.visit_counts.end());
+    if (*best > 0)
+      d.root_value = r.q_values[static_cast<std::size_t>(best - r.visit_counts.begin())];
+  }
   d.policy = to_vec(r.policy);
   if (options_.mode == ActingMode::Mcts) {
     // Visit counts at the temperature (the root noise made the search explore).

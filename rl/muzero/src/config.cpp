@@ -123,6 +123,9 @@ TrainerOptions read_trainer_config(ConfigFile& file, const std::string& env, int
   ag.read("gumbel_scale", o.agent.gumbel.gumbel_scale, 0.0, 1e6);
   ag.read("naive_depth", o.agent.depth.depth, 1, 30);
   ag.read("naive_epsilon", o.agent.depth.epsilon, 0.0, 1.0);
+  std::string root_value = o.agent.root_value_best ? "best" : "mean";
+  ag.read("root_value", root_value, {"mean", "best"});
+  o.agent.root_value_best = root_value == "best";
   std::string precision = nn::to_string(o.search_precision);
   ag.read("search_precision", precision, {"float64", "float32"});
   o.search_precision = nn::parse_precision(precision, "agent.search_precision");

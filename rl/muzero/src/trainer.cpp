@@ -305,6 +305,7 @@ std::vector<std::pair<std::string, std::string>> Trainer::fingerprint() const {
   }
   if (o.target_network_interval > 0)
     f.emplace_back("replay.target_network_interval", std::to_string(o.target_network_interval));
+  if (a.root_value_best) f.emplace_back("agent.root_value", "best");
   if (n.chance_outcomes > 0) {
     f.emplace_back("network.chance_outcomes", std::to_string(n.chance_outcomes));
     f.emplace_back("train.chance_loss_weight", num(t.chance_loss_weight));

@@ -2,7 +2,8 @@
 // prior) chooses a valid action with a policy target of its kind, the same
 // seed gives the same decisions, temperature 0 is the greedy move, and
 // temperature schedules follow their (threshold, temperature) lists;
-// act_batch acts for several agents as each would alone.
+// act_batch acts for several agents as each would alone; root_value_best
+// reports the most visited move's Q instead of the root's mean.
 #include <boost/test/unit_test.hpp>
 
 #include <cmath>
@@ -11,6 +12,7 @@
 
 #include <lookahead/dynamics/error.hpp>
 #include <lookahead/rl/muzero/agent.hpp>
+#include <lookahead/rl/search/puct.hpp>
 
 using namespace lookahead;
 using namespace lookahead::muzero;
@@ -102,6 +104,36 @@ BOOST_AUTO_TEST_CASE(modes_differ_in_what_they_return) {
   const Decision n = naive.act(net, observation(), 0.0);
   BOOST_TEST(n.policy(n.action) > 0.3);
   BOOST_TEST(n.policy.maxCoeff() == n.policy(n.action));
+}
+
+BOOST_AUTO_TEST_CASE(root_value_best_is_the_most_visited_moves_q) {
+  // A greedy search has no noise, and random priors leave no exact ties but
+  // the first simulation's, so any seed's pUCT search is the agents' own up
+  // to the order of the sums: the same visits; the mean
+  // agent reports its root value, the best agent the Q of its most visited
+  // move, and both choose the same move with the same policy target.
+  for (const std::uint64_t seed : {5u, 6u, 7u}) {
+    MuZeroNetworks net = small_networks(seed);
+    AgentOptions o = options_for(ActingMode::Mcts);
+    Agent mean(o);
+    o.root_value_best = true;
+    Agent best(o);
+    mean.begin_episode(seed);
+    best.begin_episode(seed);
+    const Decision m = mean.act(net, observation(), 0.0);
+    const Decision b = best.act(net, observation(), 0.0);
+    search::PuctOptions po = o.puct;
+    po.dirichlet_fraction = 0.0;
+    const search::SearchResult r = search::Puct(po).search_from_observation(net, observation());
+    std::size_t most = 0;
+    for (std::size_t a = 1; a < r.visit_counts.size(); ++a)
+      if (r.visit_counts[a] > r.visit_counts[most]) most = a;
+    BOOST_TEST(m.action == b.action);
+    BOOST_TEST(m.policy == b.policy, boost::test_tools::per_element());
+    BOOST_TEST(m.root_value == r.root_value, boost::test_tools::tolerance(1e-12));
+    BOOST_TEST(b.root_value == r.q_values[most], boost::test_tools::tolerance(1e-12));
+    BOOST_TEST(b.root_value != m.root_value);
+  }
 }
 
 BOOST_AUTO_TEST_CASE(same_seed_same_decisions_and_greedy_is_argmax) {

@@ -362,6 +362,10 @@ BOOST_AUTO_TEST_CASE(a_stochastic_trainer_resumes_exactly_and_is_its_own_configu
   plain.networks.chance_outcomes = 0;
   const std::string missing = load_error(*env, plain, dir);
   BOOST_TEST(missing.find("network.chance_outcomes") != std::string::npos, missing);
+  TrainerOptions best = o;
+  best.agent.root_value_best = true;
+  const std::string root = load_error(*env, best, dir);
+  BOOST_TEST(root.find("agent.root_value") != std::string::npos, root);
   TrainerOptions other = o;
   other.networks.chance_outcomes = 5;
   const std::string differs = load_error(*env, other, dir);
@@ -401,6 +405,12 @@ BOOST_AUTO_TEST_CASE(a_stochastic_trainer_resumes_exactly_and_is_its_own_configu
   BOOST_TEST(read.networks.chance_outcomes == 3);
   BOOST_TEST(read.training.chance_loss_weight == 0.5);
   BOOST_TEST(read.training.commitment_loss_weight == 2.0);
+  BOOST_TEST(!read.agent.root_value_best);
+  BOOST_TEST(parse_trainer_config("[agent]\nroot_value = \"best\"\n", "c.toml", "cartpole")
+                 .agent.root_value_best);
+  const std::string kind = error_of(
+      [] { parse_trainer_config("[agent]\nroot_value = \"max\"\n", "c.toml", "cartpole"); });
+  BOOST_TEST(kind.find("agent.root_value") != std::string::npos, kind);
   const std::string range = error_of(
       [] { parse_trainer_config("[network]\nchance_outcomes = 65\n", "c.toml", "cartpole"); });
   BOOST_TEST(range.find("network.chance_outcomes") != std::string::npos, range);

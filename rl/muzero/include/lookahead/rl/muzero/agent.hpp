@@ -69,6 +69,12 @@ struct AgentOptions {
       .simulations = 16, .interior = search::GumbelInterior::Puct, .min_max_range = 1.0};
   /// Naive depth search (Naive); its epsilon applies while exploring only.
   search::DepthSearchOptions depth{.depth = 3};
+  /// The root value an Mcts decision reports (what the replay stores and
+  /// the n-step targets bootstrap from): false, MuZero's, the root's mean
+  /// backed-up value over every simulation, exploring ones included; true,
+  /// the Q of the most visited move (the first on ties), the value of the
+  /// move the search prefers.
+  bool root_value_best = false;
   /// Throws Error naming the bad field.
   void validate() const;
 };
