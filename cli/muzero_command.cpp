@@ -80,10 +80,10 @@ nlohmann::json summary_json(const std::string& env, std::uint64_t seed,
 // ------------------------------------------------------------ pre-flight
 
 // What a run of `o` on `env` holds in memory at its peak, roughly and from
-// below: the networks with gradients and Adam moments, one training batch
-// unrolled (activations and their gradients), the replay buffer when full and
-// the log, the last two twice at a checkpoint (the state and its serialised
-// copy). The parts name the settings they grow with.
+// below: the networks (a stochastic model's six) with gradients and Adam
+// moments, one training batch unrolled (activations and their gradients),
+// the replay buffer when full and the log, the last two twice at a
+// checkpoint (the state and its serialised copy). The parts name the settings they grow with.
 struct MemoryEstimate {
   double networks = 0, batch = 0, replay = 0, log = 0;
   double total() const { return networks + batch + replay + log; }
@@ -105,9 +105,16 @@ MemoryEstimate estimate_memory(const muzero::TrainerOptions& o, const Environmen
     widths += out;
   };
   const auto head = [](int support) { return support == 0 ? 1.0 : 2.0 * support + 1; };
-  mlp(obs * o.replay.stack_frames, n.representation_hidden, n.latent_size);
-  mlp(n.latent_size + actions, n.dynamics_hidden, n.latent_size + head(n.reward_support));
+  const double stack = obs * o.replay.stack_frames, c = n.chance_outcomes;
+  mlp(stack, n.representation_hidden, n.latent_size);
+  mlp(n.latent_size + (c > 0 ? c : actions), n.dynamics_hidden,
+      n.latent_size + head(n.reward_support));
   mlp(n.latent_size, n.prediction_hidden, actions + head(n.value_support));
+  if (c > 0) {  // a stochastic model's afterstate dynamics, afterstate prediction and encoder
+    mlp(n.latent_size + actions, n.dynamics_hidden, n.latent_size);
+    mlp(n.latent_size, n.prediction_hidden, c + head(n.value_support));
+    mlp(2 * stack, n.representation_hidden, c);
+  }
   MemoryEstimate m;
   m.networks = params * 8.0 * 4;  // parameters, gradients, two Adam moments
   m.batch = static_cast<double>(o.batch_size) * (o.replay.unroll_steps + 1) * widths * 8.0 * 2;
