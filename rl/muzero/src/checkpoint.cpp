@@ -49,6 +49,10 @@ constexpr char kMagic[8] = {'L', 'K', 'H', 'D', 'M', 'Z', 'C', 'K'};
 // 4: the target network's weights (after the kept weights; empty when
 // replay.target_network_interval is 0). Versions 2 and 3 were written
 // before it existed: their runs had no target network.
+// 5: a stochastic model's afterstate dynamics, afterstate prediction and
+// encoder with their Adam states (after the target network; a count of 0
+// for a deterministic model). Versions 2 to 4 were written before: their
+// runs are deterministic.
 constexpr std::uint32_t kCheckpointVersion = 5;
 constexpr std::uint32_t kOldestReadableVersion = 2;
 constexpr const char* kCheckpointFile = "checkpoint.bin";
@@ -341,10 +345,10 @@ void Trainer::save_checkpoint(const std::string& dir) const {
   // Version 5: a stochastic model's afterstate and encoder networks, each
   // with its optimiser state (none for a deterministic one).
   const std::vector<const nn::Mlp*> parts = std::as_const(networks_).parts();
-  w.u32(static_cast<std::uint32_t>(parts.size() - 3));
-  for (std::size_t i = 3; i < parts.size(); ++i) {
+  w.u32(static_cast<std::uint32_t>(parts.size() - MuZeroNetworks::kCoreParts));
+  for (std::size_t i = MuZeroNetworks::kCoreParts; i < parts.size(); ++i) {
     w.str(nn::serialize_mlp(*parts[i]));
-    write_adam(w, ls.chance[i - 3]);
+    write_adam(w, ls.chance[i - MuZeroNetworks::kCoreParts]);
   }
   w.set_u64_at(kLengthOffset, w.size() + kChecksumBytes);
   w.append_checksum();
@@ -426,7 +430,7 @@ void Trainer::load_checkpoint(const std::string& dir) {
                        " (damaged checkpoint)");
   }
   std::vector<nn::Mlp> chance;
-  const std::size_t expected_chance = networks_.parts().size() - 3;
+  const std::size_t expected_chance = networks_.parts().size() - MuZeroNetworks::kCoreParts;
   if (version >= 5) {
     const std::uint32_t n = r.u32();
     if (n != expected_chance)
@@ -434,9 +438,9 @@ void Trainer::load_checkpoint(const std::string& dir) {
                        expected_chance, " (damaged checkpoint)");
     const std::vector<nn::Mlp*> mine = networks_.parts();
     for (std::uint32_t i = 0; i < n; ++i) {
-      chance.push_back(
-          nn::deserialize_mlp(r.str(), path + " (" + MuZeroNetworks::part_name(3 + i) + ")"));
-      if (!(chance.back().spec() == mine[3 + i]->spec()))
+      chance.push_back(nn::deserialize_mlp(
+          r.str(), path + " (" + MuZeroNetworks::part_name(MuZeroNetworks::kCoreParts + i) + ")"));
+      if (!(chance.back().spec() == mine[MuZeroNetworks::kCoreParts + i]->spec()))
         throw make_error(path, ": network architecture differs from the configuration");
       ls.chance.push_back(read_adam(r));
     }
@@ -457,7 +461,7 @@ void Trainer::load_checkpoint(const std::string& dir) {
   networks_.prediction().set_parameters(f.parameters());
   const std::vector<nn::Mlp*> parts = networks_.parts();
   for (std::size_t i = 0; i < chance.size(); ++i)
-    parts[3 + i]->set_parameters(chance[i].parameters());
+    parts[MuZeroNetworks::kCoreParts + i]->set_parameters(chance[i].parameters());
   replay_ = std::move(replay);
   summary_ = s;
   next_eval_at_ = next_eval;

@@ -161,24 +161,21 @@ LossParts unrolled_loss(MuZeroNetworks& net, const Batch& batch, const TrainingO
       codes(best, j) = 1.0;
     }
   }
-  for (std::size_t k = 1; k < steps && stochastic; ++k) {
+  for (std::size_t k = 1; k < steps; ++k) {
     const auto ki = static_cast<Eigen::Index>(k);
-    as_raw[k] = net.afterstate_dynamics().forward(
-        net.dynamics_input(scaled[k - 1], batch.actions.row(ki - 1).transpose()));
-    net.afterstate_dynamics().swap_cache(as_dynamics_cache[k]);
-    as_scaled[k] = min_max_scale(as_raw[k]);
-    as_out[k] = net.afterstate_prediction().forward(as_scaled[k]);
-    net.afterstate_prediction().swap_cache(as_prediction_cache[k]);
-    const Mat& out = net.dynamics_net().forward(
-        net.chance_input(as_scaled[k], codes.middleCols((ki - 1) * b, b)));
-    raw[k] = out.topRows(latent);
-    reward_out[k] = out.bottomRows(reward_rows);
-    net.dynamics_net().swap_cache(dynamics_cache[k]);
-    scaled[k] = min_max_scale(raw[k]);
-  }
-  for (std::size_t k = 1; k < steps && !stochastic; ++k) {
-    const Mat& out = net.dynamics_net().forward(
-        net.dynamics_input(scaled[k - 1], batch.actions.row(Eigen::Index(k) - 1).transpose()));
+    Mat in;
+    if (stochastic) {
+      as_raw[k] = net.afterstate_dynamics().forward(
+          net.dynamics_input(scaled[k - 1], batch.actions.row(ki - 1).transpose()));
+      net.afterstate_dynamics().swap_cache(as_dynamics_cache[k]);
+      as_scaled[k] = min_max_scale(as_raw[k]);
+      as_out[k] = net.afterstate_prediction().forward(as_scaled[k]);
+      net.afterstate_prediction().swap_cache(as_prediction_cache[k]);
+      in = net.chance_input(as_scaled[k], codes.middleCols((ki - 1) * b, b));
+    } else {
+      in = net.dynamics_input(scaled[k - 1], batch.actions.row(ki - 1).transpose());
+    }
+    const Mat& out = net.dynamics_net().forward(in);
     raw[k] = out.topRows(latent);
     reward_out[k] = out.bottomRows(reward_rows);
     net.dynamics_net().swap_cache(dynamics_cache[k]);
@@ -296,26 +293,26 @@ LossParts unrolled_loss(MuZeroNetworks& net, const Batch& batch, const TrainingO
     ds += net.prediction().backward(d_pred[k]);
     if (k > 0 && consistency) ds += d_consistency[k];
     const Mat d_raw = min_max_scale_backward(raw[k], ds);
-    if (k > 0 && stochastic) {
-      const auto ki = static_cast<Eigen::Index>(k);
+    if (k > 0) {
       net.dynamics_net().swap_cache(dynamics_cache[k]);
       d_out.topRows(latent) = d_raw;
       d_out.bottomRows(reward_rows) = d_reward[k];
       const Mat& d_in = net.dynamics_net().backward(d_out);
-      // Straight through: the code's gradient is the softmax's.
-      d_codes.middleCols((ki - 1) * b, b) += d_in.bottomRows(outcomes);
-      Mat d_as = d_in.topRows(latent);
-      net.afterstate_prediction().swap_cache(as_prediction_cache[k]);
-      d_as += net.afterstate_prediction().backward(d_afterstate[k]);
-      net.afterstate_dynamics().swap_cache(as_dynamics_cache[k]);
-      ds = options.dynamics_gradient_scale * net.afterstate_dynamics()
-                                                 .backward(min_max_scale_backward(as_raw[k], d_as))
-                                                 .topRows(latent);
-    } else if (k > 0) {
-      net.dynamics_net().swap_cache(dynamics_cache[k]);
-      d_out.topRows(latent) = d_raw;
-      d_out.bottomRows(reward_rows) = d_reward[k];
-      ds = options.dynamics_gradient_scale * net.dynamics_net().backward(d_out).topRows(latent);
+      if (stochastic) {
+        // Straight through: the code's gradient is the softmax's.
+        const auto ki = static_cast<Eigen::Index>(k);
+        d_codes.middleCols((ki - 1) * b, b) += d_in.bottomRows(outcomes);
+        Mat d_as = d_in.topRows(latent);
+        net.afterstate_prediction().swap_cache(as_prediction_cache[k]);
+        d_as += net.afterstate_prediction().backward(d_afterstate[k]);
+        net.afterstate_dynamics().swap_cache(as_dynamics_cache[k]);
+        ds =
+            options.dynamics_gradient_scale * net.afterstate_dynamics()
+                                                  .backward(min_max_scale_backward(as_raw[k], d_as))
+                                                  .topRows(latent);
+      } else {
+        ds = options.dynamics_gradient_scale * d_in.topRows(latent);
+      }
     } else {
       net.representation().swap_cache(representation_cache);
       net.representation().backward(d_raw);
@@ -393,7 +390,7 @@ Learner::Learner(MuZeroNetworks& networks, TrainingOptions options)
       dynamics_adam_(networks.dynamics_net().num_parameters(), options_.adam),
       prediction_adam_(networks.prediction().num_parameters(), options_.adam) {
   const std::vector<nn::Mlp*> parts = networks.parts();
-  for (std::size_t i = 3; i < parts.size(); ++i)
+  for (std::size_t i = MuZeroNetworks::kCoreParts; i < parts.size(); ++i)
     chance_adam_.emplace_back(parts[i]->num_parameters(), options_.adam);
 }
 
@@ -433,7 +430,7 @@ void Learner::set_state(const LearnerState& state) {
                      chance_adam_.size());
   std::vector<nn::Adam> chance = chance_adam_;
   for (std::size_t i = 0; i < chance.size(); ++i)
-    restore(MuZeroNetworks::part_name(3 + i), chance[i], state.chance[i]);
+    restore(MuZeroNetworks::part_name(MuZeroNetworks::kCoreParts + i), chance[i], state.chance[i]);
   chance_adam_ = std::move(chance);
   representation_adam_ = std::move(h);
   dynamics_adam_ = std::move(g);
@@ -546,7 +543,8 @@ LossParts Learner::train_step(const Batch& batch) {
   update(networks_.dynamics_net(), dynamics_adam_);
   update(networks_.prediction(), prediction_adam_);
   const std::vector<nn::Mlp*> nets = networks_.parts();
-  for (std::size_t i = 0; i < chance_adam_.size(); ++i) update(*nets[3 + i], chance_adam_[i]);
+  for (std::size_t i = 0; i < chance_adam_.size(); ++i)
+    update(*nets[MuZeroNetworks::kCoreParts + i], chance_adam_[i]);
   ++steps_;
   parts.applied = true;
   return parts;

@@ -89,7 +89,6 @@ class PriorTree {
   }
   /// The children of `n`: outcomes for a chance node, else actions.
   int children(const PriorNode& n) const { return n.chance ? num_outcomes_ : num_actions_; }
-  int num_outcomes() const { return num_outcomes_; }
 
   /// Selection: from the root through nodes that have children, choosing
   /// select(node) at each; stops at the first node without children.
@@ -159,7 +158,7 @@ class PriorTree {
     n.chance = inference.chance;
     n.raw_value = n.terminal ? 0.0 : inference.value;
     if (n.terminal || depth >= max_tree_depth_) return;
-    const int count = n.chance ? num_outcomes_ : num_actions_;
+    const int count = children(n);
     const int first = static_cast<int>(nodes_.size());
     nodes_[static_cast<std::size_t>(node)].first_child = first;
     nodes_.resize(nodes_.size() + static_cast<std::size_t>(count));

@@ -198,6 +198,8 @@ class MuZeroNetworks final : public search::SearchModel {
   const nn::Mlp& afterstate_prediction() const;
   const nn::Mlp& encoder() const;
   /// Every network training updates: h, g, f, then φ, ψ, e when stochastic.
+  /// parts()[kCoreParts..] are the stochastic model's.
+  static constexpr std::size_t kCoreParts = 3;
   std::vector<nn::Mlp*> parts();
   std::vector<const nn::Mlp*> parts() const;
   /// Their names in the same order ("representation", "dynamics",
