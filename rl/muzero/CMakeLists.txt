@@ -2,6 +2,7 @@
 lookahead_add_module(rl_muzero
   SOURCES
   src/networks.cpp
+  src/search_engine.cpp
   src/replay_buffer.cpp
   src/training.cpp
   src/agent.cpp
